@@ -1,0 +1,1 @@
+"""Bag analysis: metrics, tables and figures computed from recorded bags only."""

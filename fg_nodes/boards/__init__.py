@@ -1,0 +1,1 @@
+"""One node per VME board, plus the simulated plant and the recorder."""
