@@ -1,0 +1,60 @@
+"""The ``fg`` command: mirrors the ros2 verbs and adds the experiment tools.
+
+Each verb lives in its own module ``fg_nodes.cli.<verb>`` exposing
+``main(argv: list[str]) -> int`` so tests call it directly.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+from collections.abc import Sequence
+
+#: verb -> (module, one-line help). Modules are imported lazily so a verb's
+#: heavy dependencies (pinocchio, matplotlib, DDS) load only when it is used.
+VERBS: dict[str, tuple[str, str]] = {
+    "run": ("fg_nodes.cli.run", "run one node executable: fg run <node> [--ros-args ...]"),
+    "launch": ("fg_nodes.cli.launch", "start a graph of nodes: fg launch <name> [arg:=value ...]"),
+    "param": ("fg_nodes.cli.param", "list|get|set|describe|dump|load node parameters"),
+    "topic": ("fg_nodes.cli.topic", "list|echo|hz topics"),
+    "node": ("fg_nodes.cli.node", "list|info nodes"),
+    "bag": ("fg_nodes.cli.bag", "info|play|report on rosbag2 MCAP bags"),
+    "design": ("fg_nodes.cli.design", "accommodation-matrix design for a fixel geometry"),
+    "stability": ("fg_nodes.cli.stability", "force-feedback stability limits of a gain set"),
+    "experiment": ("fg_nodes.cli.experiment", "run a thesis experiment end to end"),
+    "bench": ("fg_nodes.cli.bench", "print speed figures of this machine"),
+}
+
+
+def _usage() -> str:
+    lines = ["usage: fg <verb> [args ...]", "", "verbs:"]
+    for verb, (_mod, text) in VERBS.items():
+        lines.append(f"  {verb:<11} {text}")
+    lines += ["", "'fg <verb> --help' describes a verb."]
+    return "\n".join(lines)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``fg``; returns the process exit status."""
+    args = list(sys.argv[1:] if argv is None else argv)
+    if not args or args[0] in ("-h", "--help", "help"):
+        print(_usage())
+        return 0
+    verb, rest = args[0], args[1:]
+    if verb not in VERBS:
+        print(f"fg: unknown verb {verb!r}\n\n{_usage()}", file=sys.stderr)
+        return 2
+    module_name = VERBS[verb][0]
+    try:
+        module = importlib.import_module(module_name)
+    except ModuleNotFoundError as exc:
+        if exc.name == module_name:
+            print(f"fg {verb}: not available in this build", file=sys.stderr)
+            return 2
+        raise
+    status: int = module.main(rest)
+    return status
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
