@@ -1,0 +1,5 @@
+"""``python -m fg_nodes`` is the ``fg`` command (``fg`` is also a shell builtin in bash and zsh)."""
+
+from fg_nodes.cli import main
+
+raise SystemExit(main())
