@@ -90,6 +90,9 @@ class ArmModel:
     model: Any
     joint3_position: float
     urdf_path: Path
+    _data: Any
+    _fixture_id: int
+    _sensor_id: int
 
     def __init__(self, full_model: Any, joint3_position: float, urdf_path: Path) -> None:
         """Wrap ``full_model`` (pinocchio Model, joints 1–4); lock joint 3 at ``joint3_position`` m.
