@@ -1,0 +1,148 @@
+"""``fg bag``: inspect and repair rosbag2 MCAP bags.
+
+- ``fg bag info <bag>`` prints what ``ros2 bag info`` prints (files, size,
+  storage, distro, duration, start, end, counts and per-topic lines);
+  times are shown in UTC.  ``--recover`` reads a truncated bag as far as it goes.
+- ``fg bag reindex <bag>`` rebuilds a bag whose recorder was killed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections.abc import Sequence
+
+from fg_nodes.bag import BagError, BagInfo, BagReader, reindex
+
+
+def format_size(n_bytes: int) -> str:
+    """Return a byte count as ``ros2 bag info`` shows it (``42.4 KiB``)."""
+    value = float(n_bytes)
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB"):
+        if value < 1024.0 or unit == "TiB":
+            return f"{n_bytes} B" if unit == "B" else f"{value:.1f} {unit}"
+        value /= 1024.0
+    raise AssertionError("unreachable")  # pragma: no cover
+
+
+def format_duration(ns: int) -> str:
+    """Return a duration in ns as seconds with nine decimals (``1.980683638s``)."""
+    return f"{ns // 1_000_000_000}.{ns % 1_000_000_000:09d}s"
+
+
+def format_time(ns: int) -> str:
+    """Return a time in ns since the epoch as ``Dec 14 2026 23:21:39.475830260 (sec.nsec)`` UTC."""
+    sec, nsec = divmod(ns, 1_000_000_000)
+    stamp = time.strftime("%b %e %Y %H:%M:%S", time.gmtime(sec))
+    return f"{stamp}.{nsec:09d} ({sec}.{nsec:09d})"
+
+
+def format_info(info: BagInfo) -> str:
+    """Return the ``fg bag info`` text for ``info``."""
+    pad = " " * 19
+    names = [f.path.name for f in info.files]
+    lines = [""]
+    lines.append("Files:             " + names[0])
+    lines += [pad + n for n in names[1:]]
+    lines.append("Bag size:          " + format_size(info.size_bytes))
+    lines.append("Storage id:        " + info.storage_identifier)
+    lines.append("ROS Distro:        " + (info.ros_distro or "unknown"))
+    lines.append("Duration:          " + format_duration(info.duration_ns))
+    if info.message_count:
+        lines.append("Start:             " + format_time(info.start_ns))
+        lines.append("End:               " + format_time(info.end_ns))
+    lines.append(f"Messages:          {info.message_count}")
+    topic_lines = [
+        f"Topic: {t.name} | Type: {t.type} | Count: {t.message_count} | "
+        f"Serialization Format: {t.serialization_format}"
+        for t in info.topics
+    ]
+    if topic_lines:
+        lines.append("Topic information: " + topic_lines[0])
+        lines += [pad + t for t in topic_lines[1:]]
+    else:
+        lines.append("Topic information: ")
+    lines.append("Service:           0")
+    lines.append("Service information: ")
+    if info.recovered:
+        lines.append("")
+        lines.append("Recovered from a truncated bag (run 'fg bag reindex' to repair it):")
+        lines += ["  " + p for p in info.problems]
+    return "\n".join(lines)
+
+
+def _cmd_info(args: argparse.Namespace) -> int:
+    reader = BagReader(args.bag, recover=args.recover)
+    info = reader.info()
+    if args.topic_name:
+        print("\n".join(t.name for t in info.topics))
+    else:
+        print(format_info(info))
+    return 0
+
+
+def _cmd_reindex(args: argparse.Namespace) -> int:
+    result = reindex(args.bag)
+    md = result.metadata
+    print(
+        f"reindexed {args.bag}: {md.message_count} messages on {len(md.topics)} topics "
+        f"in {len(md.files)} file(s)"
+    )
+    for f in result.rebuilt_files:
+        print(f"  rebuilt {f.name}")
+    for p in result.problems:
+        print(f"  stopped at: {p}")
+    if result.dropped_bytes:
+        print(f"  dropped {result.dropped_bytes} unreadable bytes at the end")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Return the argparse parser of ``fg bag``."""
+    parser = argparse.ArgumentParser(
+        prog="fg bag", description="Inspect and repair rosbag2 MCAP bags."
+    )
+    sub = parser.add_subparsers(dest="command", metavar="{info,reindex}")
+    info = sub.add_parser(
+        "info",
+        help="print a bag's files, size, duration, start, end and per-topic counts",
+        description="Print information about a bag, like 'ros2 bag info' (times in UTC).",
+    )
+    info.add_argument("bag", help="bag directory (holding metadata.yaml)")
+    info.add_argument("-t", "--topic-name", action="store_true", help="print only the topic names")
+    info.add_argument(
+        "--recover",
+        action="store_true",
+        help="read a truncated bag (recorder killed) up to its first broken record",
+    )
+    info.set_defaults(func=_cmd_info)
+    rx = sub.add_parser(
+        "reindex",
+        help="rebuild metadata.yaml and a complete .mcap after a crash",
+        description=(
+            "Rebuild a bag whose recorder was killed: read each .mcap up to its first "
+            "broken record, rewrite it with summary and footer, write metadata.yaml."
+        ),
+    )
+    rx.add_argument("bag", help="bag directory")
+    rx.set_defaults(func=_cmd_reindex)
+    return parser
+
+
+def main(argv: Sequence[str]) -> int:
+    """Run ``fg bag``; return the exit status (0 ok, 1 bag error, 2 usage error)."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(list(argv))
+    except SystemExit as exc:  # --help or a usage error
+        return int(exc.code) if isinstance(exc.code, int) else 2
+    if args.command is None:
+        parser.print_help(sys.stderr)
+        return 2
+    try:
+        status: int = args.func(args)
+    except BagError as exc:
+        print(f"fg bag {args.command}: error: {exc}", file=sys.stderr)
+        return 1
+    return status
