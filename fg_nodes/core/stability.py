@@ -366,6 +366,19 @@ class StabilityReport:
         """The checks that fail."""
         return [c for c in self.checks if not c.passed]
 
+    def max_scale(self) -> float:
+        """Largest factor k such that k·A (same gains) keeps every upper limit.
+
+        G_τ, its diagonal and its principal gains are linear in A, so each upper
+        limit allows k < limit / value for a positive value; 0 when a lower
+        bound (positive diagonal, positive principal gains, det > 0, Re eig(A) > 0)
+        already fails, since scaling by k > 0 cannot repair it. Dimensionless.
+        """
+        if any(c.value <= c.lower for c in self.checks):
+            return 0.0
+        ratios = [c.limit / c.value for c in self.checks if math.isfinite(c.limit)]
+        return float(min(ratios)) if ratios else math.inf
+
 
 def stability_report(
     A: ArrayLike,
