@@ -12,8 +12,8 @@
 
   Inertial parameters are ESTIMATES: Adept does not publish link masses.  They
   are chosen to be plausible for the arm (about 16 kg inner link carrying the
-  elbow motor stator, 9 kg outer link carrying the joint 3/4 drives, a light
-  quill and flange), a JR3 sensor of about 0.25 kg, and a 6.35 mm (1/4 in)
+  elbow motor stator, 9 kg outer link carrying the joint 3/4 drives, the quill
+  housing, and 1.6 kg turning with joint 4: spline shaft, drive output, flange), a JR3 sensor of about 0.25 kg, and a 6.35 mm (1/4 in)
   aluminium plate of 0.12 m x 0.16 m with three steel bolts.  Motor rotor
   inertias are not here: they belong to the drive model of the plant
   (configs/plant.yaml).  All values SI (m, kg, kg m^2).
@@ -46,16 +46,18 @@
   <link name="quill">
     <inertial>
       <origin xyz="0 0 -0.10" rpy="0 0 0"/>
-      <mass value="1.5"/>
-      <inertia ixx="0.006" ixy="0" ixz="0" iyy="0.006" iyz="0" izz="0.0008"/>
+      <mass value="0.8"/>
+      <inertia ixx="0.003" ixy="0" ixz="0" iyy="0.003" iyz="0" izz="0.0004"/>
     </inertial>
   </link>
 
+  <!-- everything that turns with joint 4 on the arm side of the JR3: the spline
+       shaft of the quill, the joint 4 drive output and the tool flange -->
   <link name="flange">
     <inertial>
-      <origin xyz="0 0 -0.01" rpy="0 0 0"/>
-      <mass value="0.4"/>
-      <inertia ixx="0.0002" ixy="0" ixz="0" iyy="0.0002" iyz="0" izz="0.0003"/>
+      <origin xyz="0 0 0.05" rpy="0 0 0"/>
+      <mass value="1.6"/>
+      <inertia ixx="0.004" ixy="0" ixz="0" iyy="0.004" iyz="0" izz="0.0075"/>
     </inertial>
   </link>
 
