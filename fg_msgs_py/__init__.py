@@ -1,1 +1,209 @@
-"""Wire types for fg_nodes: ROS 2 Jazzy common_interfaces messages and typed domain views."""
+"""Wire types for fg_nodes: ROS 2 Jazzy common_interfaces messages and typed domain views.
+
+Message and service classes live in one subpackage per ROS package, e.g.
+``from fg_msgs_py.sensor_msgs import JointState`` (or ``fg_msgs_py.sensor_msgs.msg``) and
+``from fg_msgs_py.rcl_interfaces.srv import SetParameters``. Under ROS 2 (see
+:func:`rosidl_enabled`) those names are the real rosidl classes; otherwise they are the
+generated pure-Python classes (``tools/gen_msgs.py``) whose CDR encoding is byte-identical to
+ROS 2 Jazzy (XCDR1, little endian, with the 4-byte encapsulation header ``00 01 00 00``).
+
+Module-level API:
+
+- :func:`serialize` / :func:`deserialize` — CDR bytes of a message and back.
+- :func:`get_type` — class of a ROS type name (``pkg/msg/Name`` or the short ``pkg/Name``).
+- :func:`msgdef` — the ``ros2msg`` definition text (with dependencies) as ``ros2 bag record``
+  stores it in MCAP schemas, without the comments of the original ``.msg`` files.
+- :func:`type_hash` — the RIHS01 type hash Jazzy computes; :func:`dds_type_name` — the DDS name.
+- :mod:`fg_msgs_py.views` — frozen dataclasses carried as ``std_msgs/Float64MultiArray``.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+from fg_msgs_py._backend import rosidl_enabled
+from fg_msgs_py._runtime import (
+    CDR_LE_HEADER,
+    DeserializationError,
+    MessageTypeError,
+    MessageValueError,
+    SerializationError,
+    UnknownTypeError,
+)
+
+__all__ = [
+    "DeserializationError",
+    "MessageTypeError",
+    "MessageValueError",
+    "SerializationError",
+    "UnknownTypeError",
+    "dds_type_name",
+    "deserialize",
+    "get_type",
+    "msgdef",
+    "rosidl_enabled",
+    "serialize",
+    "type_hash",
+]
+
+_SER_ERRORS = (TypeError, ValueError, OverflowError, AttributeError, UnicodeEncodeError)
+_DES_ERRORS = (TypeError, ValueError, IndexError, UnicodeDecodeError, OverflowError)
+_MSGDEF_DELIMITER = "=" * 80 + "\n"
+
+
+def _registry() -> Any:
+    from fg_msgs_py import _index as index
+
+    return index
+
+
+def normalize_type_name(ros_type: str) -> str:
+    """Return the full ``pkg/msg/Name`` (or ``pkg/srv/Name``) form of a ROS type name.
+
+    Accepts ``pkg/msg/Name``, ``pkg/srv/Name`` and the short ``pkg/Name`` form. Raises
+    :class:`UnknownTypeError` for names fg_msgs_py does not provide.
+    """
+    if not isinstance(ros_type, str):
+        raise TypeError(f"ROS type name must be a str, got {type(ros_type).__name__}")
+    index = _registry()
+    parts = ros_type.strip().split("/")
+    if len(parts) == 3 and ros_type in index.TYPES:
+        return ros_type
+    if len(parts) == 2:
+        for iface in ("msg", "srv"):
+            full = f"{parts[0]}/{iface}/{parts[1]}"
+            if full in index.TYPES:
+                return full
+    raise UnknownTypeError(
+        f"unknown ROS type {ros_type!r}: fg_msgs_py provides {len(index.TYPES)} Jazzy types "
+        "(pkg/msg/Name or pkg/Name)"
+    )
+
+
+def get_type(ros_type: str) -> type:
+    """Return the class for a ROS type name (``sensor_msgs/msg/JointState`` or short form).
+
+    Under rosidl (see :func:`rosidl_enabled`) this is the real rosidl class.
+    """
+    full = normalize_type_name(ros_type)
+    pkg, iface, name = full.split("/")
+    if rosidl_enabled():
+        base, sep, part = name.rpartition("_")
+        if sep and part in ("Request", "Response", "Event") and iface == "srv":
+            srv = getattr(importlib.import_module(f"{pkg}.{iface}"), base)
+            return getattr(srv, part)
+        return getattr(importlib.import_module(f"{pkg}.{iface}"), name)
+    module, cls = _registry().TYPES[full]
+    return getattr(importlib.import_module(module), cls)
+
+
+def serialize(msg: Any) -> bytes:
+    """Return the CDR bytes (encapsulation header ``00 01 00 00`` + XCDR1 LE body) of ``msg``.
+
+    Raises :class:`MessageTypeError`/:class:`MessageValueError` naming the type and field when a
+    field holds an invalid value, :class:`SerializationError` otherwise.
+    """
+    cls = type(msg)
+    ser = getattr(cls, "_fg_ser", None)
+    if ser is None:
+        if hasattr(cls, "get_fields_and_field_types") and rosidl_enabled():
+            from rclpy.serialization import serialize_message
+
+            return bytes(serialize_message(msg))
+        raise SerializationError(f"{cls.__name__} is not a ROS message class")
+    b = bytearray(CDR_LE_HEADER)
+    try:
+        ser(b, msg)
+    except _SER_ERRORS as exc:
+        msg._fg_validate()
+        raise SerializationError(f"cannot serialize {cls.__ros_type__}: {exc}") from exc
+    return bytes(b)
+
+
+def deserialize(data: bytes | bytearray | memoryview, cls_or_type_name: type | str) -> Any:
+    """Decode CDR ``data`` (with its 4-byte encapsulation header) into a message.
+
+    ``cls_or_type_name`` is a message class or a ROS type name. Raises
+    :class:`DeserializationError` for truncated or malformed data or a non-little-endian
+    encapsulation.
+    """
+    cls = get_type(cls_or_type_name) if isinstance(cls_or_type_name, str) else cls_or_type_name
+    des = getattr(cls, "_fg_des", None)
+    tname = getattr(cls, "__ros_type__", getattr(cls, "__name__", repr(cls)))
+    if des is None:
+        if hasattr(cls, "get_fields_and_field_types") and rosidl_enabled():
+            from rclpy.serialization import deserialize_message
+
+            return deserialize_message(bytes(data), cls)
+        raise DeserializationError(f"{cls!r} is not a ROS message class")
+    try:
+        d = memoryview(data).cast("B")
+    except TypeError as exc:
+        raise DeserializationError(
+            f"CDR data must be bytes-like, got {type(data).__name__}"
+        ) from exc
+    if len(d) < 4:
+        raise DeserializationError(f"{tname}: {len(d)} bytes is too short for CDR")
+    if d[0] != 0 or d[1] not in (0, 1):
+        raise DeserializationError(
+            f"{tname}: unknown CDR encapsulation {bytes(d[:2]).hex()} "
+            "(expected 0001, plain CDR little endian)"
+        )
+    if d[1] == 0:
+        raise DeserializationError(f"{tname}: big-endian CDR (encapsulation 0000) is not supported")
+    try:
+        msg, end = des(d, 4)
+    except _DES_ERRORS as exc:
+        raise DeserializationError(f"{tname}: malformed CDR data: {exc}") from exc
+    if end > len(d):
+        raise DeserializationError(f"{tname}: CDR data truncated ({len(d)} bytes, need {end})")
+    return msg
+
+
+def msgdef(ros_type: str) -> str:
+    """Return the ``ros2msg`` schema text of ``ros_type`` as ``ros2 bag record`` writes it.
+
+    The type's own definition comes first; each dependency follows once, after a line of 80
+    ``=`` and a ``MSG: pkg/Name`` line, in the order rosbag2 uses (depth first, the
+    dependencies of each definition in sorted order). Comments of the original ``.msg`` files
+    are not reproduced.
+    """
+    full = normalize_type_name(ros_type)
+    index = _registry()
+    if full in index.SERVICES:
+        raise UnknownTypeError(f"{full} is a service; ask for {full}_Request or {full}_Response")
+    seen: set[str] = set()
+
+    def render(name: str) -> str:
+        text: str = index.TEXT[name]
+        for dep in sorted({f"{d.split('/')[0]}/{d.split('/')[2]}": d for d in index.DEPS[name]}):
+            full_dep = f"{dep.split('/')[0]}/msg/{dep.split('/')[1]}"
+            if full_dep in seen:
+                continue
+            seen.add(full_dep)
+            text += "\n" + _MSGDEF_DELIMITER + f"MSG: {dep}\n" + render(full_dep)
+        return text
+
+    return render(full)
+
+
+def type_hash(ros_type: str) -> str:
+    """Return the RIHS01 type hash (``RIHS01_<64 hex>``) Jazzy's rosidl computes for the type."""
+    from fg_msgs_py._runtime import type_hash as _type_hash
+
+    return _type_hash(normalize_type_name(ros_type))
+
+
+def dds_type_name(ros_type: str) -> str:
+    """Return the DDS type name, e.g. ``sensor_msgs::msg::dds_::JointState_``.
+
+    Services have no DDS type of their own; their ``_Request``/``_Response`` types do.
+    """
+    full = normalize_type_name(ros_type)
+    if full in _registry().SERVICES:
+        raise UnknownTypeError(
+            f"{full} is a service; its DDS types are those of {full}_Request and {full}_Response"
+        )
+    pkg, iface, name = full.split("/")
+    return f"{pkg}::{iface}::dds_::{name}_"

@@ -1,0 +1,67 @@
+"""Backend selection: real rosidl classes under ROS 2 (rclpy), else fg_msgs_py's own classes.
+
+:func:`rosidl_enabled` is true iff the environment variable ``FG_BACKEND`` is ``rclpy``, or it is
+unset/empty/``auto`` and ``import rclpy`` succeeds. Any other value (``dds``, ``inproc``, …)
+selects the pure-Python classes. The generated public modules (``fg_msgs_py.<pkg>.msg`` and
+``.srv``, and the package ``__init__`` re-exports) resolve each name through :func:`resolve`.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import sys
+from typing import Any
+
+_rclpy_importable: bool | None = None
+
+
+def _rclpy_available() -> bool:
+    global _rclpy_importable
+    if "rclpy" in sys.modules:
+        return sys.modules["rclpy"] is not None
+    if _rclpy_importable is None:
+        try:
+            importlib.import_module("rclpy")
+        except ImportError:
+            _rclpy_importable = False
+        else:
+            _rclpy_importable = True
+    return _rclpy_importable
+
+
+def reset_cache() -> None:
+    """Forget the cached result of the ``import rclpy`` probe (for tests)."""
+    global _rclpy_importable
+    _rclpy_importable = None
+
+
+def rosidl_enabled() -> bool:
+    """Return True if message names resolve to the real rosidl classes (see module doc)."""
+    backend = os.environ.get("FG_BACKEND", "").strip().lower()
+    if backend == "rclpy":
+        return True
+    if backend not in ("", "auto"):
+        return False
+    return _rclpy_available()
+
+
+def resolve(pkg: str, iface: str, name: str, names: list[str]) -> Any:
+    """Return the class ``name`` of ``<pkg>/<iface>`` for the active backend.
+
+    Raises AttributeError if ``name`` is not one of ``names`` (the types fg_msgs_py provides).
+    """
+    if name not in names:
+        raise AttributeError(f"module 'fg_msgs_py.{pkg}.{iface}' has no attribute {name!r}")
+    if rosidl_enabled():
+        try:
+            mod = importlib.import_module(f"{pkg}.{iface}")
+        except ImportError as exc:
+            raise ImportError(
+                f"rosidl backend selected (FG_BACKEND={os.environ.get('FG_BACKEND', 'auto')!r}) "
+                f"but the ROS 2 interface module {pkg}.{iface} cannot be imported; source the "
+                "ROS 2 setup or set FG_BACKEND to a pure-Python backend"
+            ) from exc
+        return getattr(mod, name)
+    mod = importlib.import_module(f"fg_msgs_py.{pkg}._{iface}")
+    return getattr(mod, name)
