@@ -22,6 +22,7 @@ from fg_nodes.core.control import (
     SingularJacobianError,
     VelocityLoopController,
     VelocityLoopParams,
+    params_from_sequencer,
     saturate,
 )
 
@@ -299,3 +300,31 @@ def test_nac_anti_windup_bounds_omega_des_when_saturated() -> None:
     # once the push is removed the command leaves saturation at once
     ctl.step(T, np.zeros(3), np.zeros(3), np.zeros(3), J, H)
     assert not ctl.any_saturated
+
+
+def test_params_from_sequencer_parameters() -> None:
+    base = {
+        "accommodation_matrix": [0.01, 0, 0, 0, 0.02, 0, 0, 0, 0.5],
+        "nominal_twist": [0.001, -0.002, 0.01],
+        "nominal_twist_multiple": 3,
+        "g_v": 126.0,
+        "b_des": 33.0,
+        "k_v": 400.0,
+        "k_des": [0.0, 0.0, 0.0],
+    }
+    acc = params_from_sequencer({**base, "controller": "accommodation"}, torque_limit=50.0)
+    assert isinstance(acc, AccommodationParams)
+    assert np.allclose(acc.nominal_twist, [0.003, -0.006, 0.03])
+    assert np.allclose(acc.accommodation_matrix, np.diag([0.01, 0.02, 0.5]))
+    assert np.allclose(acc.g_v, 126.0) and np.allclose(acc.torque_limit, 50.0)
+    nac = params_from_sequencer({**base, "controller": "nac"})
+    assert isinstance(nac, NACParams)
+    assert np.allclose(nac.b_des, 33.0) and np.allclose(nac.k_v, 400.0)
+    with pytest.raises(ControlError, match="controller"):
+        params_from_sequencer({**base, "controller": "pid"})
+    with pytest.raises(ControlError, match="nominal_twist_multiple"):
+        params_from_sequencer({**base, "controller": "nac", "nominal_twist_multiple": 7})
+    with pytest.raises(ControlError, match="b_des"):
+        params_from_sequencer(
+            {k: v for k, v in base.items() if k != "b_des"} | {"controller": "nac"}
+        )
