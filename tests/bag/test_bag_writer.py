@@ -201,10 +201,13 @@ def test_metadata_rewritten_while_recording(tmp_path: Path, payloads: ModuleType
     assert load_metadata(path).message_count == 0  # written at open
     payloads.add_topics(w)
     assert [t.name for t, _ in load_metadata(path).topics] == ["/fg/joint_states", "/fg/wrench"]
-    seen = []
+    seen, last_text = [], ""
     for topic, data, ns in payloads.stream(200):
         w.write(topic, data, ns)
-        seen.append(load_metadata(path).message_count)
+        text = (path / "metadata.yaml").read_text()
+        if text != last_text:
+            seen.append(load_metadata(path).message_count)
+            last_text = text
     # 2 ms steps, 50 ms flush period: a rewrite every 25 steps (50 messages)
     assert sorted(set(seen)) == [0, 51, 101, 151, 201, 251, 301, 351]
     assert not (path / "metadata.yaml.tmp").exists()

@@ -1,0 +1,195 @@
+"""Crash safety: a recorder killed mid-run leaves a bag that reindex makes whole.
+
+What is readable *before* recovery (asserted below): metadata.yaml, as of the
+last flush; ``BagReader(recover=True)`` and mcap's linear ``StreamReader``
+(which reads every record, then raises EndOfFile where the file stops).  Not
+readable before recovery: ``rosbags.rosbag2.Reader`` (it needs the closing
+magic), ``mcap.reader.make_reader(...).iter_messages`` (it needs the footer)
+and ``BagReader`` without ``recover`` (BagTruncatedError).
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import random
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+from types import ModuleType
+
+import pytest
+from mcap.exceptions import EndOfFile, McapError
+from mcap.reader import make_reader
+from mcap.records import Chunk, Message
+from mcap.stream_reader import StreamReader, breakup_chunk
+from rosbags.rosbag2 import Reader as RosbagsReader
+from rosbags.rosbag2.errors import ReaderError
+
+from fg_nodes.bag import BagReader, BagTruncatedError, BagWriter, reindex
+from fg_nodes.bag.metadata import load_metadata
+
+CHILD = Path(__file__).with_name("bag_payloads.py")
+
+
+def _start(bag: Path, flush_period_s: float, n: int, mode: str) -> subprocess.Popen[str]:
+    return subprocess.Popen(
+        [sys.executable, str(CHILD), str(bag), str(flush_period_s), str(n), mode],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+
+
+def _wait_for(proc: subprocess.Popen[str], word: str, at_least: int) -> int:
+    assert proc.stdout is not None
+    deadline = time.monotonic() + 60.0
+    while time.monotonic() < deadline:
+        line = proc.stdout.readline()
+        if not line:
+            err = proc.stderr.read() if proc.stderr else ""
+            raise AssertionError(f"writer process ended early: {err}")
+        key, _, value = line.partition(" ")
+        if key == word and int(value) >= at_least:
+            return int(value)
+    raise AssertionError("writer process did not report in time")
+
+
+def _kill(proc: subprocess.Popen[str]) -> None:
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait(timeout=30)
+    assert proc.returncode == -signal.SIGKILL
+    for stream in (proc.stdout, proc.stderr):
+        if stream is not None:
+            stream.close()
+
+
+def _check_recovered(bag: Path, payloads: ModuleType, n: int) -> None:
+    """After reindex: every reader sees exactly the first n expected messages."""
+    expected = payloads.stream(n // 2 + 1)[:n]
+    with RosbagsReader(bag) as r:
+        got = [(c.topic, bytes(d), t) for c, t, d in r.messages()]
+        assert r.message_count == n
+    assert got == expected
+    with open(bag / "bag_0.mcap", "rb") as fh:
+        reader = make_reader(fh, validate_crcs=True)
+        assert [(c.topic, m.data, m.log_time) for _s, c, m in reader.iter_messages()] == expected
+        meta = list(reader.iter_metadata())
+    assert meta[-1].name == "rosbag2"
+    info = BagReader(bag).info()
+    assert info.message_count == n and not info.recovered
+    assert load_metadata(bag).message_count == n
+
+
+def test_sigkill_then_reindex(tmp_path: Path, payloads: ModuleType) -> None:
+    bag = tmp_path / "bag"
+    proc = _start(bag, 0.01, 1005, "hold")  # flush every 10 ms of log time = 10 messages
+    try:
+        assert _wait_for(proc, "READY", 1005) == 1005
+    finally:
+        _kill(proc)
+
+    # before recovery
+    flushed = load_metadata(bag).message_count
+    with pytest.raises(BagTruncatedError, match="truncated"):
+        BagReader(bag)
+    with pytest.raises(ReaderError), RosbagsReader(bag) as r:
+        list(r.messages())
+    with open(bag / "bag_0.mcap", "rb") as fh, pytest.raises(McapError):
+        list(make_reader(fh).iter_messages())
+    linear = 0
+    with open(bag / "bag_0.mcap", "rb") as fh, pytest.raises(EndOfFile):
+        for rec in StreamReader(fh).records:
+            linear += isinstance(rec, Message)
+    recovered = [(m.topic, m.data, m.log_time_ns) for m in BagReader(bag, recover=True)]
+    n = len(recovered)
+    assert recovered == payloads.stream(n // 2 + 1)[:n]
+    assert linear == n
+    assert flushed <= n <= 1005
+    assert 1005 - n <= 11  # at most the last flush period (10 messages) is lost
+
+    result = reindex(bag)
+    assert result.rebuilt_files == (bag / "bag_0.mcap",)
+    assert result.metadata.message_count == n
+    assert "without a footer" in result.problems[0]
+    _check_recovered(bag, payloads, n)
+    # a second reindex finds the bag whole and changes nothing
+    before = (bag / "bag_0.mcap").read_bytes()
+    again = reindex(bag)
+    assert again.rebuilt_files == () and again.metadata.message_count == n
+    assert (bag / "bag_0.mcap").read_bytes() == before
+
+
+def test_sigkill_at_an_arbitrary_moment(tmp_path: Path, payloads: ModuleType) -> None:
+    bag = tmp_path / "bag"
+    proc = _start(bag, 0.004, 1, "run")
+    try:
+        seen = _wait_for(proc, "WROTE", 3000)
+    finally:
+        _kill(proc)
+    result = reindex(bag)
+    n = result.metadata.message_count
+    assert n >= seen - 5  # flushed every 4 ms = 4 messages; the child may have gone on
+    _check_recovered(bag, payloads, n)
+
+
+def _messages_before(raw: bytes, cut: int) -> int:
+    """Messages of the chunks that end at or before byte ``cut`` of a complete file."""
+    reader = make_reader(io.BytesIO(raw))
+    summary = reader.get_summary()
+    assert summary is not None
+    count = 0
+    for ci in summary.chunk_indexes:
+        if ci.chunk_start_offset + ci.chunk_length <= cut:
+            fh = io.BytesIO(raw)
+            fh.seek(ci.chunk_start_offset)
+            chunk = next(r for r in StreamReader(fh, skip_magic=True, emit_chunks=True).records)
+            assert isinstance(chunk, Chunk)
+            count += sum(isinstance(r, Message) for r in breakup_chunk(chunk))
+    return count
+
+
+def test_truncation_anywhere_recovers_every_whole_chunk(
+    tmp_path: Path, payloads: ModuleType
+) -> None:
+    src = tmp_path / "src" / "bag"
+    src.parent.mkdir()
+    msgs = payloads.stream(150)
+    with BagWriter(src, chunk_size=3000, compression="lz4") as w:
+        payloads.add_topics(w)
+        for topic, data, ns in msgs:
+            w.write(topic, data, ns)
+    raw = (src / "bag_0.mcap").read_bytes()
+    rng = random.Random(20261214)
+    cuts = [*sorted(rng.randrange(16, len(raw) - 1) for _ in range(12)), len(raw) - 30]
+    for k, cut in enumerate(cuts):
+        bag = tmp_path / f"cut{k}" / "bag"
+        shutil.copytree(src, bag)
+        (bag / "bag_0.mcap").write_bytes(raw[:cut])
+        n = reindex(bag).metadata.message_count
+        assert n == _messages_before(raw, cut), f"cut at byte {cut}"
+        assert [(m.topic, m.data, m.log_time_ns) for m in BagReader(bag)] == msgs[:n]
+    # a cut inside the summary section keeps every message
+    assert n == len(msgs)
+
+
+def test_reindex_without_metadata_yaml(tmp_path: Path, payloads: ModuleType) -> None:
+    bag = tmp_path / "bag"
+    msgs = payloads.stream(30)
+    with BagWriter(bag, custom_data={"run": "7"}) as w:
+        payloads.add_topics(w)
+        for topic, data, ns in msgs:
+            w.write(topic, data, ns)
+    original = load_metadata(bag)
+    (bag / "metadata.yaml").unlink()
+    raw = (bag / "bag_0.mcap").read_bytes()
+    (bag / "bag_0.mcap").write_bytes(raw[: len(raw) - 100])  # lose footer and summary
+    result = reindex(bag)
+    rebuilt = result.metadata
+    assert rebuilt.message_count == 60
+    assert rebuilt.topics == original.topics  # QoS, hash, type from the MCAP channels
+    assert rebuilt.ros_distro == "jazzy" and rebuilt.custom_data == {"run": "7"}
+    assert [m.data for m in BagReader(bag)] == [d for _t, d, _n in msgs]
