@@ -20,6 +20,7 @@ from fg_nodes.core.control import (
     NACController,
     NACParams,
 )
+from fg_nodes.core.observer import ObserverParams, VelocityObserver, quantize_encoder
 
 T = 1e-3  # servo period, s
 SUBSTEPS = 20
@@ -196,3 +197,32 @@ def test_breakaway_force_under_slow_push() -> None:
     assert f_open == pytest.approx(f_s, abs=0.01)
     assert f_acc == pytest.approx(f_s / (1.0 + gain * g_a), rel=0.1)
     assert f_nac < f_acc
+
+
+def test_equilibria_hold_with_observed_velocity_from_a_quantized_encoder() -> None:
+    """The loops run on the observer's velocity estimate from a 1 µm encoder and the
+    motor command; the equilibrium forces still land on eq. (55) and (58)."""
+    counts = round(2 * np.pi / 1e-6)  # one count per µm of travel
+    for kind, gain in (("accommodation", 126.0), ("nac", 33.0)):
+        plant = MassWithFriction()
+        obs = VelocityObserver(ObserverParams.create([MASS], 150.0))
+        if kind == "accommodation":
+            acc = AccommodationController(AccommodationParams.create([[G_A]], [V0], gain))
+        else:
+            nac = NACController(NACParams.create([[G_A]], [V0], gain, 500.0))
+        f_prev = 0.0
+        forces = []
+        for _ in range(2000):
+            f_e = plant.wall_force()
+            _, v_hat = obs.step(T, quantize_encoder([plant.x], counts), [f_prev])
+            if kind == "accommodation":
+                f_m = float(acc.step(T, [plant.x], v_hat, [f_e], [[1.0]])[0])
+            else:
+                f_m = float(nac.step(T, [plant.x], v_hat, [f_e], [[1.0]], [[MASS]])[0])
+            forces.append(f_e)
+            # like the servo board, the observer knows only the motor command; the
+            # contact force enters as its disturbance state
+            f_prev = f_m
+            plant.advance(f_m, 0.0, T)
+        expected = -gain * V0 / (1.0 + gain * G_A)
+        assert np.mean(forces[-300:]) == pytest.approx(expected, rel=0.01), kind
