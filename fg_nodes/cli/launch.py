@@ -1,0 +1,75 @@
+"""``fg launch <graph> [name:=value ...]``: start a graph of nodes composed in one process.
+
+The graphs are those of ``fg_nodes.graphs`` (the Jazzy launch files read the
+same specs). Runs until Ctrl-C, until ``--duration`` seconds have passed, or
+with ``--until-idle`` until no callback is pending and no timer is due (a
+lock-step graph that has finished).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+from fg_nodes.graphs import GRAPHS, get_graph
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="fg launch",
+        description=__doc__.splitlines()[0],
+        epilog="graphs: " + ", ".join(sorted(GRAPHS)),
+    )
+    p.add_argument("graph", help="graph name (or <name>.launch.py)")
+    p.add_argument("launch_args", nargs="*", metavar="name:=value", help="launch arguments")
+    p.add_argument("--backend", default="inproc", help="middleware backend (default inproc)")
+    p.add_argument("--duration", type=float, default=None, help="stop after this many wall seconds")
+    p.add_argument("--until-idle", action="store_true", help="stop when nothing is left to run")
+    p.add_argument(
+        "--shuffle-seed", type=int, default=None, help="run callbacks in a seeded random order"
+    )
+    return p
+
+
+def parse_launch_args(items: list[str]) -> dict[str, str]:
+    """``name:=value`` strings to a dict; ValueError names a malformed one."""
+    out = {}
+    for it in items:
+        if ":=" not in it:
+            raise ValueError(f"launch argument {it!r} is not name:=value")
+        k, v = it.split(":=", 1)
+        out[k] = v
+    return out
+
+
+def main(argv: list[str]) -> int:
+    """Run ``fg launch``; returns the exit status."""
+    args = _parser().parse_args(argv)
+    try:
+        graph = get_graph(args.graph, parse_launch_args(args.launch_args))
+    except (KeyError, ValueError) as exc:
+        print(f"fg launch: {exc.args[0] if exc.args else exc}", file=sys.stderr)
+        return 2
+    from fg_nodes.runtime.compose import build_nodes
+    from fg_nodes.runtime.context import create_context
+    from fg_nodes.runtime.executors import SingleThreadedExecutor
+
+    kwargs = {"shuffle_seed": args.shuffle_seed} if args.shuffle_seed is not None else {}
+    ctx = create_context([], backend=args.backend, **kwargs)
+    executor = SingleThreadedExecutor(context=ctx)
+    try:
+        for node in build_nodes(graph.nodes, ctx):
+            executor.add_node(node)
+        if args.until_idle:
+            executor.spin_until_idle()
+        elif args.duration is not None:
+            end = time.monotonic() + args.duration
+            executor.spin_until(lambda: time.monotonic() >= end)
+        else:
+            executor.spin()
+    except KeyboardInterrupt:
+        pass
+    finally:
+        ctx.shutdown()
+    return 0

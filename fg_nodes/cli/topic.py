@@ -1,0 +1,67 @@
+"""``fg topic list|echo|hz``: the topics of the graph, like ``ros2 topic``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from typing import Any
+
+from fg_nodes.cli._graph import add_backend_option, cli_node
+
+
+def main(argv: list[str]) -> int:
+    """Run ``fg topic``; returns the exit status."""
+    p = argparse.ArgumentParser(prog="fg topic", description="Topics of the graph.")
+    add_backend_option(p)
+    p.add_argument("--wait", type=float, default=1.0, help="seconds to wait for discovery")
+    sub = p.add_subparsers(dest="cmd", required=True)
+    s = sub.add_parser("list", help="every topic")
+    s.add_argument("-t", "--show-types", action="store_true")
+    s = sub.add_parser("echo", help="print messages of a topic")
+    s.add_argument("topic")
+    s.add_argument("-n", "--count", type=int, default=None, help="stop after this many messages")
+    s.add_argument("--once", action="store_true", help="print one message and stop")
+    s.add_argument("--timeout", type=float, default=None, help="stop after this many seconds")
+    s = sub.add_parser("hz", help="message rate of a topic")
+    s.add_argument("topic")
+    s.add_argument("--window", type=float, default=2.0, help="measurement time in seconds")
+    args = p.parse_args(argv)
+    with cli_node("topic", args.backend) as node:
+        node.context.wait_until(lambda: bool(node.get_topic_names_and_types()), args.wait)
+        topics = dict(node.get_topic_names_and_types())
+        if args.cmd == "list":
+            for name in sorted(topics):
+                print(f"{name} [{', '.join(topics[name])}]" if args.show_types else name)
+            return 0
+        if args.topic not in topics:
+            print(f"fg topic: topic {args.topic} not found", file=sys.stderr)
+            return 1
+        import fg_msgs_py
+
+        msg_type = fg_msgs_py.get_type(topics[args.topic][0])
+        received: list[tuple[float, Any]] = []
+        node.create_subscription(
+            msg_type, args.topic, lambda m: received.append((time.monotonic(), m)), 100
+        )
+        if args.cmd == "echo":
+            limit = 1 if args.once else args.count
+            shown = 0
+
+            def done() -> bool:
+                nonlocal shown
+                while shown < len(received):
+                    print(f"{received[shown][1]}\n---")
+                    shown += 1
+                return limit is not None and shown >= limit
+
+            node.context.wait_until(done, args.timeout)
+            return 0
+        node.context.wait_until(lambda: False, args.window)
+        if len(received) < 2:
+            print("no new messages")
+            return 1
+        span = received[-1][0] - received[0][0]
+        rate = (len(received) - 1) / span if span > 0 else float("inf")
+        print(f"average rate: {rate:.3f}\n\twindow: {len(received)}")
+        return 0

@@ -1,0 +1,27 @@
+"""The node executables of fg_nodes: what ``ros2 run fg_nodes <name>`` and ``fg run <name>`` start.
+
+Each entry names the ``main(args)`` entry point and the node class (for
+composing several nodes in one process). This module imports nothing, so
+``setup.py`` can read it without the package's dependencies.
+"""
+
+from __future__ import annotations
+
+#: executable name -> (entry point "module:function", node class "module:Class")
+EXECUTABLES: dict[str, tuple[str, str]] = {
+    "talker": ("fg_nodes.examples.talker:main", "fg_nodes.examples.talker:Talker"),
+    "listener": ("fg_nodes.examples.listener:main", "fg_nodes.examples.listener:Listener"),
+    "toy_plant": (
+        "fg_nodes.examples.toy_lockstep:main_plant",
+        "fg_nodes.examples.toy_lockstep:ToyPlant",
+    ),
+    "toy_controller": (
+        "fg_nodes.examples.toy_lockstep:main_controller",
+        "fg_nodes.examples.toy_lockstep:ToyController",
+    ),
+}
+
+
+def console_scripts() -> list[str]:
+    """``name = module:function`` lines for setuptools' console_scripts."""
+    return [f"{name} = {entry}" for name, (entry, _cls) in sorted(EXECUTABLES.items())]

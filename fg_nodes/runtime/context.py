@@ -1,0 +1,287 @@
+"""Contexts: one per middleware session, holding the ROS arguments and the work queue.
+
+A context owns the transport (how messages, requests and replies travel) and
+a queue of ready work items that an executor runs one at a time on its
+thread. Transports that receive on other threads (DDS listeners) put items on
+the same queue, so callbacks always run on the executor thread, in order.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import importlib
+import random
+import threading
+import time
+from abc import ABC, abstractmethod
+from collections import deque
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, Any
+
+from fg_nodes.runtime.args import parse_ros_args
+
+if TYPE_CHECKING:
+    from fg_nodes.runtime.node import Client, Node, Service, Subscription, Timer
+    from fg_nodes.runtime.qos import QoSProfile
+
+WorkItem = tuple[int, "Node", Any, Callable[[], None]]
+
+
+class Context(ABC):
+    """Base of the inproc and dds contexts: node registry, ROS args, the work queue.
+
+    Work items are ``(seq, node, entity, fn)``; ``entity`` groups items that must
+    run in order (one subscription's messages). With ``shuffle_seed`` set the
+    executor picks among the entities' oldest items at random: a test of
+    independence from callback order.
+    """
+
+    backend_name = "base"
+
+    def __init__(
+        self, args: Sequence[str] | None = None, *, shuffle_seed: int | None = None
+    ) -> None:
+        self.ros_args, self.unparsed_args = parse_ros_args(list(args or []))
+        self._ok = True
+        self._nodes: list[Node] = []
+        self._queue: deque[WorkItem] = deque()
+        self._cv = threading.Condition()
+        self._seq = 0
+        self._rng = random.Random(shuffle_seed) if shuffle_seed is not None else None
+        self._shutdown_callbacks: list[Callable[[], None]] = []
+        if self.ros_args.default_log_level:
+            from fg_nodes.runtime.logging import set_default_level
+
+            set_default_level(self.ros_args.default_log_level)
+
+    # -- lifecycle ----------------------------------------------------------------
+    def ok(self) -> bool:
+        """True until shut down."""
+        return self._ok
+
+    def shutdown(self) -> None:
+        """Stop the context: destroy its nodes and wake any waiting executor."""
+        if not self._ok:
+            return
+        for node in list(self._nodes):
+            node.destroy_node()
+        self._ok = False
+        for cb in self._shutdown_callbacks:
+            cb()
+        with self._cv:
+            self._cv.notify_all()
+
+    def on_shutdown(self, callback: Callable[[], None]) -> None:
+        """Run ``callback()`` when the context shuts down."""
+        self._shutdown_callbacks.append(callback)
+
+    def register_node(self, node: Node) -> None:
+        """Add a node to the graph."""
+        fqn = node.get_fully_qualified_name()
+        if any(n.get_fully_qualified_name() == fqn for n in self._nodes):
+            node.get_logger().warning(f"a node named {fqn} already exists in this context")
+        self._nodes.append(node)
+
+    def unregister_node(self, node: Node) -> None:
+        """Remove a node from the graph."""
+        if node in self._nodes:
+            self._nodes.remove(node)
+
+    @property
+    def nodes(self) -> list[Node]:
+        """Nodes created in this context."""
+        return list(self._nodes)
+
+    # -- work queue ----------------------------------------------------------------
+    def post(self, node: Node, entity: Any, fn: Callable[[], None]) -> None:
+        """Queue ``fn`` to run on the executor thread for ``node`` (thread safe)."""
+        with self._cv:
+            self._seq += 1
+            self._queue.append((self._seq, node, entity, fn))
+            self._cv.notify()
+
+    def take(self, nodes: set[Node]) -> Callable[[], None] | None:
+        """Remove and return the next work item for one of ``nodes`` (None if none is ready)."""
+        with self._cv:
+            if not self._queue:
+                return None
+            if self._rng is None:
+                for i, item in enumerate(self._queue):
+                    if item[1] in nodes:
+                        del self._queue[i]
+                        return item[3]
+                return None
+            heads: dict[int, int] = {}
+            for i, item in enumerate(self._queue):
+                if item[1] in nodes and id(item[2]) not in heads:
+                    heads[id(item[2])] = i
+            if not heads:
+                return None
+            i = self._rng.choice(sorted(heads.values()))
+            item = self._queue[i]
+            del self._queue[i]
+            return item[3]
+
+    def has_work(self, nodes: set[Node]) -> bool:
+        """True if an item for one of ``nodes`` is queued."""
+        with self._cv:
+            return any(item[1] in nodes for item in self._queue)
+
+    def wait_for_work(self, timeout_s: float) -> None:
+        """Block up to ``timeout_s`` for new work (returns at once if some is queued)."""
+        if timeout_s <= 0:
+            return
+        with self._cv:
+            if self._queue or not self._ok:
+                return
+            self._cv.wait(timeout_s)
+
+    def wait_until(self, predicate: Callable[[], bool], timeout_sec: float | None) -> bool:
+        """Run this context's work until ``predicate()`` is true or the timeout passes."""
+        from fg_nodes.runtime.executors import SingleThreadedExecutor
+
+        ex = SingleThreadedExecutor(context=self)
+        for n in self._nodes:
+            ex.add_node(n)
+        deadline = None if timeout_sec is None else time.monotonic() + timeout_sec
+        while self._ok:
+            if predicate():
+                return True
+            remaining = None if deadline is None else deadline - time.monotonic()
+            if remaining is not None and remaining <= 0:
+                return bool(predicate())
+            ex.spin_once(timeout_sec=0.01 if remaining is None else min(0.01, remaining))
+        return bool(predicate())
+
+    # -- timers and sim time -------------------------------------------------------
+    def notify_timer(self, timer: Timer) -> None:  # noqa: B027 - optional hook
+        """A timer was created (executors look at node timers themselves)."""
+
+    def notify_clock(self, node: Node) -> None:  # noqa: B027 - optional hook
+        """A node's sim clock advanced (sim-time timers may now be ready)."""
+
+    # -- transport: implemented by backends ----------------------------------------
+    @abstractmethod
+    def create_publisher_handle(
+        self, node: Node, topic: str, msg_type: type, qos: QoSProfile
+    ) -> Any:
+        """Return an object with ``publish(msg)``, ``subscription_count()``, ``destroy()``."""
+
+    @abstractmethod
+    def create_subscription_handle(self, node: Node, sub: Subscription) -> Any:
+        """Return an object with ``publisher_count()``, ``destroy()``; deliver via ``post``."""
+
+    @abstractmethod
+    def create_service_handle(self, node: Node, srv: Service) -> Any:
+        """Return an object with ``destroy()``; run requests via ``post``."""
+
+    @abstractmethod
+    def create_client_handle(self, node: Node, cli: Client) -> Any:
+        """Return a handle: ``send(request, future)``, ``service_is_ready()``, ``destroy()``.
+
+        Replies complete the future through ``post``.
+        """
+
+    @abstractmethod
+    def topic_names_and_types(self) -> list[tuple[str, list[str]]]:
+        """Every topic with its ROS type names."""
+
+    @abstractmethod
+    def node_names_and_namespaces(self) -> list[tuple[str, str]]:
+        """Every node in the graph."""
+
+    @abstractmethod
+    def count_publishers(self, topic: str) -> int:
+        """Publishers on ``topic``."""
+
+    @abstractmethod
+    def count_subscribers(self, topic: str) -> int:
+        """Subscribers on ``topic``."""
+
+    def service_names_and_types(self) -> list[tuple[str, list[str]]]:
+        """Every service with its ROS type names."""
+        return []
+
+
+# -- backend registry and the default context -------------------------------------
+
+_BACKENDS: dict[str, Callable[..., Context]] = {}
+_default: Context | None = None
+
+
+def register_backend(name: str, factory: Callable[..., Context]) -> None:
+    """Make a context factory available as ``init(backend=name)``."""
+    _BACKENDS[name] = factory
+
+
+def available_backends() -> list[str]:
+    """Names accepted by ``init(backend=...)``."""
+    _load_builtin_backends()
+    return sorted(_BACKENDS)
+
+
+def _load_builtin_backends() -> None:
+    if "inproc" not in _BACKENDS:
+        from fg_nodes.runtime import inproc  # noqa: F401  (registers itself)
+    if "dds" not in _BACKENDS:
+        with contextlib.suppress(ImportError):
+            importlib.import_module("fg_nodes.runtime.dds")
+
+
+def create_context(
+    args: Sequence[str] | None = None, *, backend: str | None = None, **kwargs: Any
+) -> Context:
+    """Create a context of the named backend (default: ``$FG_BACKEND`` or ``inproc``)."""
+    import os
+
+    _load_builtin_backends()
+    name = backend or os.environ.get("FG_BACKEND", "") or "inproc"
+    if name in ("auto", "rclpy"):
+        name = "inproc"
+    if name not in _BACKENDS:
+        raise ValueError(
+            f"unknown runtime backend {name!r}; available: {', '.join(sorted(_BACKENDS))}"
+        )
+    return _BACKENDS[name](args, **kwargs)
+
+
+def init(
+    *,
+    args: Sequence[str] | None = None,
+    context: Context | None = None,
+    backend: str | None = None,
+    **kwargs: Any,
+) -> Context:
+    """``rclpy.init``: create (or install) the default context."""
+    global _default
+    if context is not None:
+        _default = context
+        return context
+    if _default is not None and _default.ok():
+        raise RuntimeError("init() called twice without shutdown()")
+    _default = create_context(args, backend=backend, **kwargs)
+    return _default
+
+
+def get_default_context() -> Context:
+    """The context made by ``init()``; raises if there is none."""
+    if _default is None:
+        raise RuntimeError("no context: call fg_nodes.runtime.init() first")
+    return _default
+
+
+def shutdown(*, context: Context | None = None) -> None:
+    """``rclpy.shutdown``."""
+    global _default
+    ctx = context or _default
+    if ctx is None:
+        raise RuntimeError("shutdown() without init()")
+    ctx.shutdown()
+    if ctx is _default:
+        _default = None
+
+
+def ok(*, context: Context | None = None) -> bool:
+    """``rclpy.ok``."""
+    ctx = context or _default
+    return ctx is not None and ctx.ok()

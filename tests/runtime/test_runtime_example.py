@@ -1,0 +1,119 @@
+"""The two-node example in one process: live tuning with ``fg param`` via parameter services."""
+
+from __future__ import annotations
+
+import ast
+import inspect
+from collections.abc import Iterator
+
+import pytest
+
+import fg_nodes.examples.listener as listener_mod
+import fg_nodes.examples.talker as talker_mod
+from fg_nodes.cli import main as fg_main
+from fg_nodes.examples.listener import Listener
+from fg_nodes.examples.talker import Talker
+from fg_nodes.runtime import context as ctxmod
+from fg_nodes.runtime.executors import SingleThreadedExecutor
+
+
+@pytest.fixture
+def graph() -> Iterator[tuple[Talker, Listener, SingleThreadedExecutor]]:
+    ctx = ctxmod.init(backend="inproc")
+    talker = Talker(cli_args=["--ros-args", "-p", "period:=0.01"])
+    listener = Listener()
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(talker)
+    ex.add_node(listener)
+    yield talker, listener, ex
+    ctxmod.shutdown()
+
+
+def test_fg_param_changes_the_running_talker(
+    graph: tuple[Talker, Listener, SingleThreadedExecutor], capsys: pytest.CaptureFixture[str]
+) -> None:
+    _talker, listener, ex = graph
+    assert ex.spin_until(lambda: len(listener.heard) >= 2, timeout_sec=5)
+    assert listener.heard[0] == "hello 1"
+    assert fg_main(["param", "set", "/talker", "message", "tuned"]) == 0
+    assert "Set parameter successful" in capsys.readouterr().out
+    n = len(listener.heard)
+    assert ex.spin_until(lambda: len(listener.heard) >= n + 2, timeout_sec=5)
+    assert listener.heard[-1].startswith("tuned ")
+
+    # a rejected value prints the node's reason and changes nothing
+    assert fg_main(["param", "set", "/talker", "message", "'  '"]) == 1
+    assert "message must not be empty" in capsys.readouterr().err
+    assert fg_main(["param", "set", "/talker", "period", "1"]) == 1
+    assert "Wrong parameter type" in capsys.readouterr().err
+    assert fg_main(["param", "get", "/talker", "message"]) == 0
+    assert capsys.readouterr().out.strip() == "String value is: tuned"
+
+    assert fg_main(["param", "list"]) == 0
+    out = capsys.readouterr().out
+    assert "/talker:\n  message\n  period\n  use_sim_time" in out and "/listener:" in out
+    assert fg_main(["param", "--timeout", "0.1", "get", "/nobody", "x"]) == 1
+    assert "Node not found" in capsys.readouterr().err
+
+
+def test_fg_param_dump_and_load(
+    graph: tuple[Talker, Listener, SingleThreadedExecutor],
+    capsys: pytest.CaptureFixture[str],
+    tmp_path: object,
+) -> None:
+    from pathlib import Path
+
+    out = Path(str(tmp_path)) / "talker.yaml"
+    assert fg_main(["param", "dump", "/talker", "-o", str(out)]) == 0
+    text = out.read_text()
+    assert "/talker:" in text and "ros__parameters:" in text and "period: 0.01" in text
+    out.write_text(text.replace("message: hello", "message: loaded"))
+    assert fg_main(["param", "load", "/talker", str(out)]) == 0
+    talker = graph[0]
+    assert talker.get_parameter("message").value == "loaded"
+
+
+@pytest.mark.parametrize("module", [talker_mod, listener_mod])
+def test_node_files_have_no_backend_checks(module: object) -> None:
+    """The same node file runs under rclpy: it imports only the seam and message modules."""
+    tree = ast.parse(inspect.getsource(module))  # type: ignore[arg-type]
+    imported = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.module:
+            imported.add(node.module)
+        elif isinstance(node, ast.Import):
+            imported.update(a.name for a in node.names)
+    allowed_prefixes = (
+        "fg_nodes.runtime",
+        "fg_msgs_py",
+        "__future__",
+        "typing",
+        "math",
+        "collections",
+    )
+    assert all(m.startswith(allowed_prefixes) for m in imported), imported
+    src = inspect.getsource(module)  # type: ignore[arg-type]
+    for word in ("inproc", "rclpy", "backend", "cyclonedds"):
+        assert word not in src
+
+
+def test_fg_help_and_every_verb_help(capsys: pytest.CaptureFixture[str]) -> None:
+    from fg_nodes.cli import VERBS
+
+    assert fg_main(["--help"]) == 0
+    text = capsys.readouterr().out
+    for verb in VERBS:
+        assert verb in text
+    for verb in ("run", "launch", "param", "topic", "node"):
+        with pytest.raises(SystemExit) as exc:
+            rc = fg_main([verb, "--help"])
+            raise SystemExit(rc)
+        assert exc.value.code == 0
+        assert "usage" in capsys.readouterr().out.lower()
+    assert fg_main(["nonsense"]) == 2
+
+
+def test_fg_launch_toy_graph_until_idle(capsys: pytest.CaptureFixture[str]) -> None:
+    assert fg_main(["launch", "toy_lockstep", "ticks:=50", "--until-idle"]) == 0
+    assert fg_main(["launch", "nope"]) == 2
+    assert "available" in capsys.readouterr().err

@@ -1,0 +1,156 @@
+"""Lock-step executor: a toy plant and controller on two rates, independent of callback order."""
+
+from __future__ import annotations
+
+import struct
+
+import pytest
+
+from fg_msgs_py.sensor_msgs.msg import JointState
+from fg_nodes.examples.toy_lockstep import ToyController, ToyPlant
+from fg_nodes.runtime.context import create_context
+from fg_nodes.runtime.executors import SingleThreadedExecutor
+from fg_nodes.runtime.lockstep import LockStep, LockStepError, TickInput
+from fg_nodes.runtime.qos import qos_profile_lockstep
+
+
+def run_toy(shuffle_seed: int | None = None, ticks: int = 300, ctrl_period: int = 5) -> list[bytes]:
+    """Run the toy graph; return the plant's published states as packed float64 bytes."""
+    ctx = create_context([], shuffle_seed=shuffle_seed)
+    plant = ToyPlant(
+        context=ctx,
+        cli_args=[
+            "--ros-args",
+            "-p",
+            f"ticks:={ticks}",
+            "-p",
+            f"controller_period_ticks:={ctrl_period}",
+        ],
+    )
+    ctrl = ToyController(context=ctx, cli_args=["--ros-args", "-p", f"period_ticks:={ctrl_period}"])
+    trace: list[bytes] = []
+    probe = ctx.nodes[0].create_subscription(
+        JointState,
+        "/toy/state",
+        lambda m: trace.append(
+            struct.pack(
+                "<qdd",
+                m.header.stamp.sec * 10**9 + m.header.stamp.nanosec,
+                m.position[0],
+                m.velocity[0],
+            )
+        ),
+        qos_profile_lockstep,
+    )
+    assert probe is not None
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(plant)
+    ex.add_node(ctrl)
+    ex.spin_until_idle()
+    assert plant.done
+    ctx.shutdown()
+    return trace
+
+
+def reference(ticks: int = 300, ctrl_period: int = 5) -> list[tuple[float, float]]:
+    """The same dynamics as a plain loop.
+
+    The force of controller tick j acts on plant ticks j+1 .. j+P.
+    """
+    m, c, kp, kd, sp, dt = 2.0, 0.5, 40.0, 6.0, 0.1, 0.001
+    x = v = 0.0
+    f = 0.0
+    out = [(x, v)]
+    for k in range(1, ticks + 1):
+        if (k - 1) % ctrl_period == 0:
+            xs, vs = out[k - 1]
+            f = kp * (sp - xs) - kd * vs
+        v += dt * (f - c * v) / m
+        x += dt * v
+        out.append((x, v))
+    return out
+
+
+def test_toy_graph_matches_plain_loop() -> None:
+    trace = run_toy()
+    ref = reference()
+    assert len(trace) == len(ref) == 301
+    for k, (b, (x, v)) in enumerate(zip(trace, ref, strict=True)):
+        t, xp, vp = struct.unpack("<qdd", b)
+        assert t == k * 1_000_000
+        assert (xp, vp) == (x, v), f"tick {k}"
+    # the controller really drives the mass towards the setpoint
+    assert abs(ref[-1][0] - 0.1) < abs(ref[0][0] - 0.1)
+
+
+def test_bit_identical_over_20_runs() -> None:
+    first = run_toy()
+    for _ in range(19):
+        assert run_toy() == first
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_bit_identical_under_random_callback_order(seed: int) -> None:
+    assert run_toy(shuffle_seed=seed) == run_toy()
+
+
+def test_shuffled_order_really_differs() -> None:
+    """The randomized executor does reorder callbacks (else the test above proves nothing)."""
+    orders = []
+    for seed in (None, 1, 2):
+        ctx = create_context([], shuffle_seed=seed)
+        seen: list[str] = []
+        a = ctx_node(ctx, "a")
+        for topic in ("t1", "t2", "t3"):
+            a.create_subscription(
+                JointState, topic, lambda m, topic=topic, seen=seen: seen.append(topic), 10
+            )
+        pubs = [a.create_publisher(JointState, t, 10) for t in ("t1", "t2", "t3")]
+        for _ in range(5):
+            for p in pubs:
+                p.publish(JointState())
+        ex = SingleThreadedExecutor(context=ctx)
+        ex.add_node(a)
+        ex.spin_until_idle()
+        orders.append(seen)
+        ctx.shutdown()
+    assert orders[0] == ["t1", "t2", "t3"] * 5
+    assert orders[1] != orders[0] or orders[2] != orders[0]
+    assert all(sorted(o) == sorted(orders[0]) for o in orders)
+
+
+def ctx_node(ctx: object, name: str):  # type: ignore[no-untyped-def]
+    from fg_nodes.runtime.node import Node
+
+    return Node(name, context=ctx)  # type: ignore[arg-type]
+
+
+def test_required_tick_arithmetic() -> None:
+    inp = TickInput("x", "/x", JointState, lag=1, source_period=5)
+    assert inp.required_tick(0) is None
+    assert [inp.required_tick(k) for k in (1, 5, 6, 10, 11)] == [0, 0, 5, 5, 10]
+    with pytest.raises(LockStepError):
+        TickInput("x", "/x", JointState, lag=-1)
+
+
+def test_off_grid_stamp_is_rejected() -> None:
+    ctx = create_context([])
+    node = ctx_node(ctx, "n")
+    fired: list[int] = []
+    sync = LockStep(
+        node,
+        base_period_ns=1_000_000,
+        inputs=[TickInput("s", "/s", JointState)],
+        on_tick=lambda k, t, i: fired.append(k),
+    )
+    pub = node.create_publisher(JointState, "/s", qos_profile_lockstep)
+    for ns in (1500, 0, 2_000_000, 1_000_000):
+        msg = JointState()
+        msg.header.stamp.nanosec = ns
+        pub.publish(msg)
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(node)
+    ex.spin_until_idle()
+    assert sync.dropped == 1
+    assert fired == [0, 1, 2]
+    ctx.shutdown()

@@ -1,0 +1,230 @@
+"""Node semantics on inproc: parameters the rclpy way, QoS delivery, services, timers, names."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import pytest
+
+from fg_msgs_py.rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    ParameterEvent,
+    SetParametersResult,
+)
+from fg_msgs_py.rosgraph_msgs.msg import Clock as ClockMsg
+from fg_msgs_py.std_msgs.msg import String
+from fg_msgs_py.std_srvs.srv import SetBool
+from fg_nodes.runtime import (
+    DurabilityPolicy,
+    InvalidParameterTypeException,
+    InvalidParameterValueException,
+    Parameter,
+    ParameterAlreadyDeclaredException,
+    ParameterNotDeclaredException,
+    QoSProfile,
+    ReliabilityPolicy,
+    time_msg,
+)
+from fg_nodes.runtime.context import Context, create_context
+from fg_nodes.runtime.executors import SingleThreadedExecutor
+from fg_nodes.runtime.names import InvalidNameError
+from fg_nodes.runtime.node import Node
+
+
+@pytest.fixture
+def ctx() -> Iterator[Context]:
+    c = create_context([])
+    yield c
+    c.shutdown()
+
+
+def spin(ctx: Context) -> int:
+    ex = SingleThreadedExecutor(context=ctx)
+    for n in ctx.nodes:
+        ex.add_node(n)
+    return ex.spin_until_idle()
+
+
+def test_parameter_types_are_static(ctx: Context) -> None:
+    n = Node("n", context=ctx)
+    n.declare_parameter("gain", 1.0)
+    n.declare_parameter("count", 3)
+    n.declare_parameter("flag", False)
+    n.declare_parameter("names", ["a"])
+    assert n.set_parameters([Parameter("gain", value=2.5)])[0].successful
+    bad = [
+        Parameter("gain", value=2),  # int into double
+        Parameter("count", value=2.0),  # double into int
+        Parameter("flag", value=1),  # int into bool
+        Parameter("names", value=[1.0]),
+    ]
+    for p in bad:
+        r = n.set_parameters([p])[0]
+        assert not r.successful
+        assert "Wrong parameter type" in r.reason and p.name in r.reason
+    assert n.get_parameter("gain").value == 2.5
+    assert n.get_parameter("count").value == 3
+    with pytest.raises(ParameterAlreadyDeclaredException):
+        n.declare_parameter("gain", 1.0)
+    with pytest.raises(ParameterNotDeclaredException):
+        n.get_parameter("nope")
+    assert not n.set_parameters([Parameter("nope", value=1.0)])[0].successful
+
+
+def test_overrides_and_their_types(ctx: Context) -> None:
+    n = Node("seq", context=ctx, cli_args=["--ros-args", "-p", "b_des:=40.0", "-p", "n:=2"])
+    assert n.declare_parameter("b_des", 33.0).value == 40.0
+    assert n.declare_parameter("n", 1).value == 2
+    m = Node("seq2", context=ctx, cli_args=["--ros-args", "-p", "b_des:=40"])
+    with pytest.raises(InvalidParameterTypeException, match="b_des"):
+        m.declare_parameter("b_des", 33.0)
+
+
+def test_ranges_read_only_and_callbacks(ctx: Context) -> None:
+    n = Node("n", context=ctx)
+    n.declare_parameter(
+        "b_des",
+        33.0,
+        ParameterDescriptor(
+            floating_point_range=[FloatingPointRange(from_value=0.0, to_value=100.0)]
+        ),
+    )
+    n.declare_parameter(
+        "stages",
+        2,
+        ParameterDescriptor(integer_range=[IntegerRange(from_value=0, to_value=6, step=1)]),
+    )
+    n.declare_parameter("model", "adeptone", ParameterDescriptor(read_only=True))
+    assert not n.set_parameters([Parameter("b_des", value=120.0)])[0].successful
+    assert not n.set_parameters([Parameter("stages", value=7)])[0].successful
+    r = n.set_parameters([Parameter("model", value="x")])[0]
+    assert not r.successful and "read-only" in r.reason
+
+    def no_odd(params: list[Parameter]) -> SetParametersResult:
+        for p in params:
+            if p.name == "stages" and p.value % 2:
+                return SetParametersResult(successful=False, reason="stages must be even")
+        return SetParametersResult(successful=True)
+
+    n.add_on_set_parameters_callback(no_odd)
+    r = n.set_parameters([Parameter("stages", value=3)])[0]
+    assert (r.successful, r.reason) == (False, "stages must be even")
+    assert n.get_parameter("stages").value == 2
+    # atomically: one bad value rejects all
+    r = n.set_parameters_atomically([Parameter("b_des", value=50.0), Parameter("stages", value=5)])
+    assert not r.successful
+    assert n.get_parameter("b_des").value == 33.0
+    with pytest.raises(InvalidParameterValueException):
+        n.declare_parameter(
+            "x",
+            5.0,
+            ParameterDescriptor(
+                floating_point_range=[FloatingPointRange(from_value=0.0, to_value=1.0)]
+            ),
+        )
+
+
+def test_parameter_events_are_published(ctx: Context) -> None:
+    n = Node("n", context=ctx)
+    watcher = Node("watcher", context=ctx)
+    events: list[ParameterEvent] = []
+    watcher.create_subscription(ParameterEvent, "/parameter_events", events.append, 100)
+    n.declare_parameter("gain", 1.0)
+    n.set_parameters([Parameter("gain", value=3.0)])
+    spin(ctx)
+    mine = [e for e in events if e.node == "/n"]
+    assert [p.name for p in mine[-2].new_parameters] == ["gain"]
+    assert mine[-1].changed_parameters[0].value.double_value == 3.0
+
+
+def test_keep_last_drops_oldest_and_transient_local_replays(ctx: Context) -> None:
+    a = Node("a", context=ctx)
+    got: list[str] = []
+    a.create_subscription(String, "t", lambda m: got.append(m.data), 3)
+    pub = a.create_publisher(String, "t", 10)
+    for i in range(6):
+        pub.publish(String(data=str(i)))
+    spin(ctx)
+    assert got == ["3", "4", "5"]
+
+    latched = QoSProfile(depth=2, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    lp = a.create_publisher(String, "/robot_description", latched)
+    for i in range(3):
+        lp.publish(String(data=f"urdf{i}"))
+    late: list[str] = []
+    b = Node("b", context=ctx)
+    b.create_subscription(String, "/robot_description", lambda m: late.append(m.data), latched)
+    volatile_late: list[str] = []
+    b.create_subscription(String, "/robot_description", lambda m: volatile_late.append(m.data), 10)
+    spin(ctx)
+    assert late == ["urdf1", "urdf2"]
+    assert volatile_late == []
+
+
+def test_incompatible_qos_does_not_match(ctx: Context) -> None:
+    a = Node("a", context=ctx)
+    got: list[str] = []
+    a.create_subscription(String, "t", lambda m: got.append(m.data), QoSProfile(depth=5))
+    pub = a.create_publisher(
+        String, "t", QoSProfile(depth=5, reliability=ReliabilityPolicy.BEST_EFFORT)
+    )
+    assert pub.get_subscription_count() == 0
+    pub.publish(String(data="x"))
+    spin(ctx)
+    assert got == []
+    with pytest.raises(TypeError, match="expects"):
+        pub.publish("not a message")  # type: ignore[arg-type]
+
+
+def test_names_namespaces_and_remaps(ctx: Context) -> None:
+    n = Node(
+        "servo_board",
+        context=ctx,
+        cli_args=["--ros-args", "-r", "__ns:=/robot_a", "-r", "torques:=/plant/motor_torques"],
+    )
+    assert n.get_fully_qualified_name() == "/robot_a/servo_board"
+    assert n.create_publisher(String, "joint_states", 1).topic_name == "/robot_a/joint_states"
+    assert n.create_publisher(String, "~/status", 1).topic_name == "/robot_a/servo_board/status"
+    assert n.create_publisher(String, "torques", 1).topic_name == "/plant/motor_torques"
+    with pytest.raises(InvalidNameError):
+        n.create_publisher(String, "bad name", 1)
+    with pytest.raises(InvalidNameError):
+        Node("9lives", context=ctx)
+
+
+def test_services_round_trip(ctx: Context) -> None:
+    server = Node("server", context=ctx)
+    state = {"on": False}
+
+    def handle(req: SetBool.Request, resp: SetBool.Response) -> SetBool.Response:
+        state["on"] = req.data
+        resp.success = True
+        resp.message = f"set to {req.data}"
+        return resp
+
+    server.create_service(SetBool, "~/enable", handle)
+    client_node = Node("client", context=ctx)
+    cli = client_node.create_client(SetBool, "/server/enable")
+    assert cli.wait_for_service(1.0)
+    fut = cli.call_async(SetBool.Request(data=True))
+    spin(ctx)
+    assert fut.done() and fut.result().message == "set to True" and state["on"]
+    missing = client_node.create_client(SetBool, "/nobody/enable")
+    assert not missing.wait_for_service(0.05)
+
+
+def test_sim_time_follows_clock(ctx: Context) -> None:
+    n = Node("n", context=ctx, cli_args=["--ros-args", "-p", "use_sim_time:=true"])
+    fired: list[int] = []
+    n.create_timer(0.01, lambda: fired.append(n.get_clock().now().nanoseconds))
+    clock_pub = Node("plant", context=ctx).create_publisher(ClockMsg, "/clock", 10)
+    assert n.get_clock().now().nanoseconds == 0
+    for k in range(1, 51):
+        clock_pub.publish(ClockMsg(clock=time_msg(k * 1_000_000)))
+        spin(ctx)
+    assert n.get_clock().now().nanoseconds == 50_000_000
+    assert fired == [10_000_000 * i for i in range(1, 6)]
+    n.set_parameters([Parameter("use_sim_time", value=False)])
+    assert n.get_clock().now().nanoseconds > 10**18  # wall time again
