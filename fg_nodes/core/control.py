@@ -747,6 +747,7 @@ class NACController(_Saturating):
         sat = self.saturated & (p.k_v > 0.0)
         if np.any(sat):
             wd = np.where(sat, w + (out - tau_imp) / np.where(sat, p.k_v, 1.0), wd)
+            wd = np.clip(wd, -p.omega_des_limit, p.omega_des_limit)
         st.omega_des = wd
         return out
 

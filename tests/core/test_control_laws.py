@@ -328,3 +328,16 @@ def test_params_from_sequencer_parameters() -> None:
         params_from_sequencer(
             {k: v for k, v in base.items() if k != "b_des"} | {"controller": "nac"}
         )
+
+
+def test_nac_omega_des_limit_bounds_desired_speed() -> None:
+    H = _inertia()
+    limit = np.array([0.05, 0.05, 0.2])
+    ctl = NACController(NACParams.create(None, np.zeros(3), 0.0, 50.0, omega_des_limit=limit))
+    ctl.reset(omega=np.zeros(3))
+    for _ in range(500):
+        ctl.step(T, np.zeros(3), np.zeros(3), np.array([10.0, -10.0, 1.0]), np.eye(3), H)
+    wd = ctl.omega_des
+    assert wd is not None
+    assert np.all(np.abs(wd) <= limit + 1e-15)
+    assert np.any(np.isclose(np.abs(wd), limit))
