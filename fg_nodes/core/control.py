@@ -43,7 +43,9 @@ thesis')::
     f_e = −b_des v0 / (1 + b_des g_A) under NAC (58), independent of k_v.
 
 Reconstruction notes. The thesis text lost its equations; the forms above follow
-its prose. In section 4.3 the velocity command of NAC is "our desired force
+its prose, and the equation labels are placed as well as the extracted text
+allows (it also refers to "τ_imp as in (63) from (61) and (62)", so the labels of
+(60)–(63) may be shifted by one). In section 4.3 the velocity command of NAC is "our desired force
 strategy" from (11), so the accommodation matrix A of the force-guided
 strategy enters NAC only through v_cmd, and B_des then sets how hard the
 robot is pushed towards v_cmd ("B_des performs a similar function in (57) as
