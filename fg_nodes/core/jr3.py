@@ -57,6 +57,7 @@ __all__ = [
     "planar_wrench",
     "raw_from_wrench",
     "saturation_flags",
+    "sensor_to_base_planar",
     "twist_sensor_to_base",
     "wrench_sensor_to_base",
 ]
@@ -453,3 +454,22 @@ def planar_wrench(wrench: ArrayLike) -> FloatArray:
     """Planar reduction (f_x, f_y, m_z) of a 6-axis wrench (N, N, N·m)."""
     w = _vec(wrench, 6, "wrench")
     return np.array([w[0], w[1], w[5]])
+
+
+def sensor_to_base_planar(
+    wrench_s: ArrayLike,
+    sensor_pose: ArrayLike,
+    ref_point: ArrayLike | None = None,
+    sensor_z: float = 0.0,
+) -> FloatArray:
+    """Planar base-frame wrench (f_x, f_y, m_z) in N, N, N·m from a sensor-frame wrench.
+
+    sensor_pose: planar pose (x, y, θ) of the sensor frame in ``base_link`` (m, m,
+    rad), e.g. ``ArmModel.sensor_pose(q)``; sensor_z: its height (m, does not
+    affect m_z); ref_point: the point (m) m_z is taken about, default the base
+    origin. Pass the fixture origin to pair the result with a Jacobian of the
+    fixture point.
+    """
+    pose = _vec(sensor_pose, 3, "sensor_pose")
+    origin = np.array([pose[0], pose[1], float(sensor_z)])
+    return planar_wrench(wrench_sensor_to_base(wrench_s, float(pose[2]), origin, ref_point))

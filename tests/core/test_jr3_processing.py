@@ -18,6 +18,7 @@ from fg_nodes.core.jr3 import (
     planar_wrench,
     raw_from_wrench,
     saturation_flags,
+    sensor_to_base_planar,
     twist_sensor_to_base,
     wrench_sensor_to_base,
 )
@@ -238,3 +239,17 @@ def test_bad_parameters_are_rejected(tmp_path: Path) -> None:
         Jr3Params.from_yaml(bad)
     with pytest.raises(Jr3Error, match="raw"):
         Jr3Processor(Jr3Params.create(D, fs)).step(T, np.zeros(5))
+
+
+def test_planar_helper_matches_full_transform() -> None:
+    rng = np.random.default_rng(SEED + 5)
+    for _ in range(10):
+        w_s = rng.normal(size=6)
+        pose = rng.normal(size=3)
+        ref = rng.normal(size=2)
+        full = wrench_sensor_to_base(w_s, pose[2], [pose[0], pose[1], 0.4], ref)
+        assert np.allclose(sensor_to_base_planar(w_s, pose, ref, sensor_z=0.4), planar_wrench(full))
+    # about the sensor point itself only the rotation acts
+    w_s = np.array([1.0, 0.0, 0.0, 0.0, 0.0, 0.2])
+    pose = np.array([0.4, 0.3, np.pi / 2])
+    assert np.allclose(sensor_to_base_planar(w_s, pose, pose[:2]), [0.0, 1.0, 0.2])
