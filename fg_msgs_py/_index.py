@@ -249,3 +249,11 @@ DEPS: dict[str, tuple[str, ...]] = {
     'trajectory_msgs/msg/JointTrajectory': ('std_msgs/msg/Header', 'trajectory_msgs/msg/JointTrajectoryPoint', ),
     'trajectory_msgs/msg/JointTrajectoryPoint': ('builtin_interfaces/msg/Duration', ),
 }
+
+# RIHS01 hashes of types missing from data/jazzy_type_hashes.json, computed with
+# rosbags' hash_rihs01 (exact for types without char fields)
+COMPUTED_HASHES: dict[str, str] = {
+    'tf2_msgs/msg/TFMessage': 'RIHS01_e369d0f05a23ae52508854b66f6aa0437f3449d652e8cbf22d5abe85d020f087',
+    'trajectory_msgs/msg/JointTrajectory': 'RIHS01_179b33eba59d676f6d967ac71fe35e7ca2f64b2f3928f4a018cec115e213796e',
+    'trajectory_msgs/msg/JointTrajectoryPoint': 'RIHS01_de8907036d8bd45aac6f30cc9044a3d4a329c42cbf719aff7d95a584cfa532d7',
+}

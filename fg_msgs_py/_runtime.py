@@ -269,9 +269,19 @@ def _hashes() -> dict[str, str]:
 
 
 def type_hash(ros_type: str) -> str:
-    """Return the RIHS01 type hash Jazzy's rosidl generates for ``ros_type`` (``pkg/msg/Name``)."""
+    """Return the RIHS01 type hash Jazzy's rosidl generates for ``ros_type`` (``pkg/msg/Name``).
+
+    The table in ``data/jazzy_type_hashes.json`` comes from a Jazzy install; types outside it
+    (tf2_msgs, trajectory_msgs) use hashes computed by the generator (``_index.COMPUTED_HASHES``).
+    """
     try:
         return _hashes()[ros_type]
+    except KeyError:
+        pass
+    from fg_msgs_py._index import COMPUTED_HASHES
+
+    try:
+        return COMPUTED_HASHES[ros_type]
     except KeyError as exc:
         raise UnknownTypeError(f"no Jazzy RIHS01 type hash is known for {ros_type!r}") from exc
 

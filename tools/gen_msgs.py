@@ -1132,7 +1132,45 @@ def gen_index(defs: dict[str, TypeDef]) -> str:
         deps = list(dict.fromkeys(_deps(td)))
         lines.append(f"    {name!r}: ({''.join(repr(d) + ', ' for d in deps)}),")
     lines.append("}")
+    lines.append("")
+    lines.append("# RIHS01 hashes of types missing from data/jazzy_type_hashes.json, computed with")
+    lines.append("# rosbags' hash_rihs01 (exact for types without char fields)")
+    lines.append("COMPUTED_HASHES: dict[str, str] = {")
+    for name, value in computed_hashes(defs).items():
+        lines.append(f"    {name!r}: {value!r},")
+    lines.append("}")
     return "\n".join(lines) + "\n"
+
+
+def _has_char(name: str, defs: dict[str, TypeDef]) -> bool:
+    for dep in _closure(name, defs):
+        for f in defs[dep].fields:
+            kind = f.kind
+            while kind[0] in ("a", "q"):
+                kind = kind[1]
+            if kind == ("p", "char"):
+                return True
+    return False
+
+
+def computed_hashes(defs: dict[str, TypeDef]) -> dict[str, str]:
+    """Hashes for generated types that the Jazzy hash table does not list."""
+    import json
+
+    from rosbags.typesys import Stores, get_typestore
+
+    known = json.loads((REPO / "fg_msgs_py" / "data" / "jazzy_type_hashes.json").read_text())
+    missing = [n for n in defs if n not in known]
+    if not missing:
+        return {}
+    ts = get_typestore(Stores.ROS2_JAZZY)
+    ts.register({n: to_rosbags_fielddefs(td) for n, td in defs.items() if n not in ts.fielddefs})
+    out = {}
+    for name in missing:
+        if _has_char(name, defs):
+            raise GenError(f"{name}: no Jazzy hash listed and rosbags cannot hash char fields")
+        out[name] = ts.hash_rihs01(name)
+    return out
 
 
 def generate(out_dir: Path, fielddefs: dict[str, Any] | None = None) -> dict[Path, str]:
