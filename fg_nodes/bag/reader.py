@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import heapq
 import io
+import itertools
 import struct
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
@@ -24,9 +25,11 @@ from pathlib import Path, PurePath
 from types import TracebackType
 from typing import NamedTuple
 
+from mcap.data_stream import ReadDataStream
 from mcap.exceptions import McapError
 from mcap.reader import SeekingReader
-from mcap.records import Channel, Header, Message, Metadata, Schema
+from mcap.records import Channel, Chunk, ChunkIndex, Header, Message, Metadata, Schema
+from mcap.stream_reader import breakup_chunk
 from mcap.summary import Summary
 
 from fg_nodes.bag.errors import (
@@ -186,6 +189,21 @@ def topic_from_channel(channel: Channel, schema: Schema | None, source: str) -> 
         ),
         type_description_hash=channel.metadata.get("topic_type_hash", ""),
     )
+
+
+def _chunks_in_order(summary: Summary) -> list[ChunkIndex] | None:
+    """Chunk indexes in file order if their time ranges do not overlap, else None.
+
+    Then reading chunk after chunk (each sorted in itself) gives log-time order,
+    the same order (ties in file order) as mcap's indexed reader, much faster.
+    """
+    if not summary.chunk_indexes:
+        return None
+    ordered = sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset)
+    for a, b in itertools.pairwise(ordered):
+        if b.message_start_time < a.message_end_time:
+            return None
+    return ordered
 
 
 class BagReader:
@@ -352,15 +370,41 @@ class BagReader:
                 if topics is None or ch.topic in topics:
                     yield BagMessage(ch.topic, types[m.channel_id], m.log_time, m.data)
             return
+        summary = self._summaries[f]
+        wanted = (
+            None if topics is None else {cid for cid, ch in channels.items() if ch.topic in topics}
+        )
         try:
             with open(f, "rb") as fh:
-                reader = SeekingReader(fh, validate_crcs=True)
-                for _schema, channel, message in reader.iter_messages(
-                    topics=sorted(topics) if topics is not None else None, log_time_order=True
-                ):
-                    yield BagMessage(
-                        channel.topic, types[channel.id], message.log_time, message.data
-                    )
+                ordered = _chunks_in_order(summary)
+                if ordered is None:
+                    reader = SeekingReader(fh, validate_crcs=True)
+                    for _schema, channel, message in reader.iter_messages(
+                        topics=sorted(topics) if topics is not None else None, log_time_order=True
+                    ):
+                        yield BagMessage(
+                            channel.topic, types[channel.id], message.log_time, message.data
+                        )
+                    return
+                for ci in ordered:
+                    if (
+                        wanted is not None
+                        and ci.message_index_offsets
+                        and not wanted.intersection(ci.message_index_offsets)
+                    ):
+                        continue
+                    fh.seek(ci.chunk_start_offset + 9)
+                    chunk = Chunk.read(ReadDataStream(fh))
+                    msgs = [
+                        r
+                        for r in breakup_chunk(chunk, validate_crc=True)
+                        if isinstance(r, Message) and (wanted is None or r.channel_id in wanted)
+                    ]
+                    if any(a.log_time > b.log_time for a, b in itertools.pairwise(msgs)):
+                        msgs.sort(key=lambda m: m.log_time)
+                    for m in msgs:
+                        ch = channels[m.channel_id]
+                        yield BagMessage(ch.topic, types[m.channel_id], m.log_time, m.data)
         except (McapError, struct.error, ValueError, EOFError, KeyError) as exc:
             raise BagCorruptError(
                 f"{f}: cannot read messages: {type(exc).__name__}: {exc}"

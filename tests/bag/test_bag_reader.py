@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import random
 import shutil
 import struct
 from pathlib import Path
 from types import ModuleType
 
 import pytest
+from mcap.writer import CompressionType
+from mcap.writer import Writer as McapWriter
 from rosbags.rosbag2 import Reader as RosbagsReader
 from rosbags.typesys import Stores, get_typestore
 
@@ -21,7 +24,13 @@ from fg_nodes.bag import (
     BagTruncatedError,
     BagWriter,
 )
-from fg_nodes.bag.metadata import BagMetadata, FileInformation, load_metadata, write_metadata
+from fg_nodes.bag.metadata import (
+    BagMetadata,
+    FileInformation,
+    TopicMetadata,
+    load_metadata,
+    write_metadata,
+)
 
 
 def _bag(tmp_path: Path, payloads: ModuleType, n_steps: int = 100, **kw: object) -> Path:
@@ -245,3 +254,52 @@ def test_multi_file_bag_merges_in_log_time_order(tmp_path: Path, payloads: Modul
     with RosbagsReader(bag) as r:
         got = sorted((t, bytes(d)) for _c, t, d in r.messages())
     assert got == sorted((n, d) for _t, d, n in msgs)
+
+
+def test_overlapping_chunks_still_come_in_log_time_order(tmp_path: Path) -> None:
+    """An MCAP from another writer, with chunks overlapping in time, is merged by log time."""
+    bag = tmp_path / "bag"
+    bag.mkdir()
+    rng = random.Random(7)
+    times = [rng.randrange(0, 10**9) for _ in range(300)]
+    with open(bag / "bag_0.mcap", "wb") as fh:
+        w = McapWriter(fh, chunk_size=500, compression=CompressionType.NONE)
+        w.start(profile="ros2", library="test")
+        sid = w.register_schema("std_msgs/msg/String", "ros2msg", b"string data\n")
+        cids = [w.register_channel(t, "cdr", sid, {}) for t in ("/a", "/b")]
+        for i, t in enumerate(times):
+            w.add_message(cids[i % 2], t, i.to_bytes(4, "little"), t)
+        w.finish()
+    topics = tuple((TopicMetadata(name, "std_msgs/msg/String"), 150) for name in ("/a", "/b"))
+    files = (FileInformation("bag_0.mcap", min(times), max(times) - min(times), 300),)
+    write_metadata(
+        bag,
+        BagMetadata(
+            topics=topics,
+            relative_file_paths=("bag_0.mcap",),
+            files=files,
+            starting_time_ns=min(times),
+            duration_ns=max(times) - min(times),
+            message_count=300,
+        ),
+    )
+    got = list(BagReader(bag))
+    assert [m.log_time_ns for m in got] == sorted(times)
+    assert sorted(int.from_bytes(m.data, "little") for m in got) == list(range(300))
+    only_b = list(BagReader(bag).messages("/b"))
+    assert [m.log_time_ns for m in only_b] == sorted(times[1::2])
+
+
+def test_topic_filter_skips_chunks_of_other_topics(tmp_path: Path, payloads: ModuleType) -> None:
+    path = tmp_path / "bag"
+    msgs = payloads.stream(60)
+    with BagWriter(path, chunk_size=1500) as w:
+        payloads.add_topics(w)
+        for topic, data, ns in msgs[:60]:  # joint states and wrenches interleaved
+            w.write(topic, data, ns)
+        for k in range(30):  # then a stretch of wrenches only
+            w.write("/fg/wrench", payloads.wrench(100 + k), msgs[59][2] + k + 1)
+    reader = BagReader(path)
+    js = [(m.topic, m.data, m.log_time_ns) for m in reader.messages("/fg/joint_states")]
+    assert js == [m for m in msgs[:60] if m[0] == "/fg/joint_states"]
+    assert len(list(reader.messages("/fg/wrench"))) == 60
