@@ -62,10 +62,7 @@ def _normal_rate(W: np.ndarray, i: int, v: np.ndarray) -> float:
 
 def _random_geometry(rng: np.random.Generator) -> list[Fixel]:
     while True:
-        fx = [
-            Fixel(tuple(rng.uniform(-2, 2, 2)), tuple(rng.normal(size=2)))  # type: ignore[arg-type]
-            for _ in range(3)
-        ]
+        fx = [Fixel(tuple(rng.uniform(-2, 2, 2)), tuple(rng.normal(size=2))) for _ in range(3)]
         if abs(np.linalg.det(wrench_matrix(fx))) > 0.2:
             return fx
 

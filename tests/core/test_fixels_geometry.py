@@ -134,6 +134,7 @@ def test_nominal_twist_basis_and_thesis_v0() -> None:
     for _ in range(50):
         beta = rng.uniform(0.01, 1.0, 3)
         assert check_nominal_twist(W, Bv @ beta).passed
+    assert geo.nominal_twist is not None
     chk = check_nominal_twist(W, geo.nominal_twist)
     assert chk.passed and all(c is TwistClass.CONTRARY for c in chk.classes)
     # moving along +x slides along fixel 1 and leaves fixels 2 and 3 (they push along +x)

@@ -80,7 +80,7 @@ def test_nac_force_path_uses_b_des() -> None:
 def test_table_I_products_classify_for_any_split(limit: float) -> None:
     rng = np.random.default_rng(8)
     J = _random_jacobian(rng)
-    products = {}
+    products: dict[float, list[np.ndarray]] = {}
     for g_v, g_a, response in TABLE_I:
         # an A whose G_A is diag(g_a) at this configuration (the thesis' decoupled pose)
         A = J @ np.diag([g_a, g_a, g_a]) @ J.T
@@ -180,7 +180,7 @@ def test_passivity_matches_random_power_samples() -> None:
     rng = np.random.default_rng(12)
     for _ in range(30):
         Y0 = rng.normal(size=(2, 2)) + 1j * rng.normal(size=(2, 2))
-        res = check_passivity(lambda w, Y0=Y0: Y0, 1.0, 10.0, 3)
+        res = check_passivity(lambda w, Y=Y0: Y, 1.0, 10.0, 3)  # type: ignore[misc]
         u = rng.normal(size=(4000, 2)) + 1j * rng.normal(size=(4000, 2))
         power = np.einsum("ki,ij,kj->k", u.conj(), Y0, u).real
         if power.min() < -1e-9:
