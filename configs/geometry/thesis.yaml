@@ -3,6 +3,9 @@
 # the robot: w1 = [0, -1, 1], w2 = [1, 0, -1], w3 = [1, 0, -2].
 # Fixel 1 sits on the line x = -1 and pushes -y; fixels 2 and 3 sit on y = 1 and
 # y = 2 and push +x: two fixels on one face of the block's corner, one on the other.
+# Section 2.5's own numbers (eq. 17-20: Figure 5's wrench matrix, the base v0, the
+# design vector and the resulting A with its overall magnitude) were lost in the
+# text extraction; v0 and alpha below are the ones Appendix A's program states.
 name: thesis_appendix_a
 description: Appendix A geometry, v0 and design vector alpha (Mathewson, wrenches2.m)
 spacing: 0.05          # m, physical length of one geometry unit (fixels ~0.05 m apart)

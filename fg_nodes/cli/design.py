@@ -186,6 +186,7 @@ def main(argv: Sequence[str]) -> int:
                 objective,
                 total=args.total,
                 seed=args.seed,
+                require_si=True,
                 velocity_scale=args.velocity_scale,
             )
             print(f"proposed alpha (objective {objective}, Σα = {args.total:g})")

@@ -387,7 +387,8 @@ def design(
 
     Args:
         W: 3×3 wrench matrix in geometry units (positions per fixel spacing).
-        v0: nominal twist (v_x m/s, v_y m/s, ω_z rad/s).
+        v0: nominal twist (v_x m/s, v_y m/s, ω_z rad/s); test 1 in geometry units
+            uses (v_x/s, v_y/s, ω_z), which has the signs of W_SIᵀ v0.
         alpha: design vector α (9 values; negative entries make test 2 fail).
         spacing: physical length of one geometry unit, m.
         moment_scale: c_m on m_z, 1/m (default 1/spacing).
@@ -611,15 +612,21 @@ def propose_alpha(
     Ba = accommodation_basis(W)
     W_si = np.diag([1.0, 1.0, spacing]) @ W
 
+    signs = np.where(np.eye(3, dtype=bool), -1.0, 1.0)
+    Dv = np.diag([c_v, c_v, 1.0])
+    Dm = np.diag([1.0, 1.0, c_m])
+    w_max2 = float(np.max(np.abs(W_si))) ** 2
+
     def si_ok(al: NDArray[np.float64]) -> NDArray[np.bool_]:
-        ok = np.ones(len(al), dtype=bool)
-        if require_si:
-            for k, a in enumerate(_batch_A(Ba, al)):
-                a_si = scale_accommodation(a, c_m, c_v)
-                ok[k] = _test2(W_si, a_si, DEFAULT_TOLERANCE).passed and bool(
-                    check_eigenvalues(a_si).passed
-                )
-        return ok
+        """Tests 2 and 3 on A_SI for a batch of α (same tolerances as check_accommodation)."""
+        if not require_si:
+            return np.ones(len(al), dtype=bool)
+        A_si = Dv @ _batch_A(Ba, al) @ Dm
+        t2 = signs * (W_si.T @ A_si @ W_si)
+        eff = DEFAULT_TOLERANCE * np.maximum(1.0, np.max(np.abs(A_si), axis=(1, 2)) * w_max2)
+        ok2 = np.all(t2 <= eff[:, None, None], axis=(1, 2))
+        ok3 = np.all(np.linalg.eigvals(A_si).real > DEFAULT_TOLERANCE, axis=1)
+        return np.asarray(ok2 & ok3, dtype=np.bool_)
 
     def passivity(al: NDArray[np.float64]) -> NDArray[np.float64]:
         return np.where(si_ok(al), _passivity_scores(Ba, al), -np.inf)
@@ -646,10 +653,17 @@ def propose_alpha(
         best, best_s = _pattern_search(friction, *search)
         valid = p_best > 0 and np.isfinite(best_s)
     if not valid:
-        which = "the SI re-check of tests 2 and 3" if require_si else "test 3 (eig(A) > 0)"
+        if require_si:
+            which = (
+                f"the SI re-check of tests 2 and 3 (c_m = {c_m:g} /m, c_v = {c_v:g} m; "
+                f"c_v = spacing = {spacing:g} m preserves the tests)"
+            )
+        else:
+            which = "test 3 (eig(A) > 0)"
+        score_txt = "no α passes" if not np.isfinite(best_s) else f"best {objective} {best_s:.6g}"
         raise NoValidDesignError(
             f"no valid A exists for this geometry: {which} fails for every α ≥ 0 searched "
-            f"(best {objective} score {best_s:.6g})"
+            f"({score_txt})"
         )
     return best
 

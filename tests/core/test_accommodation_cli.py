@@ -86,6 +86,15 @@ def test_objective_proposes_a_passing_alpha(
     assert params["nominal_twist"] == pytest.approx([-0.01, 0.02, 0.0])
 
 
+def test_objective_with_thesis_scaling_finds_no_si_design(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    rc, out, _ = _run(capsys, "--objective", "passivity")
+    assert rc == 1
+    assert "no valid A exists for this geometry: the SI re-check" in out
+    assert "c_v = 0.01 m" in out
+
+
 def test_usage_errors(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     rc, _, err = _run(capsys, "--objective", "eig", "--alpha", *["1"] * 9)
     assert rc == 2 and "either --alpha or --objective" in err
