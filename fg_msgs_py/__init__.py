@@ -20,6 +20,7 @@ Module-level API:
 from __future__ import annotations
 
 import importlib
+import struct
 from typing import Any
 
 from fg_msgs_py._backend import rosidl_enabled
@@ -47,8 +48,8 @@ __all__ = [
     "type_hash",
 ]
 
-_SER_ERRORS = (TypeError, ValueError, OverflowError, AttributeError, UnicodeEncodeError)
-_DES_ERRORS = (TypeError, ValueError, IndexError, UnicodeDecodeError, OverflowError)
+_SER_ERRORS = (struct.error, TypeError, ValueError, OverflowError, AttributeError)
+_DES_ERRORS = (struct.error, TypeError, ValueError, IndexError, OverflowError)
 _MSGDEF_DELIMITER = "=" * 80 + "\n"
 
 

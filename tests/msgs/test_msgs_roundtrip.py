@@ -9,9 +9,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import fg_msgs_py
-from fg_msgs_py import deserialize, get_type, serialize
-
-from fg_msgs_py import _index
+from fg_msgs_py import _index, deserialize, get_type, serialize
 
 TYPE_NAMES = sorted(set(_index.TYPES) - _index.SERVICES)
 
