@@ -125,6 +125,12 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--jacobian", type=float, nargs=9, metavar="J", help="J row-major, overrides the model"
     )
+    p.add_argument(
+        "--nac-space",
+        choices=("cartesian", "joint"),
+        default="cartesian",
+        help="NAC form: Cartesian b_des (eq. 60-61, default) or per-joint b_des (eq. 68)",
+    )
     p.add_argument("--max-stable-gain", type=float, help="override max_stable_gain")
     return p
 
@@ -155,6 +161,7 @@ def main(argv: Sequence[str]) -> int:
             controller,
             g_v=g_v,
             b_des=None if b_des is None else (b_des if len(b_des) > 1 else b_des[0]),
+            nac_space=args.nac_space,
         )
     except (ParamsFileError, StabilityError) as exc:
         print(f"fg stability: {exc}", file=sys.stderr)

@@ -11,7 +11,8 @@ product G_τ – not G_v or G_A separately – is bounded by the maximum stable
 torque-feedback gain found empirically (Table I: products ≈ 2.5 chatter and
 ≈ 1.25 are stable, whatever the split). Under NAC the explicit force path is
 τ_imp = Jᵀ B_des A f_e, i.e. G_τ = Jᵀ B_des A J⁻ᵀ = (Jᵀ B_des J) G_A: the desired
-damping B_des, mapped to joint space, takes the place of G_v.
+damping B_des, mapped to joint space, takes the place of G_v (in the joint-space
+form of eq. 68, τ_imp = B_des,j (J⁻¹ v_cmd − ω), simply G_τ = B_des,j G_A).
 
 Checks provided:
 
@@ -117,6 +118,7 @@ def torque_feedback_gain(
     *,
     g_v: float | ArrayLike | None = None,
     b_des: float | ArrayLike | None = None,
+    nac_space: str = "cartesian",
 ) -> NDArray[np.float64]:
     """Dimensionless torque-feedback gain G_τ (τ_fb = G_τ τ_e).
 
@@ -125,7 +127,15 @@ def torque_feedback_gain(
         J: planar Jacobian (3×3).
         controller: "accommodation" (G_τ = G_v G_A) or "nac" (G_τ = Jᵀ B_des A J⁻ᵀ).
         g_v: velocity gain, N·m·s/rad (scalar, 3 diagonal values or 3×3); accommodation.
-        b_des: desired Cartesian damping (N·s/m, N·m·s/rad), scalar, 3 values or 3×3; NAC.
+        b_des: NAC desired damping, scalar, 3 values or 3×3: Cartesian (N·s/m, N·m·s/rad)
+            for ``nac_space="cartesian"`` (eq. 60–61, G_τ = Jᵀ B_des A J⁻ᵀ), per joint
+            (N·m·s/rad) for ``nac_space="joint"`` (eq. 68, G_τ = B_des G_A).
+        nac_space: "cartesian" or "joint", the NAC form.
+
+    NAC's inner loop also feeds force through ω̇_des = H⁻¹(τ_imp + Jᵀ f_e): after one
+    servo period T it adds K_v T H⁻¹ per unit τ_e. That model-based path is what
+    makes NAC follow its ideal admittance and is not part of the thesis' limit, so
+    it is not included here.
     """
     GA = transformed_accommodation(A, J)
     if controller == "accommodation":
@@ -135,9 +145,13 @@ def torque_feedback_gain(
     if controller == "nac":
         if b_des is None:
             raise StabilityError("natural admittance control needs the desired damping b_des")
+        B = _gain_matrix(b_des, 3, "b_des")
+        if nac_space == "joint":
+            return B @ GA
+        if nac_space != "cartesian":
+            raise StabilityError(f"nac_space must be 'cartesian' or 'joint', got {nac_space!r}")
         Jj = _mat(J, (3, 3), "Jacobian J")
-        Bq = Jj.T @ _gain_matrix(b_des, 3, "b_des") @ Jj
-        return Bq @ GA
+        return (Jj.T @ B @ Jj) @ GA
     raise StabilityError(f"controller must be 'accommodation' or 'nac', got {controller!r}")
 
 
@@ -388,6 +402,7 @@ def stability_report(
     *,
     g_v: float | ArrayLike | None = None,
     b_des: float | ArrayLike | None = None,
+    nac_space: str = "cartesian",
 ) -> StabilityReport:
     """Evaluate the diagonal and coupled limits of a gain set.
 
@@ -398,12 +413,13 @@ def stability_report(
             one per joint q1, q2, q4), dimensionless.
         controller: "accommodation" or "nac".
         g_v: accommodation velocity gain, N·m·s/rad.
-        b_des: NAC desired damping.
+        b_des: NAC desired damping (see :func:`torque_feedback_gain`).
+        nac_space: "cartesian" (eq. 60–61) or "joint" (eq. 68) NAC form.
     """
     Aa = _mat(A, (3, 3), "accommodation matrix A")
     Jj = _mat(J, (3, 3), "Jacobian J")
     GA = transformed_accommodation(Aa, Jj)
-    Gt = torque_feedback_gain(Aa, Jj, controller, g_v=g_v, b_des=b_des)
+    Gt = torque_feedback_gain(Aa, Jj, controller, g_v=g_v, b_des=b_des, nac_space=nac_space)
     lim = _limits(max_stable_gain, 3)
     diag = check_diagonal_limits(Gt, lim, ["G_tau[q1,q1]", "G_tau[q2,q2]", "G_tau[q4,q4]"])
     block = check_rotated_block(Gt[:2, :2], lim[:2], ("q1", "q2"))

@@ -54,6 +54,8 @@ def test_node_layout_jacobian_override_and_nac(
     # NAC: G_τ = (Jᵀ b_des J) G_A, so the q1 entry is 33 · 0.25 · 0.01
     assert rc == 0, out
     assert "0.0825" in out
+    rc, out, _ = _run(capsys, str(p), "--jacobian", *jac, "--nac-space", "joint")
+    assert rc == 0 and "0.33" in out  # eq. 68: G_τ = b_des G_A = 33 · 0.01
     base["controller"] = "accommodation"
     p = _write(tmp_path, "sequencer", base)
     rc, out, _ = _run(capsys, str(p), "--jacobian", *jac)

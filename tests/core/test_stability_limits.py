@@ -74,6 +74,13 @@ def test_nac_force_path_uses_b_des() -> None:
     tau_imp = J.T @ (b * (A @ f))
     Gt = torque_feedback_gain(A, J, "nac", b_des=b)
     np.testing.assert_allclose(Gt @ (J.T @ f), tau_imp, atol=1e-9)
+    # joint-space form (68): τ_imp = B_j (J⁻¹ v_cmd − ω), force part B_j J⁻¹ A f_e
+    bj = np.array([33.0, 20.0, 2.0])
+    tau_j = bj * np.linalg.solve(J, A @ f)
+    Gj = torque_feedback_gain(A, J, "nac", b_des=bj, nac_space="joint")
+    np.testing.assert_allclose(Gj @ (J.T @ f), tau_j, atol=1e-9)
+    with pytest.raises(StabilityError, match="nac_space"):
+        torque_feedback_gain(A, J, "nac", b_des=b, nac_space="polar")
 
 
 @pytest.mark.parametrize("limit", [1.3, 1.8, 2.4])
