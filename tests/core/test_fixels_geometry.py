@@ -59,7 +59,7 @@ def test_appendix_a_wrenches_from_positions() -> None:
     assert geo.is_deterministic()
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60, deadline=None, derandomize=True)
 @given(finite, finite, st.floats(0, 2 * math.pi))
 def test_moment_is_planar_cross_product(x: float, y: float, ang: float) -> None:
     f = Fixel((x, y), (math.cos(ang), math.sin(ang)))
@@ -92,7 +92,7 @@ def test_nondeterministic_file_has_rank_two() -> None:
         require_deterministic(geo.W[:, :2])
 
 
-@settings(max_examples=100, deadline=None)
+@settings(max_examples=100, deadline=None, derandomize=True)
 @given(finite, finite, st.floats(0, 2 * math.pi), finite, finite, finite)
 def test_classification_matches_penetration(
     x: float, y: float, ang: float, vx: float, vy: float, wz: float
@@ -108,7 +108,7 @@ def test_classification_matches_penetration(
         assert cls is TwistClass.REPELLING
 
 
-@settings(max_examples=50, deadline=None)
+@settings(max_examples=50, deadline=None, derandomize=True)
 @given(finite, finite, st.floats(0, 2 * math.pi), st.floats(-3, 3))
 def test_rotation_about_contact_and_sliding_are_reciprocal(
     x: float, y: float, ang: float, w: float

@@ -101,7 +101,7 @@ def test_table_I_products_classify_for_any_split(limit: float) -> None:
             np.testing.assert_allclose(M, mats[0], atol=1e-9)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=40, deadline=None, derandomize=True)
 @given(st.floats(1.26, 2.49), st.floats(1.0, 1000.0))
 def test_limit_between_table_rows_separates_them(limit: float, g_v: float) -> None:
     J = np.diag([0.4, 0.4, 1.0])
@@ -119,7 +119,7 @@ def test_diagonal_limits_report_margins() -> None:
         check_diagonal_limits(np.eye(3), [1.0, -1.0, 1.0])
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60, deadline=None, derandomize=True)
 @given(st.floats(0.1, 3.0), st.floats(0.1, 3.0), st.floats(-1.5, 1.5))
 def test_principal_gains_recover_rotation(k1: float, k2: float, psi: float) -> None:
     B = rotated_gain(k1, k2, psi)
