@@ -56,5 +56,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     return status
 
 
+def entry() -> int:
+    """Console-script entry: ``main()`` that exits quietly when stdout is closed (``| head``)."""
+    try:
+        return main()
+    except BrokenPipeError:
+        import os
+
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 141
+
+
 if __name__ == "__main__":
     raise SystemExit(main())
