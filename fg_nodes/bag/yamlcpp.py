@@ -10,7 +10,6 @@ metadata is made of, so files written here are byte-comparable with Jazzy's.
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -20,7 +19,7 @@ _INDICATORS = "-?:,[]{}#&*!|>'\"%@`"
 
 
 def _plain_ok(text: str) -> bool:
-    if not text or text != text.strip() or "\n" in text:
+    if not text or text != text.strip() or any(_needs_escape(ord(c)) for c in text):
         return False
     if text[0] in _INDICATORS or ": " in text or " #" in text or text.endswith(":"):
         return False
@@ -28,6 +27,34 @@ def _plain_ok(text: str) -> bool:
         return bool(yaml.safe_load(text) == text)
     except yaml.YAMLError:
         return False
+
+
+_ESCAPES = {"\\": "\\\\", '"': '\\"', "\n": "\\n", "\t": "\\t", "\r": "\\r", "\0": "\\0"}
+
+
+def _needs_escape(code: int) -> bool:
+    return (
+        code < 0x20
+        or 0x7F <= code <= 0x9F
+        or code in (0x2028, 0x2029, 0xFEFF)
+        or 0xD800 <= code <= 0xDFFF
+        or code in (0xFFFE, 0xFFFF)
+    )
+
+
+def quoted(text: str) -> str:
+    """Return ``text`` as a YAML double-quoted scalar (UTF-8 kept, controls escaped)."""
+    out = ['"']
+    for ch in text:
+        code = ord(ch)
+        if ch in _ESCAPES:
+            out.append(_ESCAPES[ch])
+        elif _needs_escape(code):
+            out.append(f"\\x{code:02x}" if code <= 0xFF else f"\\u{code:04x}")
+        else:
+            out.append(ch)
+    out.append('"')
+    return "".join(out)
 
 
 def scalar(value: Any) -> str:
@@ -41,7 +68,7 @@ def scalar(value: Any) -> str:
     if isinstance(value, float):
         return repr(value)
     if isinstance(value, str):
-        return value if _plain_ok(value) else json.dumps(value)
+        return value if _plain_ok(value) else quoted(value)
     raise TypeError(f"cannot emit {type(value).__name__} as a YAML scalar")
 
 

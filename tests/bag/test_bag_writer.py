@@ -8,6 +8,8 @@ from typing import Any
 
 import pytest
 import yaml
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from mcap.reader import make_reader
 from mcap.stream_reader import StreamReader
 from rosbags.rosbag2 import Reader as RosbagsReader
@@ -24,7 +26,7 @@ from fg_nodes.bag import (
     default_qos,
     qos_profile,
 )
-from fg_nodes.bag.metadata import load_metadata
+from fg_nodes.bag.metadata import BagMetadata, load_metadata, parse_metadata
 
 
 def _write(path: Path, payloads: ModuleType, n_steps: int = 200, **kwargs: Any) -> list[Any]:
@@ -321,3 +323,80 @@ def test_qos_helper_validates() -> None:
         qos_profile(deadline_s=-1.0)
     with pytest.raises(BagTopicError, match="depth"):
         qos_profile(depth=-3)
+
+
+_text = st.text(min_size=0, max_size=12)
+
+
+@settings(
+    max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(custom=st.dictionaries(_text, _text, max_size=4), distro=_text)
+def test_metadata_strings_round_trip(tmp_path: Path, custom: dict[str, str], distro: str) -> None:
+    """Any custom_data / ros_distro text survives the yaml-cpp-style emitter."""
+    md = BagMetadata(
+        topics=(),
+        relative_file_paths=("x_0.mcap",),
+        files=(),
+        custom_data=custom or None,
+        ros_distro=distro,
+    )
+    doc = yaml.safe_load(md.to_yaml())
+    back = parse_metadata(doc, "test")
+    assert back.custom_data == (custom or None)
+    assert back.ros_distro == distro
+    assert yaml.safe_load(md.serialized()) == doc["rosbag2_bagfile_information"]
+
+
+@settings(
+    max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(
+    steps=st.lists(
+        st.tuples(
+            st.sampled_from(["/a", "/b/c", "/d"]), st.binary(max_size=300), st.integers(0, 10**9)
+        ),
+        max_size=80,
+    ),
+    chunk_size=st.integers(64, 4096),
+    compression=st.sampled_from([None, "zstd", "lz4"]),
+)
+def test_any_write_sequence_reads_back(
+    tmp_path_factory: pytest.TempPathFactory,
+    steps: list[tuple[str, bytes, int]],
+    chunk_size: int,
+    compression: str | None,
+) -> None:
+    """Random topics, payloads and time steps read back identically with all three readers."""
+    path = tmp_path_factory.mktemp("prop") / "bag"
+    t, expected = 10**12, []
+    with BagWriter(path, chunk_size=chunk_size, compression=compression, flush_period_s=0.5) as w:
+        for name in ("/a", "/b/c", "/d"):
+            w.add_topic(name, "std_msgs/msg/String", "string data\n")
+        for topic, data, dt in steps:
+            t += dt
+            w.write(topic, data, t)
+            expected.append((topic, data, t))
+    assert [(m.topic, m.data, m.log_time_ns) for m in BagReader(path)] == expected
+    with RosbagsReader(path) as r:
+        assert [(c.topic, bytes(d), ts) for c, ts, d in r.messages()] == expected
+    with open(path / "bag_0.mcap", "rb") as fh:
+        got = [
+            (c.topic, m.data, m.log_time)
+            for _s, c, m in make_reader(fh, validate_crcs=True).iter_messages()
+        ]
+    assert got == expected
+    md = load_metadata(path)
+    assert md.message_count == len(expected)
+    assert md.topic_counts() == {
+        n: sum(1 for e in expected if e[0] == n) for n in ("/a", "/b/c", "/d")
+    }
+
+
+def test_fixture_metadata_is_reproduced_byte_for_byte(fixture_bag: Path) -> None:
+    """Parsing the Jazzy metadata.yaml and emitting it again gives the same bytes."""
+    md = load_metadata(fixture_bag)
+    assert md.to_yaml() == (fixture_bag / "metadata.yaml").read_text()
+    with open(fixture_bag / "jazzy_sample_0.mcap", "rb") as fh:
+        records = list(make_reader(fh).iter_metadata())
+    assert records[-1].metadata["serialized_metadata"] == md.serialized()
