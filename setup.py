@@ -22,11 +22,18 @@ def _colcon_build() -> bool:
     return any(k.startswith("COLCON") for k in os.environ) or "AMENT_PREFIX_PATH" in os.environ
 
 
+def _rel(p: Path) -> str:
+    return str(p.relative_to(HERE))
+
+
 def _data_files() -> list[tuple[str, list[str]]]:
     out = [
         ("share/ament_index/resource_index/packages", ["resource/fg_nodes"]),
         ("share/fg_nodes", ["package.xml"]),
-        ("share/fg_nodes/launch", sorted(str(p.relative_to(HERE)) for p in (HERE / "fg_nodes/launch").glob("*.launch.py"))),
+        (
+            "share/fg_nodes/launch",
+            sorted(_rel(p) for p in (HERE / "fg_nodes/launch").glob("*.launch.py")),
+        ),
     ]
     for d in sorted({p.parent for p in (HERE / "configs").rglob("*") if p.is_file()}):
         rel = d.relative_to(HERE)

@@ -1,4 +1,4 @@
-"""colcon builds the package with ament_python and lays out the install tree ``ros2 run`` expects."""
+"""colcon builds the package (ament_python) into the install tree that ``ros2 run`` expects."""
 
 from __future__ import annotations
 
