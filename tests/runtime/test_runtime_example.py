@@ -117,3 +117,22 @@ def test_fg_launch_toy_graph_until_idle(capsys: pytest.CaptureFixture[str]) -> N
     assert fg_main(["launch", "toy_lockstep", "ticks:=50", "--until-idle"]) == 0
     assert fg_main(["launch", "nope"]) == 2
     assert "available" in capsys.readouterr().err
+
+
+def test_fg_topic_and_node_verbs_in_process(
+    graph: tuple[Talker, Listener, SingleThreadedExecutor], capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert fg_main(["topic", "list", "-t"]) == 0
+    out = capsys.readouterr().out
+    assert "/chatter [std_msgs/msg/String]" in out and "/parameter_events" in out
+    assert fg_main(["topic", "echo", "/chatter", "--once", "--timeout", "5"]) == 0
+    assert "hello" in capsys.readouterr().out
+    assert fg_main(["topic", "hz", "/chatter", "--window", "0.3"]) == 0
+    rate = float(capsys.readouterr().out.split("average rate:")[1].split()[0])
+    assert 10 < rate < 200  # the talker runs at period 0.01 s (loose: wall-clock timing)
+    assert fg_main(["topic", "echo", "/nothing", "--once"]) == 1
+    assert fg_main(["node", "list"]) == 0
+    assert capsys.readouterr().out.split() == ["/listener", "/talker"]
+    assert fg_main(["node", "info", "/talker"]) == 0
+    info = capsys.readouterr().out
+    assert "/chatter: std_msgs/msg/String" in info and "/talker/set_parameters" in info
