@@ -159,25 +159,38 @@ class BagWriter:
         self._since_flush = 0
         self._closed = False
 
-        os.mkdir(self._path)
+        try:
+            os.mkdir(self._path)
+        except OSError as exc:
+            raise BagError(f"{self._path}: cannot create the bag directory: {exc}") from exc
         self._stream: IO[bytes] = open(self._path / self._file_name, "xb")  # noqa: SIM115
-        self._mcap = McapWriter(
-            self._stream,
-            chunk_size=chunk_size,
-            compression=_COMPRESSION[key],
-            index_types=_INDEX_TYPES,
-            repeat_channels=True,
-            repeat_schemas=True,
-            use_chunking=True,
-            use_statistics=True,
-            use_summary_offsets=True,
-            enable_crcs=True,
-            enable_data_crcs=True,
-        )
-        self._mcap.start(profile="ros2", library=_library_id())
-        self._mcap.add_metadata("rosbag2", {"serialized_metadata": self.metadata().serialized()})
-        self._mcap.flush()
-        self._write_metadata_file()
+        try:
+            self._mcap = McapWriter(
+                self._stream,
+                chunk_size=chunk_size,
+                compression=_COMPRESSION[key],
+                index_types=_INDEX_TYPES,
+                repeat_channels=True,
+                repeat_schemas=True,
+                use_chunking=True,
+                use_statistics=True,
+                use_summary_offsets=True,
+                enable_crcs=True,
+                enable_data_crcs=True,
+            )
+            self._mcap.start(profile="ros2", library=_library_id())
+            self._mcap.add_metadata(
+                "rosbag2", {"serialized_metadata": self.metadata().serialized()}
+            )
+            self._mcap.flush()
+            self._write_metadata_file()
+        except Exception as exc:
+            self._stream.close()
+            self._closed = True
+            for leftover in self._path.iterdir():
+                leftover.unlink()
+            self._path.rmdir()
+            raise BagError(f"{self._path}: cannot start the bag: {exc}") from exc
 
     # -- properties ---------------------------------------------------------------------------
     @property

@@ -400,3 +400,15 @@ def test_fixture_metadata_is_reproduced_byte_for_byte(fixture_bag: Path) -> None
     with open(fixture_bag / "jazzy_sample_0.mcap", "rb") as fh:
         records = list(make_reader(fh).iter_metadata())
     assert records[-1].metadata["serialized_metadata"] == md.serialized()
+
+
+def test_failed_start_leaves_no_half_bag(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import fg_nodes.bag.writer as writer_mod
+
+    def broken_start(self: object, profile: str = "", library: str = "") -> None:
+        raise OSError("disk full")
+
+    monkeypatch.setattr(writer_mod.McapWriter, "start", broken_start)
+    with pytest.raises(BagError, match="cannot start the bag: disk full"):
+        BagWriter(tmp_path / "bag")
+    assert not (tmp_path / "bag").exists()
