@@ -90,7 +90,7 @@ def test_rclpy_forced_but_missing_fails_clearly(clean_backend: pytest.MonkeyPatc
     clean_backend.setitem(sys.modules, "sensor_msgs", None)
     clean_backend.setenv("FG_BACKEND", "rclpy")
     assert fg_msgs_py.rosidl_enabled() is True
-    with pytest.raises(ImportError, match="sensor_msgs.msg cannot be imported"):
+    with pytest.raises(ImportError, match=r"sensor_msgs\.msg cannot be imported"):
         _ = fg_msgs_py.sensor_msgs.JointState
 
 

@@ -47,7 +47,7 @@ def test_wrong_field_type_is_caught_by_the_byte_comparison(gen: ModuleType, tmp_
     """Mutate geometry_msgs/Vector3.x from float64 to int32 and compare with rosbags' bytes."""
     ts = get_typestore(Stores.ROS2_JAZZY)
     fielddefs: dict[str, Any] = copy.deepcopy(dict(ts.fielddefs))
-    consts, fields = fielddefs["geometry_msgs/msg/Vector3"]
+    _consts, fields = fielddefs["geometry_msgs/msg/Vector3"]
     assert fields[0] == ("x", (Nodetype.BASE, ("float64", 0)))
     fields[0] = ("x", (Nodetype.BASE, ("int32", 0)))
     gen.generate(tmp_path, fielddefs=fielddefs)

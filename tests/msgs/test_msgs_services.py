@@ -61,6 +61,8 @@ def test_empty_services_and_list_parameters() -> None:
     assert deserialize(HDR + b"\x00", Trigger.Request) == Trigger.Request()
     req = ListParameters.Request(prefixes=["fg"], depth=ListParameters.Request.DEPTH_RECURSIVE)
     # count, "fg" (length 3), pad 11 -> 16 for the uint64 depth
-    expected = HDR + bytes.fromhex("01000000" "03000000" "666700" "0000000000" "0000000000000000")  # fmt: skip
+    expected = HDR + bytes.fromhex(
+        "01000000" "03000000" "666700" "0000000000" "0000000000000000"
+    )  # fmt: skip
     assert serialize(req) == expected
     assert ListParameters.Response().result.names == []
