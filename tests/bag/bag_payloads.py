@@ -15,6 +15,8 @@ import numpy as np
 from mcap.reader import make_reader
 from rosbags.typesys import Stores, get_typestore
 
+from fg_nodes.bag import BagWriter
+
 FIXTURE_MCAP = (
     Path(__file__).resolve().parents[1] / "fixtures" / "jazzy_sample" / "jazzy_sample_0.mcap"
 )
@@ -84,16 +86,14 @@ def stream(n_steps: int) -> list[tuple[str, bytes, int]]:
     return out
 
 
-def add_topics(writer: object) -> None:
+def add_topics(writer: BagWriter) -> None:
     """Register both test topics with the fixture's definitions and hashes."""
     defs, hashes = fixture_defs()
     for name, type_name in TOPICS.items():
-        writer.add_topic(name, type_name, defs[type_name], type_hash=hashes[type_name])  # type: ignore[attr-defined]
+        writer.add_topic(name, type_name, defs[type_name], type_hash=hashes[type_name])
 
 
 def _child(bag: Path, flush_period_s: float, n_then_hold: int, mode: str) -> None:
-    from fg_nodes.bag import BagWriter
-
     writer = BagWriter(bag, flush_period_s=flush_period_s, chunk_size=64 * 1024)
     add_topics(writer)
     i = 0
