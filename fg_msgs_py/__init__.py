@@ -129,9 +129,8 @@ def deserialize(data: bytes | bytearray | memoryview, cls_or_type_name: type | s
     :class:`DeserializationError` for truncated or malformed data or a non-little-endian
     encapsulation.
     """
-    cls = get_type(cls_or_type_name) if isinstance(cls_or_type_name, str) else cls_or_type_name
+    cls: Any = get_type(cls_or_type_name) if isinstance(cls_or_type_name, str) else cls_or_type_name
     des = getattr(cls, "_fg_des", None)
-    tname = getattr(cls, "__ros_type__", getattr(cls, "__name__", repr(cls)))
     if des is None:
         if hasattr(cls, "get_fields_and_field_types") and rosidl_enabled():
             from rclpy.serialization import deserialize_message
@@ -139,27 +138,36 @@ def deserialize(data: bytes | bytearray | memoryview, cls_or_type_name: type | s
             return deserialize_message(bytes(data), cls)
         raise DeserializationError(f"{cls!r} is not a ROS message class")
     try:
-        d = memoryview(data).cast("B")
+        d = memoryview(data)
+        if d.format != "B" or d.ndim != 1:
+            d = d.cast("B")
     except TypeError as exc:
         raise DeserializationError(
             f"CDR data must be bytes-like, got {type(data).__name__}"
         ) from exc
-    if len(d) < 4:
-        raise DeserializationError(f"{tname}: {len(d)} bytes is too short for CDR")
-    if d[0] != 0 or d[1] not in (0, 1):
-        raise DeserializationError(
-            f"{tname}: unknown CDR encapsulation {bytes(d[:2]).hex()} "
-            "(expected 0001, plain CDR little endian)"
-        )
-    if d[1] == 0:
-        raise DeserializationError(f"{tname}: big-endian CDR (encapsulation 0000) is not supported")
+    if len(d) < 4 or d[0] != 0 or d[1] != 1:
+        _bad_header(cls, d)
     try:
         msg, end = des(d, 4)
     except _DES_ERRORS as exc:
-        raise DeserializationError(f"{tname}: malformed CDR data: {exc}") from exc
+        raise DeserializationError(f"{cls.__ros_type__}: malformed CDR data: {exc}") from exc
     if end > len(d):
-        raise DeserializationError(f"{tname}: CDR data truncated ({len(d)} bytes, need {end})")
+        raise DeserializationError(
+            f"{cls.__ros_type__}: CDR data truncated ({len(d)} bytes, need {end})"
+        )
     return msg
+
+
+def _bad_header(cls: Any, d: memoryview) -> None:
+    tname = cls.__ros_type__
+    if len(d) < 4:
+        raise DeserializationError(f"{tname}: {len(d)} bytes is too short for CDR")
+    if d[0] == 0 and d[1] == 0:
+        raise DeserializationError(f"{tname}: big-endian CDR (encapsulation 0000) is not supported")
+    raise DeserializationError(
+        f"{tname}: unknown CDR encapsulation {bytes(d[:2]).hex()} "
+        "(expected 0001, plain CDR little endian)"
+    )
 
 
 def msgdef(ros_type: str) -> str:
