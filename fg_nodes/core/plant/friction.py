@@ -1,0 +1,60 @@
+"""Joint friction with true sticking: Coulomb + viscous + static breakaway.
+
+Each drive's motor inertia carries the friction of its joint.  A regularised
+(smooth) friction law lets a body creep under any torque; this one does not.
+It is a two-state machine evaluated once per integration substep:
+
+* **stuck** (velocity exactly 0): friction balances the net applied torque
+  ``τ_n`` as long as ``|τ_n| <= τ_s`` (static friction), so the velocity stays
+  exactly zero — no creep.  When ``|τ_n| > τ_s`` the joint breaks away and
+  slides with Coulomb friction ``−sign(τ_n)·τ_c``.
+* **sliding**: friction is ``−sign(v)·τ_c − b·v``.  If the velocity update
+  would change the velocity's sign, the motion has stopped inside this
+  substep: the velocity is set to exactly 0 and the state becomes stuck (the
+  next substep then re-checks breakaway against ``τ_s``).
+
+This is the velocity-level (impulse) form of the Karnopp model with a zero
+velocity band; it is exact at rest and first order in the substep while sliding.
+All torques in N·m, velocities in rad/s, inertia in kg·m², ``dt`` in s.
+"""
+
+from __future__ import annotations
+
+import math
+
+
+def friction_velocity_update(
+    v: float,
+    stuck: bool,
+    tau_net: float,
+    inertia: float,
+    dt: float,
+    coulomb: float,
+    static: float,
+    viscous: float,
+) -> tuple[float, bool, float]:
+    """Advance one substep of a body with friction; return (v_new, stuck_new, friction_torque).
+
+    ``tau_net`` is every torque on the body except friction (N·m), ``inertia`` its
+    inertia (kg·m²).  ``friction_torque`` is the friction actually applied over the
+    substep (N·m), equal to ``−tau_net`` while stuck.
+    """
+    if stuck:
+        if abs(tau_net) <= static:
+            return 0.0, True, -tau_net
+        f = -math.copysign(coulomb, tau_net)
+        v_new = (tau_net + f) * dt / inertia
+        return v_new, False, f
+    if v == 0.0:
+        # sliding state at exactly zero speed (e.g. after a reset): decide like stuck
+        if abs(tau_net) <= static:
+            return 0.0, True, -tau_net
+        f = -math.copysign(coulomb, tau_net)
+        return (tau_net + f) * dt / inertia, False, f
+    f = -math.copysign(coulomb, v) - viscous * v
+    v_new = v + (tau_net + f) * dt / inertia
+    if v_new * v <= 0.0:
+        # stopped within the substep: the friction impulse needed to stop exactly
+        f_stop = -v * inertia / dt - tau_net
+        return 0.0, True, f_stop
+    return v_new, False, f
