@@ -288,7 +288,9 @@ def service_typedefs(srv: str, text: str) -> list[TypeDef]:
     return [req, resp, event]
 
 
-def load_definitions(fielddefs: dict[str, Any] | None = None) -> dict[str, TypeDef]:
+def load_definitions(
+    fielddefs: dict[str, Any] | None = None, roots: Iterable[str] = ROOT_TYPES
+) -> dict[str, TypeDef]:
     """Return every type to generate (roots, their dependencies and the service types)."""
     if fielddefs is None:
         from rosbags.typesys import Stores, get_typestore
@@ -298,7 +300,7 @@ def load_definitions(fielddefs: dict[str, Any] | None = None) -> dict[str, TypeD
     for srv, text in SERVICES.items():
         for td in service_typedefs(srv, text):
             out[td.name] = td
-    todo = list(ROOT_TYPES)
+    todo = list(roots)
     for td in list(out.values()):
         todo.extend(_deps(td))
     while todo:
@@ -1173,9 +1175,11 @@ def computed_hashes(defs: dict[str, TypeDef]) -> dict[str, str]:
     return out
 
 
-def generate(out_dir: Path, fielddefs: dict[str, Any] | None = None) -> dict[Path, str]:
+def generate(
+    out_dir: Path, fielddefs: dict[str, Any] | None = None, roots: Iterable[str] = ROOT_TYPES
+) -> dict[Path, str]:
     """Generate every file into ``out_dir`` (the ``fg_msgs_py`` directory); return their texts."""
-    defs = load_definitions(fielddefs)
+    defs = load_definitions(fielddefs, roots)
     files: dict[Path, str] = {}
     pkgs: dict[str, dict[str, list[str]]] = {}
     for td in defs.values():

@@ -31,7 +31,9 @@ def test_type_list_covers_the_brief() -> None:
 
 
 @pytest.mark.parametrize("name", TYPE_NAMES)
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(
+    max_examples=25, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
 @given(data=st.data())
 def test_roundtrip_against_rosbags(
     name: str, data: st.DataObject, wire: Any, trees_eq: Any

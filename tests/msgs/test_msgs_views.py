@@ -60,7 +60,7 @@ def test_servo_command_layout() -> None:
     }  # fmt: skip
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60, deadline=None, derandomize=True)
 @given(
     stamp=stamps,
     modes=st.lists(st.sampled_from(list(ServoMode)), min_size=3, max_size=3),
