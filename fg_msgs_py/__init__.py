@@ -13,6 +13,10 @@ Module-level API:
 - :func:`get_type` — class of a ROS type name (``pkg/msg/Name`` or the short ``pkg/Name``).
 - :func:`msgdef` — the ``ros2msg`` definition text (with dependencies) as ``ros2 bag record``
   stores it in MCAP schemas, without the comments of the original ``.msg`` files.
+- :func:`ros_type_name` — ``pkg/msg/Name`` of a message (class or instance, either backend).
+- :func:`serialize_service_payload` / :func:`deserialize_service_payload` — the DDS service
+  request/reply payload of rmw_cyclonedds: ``{uint64 client_guid; int64 sequence}`` between the
+  encapsulation header and the request/response body.
 - :func:`type_hash` — the RIHS01 type hash Jazzy computes; :func:`dds_type_name` — the DDS name.
 - :mod:`fg_msgs_py.views` — frozen dataclasses carried as ``std_msgs/Float64MultiArray``.
 """
@@ -41,10 +45,13 @@ __all__ = [
     "UnknownTypeError",
     "dds_type_name",
     "deserialize",
+    "deserialize_service_payload",
     "get_type",
     "msgdef",
+    "ros_type_name",
     "rosidl_enabled",
     "serialize",
+    "serialize_service_payload",
     "type_hash",
 ]
 
@@ -216,3 +223,56 @@ def dds_type_name(ros_type: str) -> str:
         )
     pkg, iface, name = full.split("/")
     return f"{pkg}::{iface}::dds_::{name}_"
+
+
+_SERVICE_PREFIX = struct.Struct("<Qq")
+
+
+def ros_type_name(msg_or_cls: Any) -> str:
+    """Return ``pkg/msg/Name`` (or ``pkg/srv/Name_Request`` …) for a message class or instance.
+
+    Works for fg_msgs_py classes (``__ros_type__``) and for rosidl classes, whose module is
+    ``pkg.msg._snake_name`` (services: ``pkg.srv._snake_name``, class ``Name_Request``).
+    """
+    cls = msg_or_cls if isinstance(msg_or_cls, type) else type(msg_or_cls)
+    name = getattr(cls, "__ros_type__", None)
+    if isinstance(name, str) and name:
+        return name
+    parts = getattr(cls, "__module__", "").split(".")
+    if (
+        len(parts) >= 2
+        and parts[1] in ("msg", "srv")
+        and hasattr(cls, "get_fields_and_field_types")
+    ):
+        return f"{parts[0]}/{parts[1]}/{cls.__name__}"
+    raise UnknownTypeError(f"{cls!r} is not a ROS message class")
+
+
+def serialize_service_payload(msg: Any, client_guid: int, sequence: int) -> bytes:
+    """CDR of a service request/response as sent on ``rq/…Request`` / ``rr/…Reply`` topics.
+
+    ``client_guid`` (uint64) identifies the client, ``sequence`` (int64) the request; the server
+    echoes both in its reply.
+    """
+    try:
+        prefix = _SERVICE_PREFIX.pack(client_guid, sequence)
+    except struct.error as exc:
+        raise SerializationError(
+            f"service payload: client_guid must fit uint64 and sequence int64 ({exc})"
+        ) from exc
+    body = serialize(msg)
+    return body[:4] + prefix + body[4:]
+
+
+def deserialize_service_payload(
+    data: bytes | bytearray | memoryview, cls_or_type_name: type | str
+) -> tuple[Any, int, int]:
+    """Inverse of :func:`serialize_service_payload`: ``(message, client_guid, sequence)``."""
+    raw = bytes(data)
+    if len(raw) < 20:
+        raise DeserializationError(
+            f"service payload of {len(raw)} bytes is shorter than header + guid + sequence (20)"
+        )
+    guid, seq = _SERVICE_PREFIX.unpack_from(raw, 4)
+    # the 16-byte prefix keeps the body 8-aligned, so the body bytes equal a plain message's
+    return deserialize(raw[:4] + raw[20:], cls_or_type_name), guid, seq

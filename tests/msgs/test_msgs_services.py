@@ -66,3 +66,43 @@ def test_empty_services_and_list_parameters() -> None:
     )  # fmt: skip
     assert serialize(req) == expected
     assert ListParameters.Response().result.names == []
+
+
+def test_service_payload_prefix_layout() -> None:
+    from fg_msgs_py import deserialize_service_payload, serialize_service_payload
+
+    req = SetBool.Request(data=True)
+    data = serialize_service_payload(req, client_guid=0x0102030405060708, sequence=3)
+    assert data == HDR + bytes.fromhex("0807060504030201" "0300000000000000" "01")  # fmt: skip
+    msg, guid, seq = deserialize_service_payload(data, "std_srvs/srv/SetBool_Request")
+    assert (msg, guid, seq) == (req, 0x0102030405060708, 3)
+    # an 8-byte field in the body stays where a plain message has it
+    lp = ListParameters.Request(prefixes=["fg"], depth=2)
+    assert serialize_service_payload(lp, 1, 1)[20:] == serialize(lp)[4:]
+    import pytest
+
+    from fg_msgs_py import DeserializationError, SerializationError
+
+    with pytest.raises(SerializationError, match="uint64"):
+        serialize_service_payload(req, -1, 0)
+    with pytest.raises(DeserializationError, match="shorter"):
+        deserialize_service_payload(data[:12], SetBool.Request)
+
+
+def test_ros_type_name_for_both_kinds_of_class() -> None:
+    import types
+
+    import pytest
+
+    from fg_msgs_py import UnknownTypeError, ros_type_name
+    from fg_msgs_py.sensor_msgs import JointState
+
+    assert ros_type_name(JointState) == "sensor_msgs/msg/JointState"
+    assert ros_type_name(JointState()) == "sensor_msgs/msg/JointState"
+    assert ros_type_name(SetBool.Request()) == "std_srvs/srv/SetBool_Request"
+    fake = types.new_class("Imu", exec_body=lambda ns: ns.update(
+        {"get_fields_and_field_types": classmethod(lambda cls: {}),
+         "__module__": "sensor_msgs.msg._imu"}))  # fmt: skip
+    assert ros_type_name(fake) == "sensor_msgs/msg/Imu"
+    with pytest.raises(UnknownTypeError):
+        ros_type_name(3)
