@@ -301,3 +301,24 @@ def test_rosbags_hash_agrees_except_for_char_types(defs: dict, wire: object) -> 
     for srv in _index.SERVICES:
         for part in ("Request", "Response"):
             assert ts.hash_rihs01(f"{srv}_{part}") == table[f"{srv}_{part}"], (srv, part)
+
+
+def test_trailing_padding_and_options_are_tolerated() -> None:
+    """DDS writers may pad to 4 bytes and note the pad count in the options bytes."""
+    from fg_msgs_py.std_msgs import String
+
+    data = serialize(String(data="ab"))
+    assert data == b"\x00\x01\x00\x00" + b"\x03\x00\x00\x00ab\x00"
+    padded = b"\x00\x01\x00\x01" + data[4:] + b"\x00"
+    assert deserialize(padded, String) == String(data="ab")
+
+
+def test_type_hashes_recorded_in_the_fixture_bag() -> None:
+    from mcap.reader import make_reader
+
+    with (FIXTURES / "jazzy_sample" / "jazzy_sample_0.mcap").open("rb") as f:
+        summary = make_reader(f).get_summary()
+    assert summary is not None
+    for channel in summary.channels.values():
+        schema = summary.schemas[channel.schema_id]
+        assert type_hash(schema.name) == channel.metadata["topic_type_hash"]
