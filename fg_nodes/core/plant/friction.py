@@ -8,10 +8,13 @@ It is a two-state machine evaluated once per integration substep:
   ``τ_n`` as long as ``|τ_n| <= τ_s`` (static friction), so the velocity stays
   exactly zero — no creep.  When ``|τ_n| > τ_s`` the joint breaks away and
   slides with Coulomb friction ``−sign(τ_n)·τ_c``.
-* **sliding**: friction is ``−sign(v)·τ_c − b·v``.  If the velocity update
-  would change the velocity's sign, the motion has stopped inside this
-  substep: the velocity is set to exactly 0 and the state becomes stuck (the
-  next substep then re-checks breakaway against ``τ_s``).
+* **sliding**: friction is ``−sign(v)·τ_c − b·v``.  If friction would change
+  the velocity's sign, the motion has stopped inside this substep: the
+  velocity is set to exactly 0 and the state becomes stuck (the next substep
+  re-checks breakaway against ``τ_s``).  If the applied torque alone reverses
+  the motion, the body passes through rest and stays there unless
+  ``|τ_n| > τ_s``.  With all friction coefficients zero the update is the
+  plain frictionless one (no energy is lost at velocity reversals).
 
 This is the velocity-level (impulse) form of the Karnopp model with a zero
 velocity band; it is exact at rest and first order in the substep while sliding.
@@ -51,10 +54,20 @@ def friction_velocity_update(
             return 0.0, True, -tau_net
         f = -math.copysign(coulomb, tau_net)
         return (tau_net + f) * dt / inertia, False, f
+    v_free = v + tau_net * dt / inertia
+    if v_free * v <= 0.0:
+        # the applied torque alone reverses the motion within this substep: the body
+        # passes through rest, where static friction decides whether it stays there
+        if abs(tau_net) <= static:
+            return 0.0, True, -v * inertia / dt - tau_net
+        f = -math.copysign(coulomb, v_free)
+        v_new = v_free + f * dt / inertia
+        if v_new * v_free <= 0.0:
+            return 0.0, True, -v * inertia / dt - tau_net
+        return v_new, False, f
     f = -math.copysign(coulomb, v) - viscous * v
-    v_new = v + (tau_net + f) * dt / inertia
+    v_new = v_free + f * dt / inertia
     if v_new * v <= 0.0:
-        # stopped within the substep: the friction impulse needed to stop exactly
-        f_stop = -v * inertia / dt - tau_net
-        return 0.0, True, f_stop
+        # friction stopped the body within the substep: it sticks exactly at rest
+        return 0.0, True, -v * inertia / dt - tau_net
     return v_new, False, f
