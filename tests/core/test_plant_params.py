@@ -87,3 +87,11 @@ def test_plant_rejects_unusable_models(tmp_path: Path) -> None:
     neg.write_text(head + tail.replace('<mass value="0.40"/>', '<mass value="-0.40"/>', 1))
     with pytest.raises(PlantConfigError, match="urdf"):
         Plant(PlantParams().replace(urdf=str(neg), block_pose=(5.0, 5.0, 0.0)))
+
+
+def test_too_few_substeps_for_the_stiffest_mode() -> None:
+    with pytest.raises(PlantConfigError, match="substeps") as ei:
+        Plant(PlantParams().replace(substeps=2))
+    assert ei.value.parameter == "substeps"
+    assert "plate" in str(ei.value)
+    Plant(PlantParams().replace(substeps=10))  # the documented fast setting is fine

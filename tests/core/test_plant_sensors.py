@@ -145,3 +145,27 @@ def test_step_length_other_than_servo_period_uses_the_same_substep() -> None:
     b.step(10 * p.servo_period, [5.0, 5.0, 1.0])
     np.testing.assert_allclose(a.ground_truth().q, b.ground_truth().q, atol=1e-12)
     assert a.time == pytest.approx(b.time)
+
+
+def test_reset_validates_the_configuration() -> None:
+    plant = Plant(PlantParams())
+    with pytest.raises(PlantError, match="3 joint angles"):
+        plant.reset([0.0, 1.0])
+    with pytest.raises(PlantError, match="finite"):
+        plant.reset([0.0, math.nan, 0.0])
+    q_far = np.array(plant.params.initial_configuration)
+    plant.reset(q_far + np.array([0.0, 0.1, 0.0]))
+    assert plant.time == 0.0
+    assert np.allclose(plant.ground_truth().q, q_far + np.array([0.0, 0.1, 0.0]))
+    # a pose with the fixels inside the block is refused and leaves the default start
+    inside = None
+    for q1 in np.linspace(-0.6, 0.2, 81):
+        cand = q_far + np.array([q1 - q_far[0], 0.0, 0.0])
+        f = plant.arm.fixture_pose(cand)
+        if plant.block.penetration(f[0], f[1], 0.0)[0] > 0.01:
+            inside = cand
+            break
+    assert inside is not None
+    with pytest.raises(PlantError, match="into the block"):
+        plant.reset(inside)
+    np.testing.assert_allclose(plant.ground_truth().q, q_far)

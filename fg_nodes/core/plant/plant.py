@@ -252,6 +252,7 @@ class Plant:
                 f"{q0.tolist()} rad outside the joint limits {lo.tolist()}..{hi.tolist()}",
             )
         self._push: ExternalPush | None = ExternalPush.from_params(p)
+        self._check_substep()
         self.reset()
         pen = self._last_pen
         if max(pen) > 0.0:
@@ -259,6 +260,34 @@ class Plant:
                 "block_pose",
                 f"block {list(p.block_pose)} overlaps the fixels at the start pose "
                 f"(penetrations {[round(x, 6) for x in pen]} m)",
+            )
+
+    def _check_substep(self) -> None:
+        """Refuse a substep too long for the stiffest local mode (explicit integration).
+
+        Symplectic Euler is stable for ω·h < 2; this asks ω·h ≤ 1 for the plate held by
+        the JR3 and all three fixels, in translation and rotation, and for every drive
+        with its link fixed.
+        """
+        p = self.params
+        h = p.servo_period / p.substeps
+        m, izz = self._plate.mass, self._plate.izz
+        cx, cy = self._plate.com
+        k_rot = p.jr3_stiffness_torque + p.jr3_stiffness_force * (cx * cx + cy * cy)
+        k_rot += sum(p.contact_stiffness * ((x - cx) ** 2 + (y - cy) ** 2) for x, y in self._fixels)
+        omegas = {
+            "plate translation": math.sqrt((p.jr3_stiffness_force + 3 * p.contact_stiffness) / m),
+            "plate rotation": math.sqrt(k_rot / izz),
+        }
+        for i, name in enumerate(("joint 1", "joint 2", "joint 4")):
+            omegas[f"{name} drive"] = math.sqrt(p.drive_stiffness[i] / self.motor_inertia[i])
+        name, w = max(omegas.items(), key=lambda kv: kv[1])
+        if w * h > 1.0:
+            need = math.ceil(w * p.servo_period)
+            raise PlantConfigError(
+                "substeps",
+                f"{p.substeps} substeps per {p.servo_period} s tick are too few for the "
+                f"{name} mode ({w / (2 * math.pi):.0f} Hz); use at least {need}",
             )
 
     # ----------------------------------------------------------------- state
@@ -269,7 +298,12 @@ class Plant:
         the noise generator is re-seeded.
         """
         p = self.params
-        q0 = np.array(p.initial_configuration if q is None else q, dtype=np.float64).reshape(3)
+        try:
+            q0 = np.array(p.initial_configuration if q is None else q, dtype=np.float64).reshape(3)
+        except (TypeError, ValueError) as exc:
+            raise PlantError(f"reset q must be 3 joint angles in rad, got {q!r}") from exc
+        if not np.all(np.isfinite(q0)):
+            raise PlantError(f"reset q must be finite, got {q0.tolist()}")
         self.time = 0.0
         self.q = q0.copy()
         self.qd = np.zeros(3)
@@ -295,6 +329,12 @@ class Plant:
         self._last_pen = self._fixel_penetrations()
         self._f_ext = (0.0, 0.0)
         self._raw = self.jr3.raw(self._sensor_wrench6(), self._rng)
+        if q is not None and max(self._last_pen) > 0.0:
+            pen = [round(x, 6) for x in self._last_pen]
+            self.reset()
+            raise PlantError(
+                f"reset q {q0.tolist()} puts fixels into the block (penetrations {pen} m)"
+            )
 
     def set_external_push(self, push: ExternalPush | None) -> None:
         """Replace the endpoint push (None: no push).  Times are plant times (s)."""
