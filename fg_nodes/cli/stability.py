@@ -154,6 +154,13 @@ def main(argv: Sequence[str]) -> int:
         g_v = _floats(params, "g_v", 1)[0] if controller == "accommodation" else None
         b_des = _floats(params, "b_des", None) if controller == "nac" else None
         J, src = _jacobian(params, args.jacobian)
+        twist_line = None
+        if "nominal_twist" in params:
+            v0 = _floats(params, "nominal_twist", 3)
+            n = params.get("nominal_twist_multiple", 1)
+            if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= 6:
+                raise ParamsFileError(f"parameter 'nominal_twist_multiple' must be 1..6, got {n!r}")
+            twist_line = f"nominal twist: {n} × {v0} (m/s, m/s, rad/s)"
         rep = stability_report(
             A,
             J,
@@ -166,10 +173,8 @@ def main(argv: Sequence[str]) -> int:
     except (ParamsFileError, StabilityError) as exc:
         print(f"fg stability: {exc}", file=sys.stderr)
         return 2
-    if "nominal_twist" in params:
-        v0 = _floats(params, "nominal_twist", 3)
-        n = int(params.get("nominal_twist_multiple", 1))
-        print(f"nominal twist: {n} × {v0} (m/s, m/s, rad/s)")
+    if twist_line:
+        print(twist_line)
     _print(rep, src)
     print(f"largest factor on A that keeps every limit: {rep.max_scale():.6g}")
     if rep.passed:

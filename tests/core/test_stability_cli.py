@@ -146,6 +146,17 @@ def test_model_jacobian_used_by_default(capsys: pytest.CaptureFixture[str], tmp_
             {"controller": "nac", "accommodation_matrix": [0.0] * 9, "max_stable_gain": 1.0},
             "b_des",
         ),
+        (
+            {
+                "controller": "accommodation",
+                "accommodation_matrix": [0.01, 0, 0, 0, 0.01, 0, 0, 0, 0.01],
+                "g_v": 1.0,
+                "max_stable_gain": 1.0,
+                "nominal_twist": [0.0, 0.0, 0.0],
+                "nominal_twist_multiple": "two",
+            },
+            "nominal_twist_multiple",
+        ),
     ],
 )
 def test_bad_parameters(
