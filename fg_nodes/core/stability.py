@@ -353,6 +353,7 @@ class StabilityReport:
         accommodation_eigenvalues: eigenvalues of A (Re > 0 is necessary, §3.2).
         diagonal: diagonal-limit checks per joint (q1, q2, q4).
         block: coupled check of the joint 1–2 block (eq. 37–46).
+        passivity: passivity of a supplied closed-loop admittance model, or None.
     """
 
     controller: str
@@ -361,6 +362,7 @@ class StabilityReport:
     accommodation_eigenvalues: tuple[complex, ...]
     diagonal: tuple[LimitCheck, ...]
     block: BlockCheck
+    passivity: PassivityCheck | None = None
 
     @property
     def checks(self) -> list[LimitCheck]:
@@ -374,7 +376,8 @@ class StabilityReport:
     @property
     def passed(self) -> bool:
         """True iff every check passes (the gain set is predicted not to chatter)."""
-        return all(c.passed for c in self.checks)
+        ok = all(c.passed for c in self.checks)
+        return ok and (self.passivity is None or self.passivity.passed)
 
     def failures(self) -> list[LimitCheck]:
         """The checks that fail."""
@@ -403,6 +406,8 @@ def stability_report(
     g_v: float | ArrayLike | None = None,
     b_des: float | ArrayLike | None = None,
     nac_space: str = "cartesian",
+    admittance: Callable[[float, NDArray[np.float64]], ArrayLike] | None = None,
+    omega_range: tuple[float, float, int] = (1e-2, 1e4, 400),
 ) -> StabilityReport:
     """Evaluate the diagonal and coupled limits of a gain set.
 
@@ -415,6 +420,10 @@ def stability_report(
         g_v: accommodation velocity gain, N·m·s/rad.
         b_des: NAC desired damping (see :func:`torque_feedback_gain`).
         nac_space: "cartesian" (eq. 60–61) or "joint" (eq. 68) NAC form.
+        admittance: optional model Y(ω, G_τ) of the closed-loop endpoint admittance
+            (e.g. eq. 31, y_ee + y_em G_τ y_me from a plant model); when given, its
+            passivity over ``omega_range`` = (ω_min rad/s, ω_max rad/s, points) is
+            part of the report.
     """
     Aa = _mat(A, (3, 3), "accommodation matrix A")
     Jj = _mat(J, (3, 3), "Jacobian J")
@@ -424,6 +433,10 @@ def stability_report(
     diag = check_diagonal_limits(Gt, lim, ["G_tau[q1,q1]", "G_tau[q2,q2]", "G_tau[q4,q4]"])
     block = check_rotated_block(Gt[:2, :2], lim[:2], ("q1", "q2"))
     ev = np.linalg.eigvals(Aa)
+    passivity = None
+    if admittance is not None:
+        model = admittance
+        passivity = check_passivity(lambda w: model(w, Gt), *omega_range)
     return StabilityReport(
         controller=controller,
         G_A=GA,
@@ -431,4 +444,5 @@ def stability_report(
         accommodation_eigenvalues=tuple(complex(e) for e in ev[np.argsort(ev.real)]),
         diagonal=tuple(diag),
         block=block,
+        passivity=passivity,
     )

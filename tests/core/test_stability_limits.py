@@ -196,6 +196,26 @@ def test_passivity_matches_random_power_samples() -> None:
             assert res.margin > -1e-2
 
 
+def test_report_includes_passivity_of_an_admittance_model() -> None:
+    """A model of the eq. 31 form, Y_e = y_ee − y_em G_τ y_me with y_ee = 1/b (a damper)
+    and constant coupling admittances y: passive while 1/b − y² g ≥ 0, which here
+    binds before the diagonal limit does."""
+    J = np.eye(3)
+    b, y = 10.0, 0.1
+
+    def Ye(w: float, Gt: np.ndarray) -> np.ndarray:
+        return np.asarray(np.eye(2) / b - y * y * Gt[:2, :2], dtype=np.complex128)
+
+    A_ok = 0.5 * np.eye(3) / 125.0  # G_τ = 0.5·I: 1/b − 0.01·0.5 > 0
+    A_bad = 15.0 * np.eye(3) / 125.0  # G_τ = 15·I: 0.1 − 0.15 < 0
+    ok = stability_report(A_ok, J, 20.0, g_v=125.0, admittance=Ye)
+    bad = stability_report(A_bad, J, 20.0, g_v=125.0, admittance=Ye)
+    assert ok.passivity is not None and ok.passivity.passed and ok.passed
+    assert bad.passivity is not None and not bad.passivity.passed
+    assert all(c.passed for c in bad.checks) and not bad.passed
+    assert bad.passivity.margin == pytest.approx(1 / b - y * y * 15.0)
+
+
 def test_max_scale_is_the_boundary() -> None:
     rng = np.random.default_rng(21)
     J = _random_jacobian(rng)
