@@ -94,3 +94,13 @@ def test_energy_conserved_without_friction_and_damping() -> None:
     spread = (E_arr.max() - E_arr.min()) / e0
     assert drift_per_minute < 1e-3, f"energy drift {drift_per_minute:.2e} per simulated minute"
     assert spread < 5e-4, f"energy fluctuation {spread:.2e}"
+
+
+def test_end_stop_holds_the_joint_at_its_limit() -> None:
+    plant = Plant(PlantParams().replace(block_pose=FAR_BLOCK))
+    hi = float(plant.model.upperPositionLimit[2])
+    for _ in range(3000):
+        plant.step(plant.params.servo_period, [0.0, 0.0, 1.0])
+    gt = plant.ground_truth()
+    assert hi < gt.q[2] < hi + 0.02  # rests on the stop, a few mrad into it
+    assert abs(gt.qdot[2]) < 1e-6

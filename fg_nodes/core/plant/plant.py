@@ -50,6 +50,22 @@ IntArray = npt.NDArray[np.int64]
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
+#: Natural frequency (Hz) of the mechanical end stops at the URDF joint limits.
+STOP_FREQUENCY: float = 20.0
+#: Damping ratio of the end stops.
+STOP_DAMPING_RATIO: float = 0.7
+
+
+def _stop(q: float, v: float, lo: float, hi: float, k: float, b: float) -> float:
+    """End-stop torque (N·m) on a joint at q (rad), q̇ (rad/s) beyond [lo, hi]; pushes only."""
+    if q < lo:
+        t = k * (lo - q) - b * v
+        return t if t > 0.0 else 0.0
+    if q > hi:
+        t = k * (hi - q) - b * v
+        return t if t < 0.0 else 0.0
+    return 0.0
+
 
 class PlantError(RuntimeError):
     """Bad input to a running plant (e.g. wrong torque vector, non-positive dt)."""
@@ -232,9 +248,18 @@ class Plant:
         self._data = self._model.createData()
         self._fid_s = int(self._model.getFrameId(SENSOR_FRAME))
         self._chain = _planar_chain(self._model, self._fid_s)
+        lim_lo = [float(x) for x in self._model.lowerPositionLimit]
+        lim_hi = [float(x) for x in self._model.upperPositionLimit]
+        self._limits = (tuple(lim_lo), tuple(lim_hi))
         H_ref = arm.inertia(p.drive_reference_configuration)
         #: motor-side inertias (kg·m²), link-side units
         self.motor_inertia = p.drive_inertia_ratio * np.diag(H_ref).copy()
+        # end stops: a 20 Hz, ζ = 0.7 spring-damper on the link side of each joint
+        w_stop = 2.0 * math.pi * STOP_FREQUENCY
+        self._stop_gains = (
+            tuple(float(h * w_stop**2) for h in np.diag(H_ref)),
+            tuple(float(2.0 * STOP_DAMPING_RATIO * h * w_stop) for h in np.diag(H_ref)),
+        )
         self.jr3 = Jr3Model.from_params(p)
         self.block = Block(*p.block_pose, *p.block_size)
         self._fixels = tuple(
@@ -403,6 +428,8 @@ class Plant:
         block = self.block
         push = self._push
         (t1x, t1y, b1), (t2x, t2y, b2), (t4x, t4y, b4), (tsx, tsy, bs) = self._chain
+        (lo1, lo2, lo4), (hi1, hi2, hi4) = self._limits
+        ks, bs_ = self._stop_gains
         q1, q2, q4 = (float(x) for x in self.q)
         u1, u2, u4 = (float(x) for x in self.qd)
         m1, m2, m4 = (float(x) for x in self.qm)
@@ -511,6 +538,11 @@ class Plant:
             tv[0] = k1 + r1x * Fy - r1y * Fx + Mz
             tv[1] = k2 + r2x * Fy - r2y * Fx + Mz
             tv[2] = k4 + r4x * Fy - r4y * Fx + Mz
+            # mechanical end stops at the URDF joint limits (one-sided spring-dampers)
+            if not (lo1 <= q1 <= hi1 and lo2 <= q2 <= hi2 and lo4 <= q4 <= hi4):
+                tv[0] += _stop(q1, u1, lo1, hi1, ks[0], bs_[0])
+                tv[1] += _stop(q2, u2, lo2, hi2, ks[1], bs_[1])
+                tv[2] += _stop(q4, u4, lo4, hi4, ks[2], bs_[2])
             a = pin.aba(model, data, qv, vv, tv)
             # ---- motors with stick/slip friction
             w1, st1, fr[0] = friction_velocity_update(
