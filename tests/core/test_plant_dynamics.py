@@ -80,11 +80,14 @@ def test_energy_conserved_without_friction_and_damping() -> None:
     plant = Plant(params)
     T = params.servo_period
     for _ in range(200):  # spin up, exciting the drive and JR3 modes
-        plant.step(T, [30.0, -8.0, 0.3])
+        plant.step(T, [20.0, -5.0, 0.02])
     E = []
     for _ in range(3000):  # 3 s of free motion
         plant.step(T, [0.0, 0.0, 0.0])
         E.append(plant.energy())
+        q = plant.ground_truth().q
+        assert np.all(q > plant.model.lowerPositionLimit)  # no end stop touched
+        assert np.all(q < plant.model.upperPositionLimit)
     E_arr = np.array(E)
     e0 = E_arr[0]
     assert e0 > 1.0  # joules: a real motion
