@@ -19,9 +19,15 @@ Bodies and couplings (planar task; joint 3 locked):
 * **JR3**: a planar spring-damper between the arm's jr3 point and the plate's
   attachment point (the fixture frame origin); the sensor reads the spring part
   (strain), plus the plate's weight on f_z, m_x, m_y.
+* **End stops**: one-sided spring-dampers (20 Hz, ζ = 0.7) at the URDF joint limits.
 * **Integration**: semi-implicit (symplectic) Euler with ``substeps`` per servo
   tick: all forces from the current positions and velocities, then velocities,
-  then positions with the new velocities.
+  then positions with the new velocities.  The constructor refuses substeps too
+  long for the stiffest local mode.
+
+State lives in plain attributes (``q``, ``qd``, ``qm``, ``qmd`` in rad and rad/s,
+``plate`` = plate centre of mass (x, y) m and angle rad, ``time`` s); read it
+through :meth:`Plant.ground_truth` rather than relying on their layout.
 
 The plant is driven by :meth:`Plant.step` (servo period, motor torques) and read
 through :meth:`encoder_counts`, :meth:`jr3_raw` and :meth:`ground_truth`.
