@@ -85,23 +85,26 @@ class QoSProfile:
 
     def to_bag_dict(self) -> dict[str, Any]:
         """Return this profile as one entry of rosbag2's ``offered_qos_profiles`` (Jazzy format)."""
+        from fg_nodes.bag.qos import duration_dict, validate_qos
 
-        def dur(ns: int) -> dict[str, int]:
-            if ns >= INFINITE_NS:
-                return {"sec": INFINITE_SEC, "nsec": INFINITE_NSEC}
-            return {"sec": ns // 1_000_000_000, "nsec": ns % 1_000_000_000}
+        def dur(ns: int) -> Any:
+            return duration_dict(None if ns >= INFINITE_NS else ns)
 
-        return {
-            "history": _HIST_NAMES[self.history],
-            "depth": int(self.depth),
-            "reliability": _REL_NAMES[self.reliability],
-            "durability": _DUR_NAMES[self.durability],
-            "deadline": dur(self.deadline_ns),
-            "lifespan": dur(self.lifespan_ns),
-            "liveliness": _LIV_NAMES[self.liveliness],
-            "liveliness_lease_duration": dur(self.liveliness_lease_duration_ns),
-            "avoid_ros_namespace_conventions": bool(self.avoid_ros_namespace_conventions),
-        }
+        return dict(
+            validate_qos(
+                {
+                    "history": _HIST_NAMES[self.history],
+                    "depth": int(self.depth),
+                    "reliability": _REL_NAMES[self.reliability],
+                    "durability": _DUR_NAMES[self.durability],
+                    "deadline": dur(self.deadline_ns),
+                    "lifespan": dur(self.lifespan_ns),
+                    "liveliness": _LIV_NAMES[self.liveliness],
+                    "liveliness_lease_duration": dur(self.liveliness_lease_duration_ns),
+                    "avoid_ros_namespace_conventions": bool(self.avoid_ros_namespace_conventions),
+                }
+            )
+        )
 
 
 _HIST_NAMES = {

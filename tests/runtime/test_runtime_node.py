@@ -228,3 +228,21 @@ def test_sim_time_follows_clock(ctx: Context) -> None:
     assert fired == [10_000_000 * i for i in range(1, 6)]
     n.set_parameters([Parameter("use_sim_time", value=False)])
     assert n.get_clock().now().nanoseconds > 10**18  # wall time again
+
+
+def test_qos_profiles_in_bag_metadata_form() -> None:
+    """The recorder writes a publisher's QoS as rosbag2 does (matches the Jazzy fixture's entry)."""
+    from pathlib import Path
+
+    import yaml
+
+    fixture = Path(__file__).resolve().parents[1] / "fixtures" / "jazzy_sample" / "metadata.yaml"
+    meta = yaml.safe_load(fixture.read_text())["rosbag2_bagfile_information"]
+    offered = meta["topics_with_message_count"][0]["topic_metadata"]["offered_qos_profiles"][0]
+    assert QoSProfile().to_bag_dict() == offered
+    latched = QoSProfile(
+        depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL, deadline_ns=5_000_000
+    )
+    d = latched.to_bag_dict()
+    assert d["durability"] == "transient_local" and d["depth"] == 1
+    assert d["deadline"] == {"sec": 0, "nsec": 5_000_000}
