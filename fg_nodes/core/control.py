@@ -201,6 +201,10 @@ class _Saturating:
         self.saturated: BoolArray = np.zeros(self.n, dtype=np.bool_)
         self.unsaturated_torque: FloatArray = np.zeros(self.n)
 
+    def reset(self) -> None:
+        """Clear the saturation report (stateless loops have nothing else to reset)."""
+        self._init_report()
+
     @property
     def any_saturated(self) -> bool:
         """True if any joint torque was clipped at the last step."""
@@ -251,10 +255,6 @@ class PDController(_Saturating):
         """Wrap PD ``params``."""
         self.params = params
         self.n = params.n
-        self._init_report()
-
-    def reset(self) -> None:
-        """Clear the saturation report."""
         self._init_report()
 
     def step(
@@ -405,10 +405,6 @@ class VelocityLoopController(_Saturating):
         self.n = params.n
         self._init_report()
 
-    def reset(self) -> None:
-        """Clear the saturation report."""
-        self._init_report()
-
     def step(
         self,
         dt: float,
@@ -448,10 +444,6 @@ class DirectTorqueController(_Saturating):
         """Wrap direct-torque ``params``."""
         self.params = params
         self.n = params.n
-        self._init_report()
-
-    def reset(self) -> None:
-        """Clear the saturation report."""
         self._init_report()
 
     def step(self, dt: float, tau_cmd: ArrayLike) -> FloatArray:
