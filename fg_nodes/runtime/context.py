@@ -12,7 +12,6 @@ import contextlib
 import importlib
 import random
 import threading
-import time
 from abc import ABC, abstractmethod
 from collections import deque
 from collections.abc import Callable, Sequence
@@ -138,20 +137,9 @@ class Context(ABC):
 
     def wait_until(self, predicate: Callable[[], bool], timeout_sec: float | None) -> bool:
         """Run this context's work until ``predicate()`` is true or the timeout passes."""
-        from fg_nodes.runtime.executors import SingleThreadedExecutor
+        from fg_nodes.runtime.executors import executor_for_context
 
-        ex = SingleThreadedExecutor(context=self)
-        for n in self._nodes:
-            ex.add_node(n)
-        deadline = None if timeout_sec is None else time.monotonic() + timeout_sec
-        while self._ok:
-            if predicate():
-                return True
-            remaining = None if deadline is None else deadline - time.monotonic()
-            if remaining is not None and remaining <= 0:
-                return bool(predicate())
-            ex.spin_once(timeout_sec=0.01 if remaining is None else min(0.01, remaining))
-        return bool(predicate())
+        return executor_for_context(self).spin_until(predicate, timeout_sec)
 
     # -- timers and sim time -------------------------------------------------------
     def notify_timer(self, timer: Timer) -> None:  # noqa: B027 - optional hook

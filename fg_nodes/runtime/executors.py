@@ -126,11 +126,11 @@ class SingleThreadedExecutor:
         while self.context.ok():
             if predicate():
                 return True
-            if deadline is not None and time.monotonic() >= deadline:
-                return False
-            remaining = None if deadline is None else max(0.0, deadline - time.monotonic())
-            self.spin_once(timeout_sec=0.05 if remaining is None else min(0.05, remaining))
-        return predicate()
+            remaining = None if deadline is None else deadline - time.monotonic()
+            if remaining is not None and remaining <= 0:
+                break
+            self.spin_once(timeout_sec=0.01 if remaining is None else min(0.01, remaining))
+        return bool(predicate())
 
     def spin_until_future_complete(self, future: Future, timeout_sec: float | None = None) -> None:
         """Run callbacks until ``future`` is done (or the timeout passes)."""
@@ -142,13 +142,21 @@ class SingleThreadedExecutor:
         return True
 
 
+def executor_for_context(context: Context) -> SingleThreadedExecutor:
+    """An executor running every node of ``context``.
+
+    In one process the server of a request made by one node may be another
+    node of the same context, so waiting on a reply must run them all.
+    """
+    ex = SingleThreadedExecutor(context=context)
+    for node in context.nodes:
+        ex.add_node(node)
+    return ex
+
+
 def _executor_for(node: Node) -> SingleThreadedExecutor:
-    # Every node of the context runs: in one process the server of a request
-    # made by ``node`` may be another node of the same context.
-    ex = SingleThreadedExecutor(context=node.context)
+    ex = executor_for_context(node.context)
     ex.add_node(node)
-    for other in node.context.nodes:
-        ex.add_node(other)
     return ex
 
 
