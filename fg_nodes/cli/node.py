@@ -42,11 +42,8 @@ def main(argv: list[str]) -> int:
 
 def _info(node: Any, target: str) -> None:
     ctx = node.context
-    other = (
-        next(n for n in ctx.nodes if n.get_fully_qualified_name() == target)
-        if hasattr(ctx, "nodes")
-        else None
-    )
+    # entities are listed for nodes of this process; a remote node is named only
+    other = next((n for n in ctx.nodes if n.get_fully_qualified_name() == target), None)
     print(target)
     if other is None:
         return

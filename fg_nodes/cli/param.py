@@ -104,7 +104,7 @@ def _run(node: Any, args: argparse.Namespace) -> int:
         if ptype == ParameterType.NOT_SET:
             print("Parameter not set.", file=sys.stderr)
             return 1
-        print(f"{_VALUE_WORDS[ptype]}: {_fmt(value)}")
+        print(f"{_VALUE_WORDS[ptype]}: {value}")
         return 0
     if args.cmd == "set":
         value = parse_value_string(args.value)
@@ -161,12 +161,6 @@ def _all_nodes(node: Any, timeout: float) -> list[str]:
         if fqn != me and not name.startswith("_"):
             out.append(fqn)
     return sorted(out)
-
-
-def _fmt(value: Any) -> str:
-    if isinstance(value, bool):
-        return str(value)
-    return str(value)
 
 
 def _nest(flat: dict[str, Any]) -> dict[str, Any]:

@@ -18,20 +18,19 @@ def main(argv: list[str]) -> int:
         description="Start one fg_nodes executable in this process.",
         epilog="executables: " + ", ".join(sorted(EXECUTABLES)),
     )
-    parser.add_argument("executable", help="node executable name")
     parser.add_argument(
         "--backend", default=None, help="inproc or dds (default: dds where available)"
     )
+    parser.add_argument("executable", help="node executable name")
     # everything after the executable (including --ros-args) goes to the node
-    if not argv or argv[0] in ("-h", "--help"):
+    parser.add_argument("node_args", nargs=argparse.REMAINDER, help=argparse.SUPPRESS)
+    if not argv:
         parser.print_help()
         return 0
-    head = [a for a in argv[:1]]
-    rest = argv[1:]
-    backend = None
+    ns = parser.parse_args(argv)
+    backend, rest = ns.backend, list(ns.node_args)
     if rest[:1] == ["--backend"] and len(rest) >= 2:
         backend, rest = rest[1], rest[2:]
-    ns = parser.parse_args(head)
     if ns.executable not in EXECUTABLES:
         print(
             f"fg run: no executable {ns.executable!r}; available: {', '.join(sorted(EXECUTABLES))}",
