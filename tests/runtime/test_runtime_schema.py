@@ -1,0 +1,99 @@
+"""Board parameter schemas: YAML -> declared parameters with descriptors, validated on set."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from fg_nodes.runtime import Parameter
+from fg_nodes.runtime.context import Context, create_context
+from fg_nodes.runtime.node import Node
+from fg_nodes.runtime.schema import SchemaError, declare_schema, load_schema
+
+SCHEMA = """
+demo_board:
+  velocity_gain:
+    type: double_array
+    default: [126.0, 126.0, 0.5]
+    units: N·m·s/rad
+    description: velocity-loop gain per joint
+    min: 0.0
+    length: 3
+  controller:
+    type: string
+    default: nac
+    choices: [nac, accommodation]
+  stages:
+    type: integer
+    default: 2
+    min: 0
+    max: 6
+  period: {type: double, default: 1, min: 0.0001}
+  scale: {type: double, default: 1.0}
+"""
+
+
+@pytest.fixture
+def ctx() -> Iterator[Context]:
+    c = create_context([])
+    yield c
+    c.shutdown()
+
+
+def schema_file(tmp_path: Path, text: str = SCHEMA) -> Path:
+    p = tmp_path / "demo_board.yaml"
+    p.write_text(text)
+    return p
+
+
+def test_declares_with_descriptors_and_validates(ctx: Context, tmp_path: Path) -> None:
+    schema = load_schema(schema_file(tmp_path))
+    node = Node("demo_board", context=ctx)
+    values = declare_schema(node, schema)
+    assert values() == {
+        "velocity_gain": [126.0, 126.0, 0.5],
+        "controller": "nac",
+        "stages": 2,
+        "period": 1.0,
+    }
+    d = node.describe_parameter("velocity_gain")
+    assert "N·m·s/rad" in d.description and d.floating_point_range[0].from_value == 0.0
+    assert "length 3" in d.additional_constraints
+    cases = {
+        "velocity_gain": ([1.0, 2.0], "expected 3 values"),
+        "controller": ("pid", "not one of nac, accommodation"),
+        "stages": (7, "doesn't comply"),
+        "period": (0.0, "doesn't comply"),
+        "scale": (float("nan"), "scale: nan is not finite"),
+    }
+    for name, (value, reason) in cases.items():
+        r = node.set_parameters([Parameter(name, value=value)])[0]
+        assert not r.successful and reason in r.reason, (name, r.reason)
+    r = node.set_parameters([Parameter("velocity_gain", value=[1.0, -2.0, 3.0])])[0]
+    assert not r.successful and "velocity_gain[1]" in r.reason
+    assert node.set_parameters([Parameter("controller", value="accommodation")])[0].successful
+
+
+def test_bad_override_stops_the_node(ctx: Context, tmp_path: Path) -> None:
+    schema = load_schema(schema_file(tmp_path))
+    node = Node("demo_board", context=ctx, cli_args=["--ros-args", "-p", "controller:=pid"])
+    with pytest.raises(Exception, match="controller"):
+        declare_schema(node, schema)
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "demo_board:\n  x: {type: double}\n",
+        "demo_board:\n  x: {type: float, default: 1.0}\n",
+        "demo_board:\n  x: {type: double, default: abc}\n",
+        "demo_board:\n  x: {type: double, default: 1.0, unit: m}\n",
+        "demo_board:\n  x: {type: double, default: -1.0, min: 0.0}\n",
+        "- 1\n",
+    ],
+)
+def test_malformed_schemas(tmp_path: Path, text: str) -> None:
+    with pytest.raises(SchemaError, match="demo_board"):
+        load_schema(schema_file(tmp_path, text))
