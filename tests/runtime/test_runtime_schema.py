@@ -57,6 +57,7 @@ def test_declares_with_descriptors_and_validates(ctx: Context, tmp_path: Path) -
         "controller": "nac",
         "stages": 2,
         "period": 1.0,
+        "scale": 1.0,
     }
     d = node.describe_parameter("velocity_gain")
     assert "N·m·s/rad" in d.description and d.floating_point_range[0].from_value == 0.0
