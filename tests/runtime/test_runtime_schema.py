@@ -73,7 +73,7 @@ def test_declares_with_descriptors_and_validates(ctx: Context, tmp_path: Path) -
         r = node.set_parameters([Parameter(name, value=value)])[0]
         assert not r.successful and reason in r.reason, (name, r.reason)
     r = node.set_parameters([Parameter("velocity_gain", value=[1.0, -2.0, 3.0])])[0]
-    assert not r.successful and "velocity_gain[1]" in r.reason
+    assert not r.successful and "velocity_gain" in r.reason and "-2.0" in r.reason
     assert node.set_parameters([Parameter("controller", value="accommodation")])[0].successful
 
 
