@@ -9,6 +9,12 @@ from __future__ import annotations
 
 #: executable name -> (entry point "module:function", node class "module:Class")
 EXECUTABLES: dict[str, tuple[str, str]] = {
+    "plant": ("fg_nodes.boards.plant:main", "fg_nodes.boards.plant:PlantNode"),
+    "servo_board": ("fg_nodes.boards.servo_board:main", "fg_nodes.boards.servo_board:ServoBoard"),
+    "jr3_board": ("fg_nodes.boards.jr3_board:main", "fg_nodes.boards.jr3_board:Jr3Board"),
+    "sequencer": ("fg_nodes.boards.sequencer:main", "fg_nodes.boards.sequencer:Sequencer"),
+    "host": ("fg_nodes.boards.host:main", "fg_nodes.boards.host:Host"),
+    "recorder": ("fg_nodes.boards.recorder:main", "fg_nodes.boards.recorder:Recorder"),
     "talker": ("fg_nodes.examples.talker:main", "fg_nodes.examples.talker:Talker"),
     "listener": ("fg_nodes.examples.listener:main", "fg_nodes.examples.listener:Listener"),
     "toy_plant": (

@@ -186,6 +186,10 @@ class Context(ABC):
     def count_subscribers(self, topic: str) -> int:
         """Subscribers on ``topic``."""
 
+    @abstractmethod
+    def endpoints_info(self, topic: str, *, publishers: bool) -> list[Any]:
+        """``TopicEndpointInfo`` of the publishers (or subscriptions) of ``topic``."""
+
     def service_names_and_types(self) -> list[tuple[str, list[str]]]:
         """Every service with its ROS type names."""
         return []

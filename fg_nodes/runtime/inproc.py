@@ -198,6 +198,17 @@ class InprocContext(Context):
     def node_names_and_namespaces(self) -> list[tuple[str, str]]:
         return sorted((n.get_name(), n.get_namespace()) for n in self._nodes)
 
+    def endpoints_info(self, topic: str, *, publishers: bool) -> list[Any]:
+        from fg_nodes.runtime.node import TopicEndpointInfo
+
+        if publishers:
+            ends = [(p.node, p.msg_type, p.qos) for p in self._pubs.get(topic, [])]
+        else:
+            ends = [(s.node, s.sub.msg_type, s.sub.qos_profile) for s in self._subs.get(topic, [])]
+        return [
+            TopicEndpointInfo(n.get_name(), n.get_namespace(), _type_name(t), q) for n, t, q in ends
+        ]
+
     def count_publishers(self, topic: str) -> int:
         return len(self._pubs.get(topic, []))
 

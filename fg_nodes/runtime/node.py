@@ -269,6 +269,16 @@ class Client:
         self._node.destroy_client(self)
 
 
+@dataclass(frozen=True)
+class TopicEndpointInfo:
+    """One endpoint of a topic (``rclpy.topic_endpoint_info.TopicEndpointInfo`` subset)."""
+
+    node_name: str
+    node_namespace: str
+    topic_type: str
+    qos_profile: QoSProfile
+
+
 @dataclass
 class _Entities:
     publishers: list[Publisher] = field(default_factory=list)
@@ -879,6 +889,14 @@ class Node:
     def get_node_names(self) -> list[str]:
         """Every node name in the graph."""
         return [n for n, _ in self.context.node_names_and_namespaces()]
+
+    def get_publishers_info_by_topic(self, topic_name: str) -> list[TopicEndpointInfo]:
+        """The publishers of a topic with their node, type and QoS (rclpy's call of that name)."""
+        return self.context.endpoints_info(self.resolve_topic_name(topic_name), publishers=True)
+
+    def get_subscriptions_info_by_topic(self, topic_name: str) -> list[TopicEndpointInfo]:
+        """The subscriptions of a topic with their node, type and QoS."""
+        return self.context.endpoints_info(self.resolve_topic_name(topic_name), publishers=False)
 
     def count_publishers(self, topic: str) -> int:
         """Publishers on a topic in the whole graph."""

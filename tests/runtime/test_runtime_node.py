@@ -246,3 +246,19 @@ def test_qos_profiles_in_bag_metadata_form() -> None:
     d = latched.to_bag_dict()
     assert d["durability"] == "transient_local" and d["depth"] == 1
     assert d["deadline"] == {"sec": 0, "nsec": 5_000_000}
+
+
+def test_endpoint_info_reports_qos(ctx: Context) -> None:
+    a = Node("a", context=ctx, cli_args=["--ros-args", "-r", "__ns:=/robot"])
+    latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    a.create_publisher(String, "/robot_description", latched)
+    a.create_subscription(String, "/robot_description", lambda m: None, latched)
+    (info,) = a.get_publishers_info_by_topic("/robot_description")
+    assert (info.node_name, info.node_namespace, info.topic_type) == (
+        "a",
+        "/robot",
+        "std_msgs/msg/String",
+    )
+    assert info.qos_profile == latched
+    assert len(a.get_subscriptions_info_by_topic("/robot_description")) == 1
+    assert a.get_publishers_info_by_topic("/nothing") == []
