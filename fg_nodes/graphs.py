@@ -8,6 +8,8 @@ specs into ``launch_ros`` actions on a ROS 2 machine.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any
 
 from fg_nodes.runtime.compose import Graph, NodeSpec
 
@@ -32,10 +34,80 @@ def toy_lockstep(args: Mapping[str, str]) -> Graph:
     )
 
 
+CONTROLLERS = ("nac", "accommodation")
+
+
+def alignment(
+    args: Mapping[str, str], overrides: Mapping[str, Mapping[str, Any]] | None = None
+) -> Graph:
+    """The thesis' force-guided alignment (section 5): plant and the five boards.
+
+    Launch arguments: ``controller:=nac|accommodation`` (default nac), ``n:=1..6``
+    (nominal-twist multiple), ``seed:=S`` (plant noise seed), ``bag_path:=DIR``,
+    ``max_time:=SECONDS`` (simulated-time limit, default 20). Each node reads
+    ``configs/experiments/alignment.yaml`` and then
+    ``configs/experiments/alignment_<controller>.yaml``; ``overrides`` adds
+    ``{node_name: {param: value}}`` last.
+    """
+    from fg_nodes.paths import config_path
+
+    controller = args.get("controller", "nac")
+    if controller not in CONTROLLERS:
+        raise ValueError(f"controller must be one of {', '.join(CONTROLLERS)}, got {controller!r}")
+    n = int(args.get("n", "1"))
+    if not 1 <= n <= 6:
+        raise ValueError(f"n must be in 1..6, got {n}")
+    files: list[str | Path | dict[str, Any]] = [
+        config_path("experiments/alignment.yaml"),
+        config_path(f"experiments/alignment_{controller}.yaml"),
+    ]
+    per_node: dict[str, dict[str, Any]] = {
+        "plant": {"noise_seed": int(args.get("seed", "0"))},
+        "sequencer": {"controller": controller, "nominal_twist_multiple": n},
+        "host": {"controller": controller, "nominal_twist_multiple": n},
+        "recorder": {},
+    }
+    if "max_time" in args:
+        per_node["plant"]["max_ticks"] = _ticks(float(args["max_time"]))
+    if "bag_path" in args:
+        per_node["recorder"]["bag_path"] = args["bag_path"]
+    for node, params in (overrides or {}).items():
+        per_node.setdefault(node, {}).update(params)
+    order = ["plant", "servo_board", "jr3_board", "sequencer", "host", "recorder"]
+    return Graph(
+        "alignment",
+        [NodeSpec(name, parameters=[*files, per_node.get(name, {})]) for name in order],
+        f"force-guided alignment with {controller}",
+    )
+
+
+def _ticks(seconds: float, tick_period: float = 0.001) -> int:
+    return int(round(seconds / tick_period))
+
+
 GRAPHS: dict[str, Callable[[Mapping[str, str]], Graph]] = {
+    "alignment": alignment,
     "talker_listener": talker_listener,
     "toy_lockstep": toy_lockstep,
 }
+
+
+def launch_actions(graph: Graph) -> list[Any]:
+    """The graph as ``launch_ros.actions.Node`` actions (for the Jazzy launch files)."""
+    from launch_ros.actions import Node as LaunchNode
+
+    return [
+        LaunchNode(
+            package="fg_nodes",
+            executable=spec.executable,
+            name=spec.name,
+            namespace=spec.namespace,
+            parameters=[p if isinstance(p, dict) else str(p) for p in spec.parameters],
+            remappings=list(spec.remappings),
+            arguments=list(spec.arguments),
+        )
+        for spec in graph.nodes
+    ]
 
 
 def get_graph(name: str, args: Mapping[str, str]) -> Graph:

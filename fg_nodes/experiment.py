@@ -1,0 +1,177 @@
+"""Running a thesis experiment end to end: build the graph, run it in lock-step, watch the status.
+
+``run_alignment`` composes the alignment graph of ``fg_nodes.graphs`` in one
+process on the inproc backend (deterministic: the result depends only on
+the configuration and the seed), runs it until the sequencer reports an
+outcome or the simulated time limit passes, shuts the graph down (the
+recorder closes its bag) and returns where the bag is.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, TextIO
+
+from fg_nodes.graphs import alignment
+from fg_nodes.runtime.clock import stamp_ns
+
+
+@dataclass(frozen=True)
+class SequencerStatus:
+    """The sequencer's ``/sequencer/status`` key/values (see docs/graph.md)."""
+
+    stamp_ns: int
+    values: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def outcome(self) -> str:
+        """ "" while running; e.g. "converged" or "failed" at the end."""
+        return self.values.get("outcome", "")
+
+    @property
+    def state(self) -> str:
+        """The current step of the sequence."""
+        return self.values.get("state", "")
+
+    @classmethod
+    def from_msg(cls, msg: Any) -> SequencerStatus | None:
+        """Parse a ``diagnostic_msgs/DiagnosticArray``; None if it has no sequencer entry."""
+        for st in msg.status:
+            if st.name.endswith("sequencer"):
+                return cls(stamp_ns(msg.header.stamp), {kv.key: kv.value for kv in st.values})
+        return None
+
+
+@dataclass
+class ExperimentResult:
+    """What a run produced."""
+
+    bag_path: Path
+    status: SequencerStatus | None
+    sim_time_s: float
+    wall_time_s: float
+    timed_out: bool
+
+
+class ProgressBar:
+    """A one-line text progress bar on a terminal (plain lines when not a TTY)."""
+
+    def __init__(self, total: float, stream: TextIO | None = None, width: int = 30) -> None:
+        self.total = max(total, 1e-9)
+        self.stream = stream or sys.stderr
+        self.width = width
+        self._last = -1.0
+        self._tty = hasattr(self.stream, "isatty") and self.stream.isatty()
+
+    def update(self, value: float, text: str = "") -> None:
+        """Show ``value`` of ``total`` (redraws at most every 1 % or on a TTY every 0.5 %)."""
+        frac = min(max(value / self.total, 0.0), 1.0)
+        step = 0.005 if self._tty else 0.1
+        if frac - self._last < step and frac < 1.0:
+            return
+        self._last = frac
+        filled = int(round(frac * self.width))
+        bar = "#" * filled + "-" * (self.width - filled)
+        line = f"[{bar}] {100 * frac:5.1f}% {text}"
+        if self._tty:
+            self.stream.write("\r" + line.ljust(79)[:120])
+        else:
+            self.stream.write(line + "\n")
+        self.stream.flush()
+
+    def close(self) -> None:
+        """End the bar's line."""
+        if self._tty:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+def run_alignment(
+    controller: str = "nac",
+    *,
+    n: int = 1,
+    seed: int = 0,
+    bag_path: Path | None = None,
+    max_time_s: float = 20.0,
+    overrides: dict[str, dict[str, Any]] | None = None,
+    shuffle_seed: int | None = None,
+    progress: Callable[[float, SequencerStatus | None], None] | None = None,
+    stop_after_s: float | None = None,
+) -> ExperimentResult:
+    """Run the force-guided alignment with ``controller`` (``nac`` | ``accommodation``).
+
+    ``n`` is the nominal-twist multiple, ``seed`` the plant's noise seed,
+    ``max_time_s`` the simulated-time limit (s), ``overrides`` extra parameters
+    per node name. ``stop_after_s`` ends the run early at that simulated time
+    (as if killed), leaving the bag as recorded so far.
+    """
+    from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray
+    from fg_msgs_py.rosgraph_msgs.msg import Clock
+    from fg_nodes.paths import bags_dir
+    from fg_nodes.runtime.compose import build_nodes
+    from fg_nodes.runtime.context import create_context
+    from fg_nodes.runtime.executors import SingleThreadedExecutor
+    from fg_nodes.runtime.node import Node
+    from fg_nodes.runtime.qos import qos_profile_lockstep
+
+    if bag_path is None:
+        stamp = time.strftime("%Y%m%dT%H%M%SZ", time.gmtime())
+        bag_path = bags_dir() / f"alignment_{controller}_n{n}_s{seed}_{stamp}"
+    graph = alignment(
+        {
+            "controller": controller,
+            "n": str(n),
+            "seed": str(seed),
+            "bag_path": str(bag_path),
+            "max_time": str(max_time_s),
+        },
+        overrides=overrides,
+    )
+    kwargs = {"shuffle_seed": shuffle_seed} if shuffle_seed is not None else {}
+    ctx = create_context([], backend="inproc", **kwargs)
+    latest: dict[str, Any] = {"status": None, "t": 0}
+    try:
+        nodes = build_nodes(graph.nodes, ctx)
+        monitor = Node("_experiment_monitor", context=ctx, start_parameter_services=False)
+
+        def on_status(msg: Any) -> None:
+            st = SequencerStatus.from_msg(msg)
+            if st is not None:
+                latest["status"] = st
+
+        def on_clock(msg: Any) -> None:
+            latest["t"] = stamp_ns(msg.clock)
+            if progress is not None:
+                progress(latest["t"] / 1e9, latest["status"])
+
+        monitor.create_subscription(
+            DiagnosticArray, "/sequencer/status", on_status, qos_profile_lockstep
+        )
+        monitor.create_subscription(Clock, "/clock", on_clock, qos_profile_lockstep)
+        ex = SingleThreadedExecutor(context=ctx)
+        for node in [*nodes, monitor]:
+            ex.add_node(node)
+        limit_ns = int(round((stop_after_s if stop_after_s is not None else max_time_s) * 1e9))
+        t0 = time.monotonic()
+
+        def finished() -> bool:
+            st = latest["status"]
+            return (st is not None and st.outcome != "") or latest["t"] >= limit_ns
+
+        ex.spin_until(finished)
+        ex.spin_until_idle(max_callbacks=10_000)  # let the last tick's messages reach the recorder
+        wall = time.monotonic() - t0
+    finally:
+        ctx.shutdown()
+    st = latest["status"]
+    return ExperimentResult(
+        bag_path=Path(bag_path),
+        status=st,
+        sim_time_s=latest["t"] / 1e9,
+        wall_time_s=wall,
+        timed_out=st is None or st.outcome == "",
+    )

@@ -1,0 +1,91 @@
+"""The Jazzy launch files start the graphs of ``fg_nodes.graphs`` (stand-in launch modules).
+
+``launch`` and ``launch_ros`` exist only on a ROS 2 machine; here small
+stand-ins record what the launch files ask for, which must be exactly the
+node specs ``fg launch`` composes.
+"""
+
+from __future__ import annotations
+
+import runpy
+import sys
+import types
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from fg_nodes.graphs import get_graph
+
+LAUNCH_DIR = Path(__file__).resolve().parents[2] / "fg_nodes" / "launch"
+
+
+class _Recorded:
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        self.args, self.kwargs = args, kwargs
+
+
+@pytest.fixture
+def fake_launch(monkeypatch: pytest.MonkeyPatch) -> dict[str, str]:
+    config: dict[str, str] = {}
+
+    class LaunchConfiguration:
+        def __init__(self, name: str) -> None:
+            self.name = name
+
+        def perform(self, context: Any) -> str:
+            return config[self.name]
+
+    class DeclareLaunchArgument(_Recorded):
+        def __init__(self, name: str, default_value: str = "") -> None:
+            super().__init__(name, default_value=default_value)
+            config.setdefault(name, default_value)
+
+    mods = {
+        "launch": types.ModuleType("launch"),
+        "launch.actions": types.ModuleType("launch.actions"),
+        "launch.substitutions": types.ModuleType("launch.substitutions"),
+        "launch_ros": types.ModuleType("launch_ros"),
+        "launch_ros.actions": types.ModuleType("launch_ros.actions"),
+    }
+    mods["launch"].LaunchDescription = lambda entities: list(entities)  # type: ignore[attr-defined]
+    mods["launch.actions"].DeclareLaunchArgument = DeclareLaunchArgument  # type: ignore[attr-defined]
+    mods["launch.actions"].OpaqueFunction = _Recorded  # type: ignore[attr-defined]
+    mods["launch.substitutions"].LaunchConfiguration = LaunchConfiguration  # type: ignore[attr-defined]
+    mods["launch_ros.actions"].Node = _Recorded  # type: ignore[attr-defined]
+    for name, mod in mods.items():
+        monkeypatch.setitem(sys.modules, name, mod)
+    return config
+
+
+def _launch(path: Path, config: dict[str, str], args: dict[str, str]) -> list[_Recorded]:
+    ns = runpy.run_path(str(path))
+    entities = ns["generate_launch_description"]()
+    config.update(args)
+    opaque = [e for e in entities if isinstance(e, _Recorded) and "function" in e.kwargs]
+    assert len(opaque) == 1
+    nodes: list[_Recorded] = opaque[0].kwargs["function"](None)
+    return nodes
+
+
+@pytest.mark.parametrize("controller", ["nac", "accommodation"])
+def test_alignment_launch_matches_fg_launch(fake_launch: dict[str, str], controller: str) -> None:
+    nodes = _launch(
+        LAUNCH_DIR / "alignment.launch.py", fake_launch, {"controller": controller, "n": "2"}
+    )
+    graph = get_graph(
+        "alignment", {"controller": controller, "n": "2", "seed": "0", "max_time": "20.0"}
+    )
+    assert [n.kwargs["executable"] for n in nodes] == [s.executable for s in graph.nodes]
+    for action, spec in zip(nodes, graph.nodes, strict=True):
+        assert action.kwargs["package"] == "fg_nodes"
+        expected = [p if isinstance(p, dict) else str(p) for p in spec.parameters]
+        assert action.kwargs["parameters"] == expected
+    seq = next(n for n in nodes if n.kwargs["executable"] == "sequencer")
+    assert {"controller": controller, "nominal_twist_multiple": 2} == seq.kwargs["parameters"][-1]
+
+
+def test_talker_listener_launch(fake_launch: dict[str, str]) -> None:
+    nodes = _launch(LAUNCH_DIR / "talker_listener.launch.py", fake_launch, {"message": "hi"})
+    assert [n.kwargs["executable"] for n in nodes] == ["talker", "listener"]
+    assert nodes[0].kwargs["parameters"] == [{"message": "hi"}]
