@@ -136,3 +136,10 @@ def test_fg_topic_and_node_verbs_in_process(
     assert fg_main(["node", "info", "/talker"]) == 0
     info = capsys.readouterr().out
     assert "/chatter: std_msgs/msg/String" in info and "/talker/set_parameters" in info
+
+
+def test_fg_bench_lists_and_rejects(capsys: pytest.CaptureFixture[str]) -> None:
+    assert fg_main(["bench", "--list"]) == 0
+    names = capsys.readouterr().out.split()
+    assert "runtime" in names and "plant" in names
+    assert fg_main(["bench", "nonexistent"]) == 2

@@ -1,0 +1,58 @@
+"""Runtime seam speed: lock-step ticks per second of the toy graph and message dispatch on inproc.
+
+Prints figures, asserts nothing: ``python benchmarks/bench_runtime.py`` or ``fg bench runtime``.
+"""
+
+from __future__ import annotations
+
+import time
+
+from fg_msgs_py.std_msgs.msg import String
+from fg_nodes.examples.toy_lockstep import ToyController, ToyPlant
+from fg_nodes.runtime.context import create_context
+from fg_nodes.runtime.executors import SingleThreadedExecutor
+from fg_nodes.runtime.node import Node
+
+
+def lockstep_ticks_per_second(ticks: int = 20_000) -> float:
+    """Plant ticks per second of the toy plant + controller (controller every tick)."""
+    ctx = create_context([])
+    plant = ToyPlant(
+        context=ctx,
+        cli_args=["--ros-args", "-p", f"ticks:={ticks}", "-p", "controller_period_ticks:=1"],
+    )
+    ctrl = ToyController(context=ctx, cli_args=["--ros-args", "-p", "period_ticks:=1"])
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(plant)
+    ex.add_node(ctrl)
+    t0 = time.perf_counter()
+    ex.spin_until_idle()
+    dt = time.perf_counter() - t0
+    ctx.shutdown()
+    return ticks / dt
+
+
+def dispatch_per_second(count: int = 100_000) -> float:
+    """Publish + callback round trips per second between two nodes in one process."""
+    ctx = create_context([])
+    a, b = Node("a", context=ctx), Node("b", context=ctx)
+    got = [0]
+    b.create_subscription(String, "t", lambda m: got.__setitem__(0, got[0] + 1), 10)
+    pub = a.create_publisher(String, "t", 10)
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(a)
+    ex.add_node(b)
+    msg = String(data="x")
+    t0 = time.perf_counter()
+    for _ in range(count):
+        pub.publish(msg)
+        ex.spin_once(timeout_sec=0)
+    dt = time.perf_counter() - t0
+    ctx.shutdown()
+    assert got[0] == count
+    return count / dt
+
+
+if __name__ == "__main__":
+    print(f"inproc lock-step toy graph: {lockstep_ticks_per_second():,.0f} ticks/s")
+    print(f"inproc publish -> callback: {dispatch_per_second():,.0f} messages/s")
