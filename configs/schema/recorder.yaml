@@ -1,0 +1,61 @@
+# Parameters of the recorder (VME board 4): records topics to a rosbag2 MCAP bag.
+recorder:
+  topics:
+    type: string_array
+    default: [""]
+    description: topics to record (fully qualified names); empty strings are ignored, so the default [""] records every topic in the graph
+  exclude:
+    type: string_array
+    default: [""]
+    description: topics never recorded, even when listed in topics (empty strings are ignored)
+  decimation:
+    type: integer
+    default: 1
+    min: 1
+    max: 1000000
+    description: keep every n-th message per topic (1 = full rate; 20 gives 50 samples/s at 1 kHz)
+  bag_path:
+    type: string
+    default: ""
+    description: bag directory to create; empty gives bags/<UTC time>_<experiment>; never overwritten
+    read_only: true
+  experiment:
+    type: string
+    default: alignment
+    description: experiment name used in the default bag_path and written to the bag's custom_data
+    read_only: true
+  storage_compression:
+    type: string
+    default: none
+    choices: [none, zstd]
+    description: MCAP chunk compression
+    read_only: true
+  flush_period:
+    type: double
+    default: 1.0
+    min: 0.001
+    max: 3600.0
+    units: s
+    description: flush the bag (chunk to disk, metadata.yaml rewritten) each time the log time advances this much
+    read_only: true
+  reorder_window:
+    type: double
+    default: 0.5
+    min: 0.0
+    max: 3600.0
+    units: s
+    description: log-time window in which messages of different topics are put back into stamp order before writing
+  discovery_period:
+    type: double
+    default: 0.5
+    min: 0.01
+    max: 3600.0
+    units: s
+    description: wall-clock period of the graph check for new topics
+    read_only: true
+  discovery_every:
+    type: integer
+    default: 200
+    min: 1
+    max: 100000000
+    description: also check the graph for new topics after this many received messages

@@ -1,0 +1,365 @@
+"""``recorder`` (VME board 4): records the graph's topics to a rosbag2 MCAP bag.
+
+Parameters (``configs/schema/recorder.yaml``): ``topics`` (empty strings are
+ignored; the default ``[""]`` records every topic — the runtime cannot declare
+an empty array), ``exclude`` (default ``[""]``, nothing), ``decimation``
+(keep every n-th message per topic),
+``bag_path`` (default ``bags/<UTC time>_<experiment>``; an existing path is
+refused), ``storage_compression`` (``none`` | ``zstd``), ``flush_period`` (s
+of log time), ``reorder_window`` (s), ``discovery_period`` (s, wall clock)
+and ``discovery_every`` (messages).
+
+Discovery. The graph is checked for topics at start, on a wall-clock timer,
+after every ``discovery_every`` received messages and on every
+``/parameter_events`` message (a starting node declares its parameters); a topic that appears
+later is added then. Each topic is subscribed with a QoS its publishers can
+serve: reliable only when all of them are reliable, transient local when all
+of them offer it (so a lock-step topic's history published before the
+recorder joined is not missed), keep-all history so nothing is dropped.
+A topic is written to the bag with its publishers' offered QoS profiles.
+
+Log times. A message's log time is its own stamp in ns: ``header.stamp``, a
+``Float64MultiArray`` view's ``stamp_ns``, ``rosgraph_msgs/Clock.clock`` or
+the first transform's stamp of a ``tf2_msgs/TFMessage``. A message without a
+stamp gets the node's clock (sim time with ``use_sim_time``). Messages wait
+in a buffer until the newest log time seen is ``reorder_window`` past them
+and are then written sorted by (log time, topic, bytes); topics enter the bag
+when their first message is written. So the bag's content and byte layout
+depend only on the messages and their stamps, never on callback order or
+wall-clock time: two runs of one lock-step experiment give byte-identical
+bags (unstamped topics are stamped by the receive-time sim clock and are
+deterministic only as far as its value is). A message older than what was
+already written (later than the window) is written at the last written log
+time and counted in ``late``.
+
+Failures. A message that cannot be serialized (a field of the wrong type) is
+logged and counted in ``serialize_errors``; the rest of the bag is unaffected.
+The bag is closed cleanly by :meth:`Recorder.destroy_node`, which context
+shutdown calls; :func:`main` also turns SIGINT and SIGTERM into a clean
+shutdown. A SIGKILL loses at most what came after the bag layer's last
+periodic flush (``fg bag reindex`` repairs the bag).
+"""
+
+from __future__ import annotations
+
+import heapq
+import signal
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import FrameType
+from typing import Any
+
+import fg_msgs_py
+from fg_msgs_py.views import ViewError, decode_view
+from fg_nodes.bag import BagError, BagWriter
+from fg_nodes.runtime import (
+    DurabilityPolicy,
+    HistoryPolicy,
+    Node,
+    QoSProfile,
+    ReliabilityPolicy,
+    qos_profile_parameter_events,
+    stamp_ns,
+)
+from fg_nodes.runtime.clock import Clock, ClockType
+from fg_nodes.runtime.entry import run_node
+from fg_nodes.runtime.schema import board_schema, declare_schema
+
+_SERIALIZE_ERRORS = (
+    fg_msgs_py.SerializationError,
+    fg_msgs_py.MessageTypeError,
+    fg_msgs_py.MessageValueError,
+    TypeError,
+    ValueError,
+    AttributeError,
+    OverflowError,
+)
+
+
+class RecorderError(RuntimeError):
+    """The recorder cannot start (bad bag path, compression or parameters)."""
+
+
+def message_log_time_ns(msg: Any) -> int | None:
+    """Return a message's own stamp in ns (see the module docstring), or None without one."""
+    header = getattr(msg, "header", None)
+    if header is not None and hasattr(header, "stamp"):
+        return stamp_ns(header.stamp)
+    type_name = fg_msgs_py.ros_type_name(msg)
+    if type_name == "rosgraph_msgs/msg/Clock":
+        return stamp_ns(msg.clock)
+    if type_name == "tf2_msgs/msg/TFMessage":
+        return stamp_ns(msg.transforms[0].header.stamp) if msg.transforms else None
+    if type_name == "std_msgs/msg/Float64MultiArray":
+        try:
+            return int(getattr(decode_view(msg), "stamp_ns"))  # noqa: B009
+        except (ViewError, ValueError, TypeError, IndexError):
+            return None
+    return None
+
+
+def default_bag_path(experiment: str, now_s: float | None = None) -> Path:
+    """Return ``bags/<UTC time>_<experiment>`` for the wall time ``now_s`` (s since the epoch)."""
+    t = time.time() if now_s is None else now_s
+    stamp = time.strftime("%Y_%m_%d-%H_%M_%S", time.gmtime(t))
+    safe = "".join(c if c.isalnum() or c in "-_" else "_" for c in experiment) or "run"
+    return Path("bags") / f"{stamp}_{safe}"
+
+
+def subscription_qos(offered: list[QoSProfile]) -> QoSProfile:
+    """Return a keep-all QoS served by every offered profile (transient local if all offer it)."""
+    reliable = bool(offered) and all(q.reliability == ReliabilityPolicy.RELIABLE for q in offered)
+    latched = bool(offered) and all(
+        q.durability == DurabilityPolicy.TRANSIENT_LOCAL for q in offered
+    )
+    depth = max((q.depth for q in offered), default=10)
+    return QoSProfile(
+        depth=max(depth, 1),
+        history=HistoryPolicy.KEEP_ALL,
+        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
+    )
+
+
+@dataclass
+class TopicState:
+    """What the recorder knows of one recorded topic."""
+
+    name: str
+    type_name: str
+    qos: list[dict[str, Any]]
+    subscription: Any = None
+    received: int = 0
+    kept: int = 0
+    written: int = 0
+    in_bag: bool = False
+
+
+@dataclass
+class RecorderStats:
+    """Counters of a recording (messages)."""
+
+    received: int = 0
+    written: int = 0
+    decimated: int = 0
+    serialize_errors: int = 0
+    late: int = 0
+    skipped_topics: dict[str, str] = field(default_factory=dict)
+
+
+class Recorder(Node):
+    """Board 4: subscribes to the graph's topics and writes them to a rosbag2 MCAP bag."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__("recorder", **kwargs)
+        self._values = declare_schema(self, board_schema("recorder"))
+        p = self._values()
+        self._include = self._topic_set(p["topics"])
+        self._exclude = self._topic_set(p["exclude"])
+        self._decimation = int(p["decimation"])
+        self._window_ns = int(round(float(p["reorder_window"]) * 1e9))
+        self._discovery_every = int(p["discovery_every"])
+        self.add_post_set_parameters_callback(self._on_params)
+        compression = str(p["storage_compression"])
+        path = Path(str(p["bag_path"])) if p["bag_path"] else default_bag_path(p["experiment"])
+        if not p["bag_path"]:
+            path.parent.mkdir(parents=True, exist_ok=True)
+        self.stats = RecorderStats()
+        self.topics: dict[str, TopicState] = {}
+        self._buffer: list[tuple[int, str, bytes]] = []
+        self._max_seen_ns = -1
+        self._last_written_ns = 0
+        try:
+            self._writer: BagWriter | None = BagWriter(
+                path,
+                compression=None if compression == "none" else compression,
+                flush_period_s=float(p["flush_period"]),
+                custom_data={"experiment": str(p["experiment"]), "recorder": "fg_nodes"},
+            )
+        except BagError as exc:
+            super().destroy_node()
+            raise RecorderError(f"recorder: cannot open bag_path {str(path)!r}: {exc}") from exc
+        self.bag_path = path
+        self.get_logger().info(f"recording to {path}")
+        # a node that starts declares its parameters: a cheap cue that the graph changed
+        self._graph_cue = self.create_subscription(
+            fg_msgs_py.get_type("rcl_interfaces/msg/ParameterEvent"),
+            "/parameter_events",
+            lambda _m: self.discover(),
+            qos_profile_parameter_events,
+        )
+        self.discover()
+        self._wall = Clock(ClockType.STEADY_TIME)
+        self._timer = self.create_timer(float(p["discovery_period"]), self.discover, self._wall)
+
+    # -- parameters -------------------------------------------------------------------------
+    def _on_params(self, params: list[Any]) -> None:
+        for prm in params:
+            if prm.name == "decimation":
+                self._decimation = int(prm.value)
+            elif prm.name == "reorder_window":
+                self._window_ns = int(round(float(prm.value) * 1e9))
+            elif prm.name == "discovery_every":
+                self._discovery_every = int(prm.value)
+            elif prm.name == "topics":
+                self._include = self._topic_set(prm.value)
+            elif prm.name == "exclude":
+                self._exclude = self._topic_set(prm.value)
+
+    def _topic_set(self, names: list[str]) -> set[str]:
+        return {self.resolve_topic_name(t) for t in names if t.strip()}
+
+    # -- discovery --------------------------------------------------------------------------
+    def wanted(self, topic: str) -> bool:
+        """True if ``topic`` passes the ``topics`` and ``exclude`` filters."""
+        if topic in self._exclude:
+            return False
+        return not self._include or topic in self._include
+
+    def discover(self) -> int:
+        """Subscribe to every wanted topic that has publishers; return how many were added."""
+        if self._writer is None:
+            return 0
+        added = 0
+        for topic, types in self.get_topic_names_and_types():
+            if topic in self.topics or topic in self.stats.skipped_topics or not self.wanted(topic):
+                continue
+            infos = self.get_publishers_info_by_topic(topic)
+            if not infos:
+                continue  # only subscribers so far: look again later
+            if len(types) != 1:
+                self._skip(topic, f"carries several types {types}")
+                continue
+            try:
+                cls = fg_msgs_py.get_type(types[0])
+                type_name = fg_msgs_py.ros_type_name(cls)
+            except (fg_msgs_py.UnknownTypeError, TypeError, ValueError) as exc:
+                self._skip(topic, f"type {types[0]} is unknown: {exc}")
+                continue
+            offered = [i.qos_profile for i in infos]
+            state = TopicState(topic, type_name, [q.to_bag_dict() for q in offered])
+            self.topics[topic] = state
+            state.subscription = self.create_subscription(
+                cls, topic, lambda m, s=state: self._on_message(s, m), subscription_qos(offered)
+            )
+            added += 1
+            self.get_logger().debug(f"recording {topic} [{type_name}]")
+        return added
+
+    def _skip(self, topic: str, reason: str) -> None:
+        self.stats.skipped_topics[topic] = reason
+        self.get_logger().warning(f"not recording {topic}: {reason}")
+
+    # -- messages ---------------------------------------------------------------------------
+    def _on_message(self, state: TopicState, msg: Any) -> None:
+        if self._writer is None:
+            return
+        self.stats.received += 1
+        state.received += 1
+        if self.stats.received % self._discovery_every == 0:
+            self.discover()
+        if (state.received - 1) % self._decimation:
+            self.stats.decimated += 1
+            return
+        try:
+            data = fg_msgs_py.serialize(msg)
+        except _SERIALIZE_ERRORS as exc:
+            self.stats.serialize_errors += 1
+            self.get_logger().error(f"cannot serialize a message on {state.name}: {exc}")
+            return
+        try:
+            t = message_log_time_ns(msg)
+        except (AttributeError, TypeError, ValueError):
+            t = None
+        if t is None or t < 0:
+            t = self.get_clock().now().nanoseconds
+        state.kept += 1
+        heapq.heappush(self._buffer, (t, state.name, data))
+        if t > self._max_seen_ns:
+            self._max_seen_ns = t
+            self._release(self._max_seen_ns - self._window_ns)
+
+    def _release(self, upto_ns: int | None) -> None:
+        """Write buffered messages with log time ≤ ``upto_ns`` (all when None) in sorted order."""
+        w = self._writer
+        if w is None:
+            return
+        buf = self._buffer
+        while buf and (upto_ns is None or buf[0][0] <= upto_ns):
+            t, topic, data = heapq.heappop(buf)
+            state = self.topics[topic]
+            if not state.in_bag:
+                w.add_topic(
+                    topic,
+                    state.type_name,
+                    fg_msgs_py.msgdef(state.type_name),
+                    qos=state.qos,  # type: ignore[arg-type]
+                    type_hash=fg_msgs_py.type_hash(state.type_name),
+                )
+                state.in_bag = True
+            if t < self._last_written_ns:
+                self.stats.late += 1
+                if self.stats.late == 1:
+                    self.get_logger().warning(
+                        f"{topic}: a message stamped {t} ns came after {self._last_written_ns} ns"
+                        " was written; written at that time (raise reorder_window)"
+                    )
+                t = self._last_written_ns
+            w.write(topic, data, t)
+            self._last_written_ns = t
+            state.written += 1
+            self.stats.written += 1
+
+    # -- closing ----------------------------------------------------------------------------
+    @property
+    def is_open(self) -> bool:
+        """True until the bag is closed."""
+        return self._writer is not None
+
+    def close_bag(self) -> None:
+        """Write every buffered message and finish the bag (idempotent)."""
+        w = self._writer
+        if w is None:
+            return
+        try:
+            self._release(None)
+        finally:
+            self._writer = None
+            w.close()
+        self.get_logger().info(
+            f"closed {self.bag_path}: {self.stats.written} messages on "
+            f"{sum(1 for s in self.topics.values() if s.in_bag)} topics"
+            + (
+                f", {self.stats.serialize_errors} unserializable"
+                if self.stats.serialize_errors
+                else ""
+            )
+        )
+
+    def destroy_node(self) -> None:
+        """Close the bag, then remove the node from the graph."""
+        try:
+            self.close_bag()
+        finally:
+            super().destroy_node()
+
+
+def install_signal_handlers() -> None:
+    """Turn SIGINT and SIGTERM into ``KeyboardInterrupt`` so the process closes its bag cleanly.
+
+    Only for a process whose main loop is :func:`fg_nodes.runtime.entry.run_node`
+    (or catches ``KeyboardInterrupt`` and destroys its nodes).
+    """
+
+    def handler(signum: int, frame: FrameType | None) -> None:
+        raise KeyboardInterrupt(signal.Signals(signum).name)
+
+    signal.signal(signal.SIGINT, handler)
+    signal.signal(signal.SIGTERM, handler)
+
+
+def main(args: list[str] | None = None) -> int:
+    """Run the recorder as its own process until SIGINT/SIGTERM; the bag is closed cleanly."""
+    install_signal_handlers()
+    return run_node(Recorder, args)
