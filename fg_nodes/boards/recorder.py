@@ -191,7 +191,9 @@ class Recorder(Node):
         )
         self.discover()
         self._wall = Clock(ClockType.STEADY_TIME)
-        self._timer = self.create_timer(float(p["discovery_period"]), self.discover, self._wall)
+        self._discovery_timer = self.create_timer(
+            float(p["discovery_period"]), self.discover, self._wall
+        )
 
     # -- parameters -------------------------------------------------------------------------
     def _on_params(self, params: list[Any]) -> None:

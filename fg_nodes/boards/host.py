@@ -1,0 +1,390 @@
+"""``host`` (the Sun host): the experiment's configuration, pushed to the boards.
+
+The host declares the experiment parameters under the sequencer's names
+(``controller``, ``accommodation_matrix``, ``nominal_twist``,
+``nominal_twist_multiple``, ``g_v``, ``k_v``, ``b_des``, ``k_des``; see
+``configs/schema/host.yaml`` — where ``configs/schema/sequencer.yaml``
+declares one of them, its type, default and range are used). A change set on
+the host is checked against that schema and then pushed, asynchronously,
+through the boards' parameter services (:class:`ParameterClient`):
+
+- every changed experiment parameter goes to the sequencer under its own name;
+- the servo board's ``velocity_gain`` becomes ``g_v`` under accommodation and
+  ``k_v`` under NAC, whenever ``controller`` or the selected gain changes
+  (a scalar gain is given to every joint).
+
+With ``push_on_start`` the whole configuration is pushed to each board once
+its parameter services appear. Nothing blocks inside a callback: requests
+return futures whose callbacks record the outcome. A board's rejection (or a
+board that is absent or does not answer within ``reply_timeout`` s) therefore
+cannot fail the host's own set; it is reported asynchronously: logged as an
+error, published on ``/diagnostics`` (status ``host``, level ERROR, naming
+the board, the parameter and its reason) and appended to :attr:`Host.pushes`.
+
+Services (``std_srvs/Trigger``): ``~/start``, ``~/step``, ``~/abort`` forward
+to the sequencer's services of those names, ``~/calibrate`` to the JR3
+board's ``~/calibrate``. The host's reply says whether the request was
+forwarded (the board's service exists); the board's own answer arrives later
+and is logged, published on ``/diagnostics`` and kept in
+:attr:`Host.forwarded`.
+
+Status: ``/sequencer/status`` and ``/diagnostics`` are followed and one line
+is logged per change (sequencer state/step/outcome, a board's level/message).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from fg_msgs_py.std_srvs.srv import Trigger
+from fg_nodes.runtime import Node, Parameter, QoSProfile, ReliabilityPolicy, time_msg
+from fg_nodes.runtime.clock import Clock, ClockType
+from fg_nodes.runtime.entry import run_node
+from fg_nodes.runtime.param_client import ParameterClient
+from fg_nodes.runtime.schema import Schema, SchemaError, board_schema, declare_schema
+
+#: experiment parameters the host holds under the sequencer's names
+EXPERIMENT_PARAMETERS = (
+    "controller",
+    "accommodation_matrix",
+    "nominal_twist",
+    "nominal_twist_multiple",
+    "g_v",
+    "k_v",
+    "b_des",
+    "k_des",
+)
+
+#: host service -> (board parameter naming the target node, the target's service)
+FORWARDS = {
+    "start": ("sequencer_node", "start"),
+    "step": ("sequencer_node", "step"),
+    "abort": ("sequencer_node", "abort"),
+    "calibrate": ("jr3_node", "calibrate"),
+}
+
+_STATUS_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+
+# diagnostic_msgs/DiagnosticStatus levels
+OK, WARN, ERROR = 0, 1, 2
+
+
+def host_schema() -> Schema:
+    """The host's schema, with the sequencer's specs for the mirrored experiment parameters."""
+    own = board_schema("host")
+    try:
+        seq = board_schema("sequencer")
+    except (SchemaError, OSError):
+        return own
+    params = dict(own.params)
+    for name in EXPERIMENT_PARAMETERS:
+        if name in seq.params:
+            params[name] = seq.params[name]
+    return Schema("host", params)
+
+
+def velocity_gain_for(controller: str, g_v: Any, k_v: Any) -> list[float]:
+    """The servo board's ``velocity_gain`` (N·m·s/rad, per joint) for a controller choice.
+
+    ``g_v`` under accommodation, ``k_v`` under NAC; a scalar is given to all three joints.
+    """
+    gain = g_v if controller == "accommodation" else k_v
+    if isinstance(gain, list | tuple):
+        return [float(v) for v in gain]
+    return [float(gain)] * 3
+
+
+@dataclass
+class PushResult:
+    """The outcome of one parameter set pushed to a board."""
+
+    board: str
+    name: str
+    value: Any
+    successful: bool | None = None  # None while waiting for the reply
+    reason: str = ""
+    sent_s: float = 0.0
+
+
+@dataclass
+class ForwardResult:
+    """The outcome of one forwarded Trigger call."""
+
+    service: str
+    target: str
+    successful: bool | None = None
+    message: str = ""
+    sent_s: float = 0.0
+
+
+@dataclass
+class _Board:
+    client: ParameterClient
+    pushed_once: bool = False
+    pending: list[tuple[Any, list[PushResult]]] = field(default_factory=list)
+
+
+class Host(Node):
+    """The Sun host: experiment parameters pushed to the boards; start/step/abort; calibration."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__("host", **kwargs)
+        self._values = declare_schema(self, host_schema())
+        p = self._values()
+        self._timeout_s = float(p["reply_timeout"])
+        self.pushes: list[PushResult] = []
+        self.forwarded: list[ForwardResult] = []
+        #: one line per observed state change of the sequencer or a board
+        self.status_log: list[str] = []
+        self._boards = {
+            "sequencer": _Board(ParameterClient(self, str(p["sequencer_node"]))),
+            "servo_board": _Board(ParameterClient(self, str(p["servo_node"]))),
+        }
+        self._push_on_start = bool(p["push_on_start"])
+        self._diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", _STATUS_QOS)
+        self._diag_state: tuple[int, str] = (OK, "")
+        self._seq_state: tuple[str, ...] | None = None
+        self._board_states: dict[str, tuple[int, str]] = {}
+        self.create_subscription(
+            DiagnosticArray, "/sequencer/status", self._on_sequencer_status, _STATUS_QOS
+        )
+        self.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics, _STATUS_QOS)
+        self._trigger_clients: dict[str, Any] = {}
+        self._pending_forwards: list[tuple[Any, ForwardResult]] = []
+        for srv, (node_param, target_srv) in FORWARDS.items():
+            target = str(p[node_param]).rstrip("/") + "/" + target_srv
+            self._trigger_clients[srv] = self.create_client(Trigger, target)
+            self.create_service(Trigger, f"~/{srv}", self._forwarder(srv))
+        self.add_post_set_parameters_callback(self._push_changes)
+        self._wall = Clock(ClockType.STEADY_TIME)
+        self._poll_timer = self.create_timer(float(p["poll_period"]), self._poll, self._wall)
+        self._publish_diag(OK, "ready")
+
+    # -- pushing parameters -----------------------------------------------------------------
+    def experiment_config(self) -> dict[str, Any]:
+        """The experiment parameters as held by the host (name -> value, SI)."""
+        values = self._values()
+        return {n: values[n] for n in EXPERIMENT_PARAMETERS if n in values}
+
+    def _board_sets(self, changed: dict[str, Any]) -> dict[str, dict[str, Any]]:
+        """What to set on each board for host parameters ``changed`` (name -> new value)."""
+        cfg = self.experiment_config()
+        out: dict[str, dict[str, Any]] = {"sequencer": {}, "servo_board": {}}
+        for name, value in changed.items():
+            if name in EXPERIMENT_PARAMETERS:
+                out["sequencer"][name] = value
+        ctrl = str(cfg.get("controller", "nac"))
+        selected = "g_v" if ctrl == "accommodation" else "k_v"
+        if "controller" in changed or selected in changed:
+            out["servo_board"]["velocity_gain"] = velocity_gain_for(
+                ctrl, cfg.get("g_v", 0.0), cfg.get("k_v", 0.0)
+            )
+        return {b: s for b, s in out.items() if s}
+
+    def push(self, board: str, values: dict[str, Any]) -> list[PushResult]:
+        """Send ``values`` (name -> value) to ``board``'s parameter services without waiting.
+
+        Returns the pending results; they complete when the board replies.
+        """
+        entry = self._boards[board]
+        results = [
+            PushResult(entry.client.target, n, v, sent_s=time.monotonic())
+            for n, v in values.items()
+        ]
+        self.pushes.extend(results)
+        if not entry.client.services_ready():
+            for r in results:
+                self._finish_push(r, False, f"board {entry.client.target} is not available")
+            return results
+        future = entry.client.set_parameters([Parameter(n, value=v) for n, v in values.items()])
+        entry.pending.append((future, results))
+        future.add_done_callback(lambda f, rs=results: self._on_set_reply(f, rs))
+        return results
+
+    def push_all(self) -> list[PushResult]:
+        """Push the whole experiment configuration to the sequencer and the servo board."""
+        cfg = self.experiment_config()
+        out: list[PushResult] = []
+        for board, values in self._board_sets(cfg).items():
+            out += self.push(board, values)
+            self._boards[board].pushed_once = True
+        return out
+
+    def _push_changes(self, params: list[Parameter]) -> None:
+        changed = {p.name: p.value for p in params}
+        if "reply_timeout" in changed:
+            self._timeout_s = float(changed["reply_timeout"])
+        for board, values in self._board_sets(changed).items():
+            self.push(board, values)
+
+    def _on_set_reply(self, future: Any, results: list[PushResult]) -> None:
+        if any(r.successful is not None for r in results):
+            return  # already timed out
+        exc = future.exception()
+        if exc is not None:
+            for r in results:
+                self._finish_push(r, False, f"no reply: {exc}")
+            return
+        replies = list(future.result().results)
+        for i, r in enumerate(results):
+            res = replies[i] if i < len(replies) else None
+            if res is None:
+                self._finish_push(r, False, "the board's reply has no result for it")
+            else:
+                self._finish_push(r, bool(res.successful), str(res.reason))
+
+    def _finish_push(self, r: PushResult, ok: bool, reason: str) -> None:
+        r.successful, r.reason = ok, reason
+        if ok:
+            self.get_logger().info(f"{r.board}: {r.name} set")
+            return
+        text = f"{r.board} rejected {r.name}: {reason}"
+        self.get_logger().error(text)
+        self._publish_diag(ERROR, text, [KeyValue(key=r.name, value=reason)])
+
+    # -- forwarding services ----------------------------------------------------------------
+    def _forwarder(self, srv: str) -> Callable[[Any, Any], Any]:
+        def handle(request: Any, response: Any) -> Any:
+            cli = self._trigger_clients[srv]
+            rec = ForwardResult(srv, cli.srv_name, sent_s=time.monotonic())
+            self.forwarded.append(rec)
+            if not cli.service_is_ready():
+                rec.successful, rec.message = False, f"{cli.srv_name} is not available"
+                self.get_logger().error(f"{srv}: {rec.message}")
+                response.success, response.message = False, rec.message
+                return response
+            future = cli.call_async(Trigger.Request())
+            self._pending_forwards.append((future, rec))
+            future.add_done_callback(lambda f, r=rec: self._on_forward_reply(f, r))
+            response.success = True
+            response.message = f"forwarded to {cli.srv_name}"
+            return response
+
+        return handle
+
+    def _on_forward_reply(self, future: Any, rec: ForwardResult) -> None:
+        if rec.successful is not None:
+            return
+        exc = future.exception()
+        if exc is not None:
+            rec.successful, rec.message = False, f"no reply: {exc}"
+        else:
+            res = future.result()
+            rec.successful, rec.message = bool(res.success), str(res.message)
+        line = f"{rec.target}: {'ok' if rec.successful else 'refused'}: {rec.message}"
+        if rec.successful:
+            self.get_logger().info(line)
+            self._publish_diag(OK, line)
+        else:
+            self.get_logger().error(line)
+            self._publish_diag(ERROR, line)
+
+    # -- periodic ---------------------------------------------------------------------------
+    def _poll(self) -> None:
+        if self._push_on_start:
+            cfg = self.experiment_config()
+            for name, entry in self._boards.items():
+                if not entry.pushed_once and entry.client.services_ready():
+                    entry.pushed_once = True
+                    values = self._board_sets(cfg).get(name, {})
+                    if values:
+                        self.push(name, values)
+        now = time.monotonic()
+        for entry in self._boards.values():
+            still = []
+            for fut, results in entry.pending:
+                if fut.done():
+                    continue
+                if now - results[0].sent_s > self._timeout_s:
+                    for r in results:
+                        self._finish_push(r, False, f"no reply within {self._timeout_s} s")
+                else:
+                    still.append((fut, results))
+            entry.pending = still
+        keep = []
+        for fut, rec in self._pending_forwards:
+            if fut.done() or rec.successful is not None:
+                continue
+            if now - rec.sent_s > self._timeout_s:
+                rec.successful, rec.message = False, f"no reply within {self._timeout_s} s"
+                self.get_logger().error(f"{rec.target}: {rec.message}")
+                self._publish_diag(ERROR, f"{rec.target}: {rec.message}")
+            else:
+                keep.append((fut, rec))
+        self._pending_forwards = keep
+
+    # -- status -----------------------------------------------------------------------------
+    def _publish_diag(self, level: int, message: str, values: list[Any] | None = None) -> None:
+        if (level, message) == self._diag_state:
+            return
+        self._diag_state = (level, message)
+        lvl: Any = bytes([level]) if _LEVEL_IS_BYTES else level
+        arr = DiagnosticArray()
+        arr.header.stamp = time_msg(self.get_clock().now().nanoseconds)
+        arr.status = [
+            DiagnosticStatus(
+                level=lvl,
+                name="host",
+                message=message,
+                hardware_id=self.get_fully_qualified_name(),
+                values=list(values or []),
+            )
+        ]
+        self._diag_pub.publish(arr)
+
+    def _on_sequencer_status(self, msg: Any) -> None:
+        for st in msg.status:
+            kv = {k.key: k.value for k in st.values}
+            state = tuple(kv.get(k, "") for k in ("state", "step", "controller", "outcome"))
+            if state != self._seq_state:
+                self._seq_state = state
+                extra = f" reason={kv['reason']}" if kv.get("reason") else ""
+                self._status_line(
+                    f"sequencer: state={state[0]} step={state[1]} controller={state[2]}"
+                    f" outcome={state[3]}{extra}"
+                )
+
+    def _on_diagnostics(self, msg: Any) -> None:
+        for st in msg.status:
+            if st.name == "host":
+                continue
+            level = _level(st.level)
+            key = (level, str(st.message))
+            if self._board_states.get(st.name) != key:
+                self._board_states[st.name] = key
+                self._status_line(f"{st.name}: level {level}: {st.message}")
+
+    def _status_line(self, line: str) -> None:
+        self.status_log.append(line)
+        self.get_logger().info(line)
+
+    @property
+    def sequencer_state(self) -> dict[str, str]:
+        """The last sequencer status seen (state, step, controller, outcome)."""
+        if self._seq_state is None:
+            return {}
+        return dict(zip(("state", "step", "controller", "outcome"), self._seq_state, strict=True))
+
+    @property
+    def board_states(self) -> dict[str, tuple[int, str]]:
+        """The last (level, message) of every board status seen on ``/diagnostics``."""
+        return dict(self._board_states)
+
+
+def _level(value: Any) -> int:
+    """A DiagnosticStatus level as an int (the field is a byte)."""
+    if isinstance(value, bytes | bytearray):
+        return value[0] if value else 0
+    return int(value)
+
+
+_LEVEL_IS_BYTES = isinstance(DiagnosticStatus().level, bytes | bytearray)
+
+
+def main(args: list[str] | None = None) -> int:
+    """Run the host until Ctrl-C."""
+    return run_node(Host, args)
