@@ -1,0 +1,209 @@
+"""Small helpers shared by the board nodes (rclpy API subset only).
+
+- :func:`view_stamp`: a :class:`~fg_nodes.runtime.lockstep.TickInput` stamp getter for a
+  ``fg_msgs_py.views`` view; a malformed message gets stamp -1 (off the tick grid), so
+  the lock-step layer logs and drops it instead of the callback raising.
+- :func:`view_msg`: the ``std_msgs/Float64MultiArray`` of a view from its values, with
+  the view's layout built once (``View.to_msg`` rebuilds and re-checks it every call,
+  which costs ~10x more at 1 kHz).
+- :func:`make_lockstep`: a :class:`~fg_nodes.runtime.lockstep.LockStep` from the common
+  board parameters ``tick_period`` (s), ``period_ticks``, ``timing`` and
+  ``real_time_factor``.
+- :class:`Diagnostics`: one ``diagnostic_msgs/DiagnosticStatus`` per board on
+  ``/diagnostics``, published when its level or message changes.
+- :class:`StallWatchdog`: a steady-clock timer that reports on ``/diagnostics`` when a
+  lock-step board has not fired a tick for ``stall_timeout`` s of wall time. It only
+  reads the tick counter, so it cannot change lock-step results.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
+
+from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from fg_msgs_py.std_msgs.msg import Float64MultiArray
+from fg_msgs_py.views import View, ViewError
+from fg_nodes.runtime import Clock, ClockType, time_msg
+from fg_nodes.runtime.lockstep import LockStep, TickCallback, TickInput
+
+__all__ = [
+    "DIAGNOSTICS_TOPIC",
+    "ERROR",
+    "OK",
+    "WARN",
+    "Diagnostics",
+    "StallWatchdog",
+    "make_lockstep",
+    "view_msg",
+    "view_stamp",
+]
+
+DIAGNOSTICS_TOPIC = "/diagnostics"
+OK = 0
+WARN = 1
+ERROR = 2
+
+
+def view_stamp(view: type[View]) -> Callable[[Any], int]:
+    """Stamp getter (ns) for messages carrying ``view``; -1 for a malformed message."""
+
+    def stamp(msg: Any) -> int:
+        try:
+            view.check_msg(msg)
+            value = float(msg.data[0])
+        except (ViewError, IndexError, TypeError, ValueError):
+            return -1
+        if not math.isfinite(value) or not value.is_integer():
+            return -1
+        return int(value)
+
+    return stamp
+
+
+_LAYOUTS: dict[type[View], tuple[Any, int]] = {}
+
+
+def view_msg(view: type[View], stamp_ns: int, values: Sequence[float]) -> Any:
+    """``Float64MultiArray`` carrying ``view`` with ``stamp_ns`` (ns) and the other fields'
+    concatenated ``values`` (in the view's units); equal to ``view(...).to_msg()``.
+    """
+    cached = _LAYOUTS.get(view)
+    if cached is None:
+        from fg_msgs_py.std_msgs.msg import MultiArrayDimension, MultiArrayLayout
+
+        counts = list(view.field_sizes().values())
+        dims = [
+            MultiArrayDimension(label=label, size=c, stride=c)
+            for label, c in zip(view.labels(), counts, strict=True)
+        ]
+        cached = (MultiArrayLayout(dim=dims, data_offset=0), sum(counts) - 1)
+        _LAYOUTS[view] = cached
+    layout, n = cached
+    if len(values) != n:
+        raise ViewError(f"{view.__name__}: expected {n} values after the stamp, got {len(values)}")
+    msg = Float64MultiArray()
+    msg.layout = layout
+    msg.data = [float(stamp_ns), *(float(v) for v in values)]
+    return msg
+
+
+def make_lockstep(
+    node: Any,
+    values: Mapping[str, Any],
+    inputs: Sequence[TickInput],
+    on_tick: TickCallback,
+    *,
+    autostart: bool = True,
+) -> LockStep:
+    """A LockStep on ``node`` from the board parameters in ``values``.
+
+    Uses ``tick_period`` (s, the plant's servo period), ``period_ticks`` (base ticks
+    per board tick), ``timing`` (``lockstep`` | ``wallclock``) and ``real_time_factor``.
+    """
+    return LockStep(
+        node,
+        base_period_ns=int(round(float(values["tick_period"]) * 1e9)),
+        inputs=inputs,
+        on_tick=on_tick,
+        period=int(values["period_ticks"]),
+        mode=str(values["timing"]),
+        real_time_factor=float(values["real_time_factor"]),
+        autostart=autostart,
+    )
+
+
+class Diagnostics:
+    """The board's health status on ``/diagnostics``, published on change.
+
+    ``report(level, message, **values)`` publishes a ``DiagnosticArray`` holding one
+    ``DiagnosticStatus`` named after the node when ``(level, message)`` differs from
+    the last report; ``stamp_ns`` (ns) stamps the array header. ``history`` keeps
+    every published ``(level, message)`` pair.
+    """
+
+    def __init__(self, node: Any, hardware_id: str = "") -> None:
+        """Create the ``/diagnostics`` publisher for ``node``."""
+        from fg_nodes.runtime import qos_profile_system_default
+
+        self._node = node
+        self._name = node.get_name()
+        self._hw = hardware_id or self._name
+        self._pub = node.create_publisher(
+            DiagnosticArray, DIAGNOSTICS_TOPIC, qos_profile_system_default
+        )
+        self._last: tuple[int, str] | None = None
+        self.history: list[tuple[int, str]] = []
+
+    @property
+    def level(self) -> int:
+        """Level of the last report (OK before any)."""
+        return OK if self._last is None else self._last[0]
+
+    def report(self, level: int, message: str, stamp_ns: int = 0, **values: Any) -> bool:
+        """Publish (level, message) if it changed; returns True if published."""
+        key = (int(level), str(message))
+        if key == self._last:
+            return False
+        self._last = key
+        self.history.append(key)
+        arr = DiagnosticArray()
+        arr.header.stamp = time_msg(int(stamp_ns))
+        st = DiagnosticStatus(
+            level=bytes([key[0]]) if isinstance(DiagnosticStatus.OK, bytes) else key[0],
+            name=self._name,
+            message=key[1],
+            hardware_id=self._hw,
+            values=[KeyValue(key=str(k), value=str(v)) for k, v in values.items()],
+        )
+        arr.status = [st]
+        self._pub.publish(arr)
+        return True
+
+
+class StallWatchdog:
+    """Steady-clock watchdog: reports when ``lockstep`` fired no tick for ``timeout`` s.
+
+    ``waiting_for()`` names what the board waits for (used in the message). A stall
+    is reported at ERROR once; the next tick clears it with an OK report.
+    """
+
+    def __init__(
+        self,
+        node: Any,
+        lockstep: LockStep,
+        diagnostics: Diagnostics,
+        timeout: float,
+        waiting_for: Callable[[], str],
+    ) -> None:
+        """Start the watchdog timer (period timeout/4, steady clock); ``timeout`` in s."""
+        self._lockstep = lockstep
+        self._diag = diagnostics
+        self._timeout_ns = int(timeout * 1e9)
+        self._waiting_for = waiting_for
+        self._clock = Clock(clock_type=ClockType.STEADY_TIME)
+        self._last_count = lockstep.ticks_fired
+        self._last_change = self._clock.now().nanoseconds
+        self.stalled = False
+        self.timer = node.create_timer(max(timeout / 4.0, 1e-3), self.check, clock=self._clock)
+
+    def check(self) -> None:
+        """Compare the tick counter with its last value; report a stall or its end."""
+        now = self._clock.now().nanoseconds
+        count = self._lockstep.ticks_fired
+        if count != self._last_count:
+            self._last_count = count
+            self._last_change = now
+            if self.stalled:
+                self.stalled = False
+                self._diag.report(OK, "ticking again")
+            return
+        if not self.stalled and now - self._last_change >= self._timeout_ns:
+            self.stalled = True
+            waited = (now - self._last_change) / 1e9
+            self._diag.report(
+                ERROR,
+                f"stalled: no tick for {waited:.1f} s, waiting for {self._waiting_for()}",
+                next_tick=self._lockstep.next_tick,
+            )

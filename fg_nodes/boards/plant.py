@@ -1,0 +1,410 @@
+"""The ``plant`` node: the simulated AdeptOne, fixture, JR3 body and iron block; owns sim time.
+
+Wraps :class:`fg_nodes.core.plant.Plant`. Every :class:`~fg_nodes.core.plant.PlantParams`
+field is a ROS parameter of the same name, units and description
+(``configs/schema/plant.yaml``, generated from ``PlantParams.field_info()`` by
+:func:`plant_schema_document`), plus the lock-step board parameters and ``max_ticks``.
+
+Lock-step (docs/graph.md): self-clocked, one lag-1 input ``/servo/motor_torques``.
+Tick 0 publishes the initial outputs; tick k ≥ 1 steps the plant by the servo
+period T under the torques stamped t_{k−1} (zero before the servo board's first
+tick) and publishes, stamped t_k: ``/clock``, ``/plant/encoders``,
+``/plant/jr3_raw``, ``/plant/true_joint_states``, ``/plant/true_wrench``,
+``/plant/contact_forces`` and ``/tf``; ``/robot_description`` is latched once at
+start. ``max_ticks`` > 0 stops the simulation after that tick (``done`` turns true).
+In ``wallclock`` timing a timer steps the plant every T / ``real_time_factor`` s of
+wall time with the latest torques; stamps are still the plant's t_k.
+
+Parameter changes while running: only the external push (``push_*``) and
+``max_ticks`` may change; the push takes effect from the next tick (times are sim
+times). Every other physical parameter is read-only — a new mass, stiffness or
+geometry mid-run would break the state the plant integrates. ``push_hold`` < 0 means
+"held forever" (``PlantParams.push_hold = inf``; ROS parameter schemas hold finite
+values only).
+
+A torque message with a non-finite value is applied as zero torque on all joints;
+the node logs it and reports ERROR on ``/diagnostics``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from fg_msgs_py.geometry_msgs.msg import TransformStamped, WrenchStamped
+from fg_msgs_py.rosgraph_msgs.msg import Clock as ClockMsg
+from fg_msgs_py.sensor_msgs.msg import JointState
+from fg_msgs_py.std_msgs.msg import Float64MultiArray, String
+from fg_msgs_py.tf2_msgs.msg import TFMessage
+from fg_msgs_py.views import FixelForces, Jr3Raw, MotorTorques
+from fg_nodes.boards._common import (
+    ERROR,
+    OK,
+    Diagnostics,
+    StallWatchdog,
+    make_lockstep,
+    view_msg,
+    view_stamp,
+)
+from fg_nodes.core.plant import (
+    ExternalPush,
+    Plant,
+    PlantConfigError,
+    PlantParams,
+    plant_params_from_mapping,
+)
+from fg_nodes.core.plant.params import _ARRAY_LEN, _NON_NEGATIVE, _POSITIVE
+from fg_nodes.runtime import Node, qos_profile_latched, qos_profile_lockstep, time_msg
+from fg_nodes.runtime.entry import run_node
+from fg_nodes.runtime.lockstep import TickInput
+from fg_nodes.runtime.schema import board_schema, declare_schema
+
+__all__ = [
+    "JOINT_NAMES",
+    "NODE_PARAMETERS",
+    "PlantNode",
+    "PlantNodeError",
+    "main",
+    "plant_schema_document",
+    "write_plant_schema",
+]
+
+#: joint names on every JointState of the graph (joints 1, 2, 4)
+JOINT_NAMES = ["j1", "j2", "j4"]
+
+#: parameters that may change while the plant runs (everything else is read-only)
+RUNTIME_PARAMETERS = frozenset(
+    {"push_start", "push_rate", "push_peak", "push_hold", "push_direction", "push_point"}
+)
+
+#: the plant node's own parameters (not PlantParams fields), as schema entries
+NODE_PARAMETERS: dict[str, dict[str, Any]] = {
+    "tick_period": {
+        "type": "double",
+        "default": 0.001,
+        "units": "s",
+        "description": "lock-step base tick; must equal servo_period",
+        "min": 1.0e-6,
+        "read_only": True,
+    },
+    "period_ticks": {
+        "type": "integer",
+        "default": 1,
+        "units": "1",
+        "description": "base ticks per plant tick (the plant defines the base tick: 1)",
+        "min": 1,
+        "max": 1,
+        "read_only": True,
+    },
+    "timing": {
+        "type": "string",
+        "default": "lockstep",
+        "units": "",
+        "description": "lockstep: step when the torques of the previous tick are in; "
+        "wallclock: step on a wall timer with the latest torques",
+        "choices": ["lockstep", "wallclock"],
+        "read_only": True,
+    },
+    "real_time_factor": {
+        "type": "double",
+        "default": 1.0,
+        "units": "1",
+        "description": "sim seconds per wall second (wallclock timing only)",
+        "min": 1.0e-3,
+        "max": 1.0e3,
+        "read_only": True,
+    },
+    "max_ticks": {
+        "type": "integer",
+        "default": 0,
+        "units": "ticks",
+        "description": "stop after this tick; 0 = run until shut down",
+        "min": 0,
+    },
+    "stall_timeout": {
+        "type": "double",
+        "default": 5.0,
+        "units": "s",
+        "description": "wall time without a tick before a stall is reported on /diagnostics",
+        "min": 0.01,
+        "read_only": True,
+    },
+}
+
+
+class PlantNodeError(ValueError):
+    """The plant node cannot start with its parameters (names the parameter)."""
+
+
+def _field_type(name: str, default: Any) -> str:
+    if isinstance(default, tuple):
+        return "double_array"
+    if isinstance(default, bool):  # pragma: no cover - PlantParams has no bools
+        return "bool"
+    if isinstance(default, int):
+        return "integer"
+    if isinstance(default, str):
+        return "string"
+    return "double"
+
+
+def _ros_default(name: str, value: Any) -> Any:
+    """PlantParams value -> ROS parameter value (push_hold inf -> -1)."""
+    if name == "push_hold" and math.isinf(value):
+        return -1.0
+    return list(value) if isinstance(value, tuple) else value
+
+
+def _plant_value(name: str, value: Any) -> Any:
+    """ROS parameter value -> PlantParams value (push_hold < 0 -> inf)."""
+    if name == "push_hold" and float(value) < 0.0:
+        return math.inf
+    return value
+
+
+def plant_schema_document() -> dict[str, dict[str, dict[str, Any]]]:
+    """The plant's parameter schema as a mapping (what ``configs/schema/plant.yaml`` holds).
+
+    One entry per ``PlantParams`` field (type, default, units, description from
+    ``field_info()``, lower bound 0 for the physical quantities that must not be
+    negative, array length, read-only unless in :data:`RUNTIME_PARAMETERS`), then
+    :data:`NODE_PARAMETERS`.
+    """
+    info = PlantParams.field_info()
+    defaults = PlantParams()
+    entries: dict[str, dict[str, Any]] = {}
+    for f in dataclasses.fields(PlantParams):
+        units, description = info[f.name]
+        value = getattr(defaults, f.name)
+        entry: dict[str, Any] = {
+            "type": _field_type(f.name, value),
+            "default": _ros_default(f.name, value),
+            "units": units,
+            "description": description,
+        }
+        if f.name == "push_hold":
+            entry["description"] = description + "; < 0 = held forever"
+        elif f.name in _POSITIVE or f.name in _NON_NEGATIVE:
+            entry["min"] = 0.0
+        if f.name == "substeps":
+            entry["min"] = 1
+        if f.name in _ARRAY_LEN:
+            entry["length"] = _ARRAY_LEN[f.name]
+        entry["read_only"] = f.name not in RUNTIME_PARAMETERS
+        entries[f.name] = entry
+    entries.update({k: dict(v) for k, v in NODE_PARAMETERS.items()})
+    return {"plant": entries}
+
+
+def write_plant_schema(path: str | Path) -> None:
+    """Write :func:`plant_schema_document` as YAML to ``path``."""
+    header = (
+        "# Parameter schema of the plant node, generated from PlantParams.field_info()\n"
+        "# by fg_nodes.boards.plant.write_plant_schema; do not edit by hand.\n"
+    )
+    text = yaml.safe_dump(
+        plant_schema_document(),
+        sort_keys=False,
+        allow_unicode=True,
+        width=100,
+        default_flow_style=None,
+    )
+    Path(path).write_text(header + text, encoding="utf-8")
+
+
+def _quat_z(theta: float) -> tuple[float, float, float, float]:
+    return (0.0, 0.0, math.sin(0.5 * theta), math.cos(0.5 * theta))
+
+
+def plant_params_from_ros(values: Mapping[str, Any]) -> PlantParams:
+    """Validated PlantParams from ROS parameter values (node parameters are ignored).
+
+    Raises :class:`~fg_nodes.core.plant.PlantConfigError` naming the parameter.
+    """
+    fields = {f.name for f in dataclasses.fields(PlantParams)}
+    return plant_params_from_mapping(
+        {k: _plant_value(k, v) for k, v in values.items() if k in fields}
+    )
+
+
+class PlantNode(Node):
+    """The ``plant`` board: steps the simulated plant once per tick (T = servo_period s).
+
+    Attributes for tests and tools: ``plant`` (the core :class:`Plant`), ``sync``
+    (its LockStep), ``done`` (max_ticks reached), ``diagnostics``.
+    """
+
+    def __init__(self, **kwargs: Any) -> None:
+        """Declare the parameters, build the plant (raising PlantNodeError on bad ones)."""
+        super().__init__("plant", **kwargs)
+        self._schema = board_schema("plant")
+        values = declare_schema(self, self._schema)()
+        try:
+            params = plant_params_from_ros(values)
+            self.plant = Plant(params)
+        except PlantConfigError as exc:
+            raise PlantNodeError(str(exc)) from exc
+        if abs(float(values["tick_period"]) - params.servo_period) > 1e-12:
+            raise PlantNodeError(
+                f"plant parameter 'tick_period': {values['tick_period']} s must equal "
+                f"servo_period {params.servo_period} s"
+            )
+        self._values = dict(values)
+        self._dt = params.servo_period
+        self._period_ns = int(round(params.servo_period * 1e9))
+        self._max_ticks = int(values["max_ticks"])
+        self.done = False
+        self._torques = (0.0, 0.0, 0.0)
+        self.add_on_set_parameters_callback(self._on_set)
+
+        q = qos_profile_lockstep
+        self._pub_clock = self.create_publisher(ClockMsg, "/clock", q)
+        self._pub_enc = self.create_publisher(JointState, "/plant/encoders", q)
+        self._pub_jr3 = self.create_publisher(Float64MultiArray, "/plant/jr3_raw", q)
+        self._pub_true = self.create_publisher(JointState, "/plant/true_joint_states", q)
+        self._pub_wrench = self.create_publisher(WrenchStamped, "/plant/true_wrench", q)
+        self._pub_contact = self.create_publisher(Float64MultiArray, "/plant/contact_forces", q)
+        self._pub_tf = self.create_publisher(TFMessage, "/tf", q)
+        self._pub_desc = self.create_publisher(String, "/robot_description", qos_profile_latched)
+        self._pub_desc.publish(String(data=Path(self.plant.arm.urdf_path).read_text()))
+        self.diagnostics = Diagnostics(self)
+        self._mt_stamp = view_stamp(MotorTorques)
+        self.sync = make_lockstep(
+            self,
+            {**values, "tick_period": params.servo_period},
+            [
+                TickInput(
+                    "torques",
+                    "/servo/motor_torques",
+                    Float64MultiArray,
+                    lag=1,
+                    stamp=self._mt_stamp,
+                )
+            ],
+            self._tick,
+            autostart=False,
+        )
+        self.watchdog = StallWatchdog(
+            self,
+            self.sync,
+            self.diagnostics,
+            float(values["stall_timeout"]),
+            lambda: f"/servo/motor_torques of tick {self.sync.next_tick - 1}",
+        )
+        self.sync.start()
+
+    # ------------------------------------------------------------ parameters
+    def _on_set(self, params: list[Any]) -> Any:
+        from fg_msgs_py.rcl_interfaces.msg import SetParametersResult
+
+        merged = dict(self._values)
+        for p in params:
+            spec = self._schema.params.get(p.name)
+            if spec is None:
+                continue
+            reason = spec.check(p.value)
+            if reason:
+                return SetParametersResult(successful=False, reason=reason)
+            if spec.read_only:
+                return SetParametersResult(
+                    successful=False, reason=f"{p.name}: read-only while the plant runs"
+                )
+            merged[p.name] = p.value
+        try:
+            new = plant_params_from_ros(merged)
+        except PlantConfigError as exc:
+            return SetParametersResult(successful=False, reason=str(exc))
+        self._values = merged
+        self._max_ticks = int(merged["max_ticks"])
+        self.plant.set_external_push(ExternalPush.from_params(new))
+        return SetParametersResult(successful=True, reason="")
+
+    # ------------------------------------------------------------------ tick
+    def _tick(self, k: int, t_ns: int, inputs: Mapping[str, Any]) -> None:
+        t_ns = k * self._period_ns
+        if k > 0:
+            self.plant.step(self._dt, self._input_torques(inputs["torques"], t_ns))
+        self._publish(t_ns)
+        if self._max_ticks and k >= self._max_ticks:
+            self.sync.stop()
+            self.done = True
+
+    def _input_torques(self, msg: Any, t_ns: int) -> tuple[float, float, float]:
+        if msg is None:
+            return (0.0, 0.0, 0.0)
+        try:
+            tau = MotorTorques.from_msg(msg).tau
+        except Exception as exc:  # a malformed message in wallclock mode
+            return self._fault(t_ns, f"malformed /servo/motor_torques: {exc}")
+        if not all(math.isfinite(x) for x in tau):
+            return self._fault(
+                t_ns, f"non-finite /servo/motor_torques {list(tau)} N·m: applying zero torque"
+            )
+        if self.diagnostics.level != OK:
+            self.diagnostics.report(OK, "torques finite", t_ns)
+        return (tau[0], tau[1], tau[2])
+
+    def _fault(self, t_ns: int, reason: str) -> tuple[float, float, float]:
+        self.get_logger().error(f"t = {t_ns / 1e9:.3f} s: {reason}")
+        self.diagnostics.report(ERROR, reason, t_ns)
+        return (0.0, 0.0, 0.0)
+
+    def _publish(self, t_ns: int) -> None:
+        plant = self.plant
+        stamp = time_msg(t_ns)
+        gt = plant.ground_truth()
+        self._pub_clock.publish(ClockMsg(clock=stamp))
+
+        enc = JointState(name=JOINT_NAMES, position=plant.encoder_angles().tolist())
+        enc.header.stamp = stamp
+        self._pub_enc.publish(enc)
+
+        raw = [float(x) for x in plant.jr3_raw()]
+        self._pub_jr3.publish(view_msg(Jr3Raw, t_ns, raw))
+
+        true = JointState(
+            name=JOINT_NAMES,
+            position=gt.q.tolist(),
+            velocity=gt.qdot.tolist(),
+            effort=gt.motor_torque.tolist(),
+        )
+        true.header.stamp = stamp
+        self._pub_true.publish(true)
+
+        w = WrenchStamped()
+        w.header.stamp = stamp
+        w.header.frame_id = "base_link"
+        fx, fy, mz = (float(x) for x in gt.wrench_base)
+        w.wrench.force.x, w.wrench.force.y, w.wrench.torque.z = fx, fy, mz
+        self._pub_wrench.publish(w)
+
+        self._pub_contact.publish(view_msg(FixelForces, t_ns, gt.contact_normal_forces.tolist()))
+
+        poses = (
+            ("jr3", gt.sensor_pose),
+            ("fixture", gt.fixture_pose),
+            ("block", plant.params.block_pose),
+        )
+        transforms = []
+        for child, (x, y, th) in poses:
+            tf = TransformStamped()
+            tf.header.stamp = stamp
+            tf.header.frame_id = "base_link"
+            tf.child_frame_id = child
+            tf.transform.translation.x = float(x)
+            tf.transform.translation.y = float(y)
+            qx, qy, qz, qw = _quat_z(float(th))
+            r = tf.transform.rotation
+            r.x, r.y, r.z, r.w = qx, qy, qz, qw
+            transforms.append(tf)
+        self._pub_tf.publish(TFMessage(transforms=transforms))
+
+
+def main(args: list[str] | None = None) -> int:
+    """Run the plant node (``ros2 run fg_nodes plant``)."""
+    return run_node(PlantNode, args)

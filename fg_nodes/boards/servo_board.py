@@ -1,0 +1,237 @@
+"""The ``servo_board`` node (VME board 1): encoders in, joint loops, motor torques out.
+
+Lock-step inputs (docs/graph.md): ``/plant/encoders`` (lag 0) and
+``/sequencer/command`` (``ServoCommand`` view, lag 1; not subscribed when
+``command_input`` is false). At tick k the board reads the encoder angles of t_k,
+runs the velocity observer (:class:`fg_nodes.core.servo.JointServo`, fed the torque
+it commanded at t_{k−1}), then the loop each joint's ``ServoCommand.mode`` selects
+with the command of t_{k−1}, clips at ``torque_limit`` and publishes, stamped t_k,
+``/servo/motor_torques`` and ``/joint_states`` (names ``j1 j2 j4``; position = q
+from the encoders, velocity = observed ω, effort = commanded τ).
+
+Before the sequencer's first command (tick 0, or always with ``command_input``
+false) the board runs ``initial_mode``: ``hold`` (default) is a PD hold, with
+``pd_kp``/``pd_kd``, of the first encoder reading, so the arm stays where it is
+when the graph starts; ``off`` commands zero torque.
+
+Safety: a non-finite or missing encoder angle, or a malformed or non-finite
+command, gives zero torque on every joint for that tick, an ERROR on
+``/diagnostics`` naming the reason and a log line. In ``wallclock`` timing a
+command older than ``command_timeout_ticks`` (measured against the encoder stamp)
+gives zero torque and an ERROR too. A saturated joint is reported as WARN. A
+steady-clock watchdog reports when no tick has fired for ``stall_timeout`` s of
+wall time (lock-step waits for missing inputs); it only reads the tick counter.
+
+Gains, limits, observer settings, ``initial_mode`` and ``command_timeout_ticks``
+may be changed while running (the host pushes ``velocity_gain``); the timing
+parameters and ``encoder_offset`` are read-only.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+from fg_msgs_py.sensor_msgs.msg import JointState
+from fg_msgs_py.std_msgs.msg import Float64MultiArray
+from fg_msgs_py.views import MotorTorques, ServoCommand, ServoMode, ViewError
+from fg_nodes.boards._common import (
+    ERROR,
+    OK,
+    WARN,
+    Diagnostics,
+    StallWatchdog,
+    make_lockstep,
+    view_msg,
+    view_stamp,
+)
+from fg_nodes.core.servo import JointServo, ServoError, ServoGains
+from fg_nodes.runtime import Node, qos_profile_lockstep, stamp_ns, time_msg
+from fg_nodes.runtime.entry import run_node
+from fg_nodes.runtime.lockstep import TickInput
+from fg_nodes.runtime.schema import board_schema, declare_schema
+
+__all__ = ["JOINT_NAMES", "ServoBoard", "ServoBoardError", "hold_command", "main"]
+
+#: joint names of the servoed joints (q1, q2, q4)
+JOINT_NAMES = ["j1", "j2", "j4"]
+
+_GAIN_NAMES = (
+    "pd_kp",
+    "pd_kd",
+    "pid_kp",
+    "pid_ki",
+    "pid_kd",
+    "pid_integral_limit",
+    "velocity_gain",
+    "torque_limit",
+    "observer_inertia",
+    "observer_bandwidth",
+)
+
+
+class ServoBoardError(ValueError):
+    """The servo board cannot start with its parameters (names the parameter)."""
+
+
+def _gains(values: Mapping[str, Any]) -> ServoGains:
+    return ServoGains.create(**{n: list(values[n]) for n in _GAIN_NAMES})
+
+
+class ServoBoard(Node):
+    """VME board 1: velocity observer and PD/PID/velocity/torque joint loops (N·m, rad, s).
+
+    Attributes for tests and tools: ``servo`` (the core :class:`JointServo`), ``sync``
+    (its LockStep), ``diagnostics``, ``watchdog``.
+    """
+
+    def __init__(self, **kwargs: Any) -> None:
+        """Declare the parameters and inputs; raises ServoBoardError for bad gains."""
+        super().__init__("servo_board", **kwargs)
+        self._schema = board_schema("servo_board")
+        values = declare_schema(self, self._schema)()
+        try:
+            self.servo = JointServo(_gains(values))
+        except ServoError as exc:
+            raise ServoBoardError(f"servo_board: {exc}") from exc
+        self._values = dict(values)
+        self._dt = float(values["tick_period"]) * int(values["period_ticks"])
+        self._period_ns = int(round(float(values["tick_period"]) * 1e9))
+        self._offset = [float(x) for x in values["encoder_offset"]]
+        self._wallclock = values["timing"] == "wallclock"
+        self._hold: list[float] | None = None
+        self.add_on_set_parameters_callback(self._on_set)
+
+        self._pub_tau = self.create_publisher(
+            Float64MultiArray, "/servo/motor_torques", qos_profile_lockstep
+        )
+        self._pub_js = self.create_publisher(JointState, "/joint_states", qos_profile_lockstep)
+        self.diagnostics = Diagnostics(self)
+        inputs = [TickInput("encoders", "/plant/encoders", JointState, lag=0)]
+        if values["command_input"]:
+            inputs.append(
+                TickInput(
+                    "command",
+                    "/sequencer/command",
+                    Float64MultiArray,
+                    lag=1,
+                    stamp=view_stamp(ServoCommand),
+                )
+            )
+        names = ", ".join(i.topic for i in inputs)
+        self.sync = make_lockstep(self, values, inputs, self._tick, autostart=False)
+        self.watchdog = StallWatchdog(
+            self,
+            self.sync,
+            self.diagnostics,
+            float(values["stall_timeout"]),
+            lambda: f"{names} for tick {self.sync.next_tick}",
+        )
+        self.sync.start()
+
+    # ------------------------------------------------------------ parameters
+    def _on_set(self, params: list[Any]) -> Any:
+        from fg_msgs_py.rcl_interfaces.msg import SetParametersResult
+
+        merged = dict(self._values)
+        for p in params:
+            spec = self._schema.params.get(p.name)
+            if spec is None:
+                continue
+            reason = spec.check(p.value)
+            if reason:
+                return SetParametersResult(successful=False, reason=reason)
+            merged[p.name] = p.value
+        try:
+            gains = _gains(merged)
+        except ServoError as exc:
+            return SetParametersResult(successful=False, reason=str(exc))
+        self.servo.set_gains(gains)
+        self._values = merged
+        return SetParametersResult(successful=True, reason="")
+
+    # ------------------------------------------------------------------ tick
+    def _tick(self, k: int, t_ns: int, inputs: Mapping[str, Any]) -> None:
+        enc = inputs["encoders"]
+        if enc is None:  # wallclock, before the plant's first output
+            self._publish(t_ns, [math.nan] * 3, [0.0] * 3, [0.0] * 3)
+            return
+        if self._wallclock:
+            t_ns = stamp_ns(enc.header.stamp)
+        q = self._joint_angles(enc)
+        if isinstance(q, str):
+            self._fault(t_ns, q, [math.nan] * 3)
+            return
+        omega = self.servo.observe(self._dt, q)
+        cmd = self._command(inputs.get("command"), q, t_ns)
+        if isinstance(cmd, str):
+            self._fault(t_ns, cmd, q)
+            return
+        out = self.servo.control(self._dt, q, omega, cmd.mode, cmd.q_des, cmd.qd_des, cmd.tau_ff)
+        if any(out.saturated):
+            clipped = [n for n, s in zip(JOINT_NAMES, out.saturated, strict=True) if s]
+            self.diagnostics.report(WARN, f"torque limit on {' '.join(clipped)}", t_ns)
+        elif self.diagnostics.level != OK:
+            self.diagnostics.report(OK, "running", t_ns)
+        self._publish(t_ns, q, out.omega.tolist(), out.tau.tolist())
+
+    def _joint_angles(self, enc: Any) -> list[float] | str:
+        names = list(enc.name)
+        pos = list(enc.position)
+        if names != JOINT_NAMES:
+            try:
+                pos = [pos[names.index(n)] for n in JOINT_NAMES]
+            except (ValueError, IndexError):
+                return f"/plant/encoders lacks joints of {JOINT_NAMES}: names {names}"
+        elif len(pos) != 3:
+            return f"/plant/encoders has {len(pos)} positions, expected 3"
+        if not all(math.isfinite(x) for x in pos):
+            return f"non-finite encoder reading {pos} rad"
+        return [float(x) - o for x, o in zip(pos, self._offset, strict=True)]
+
+    def _command(self, msg: Any, q: list[float], t_ns: int) -> ServoCommand | str:
+        if msg is None:
+            if self._hold is None:
+                self._hold = list(q)
+            if self._values["initial_mode"] == "off":
+                return ServoCommand(0, (ServoMode.OFF,) * 3, (0.0,) * 3, (0.0,) * 3, (0.0,) * 3)
+            return hold_command(0, self._hold)
+        try:
+            cmd: ServoCommand = ServoCommand.from_msg(msg)
+        except ViewError as exc:
+            return f"malformed /sequencer/command: {exc}"
+        values = (*cmd.q_des, *cmd.qd_des, *cmd.tau_ff)
+        if not all(math.isfinite(x) for x in values):
+            return (
+                f"non-finite /sequencer/command: q_des {list(cmd.q_des)}, "
+                f"qd_des {list(cmd.qd_des)}, tau_ff {list(cmd.tau_ff)}"
+            )
+        if self._wallclock:
+            age = (t_ns - cmd.stamp_ns) / self._period_ns
+            limit = int(self._values["command_timeout_ticks"])
+            if age > limit:
+                return f"/sequencer/command is {age:.0f} ticks old (timeout {limit})"
+        return cmd
+
+    def _fault(self, t_ns: int, reason: str, q: list[float]) -> None:
+        self.get_logger().error(f"t = {t_ns / 1e9:.3f} s: {reason}; zero torque")
+        self.diagnostics.report(ERROR, reason, t_ns)
+        self.servo.hold_zero()
+        self._publish(t_ns, q, self.servo.omega.tolist(), [0.0, 0.0, 0.0])
+
+    def _publish(self, t_ns: int, q: list[float], omega: list[float], tau: list[float]) -> None:
+        self._pub_tau.publish(view_msg(MotorTorques, t_ns, tau))
+        js = JointState(name=JOINT_NAMES, position=q, velocity=omega, effort=tau)
+        js.header.stamp = time_msg(t_ns)
+        self._pub_js.publish(js)
+
+
+def hold_command(stamp: int, q: list[float]) -> ServoCommand:
+    """A PD hold of joint angles ``q`` (rad) stamped ``stamp`` (ns)."""
+    return ServoCommand(stamp, (ServoMode.PD,) * 3, tuple(q), (0.0,) * 3, (0.0,) * 3)
+
+
+def main(args: list[str] | None = None) -> int:
+    """Run the servo board (``ros2 run fg_nodes servo_board``)."""
+    return run_node(ServoBoard, args)
