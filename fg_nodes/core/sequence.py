@@ -1,0 +1,528 @@
+"""The sequencer's numerics: sequences, the step state machine, detectors, fixel forces.
+
+Pure numpy; no middleware. The sequencer board (VME board 3) calls into this.
+
+* **Sequences** are YAML (``configs/sequences/<name>.yaml``)::
+
+      name: alignment
+      steps:
+        - {name: hold, kind: hold, duration: 0.5}     # PD hold at the entry pose, s
+        - {name: align, kind: align}                  # force-guided alignment
+        - {name: done, kind: done}                    # PD hold, outcome "converged"
+
+  ``hold`` holds the pose it was entered at for ``duration`` s and then moves
+  on; ``align`` runs the selected force-strategy controller (NAC or
+  accommodation) until the completion detector fires (then the next step) or a
+  failure detector does (outcome "failed"); ``done`` ends the sequence with
+  outcome "converged" and holds the final pose.
+* **Fixel forces** (thesis eq. 73–74): f_fixel = W⁻¹ f_e with W the 3×3 matrix of
+  unit fixel wrenches in SI (N per N of contact force, m_z in N·m), expressed in
+  base axes about the fixture origin at the current fixture yaw
+  (:func:`fixel_wrench_matrix`). All are ≥ 0 when every fixel touches.
+* **Completion**: every resolved fixel force ≥ ``force`` (N) and the fixture
+  speed ≤ ``speed`` (m/s), uninterrupted for ``hold`` s (:class:`CompletionDetector`).
+* **Failure**: the step's ``timeout`` (s); the sensed force magnitude above
+  ``force_limit`` (N); chatter (:class:`ChatterDetector`): a sliding window of
+  the sensed wrench whose first differences reverse sign more often than
+  ``rate`` Hz while their RMS exceeds ``amplitude`` (N) — contact chatter is a
+  fast oscillation of the measured force, quasi-static contact is not.
+* **Strategy validation** (:func:`validate_strategy`): the Appendix A tests that
+  the sequencer can check online — test 1 (v0 contrary to every fixel,
+  Wᵀ v0 < 0) and test 3 (Re eig(A) > 0) — plus the force-feedback limit of
+  ``fg_nodes.core.stability.stability_report`` at the current configuration.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from collections import deque
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from fg_nodes.core.accommodation import check_eigenvalues
+from fg_nodes.core.fixels import check_nominal_twist
+from fg_nodes.core.stability import StabilityError, stability_report
+
+FloatArray = NDArray[np.float64]
+
+__all__ = [
+    "STEP_KINDS",
+    "ChatterDetector",
+    "CompletionDetector",
+    "Phase",
+    "SequenceError",
+    "SequenceMachine",
+    "SequenceSpec",
+    "StepSpec",
+    "StrategyRejectedError",
+    "TickResult",
+    "fixel_wrench_matrix",
+    "load_sequence",
+    "resolve_fixel_forces",
+    "sequence_from_dict",
+    "validate_strategy",
+]
+
+#: Step kinds a sequence may use.
+STEP_KINDS: tuple[str, ...] = ("hold", "align", "done")
+
+
+class SequenceError(ValueError):
+    """A malformed sequence, detector setting or state-machine request."""
+
+
+class StrategyRejectedError(SequenceError):
+    """A force strategy or gain set failed a design or stability test.
+
+    ``test`` names the failing test ("test 1 (v0 contrary to every fixel)",
+    "test 3 (eig(A) > 0)", "force-feedback stability limit").
+    """
+
+    def __init__(self, test: str, detail: str) -> None:
+        """``test``: the failing test's name; ``detail``: the numbers."""
+        super().__init__(f"{test} failed: {detail}")
+        self.test = test
+        self.detail = detail
+
+
+# ----------------------------------------------------------------------------- fixels
+
+
+def fixel_wrench_matrix(
+    positions: ArrayLike, normals: ArrayLike, fixture_yaw: float = 0.0
+) -> FloatArray:
+    """Unit wrench matrix W (3×n) of fixels in base axes about the fixture origin.
+
+    positions: fixel positions in the fixture frame (n×2 or 2n values, m);
+    normals: directions of the contact force ON the robot in the fixture frame
+    (n×2 or 2n values, normalised here); fixture_yaw: rotation of the fixture
+    frame about base z (rad). Column k is (n_x, n_y, p_x n_y − p_y n_x) with p, n
+    rotated into base axes (the moment is unchanged by the rotation). For a
+    circular fixel the contact point is p − r n, whose moment equals p's.
+    """
+    try:
+        P = np.asarray(positions, dtype=np.float64).reshape(-1, 2)
+        N = np.asarray(normals, dtype=np.float64).reshape(-1, 2)
+    except (TypeError, ValueError) as exc:
+        raise SequenceError(f"fixel positions/normals must be pairs of numbers: {exc}") from exc
+    if P.shape != N.shape or P.shape[0] < 1:
+        raise SequenceError(
+            f"fixel positions {P.shape} and normals {N.shape} must both be n×2 with n ≥ 1"
+        )
+    if not (np.all(np.isfinite(P)) and np.all(np.isfinite(N))):
+        raise SequenceError("fixel positions and normals must be finite")
+    norms = np.linalg.norm(N, axis=1)
+    if np.any(norms < 1e-12):
+        raise SequenceError(f"fixel normal {int(np.argmin(norms)) + 1} is zero")
+    N = N / norms[:, None]
+    c, s = math.cos(fixture_yaw), math.sin(fixture_yaw)
+    R = np.array([[c, -s], [s, c]])
+    Pb = P @ R.T
+    Nb = N @ R.T
+    mz = Pb[:, 0] * Nb[:, 1] - Pb[:, 1] * Nb[:, 0]
+    return np.asarray(np.vstack([Nb[:, 0], Nb[:, 1], mz]), dtype=np.float64)
+
+
+def resolve_fixel_forces(W: ArrayLike, f_e: ArrayLike) -> FloatArray:
+    """Fixel contact forces f = W⁻¹ f_e (N) from the sensed wrench f_e (N, N, N·m), eq. 73–74."""
+    Wm = np.asarray(W, dtype=np.float64)
+    fe = np.asarray(f_e, dtype=np.float64).reshape(-1)
+    if Wm.shape != (3, 3) or fe.shape != (3,):
+        raise SequenceError(f"need a 3×3 W and a 3-vector f_e, got {Wm.shape}, {fe.shape}")
+    try:
+        return np.asarray(np.linalg.solve(Wm, fe), dtype=np.float64)
+    except np.linalg.LinAlgError as exc:
+        raise SequenceError("the fixel wrench matrix W is singular (non-deterministic)") from exc
+
+
+# ----------------------------------------------------------------------------- validation
+
+
+@dataclass(frozen=True)
+class StrategyCheck:
+    """What :func:`validate_strategy` measured.
+
+    t1: Wᵀ v0 per fixel (m/s per N); eig_min: min Re eig(A) ((m/s)/N);
+    g_tau_diag: diagonal of the torque-feedback gain (dimensionless); max_scale:
+    largest factor on A keeping every stability limit; stable: the stability
+    report passed.
+    """
+
+    t1: tuple[float, ...]
+    eig_min: float
+    g_tau_diag: tuple[float, ...]
+    max_scale: float
+    stable: bool
+
+
+def validate_strategy(
+    A: ArrayLike,
+    v0: ArrayLike,
+    W: ArrayLike,
+    J: ArrayLike,
+    controller: str,
+    *,
+    g_v: ArrayLike | None,
+    b_des: ArrayLike | None,
+    max_stable_gain: float,
+    allow_unstable_gains: bool = False,
+) -> StrategyCheck:
+    """Run test 1, test 3 and the force-feedback limit; raise :class:`StrategyRejectedError`.
+
+    A: accommodation matrix (3×3 or 9, (m/s)/N); v0: nominal twist actually
+    commanded (m/s, m/s, rad/s); W: unit fixel wrenches (3×3, SI); J: planar
+    Jacobian at the current configuration; controller: "accommodation" (uses
+    ``g_v``, N·m·s/rad per joint) or "nac" (uses Cartesian ``b_des``); a failing
+    stability limit is tolerated when ``allow_unstable_gains``.
+    """
+    Am = np.asarray(A, dtype=np.float64).reshape(3, 3)
+    t1 = check_nominal_twist(W, v0)
+    if not t1.passed:
+        bad = ", ".join(f"fixel {k + 1}: wᵀv0 = {t1.values[k]:.4g}" for k in t1.failing())
+        raise StrategyRejectedError("test 1 (v0 contrary to every fixel, Wᵀ v0 < 0)", bad)
+    eig = check_eigenvalues(Am)
+    if not eig.positive_definite:
+        raise StrategyRejectedError(
+            "test 3 (eig(A) > 0, A positive definite)", f"min Re eig(A) = {eig.min_real:.4g}"
+        )
+    if controller not in ("accommodation", "nac"):
+        raise SequenceError(f"controller must be 'nac' or 'accommodation', got {controller!r}")
+    try:
+        rep = stability_report(
+            Am,
+            J,
+            max_stable_gain,
+            controller,
+            g_v=None if g_v is None else np.asarray(g_v, dtype=np.float64),
+            b_des=None if b_des is None else np.asarray(b_des, dtype=np.float64),
+        )
+    except StabilityError as exc:
+        raise StrategyRejectedError("force-feedback stability limit", str(exc)) from exc
+    result = StrategyCheck(
+        t1=t1.values,
+        eig_min=float(eig.min_real),
+        g_tau_diag=tuple(float(x) for x in np.diag(rep.G_tau)),
+        max_scale=float(rep.max_scale()),
+        stable=rep.passed,
+    )
+    if not rep.passed and not allow_unstable_gains:
+        fails = "; ".join(
+            f"{c.name} = {c.value:.4g} (limit {c.lower:.4g} .. {c.limit:.4g})"
+            for c in rep.failures()
+        )
+        raise StrategyRejectedError(
+            "force-feedback stability limit",
+            f"{fails}; max_stable_gain = {max_stable_gain}; set allow_unstable_gains to run anyway",
+        )
+    return result
+
+
+# ----------------------------------------------------------------------------- detectors
+
+
+def _positive(value: float, name: str) -> float:
+    v = float(value)
+    if not (math.isfinite(v) and v > 0.0):
+        raise SequenceError(f"{name} must be positive and finite, got {value!r}")
+    return v
+
+
+class CompletionDetector:
+    """Fires when all fixel forces ≥ ``force`` (N) and speed ≤ ``speed`` (m/s) for ``hold`` s."""
+
+    def __init__(self, force: float, speed: float, hold: float) -> None:
+        """Thresholds: ``force`` N per fixel, ``speed`` m/s, ``hold`` s (hold may be 0)."""
+        self.force = _positive(force, "completion_force")
+        self.speed = _positive(speed, "completion_speed")
+        h = float(hold)
+        if not (math.isfinite(h) and h >= 0.0):
+            raise SequenceError(f"completion_hold must be ≥ 0 s, got {hold!r}")
+        self.hold = h
+        self.held = 0.0
+
+    def reset(self) -> None:
+        """Forget the time held so far."""
+        self.held = 0.0
+
+    def update(self, dt: float, fixel_forces: ArrayLike, speed: float) -> bool:
+        """Add one sample ``dt`` s long; True once the condition has held for ``hold`` s."""
+        f = np.asarray(fixel_forces, dtype=np.float64)
+        ok = bool(np.all(np.isfinite(f)) and np.all(f >= self.force) and abs(speed) <= self.speed)
+        self.held = self.held + float(dt) if ok else 0.0
+        return ok and self.held >= self.hold - 1e-12
+
+
+class ChatterDetector:
+    """Sign-reversal rate and RMS of the first differences of the sensed wrench.
+
+    Over a sliding window of ``window`` s, for each wrench component the first
+    differences d_k = f_k − f_{k−1} are formed; a reversal is a sign change of
+    consecutive differences. The detector fires when, on some component, the
+    reversal rate (Hz) ≥ ``rate`` and the RMS of d exceeds ``amplitude`` (N, or
+    N·m for a moment): a sustained oscillation at a high fraction of the sample
+    rate, well above the sensor noise, as contact chatter makes.
+    """
+
+    def __init__(self, window: float, rate: float, amplitude: float, dt: float) -> None:
+        """``window`` s, ``rate`` Hz, ``amplitude`` N per sample difference, sample ``dt`` s."""
+        self.window = _positive(window, "chatter_window")
+        self.rate = _positive(rate, "chatter_rate")
+        self.amplitude = _positive(amplitude, "chatter_amplitude")
+        self.dt = _positive(dt, "dt")
+        self.n = max(3, int(round(self.window / self.dt)))
+        self._buf: deque[FloatArray] = deque(maxlen=self.n)
+        self.reversal_rate: FloatArray = np.zeros(0)
+        self.diff_rms: FloatArray = np.zeros(0)
+
+    def reset(self) -> None:
+        """Empty the window."""
+        self._buf.clear()
+        self.reversal_rate = np.zeros(0)
+        self.diff_rms = np.zeros(0)
+
+    def update(self, f_e: ArrayLike) -> bool:
+        """Add one wrench sample (N, N·m); True if the full window shows chatter."""
+        self._buf.append(np.asarray(f_e, dtype=np.float64).reshape(-1).copy())
+        if len(self._buf) < self.n:
+            return False
+        X = np.asarray(self._buf)
+        d = np.diff(X, axis=0)
+        sg = np.sign(d)
+        rev = np.sum(sg[1:] * sg[:-1] < 0, axis=0)
+        span = (len(d) - 1) * self.dt
+        self.reversal_rate = np.asarray(rev / span, dtype=np.float64)
+        self.diff_rms = np.asarray(np.sqrt(np.mean(d * d, axis=0)), dtype=np.float64)
+        return bool(np.any((self.reversal_rate >= self.rate) & (self.diff_rms > self.amplitude)))
+
+
+# ----------------------------------------------------------------------------- sequences
+
+
+@dataclass(frozen=True)
+class StepSpec:
+    """One step: ``name``, ``kind`` (hold | align | done), ``duration`` (s, hold only),
+    ``timeout`` (s, align only; None = the sequencer's ``timeout`` parameter)."""
+
+    name: str
+    kind: str
+    duration: float = 0.0
+    timeout: float | None = None
+
+
+@dataclass(frozen=True)
+class SequenceSpec:
+    """A named list of steps."""
+
+    name: str
+    steps: tuple[StepSpec, ...]
+
+
+def sequence_from_dict(data: Any, source: str = "sequence") -> SequenceSpec:
+    """Build a SequenceSpec from parsed YAML; SequenceError names the bad step and field."""
+    if not isinstance(data, dict) or not isinstance(data.get("steps"), list) or not data["steps"]:
+        raise SequenceError(f"{source}: a sequence is a mapping with a non-empty 'steps' list")
+    steps = []
+    for k, item in enumerate(data["steps"]):
+        where = f"{source}: step {k + 1}"
+        if not isinstance(item, dict) or "kind" not in item:
+            raise SequenceError(f"{where}: a step is a mapping with a 'kind'")
+        extra = set(item) - {"name", "kind", "duration", "timeout"}
+        if extra:
+            raise SequenceError(f"{where}: unknown keys {sorted(extra)}")
+        kind = str(item["kind"])
+        if kind not in STEP_KINDS:
+            raise SequenceError(f"{where}: kind {kind!r} is not one of {', '.join(STEP_KINDS)}")
+        try:
+            duration = float(item.get("duration", 0.0))
+            timeout = None if item.get("timeout") is None else float(item["timeout"])
+        except (TypeError, ValueError) as exc:
+            raise SequenceError(f"{where}: duration/timeout must be numbers") from exc
+        if not (math.isfinite(duration) and duration >= 0.0):
+            raise SequenceError(f"{where}: duration must be ≥ 0 s, got {duration}")
+        if timeout is not None and not (math.isfinite(timeout) and timeout > 0.0):
+            raise SequenceError(f"{where}: timeout must be > 0 s, got {timeout}")
+        steps.append(StepSpec(str(item.get("name", kind)), kind, duration, timeout))
+    if steps[-1].kind != "done":
+        raise SequenceError(f"{source}: the last step must be of kind 'done'")
+    return SequenceSpec(str(data.get("name", source)), tuple(steps))
+
+
+def load_sequence(name_or_path: str | Path) -> SequenceSpec:
+    """Load ``configs/sequences/<name>.yaml`` (a bare name) or a YAML file path."""
+    import yaml
+
+    text = str(name_or_path)
+    if text.endswith((".yaml", ".yml")) or "/" in text:
+        path = Path(text)
+    else:
+        from fg_nodes.paths import config_path
+
+        try:
+            path = config_path(f"sequences/{text}.yaml")
+        except FileNotFoundError as exc:
+            raise SequenceError(f"no sequence named {text!r}: {exc}") from exc
+    try:
+        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except (OSError, yaml.YAMLError) as exc:
+        raise SequenceError(f"cannot read sequence {path}: {exc}") from exc
+    return sequence_from_dict(data, str(path))
+
+
+class Phase(enum.Enum):
+    """Where the machine is: before start, running a step, or finished."""
+
+    IDLE = "idle"
+    RUNNING = "running"
+    DONE = "done"
+    FAILED = "failed"
+    ABORTED = "aborted"
+
+
+@dataclass(frozen=True)
+class TickResult:
+    """What the machine decided at one tick: the step to run now and whether it changed."""
+
+    phase: Phase
+    step: StepSpec | None
+    index: int
+    entered: bool
+    outcome: str
+    reason: str
+
+
+@dataclass
+class SequenceMachine:
+    """Steps through a :class:`SequenceSpec`; time in s.
+
+    ``start(t)`` begins step 0; ``update(t, ...)`` (once per tick) moves on when a
+    hold's duration is over, an align step completes, or fails; ``step(t)``
+    advances by hand; ``abort(reason)`` stops. ``outcome`` is "" while running,
+    "converged" (a ``done`` step reached), "failed" or "aborted".
+    """
+
+    spec: SequenceSpec
+    completion: CompletionDetector
+    chatter: ChatterDetector
+    timeout: float
+    force_limit: float
+    phase: Phase = Phase.IDLE
+    index: int = -1
+    step_start: float = 0.0
+    start_time: float = 0.0
+    outcome: str = ""
+    reason: str = ""
+    _entered: bool = field(default=False, repr=False)
+
+    def __post_init__(self) -> None:
+        """Validate the failure limits (s, N)."""
+        _positive(self.timeout, "timeout")
+        _positive(self.force_limit, "force_limit")
+
+    @property
+    def current(self) -> StepSpec | None:
+        """The running (or final) step, None before start."""
+        if 0 <= self.index < len(self.spec.steps):
+            return self.spec.steps[self.index]
+        return None
+
+    @property
+    def state(self) -> str:
+        """Status ``state``: the current step's name, or the phase when not in a step."""
+        if self.phase in (Phase.IDLE, Phase.FAILED, Phase.ABORTED) or self.current is None:
+            return self.phase.value
+        return self.current.name
+
+    def start(self, t: float) -> None:
+        """Begin the sequence at time ``t`` (s); SequenceError if it is already running."""
+        if self.phase is Phase.RUNNING:
+            raise SequenceError("the sequence is already running")
+        self.phase = Phase.RUNNING
+        self.outcome = ""
+        self.reason = ""
+        self.start_time = float(t)
+        self._enter(0, t)
+
+    def _enter(self, index: int, t: float) -> None:
+        self.index = index
+        self.step_start = float(t)
+        self._entered = True
+        self.completion.reset()
+        self.chatter.reset()
+        st = self.spec.steps[index]
+        if st.kind == "done":
+            self.phase = Phase.DONE
+            self.outcome = "converged"
+            self.reason = self.reason or f"sequence {self.spec.name} complete"
+
+    def step(self, t: float) -> str:
+        """Advance to the next step by hand; returns its name. SequenceError unless running."""
+        if self.phase is not Phase.RUNNING:
+            raise SequenceError(f"cannot step: the sequence is {self.phase.value}")
+        self.reason = f"stepped by hand out of {self.spec.steps[self.index].name}"
+        self._enter(self.index + 1, t)
+        return self.spec.steps[self.index].name
+
+    def abort(self, reason: str = "aborted") -> None:
+        """Stop the sequence (outcome "aborted"); SequenceError unless running."""
+        if self.phase is not Phase.RUNNING:
+            raise SequenceError(f"cannot abort: the sequence is {self.phase.value}")
+        self.phase = Phase.ABORTED
+        self.outcome = "aborted"
+        self.reason = reason
+
+    def _fail(self, reason: str) -> None:
+        self.phase = Phase.FAILED
+        self.outcome = "failed"
+        self.reason = reason
+
+    def update(
+        self,
+        t: float,
+        dt: float,
+        f_e: ArrayLike | None = None,
+        fixel_forces: ArrayLike | None = None,
+        speed: float = 0.0,
+    ) -> TickResult:
+        """One tick at time ``t`` (s) lasting ``dt`` s with the sensed wrench f_e (N, N·m),
+        the resolved fixel forces (N) and the fixture speed (m/s)."""
+        if self.phase is Phase.RUNNING:
+            st = self.spec.steps[self.index]
+            elapsed = t - self.step_start
+            if st.kind == "hold" and elapsed >= st.duration - 1e-9:
+                self._enter(self.index + 1, t)
+            elif st.kind == "align":
+                fe = np.zeros(3) if f_e is None else np.asarray(f_e, dtype=np.float64)
+                ff = np.full(3, np.nan) if fixel_forces is None else fixel_forces
+                limit = st.timeout if st.timeout is not None else self.timeout
+                fmag = float(np.hypot(fe[0], fe[1]))
+                if not np.all(np.isfinite(fe)):
+                    self._fail(f"non-finite wrench in step {st.name}")
+                elif fmag > self.force_limit:
+                    self._fail(f"force limit: |f| = {fmag:.3g} N > {self.force_limit:.3g} N")
+                elif self.chatter.update(fe):
+                    k = int(np.argmax(self.chatter.reversal_rate))
+                    self._fail(
+                        f"chatter: wrench component {k} reverses at "
+                        f"{self.chatter.reversal_rate[k]:.0f} Hz, RMS step "
+                        f"{self.chatter.diff_rms[k]:.3g}"
+                    )
+                elif self.completion.update(dt, ff, speed):
+                    self.reason = (
+                        f"all fixel forces ≥ {self.completion.force:g} N at rest for "
+                        f"{self.completion.hold:g} s"
+                    )
+                    self._enter(self.index + 1, t)
+                elif elapsed >= limit - 1e-9:
+                    self._fail(f"timeout: step {st.name} ran {elapsed:.3f} s")
+        entered = self._entered
+        self._entered = False
+        return TickResult(self.phase, self.current, self.index, entered, self.outcome, self.reason)
+
+    def elapsed(self, t: float) -> float:
+        """Time (s) since the sequence started (0 before)."""
+        return 0.0 if self.index < 0 else float(t) - self.start_time
