@@ -260,7 +260,7 @@ class PlantNode(Node):
         self._max_ticks = int(values["max_ticks"])
         self.done = False
         self._torques = (0.0, 0.0, 0.0)
-        self.add_on_set_parameters_callback(self._on_set)
+        self.add_on_set_parameters_callback(self._on_set_params)
 
         q = qos_profile_lockstep
         self._pub_clock = self.create_publisher(ClockMsg, "/clock", q)
@@ -299,7 +299,7 @@ class PlantNode(Node):
         self.sync.start()
 
     # ------------------------------------------------------------ parameters
-    def _on_set(self, params: list[Any]) -> Any:
+    def _on_set_params(self, params: list[Any]) -> Any:
         from fg_msgs_py.rcl_interfaces.msg import SetParametersResult
 
         merged = dict(self._values)

@@ -101,7 +101,7 @@ class ServoBoard(Node):
         self._offset = [float(x) for x in values["encoder_offset"]]
         self._wallclock = values["timing"] == "wallclock"
         self._hold: list[float] | None = None
-        self.add_on_set_parameters_callback(self._on_set)
+        self.add_on_set_parameters_callback(self._on_set_params)
 
         self._pub_tau = self.create_publisher(
             Float64MultiArray, "/servo/motor_torques", qos_profile_lockstep
@@ -131,7 +131,7 @@ class ServoBoard(Node):
         self.sync.start()
 
     # ------------------------------------------------------------ parameters
-    def _on_set(self, params: list[Any]) -> Any:
+    def _on_set_params(self, params: list[Any]) -> Any:
         from fg_msgs_py.rcl_interfaces.msg import SetParametersResult
 
         merged = dict(self._values)
