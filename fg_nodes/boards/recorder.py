@@ -21,7 +21,10 @@ A topic is written to the bag with its publishers' offered QoS profiles.
 Log times. A message's log time is its own stamp in ns: ``header.stamp``, a
 ``Float64MultiArray`` view's ``stamp_ns``, ``rosgraph_msgs/Clock.clock`` or
 the first transform's stamp of a ``tf2_msgs/TFMessage``. A message without a
-stamp gets the node's clock (sim time with ``use_sim_time``). Messages wait
+stamp gets the node's sim clock when ``use_sim_time`` is true (run the
+recorder so in a graph with a ``/clock``); without sim time it gets the newest
+stamp seen so far, so wall-clock times never mix with the experiment's time
+base (in a graph without any stamps, every log time is then 0). Messages wait
 in a buffer until the newest log time seen is ``reorder_window`` past them
 and are then written sorted by (log time, topic, bytes); topics enter the bag
 when their first message is written. So the bag's content and byte layout
@@ -221,6 +224,13 @@ class Recorder(Node):
 
     def discover(self) -> int:
         """Subscribe to every wanted topic that has publishers; return how many were added."""
+        _Guard.busy += 1
+        try:
+            return self._discover()
+        finally:
+            _Guard.leave()
+
+    def _discover(self) -> int:
         if self._writer is None:
             return 0
         added = 0
@@ -255,12 +265,19 @@ class Recorder(Node):
 
     # -- messages ---------------------------------------------------------------------------
     def _on_message(self, state: TopicState, msg: Any) -> None:
+        _Guard.busy += 1
+        try:
+            self._record(state, msg)
+        finally:
+            _Guard.leave()
+
+    def _record(self, state: TopicState, msg: Any) -> None:
         if self._writer is None:
             return
         self.stats.received += 1
         state.received += 1
         if self.stats.received % self._discovery_every == 0:
-            self.discover()
+            self._discover()
         if (state.received - 1) % self._decimation:
             self.stats.decimated += 1
             return
@@ -275,12 +292,18 @@ class Recorder(Node):
         except (AttributeError, TypeError, ValueError):
             t = None
         if t is None or t < 0:
-            t = self.get_clock().now().nanoseconds
+            t = self._fallback_time_ns()
         state.kept += 1
         heapq.heappush(self._buffer, (t, state.name, data))
         if t > self._max_seen_ns:
             self._max_seen_ns = t
             self._release(self._max_seen_ns - self._window_ns)
+
+    def _fallback_time_ns(self) -> int:
+        """Log time of an unstamped message: sim time, else the newest stamp seen (ns)."""
+        if self.get_clock().ros_time_is_active:
+            return int(self.get_clock().now().nanoseconds)
+        return max(self._max_seen_ns, 0)
 
     def _release(self, upto_ns: int | None) -> None:
         """Write buffered messages with log time ≤ ``upto_ns`` (all when None) in sorted order."""
@@ -324,11 +347,13 @@ class Recorder(Node):
         w = self._writer
         if w is None:
             return
+        _Guard.busy += 1
         try:
             self._release(None)
         finally:
             self._writer = None
             w.close()
+            _Guard.busy -= 1
         self.get_logger().info(
             f"closed {self.bag_path}: {self.stats.written} messages on "
             f"{sum(1 for s in self.topics.values() if s.in_bag)} topics"
@@ -347,15 +372,35 @@ class Recorder(Node):
             super().destroy_node()
 
 
+class _Guard:
+    """Defers a signal's ``KeyboardInterrupt`` while a recorder is writing to its bag."""
+
+    busy = 0
+    pending: str | None = None
+
+    @classmethod
+    def leave(cls) -> None:
+        cls.busy -= 1
+        if cls.busy == 0 and cls.pending is not None:
+            name, cls.pending = cls.pending, None
+            raise KeyboardInterrupt(name)
+
+
 def install_signal_handlers() -> None:
     """Turn SIGINT and SIGTERM into ``KeyboardInterrupt`` so the process closes its bag cleanly.
 
+    The exception is raised at once, or, if the signal arrives while a recorder
+    writes to its bag, when that write is complete (a bag record is never cut).
     Only for a process whose main loop is :func:`fg_nodes.runtime.entry.run_node`
     (or catches ``KeyboardInterrupt`` and destroys its nodes).
     """
 
     def handler(signum: int, frame: FrameType | None) -> None:
-        raise KeyboardInterrupt(signal.Signals(signum).name)
+        name = signal.Signals(signum).name
+        if _Guard.busy:
+            _Guard.pending = name
+            return
+        raise KeyboardInterrupt(name)
 
     signal.signal(signal.SIGINT, handler)
     signal.signal(signal.SIGTERM, handler)

@@ -1,0 +1,223 @@
+"""Recorder board in an inproc graph: bag content, log times, decimation, determinism, closing."""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+from typing import Any
+
+import pytest
+from mcap.reader import make_reader
+from rosbags.rosbag2 import Reader as RosbagsReader
+
+import fg_msgs_py
+from fg_msgs_py.sensor_msgs.msg import JointState
+from fg_nodes.bag import BagReader
+from fg_nodes.bag.metadata import load_metadata
+from fg_nodes.boards.recorder import (
+    Recorder,
+    RecorderError,
+    default_bag_path,
+    message_log_time_ns,
+)
+from fg_nodes.examples.talker import Talker
+from fg_nodes.examples.toy_lockstep import ToyController, ToyPlant
+from fg_nodes.runtime import (
+    Node,
+    SingleThreadedExecutor,
+    qos_profile_lockstep,
+    stamp_ns,
+    time_msg,
+)
+from fg_nodes.runtime.context import Context, create_context
+
+TOY = ["/toy/force", "/toy/state"]
+
+
+def toy_graph(
+    bag: Path,
+    *,
+    seed: int | None = None,
+    ticks: int = 300,
+    rec_args: tuple[str, ...] = (),
+    recorder_first: bool = True,
+) -> tuple[Context, SingleThreadedExecutor, Recorder, ToyPlant]:
+    ctx = create_context([], shuffle_seed=seed)
+    args = ["--ros-args", "-p", f"bag_path:={bag}", *rec_args]
+    rec = Recorder(context=ctx, cli_args=args) if recorder_first else None
+    plant = ToyPlant(context=ctx, cli_args=["--ros-args", "-p", f"ticks:={ticks}"])
+    ctrl = ToyController(context=ctx)
+    if rec is None:
+        rec = Recorder(context=ctx, cli_args=args)
+    ex = SingleThreadedExecutor(context=ctx)
+    for n in (rec, plant, ctrl):
+        ex.add_node(n)
+    return ctx, ex, rec, plant
+
+
+def record_toy(bag: Path, **kw: Any) -> Recorder:
+    ctx, ex, rec, plant = toy_graph(bag, **kw)
+    ex.spin_until_idle()
+    assert plant.done
+    ctx.shutdown()
+    assert not rec.is_open
+    return rec
+
+
+def mcap_file(bag: Path) -> Path:
+    return bag / f"{bag.name}_0.mcap"
+
+
+def test_bag_readable_with_definitions_and_stamp_log_times(tmp_path: Path) -> None:
+    bag = tmp_path / "run"
+    rec = record_toy(bag, rec_args=("-p", "topics:=[/toy/state, /toy/force]"))
+    assert rec.stats.serialize_errors == 0 and rec.stats.late == 0
+    with RosbagsReader(bag) as r:
+        conns = {c.topic: c for c in r.connections}
+        assert sorted(conns) == TOY
+        assert conns["/toy/state"].msgtype == "sensor_msgs/msg/JointState"
+        assert conns["/toy/force"].msgtype == "geometry_msgs/msg/WrenchStamped"
+        rows = [(c.topic, t, bytes(d)) for c, t, d in r.messages()]
+    assert len(rows) == 301 + 61  # plant ticks 0..300, controller every 5th tick
+    times = [t for _c, t, _d in rows]
+    assert times == sorted(times)
+    for topic, t, data in rows:
+        msg = fg_msgs_py.deserialize(data, conns[topic].msgtype)
+        assert stamp_ns(msg.header.stamp) == t  # log time = the message's stamp
+    state_times = [t for c, t, _d in rows if c == "/toy/state"]
+    assert state_times == [k * 1_000_000 for k in range(301)]
+    with open(mcap_file(bag), "rb") as fh:
+        reader = make_reader(fh, validate_crcs=True)
+        summary = reader.get_summary()
+        assert summary is not None
+        for ch in summary.channels.values():
+            schema = summary.schemas[ch.schema_id]
+            assert schema.encoding == "ros2msg"
+            assert schema.data.decode() == fg_msgs_py.msgdef(schema.name)
+            assert ch.metadata["topic_type_hash"] == fg_msgs_py.type_hash(schema.name)
+            assert "transient_local" in ch.metadata["offered_qos_profiles"]
+        assert sum(1 for _ in reader.iter_messages()) == len(rows)
+
+
+def test_every_topic_by_default(tmp_path: Path) -> None:
+    rec = record_toy(tmp_path / "all")
+    names = {t.name for t in BagReader(tmp_path / "all").info().topics}
+    assert set(TOY) <= names and "/parameter_events" in names
+    assert set(rec.topics) == names
+
+
+def test_decimation_keeps_every_nth(tmp_path: Path) -> None:
+    bag = tmp_path / "dec"
+    record_toy(bag, rec_args=("-p", "decimation:=20", "-p", "exclude:=[/parameter_events]"))
+    got: dict[str, list[int]] = {}
+    for topic, _type, t, _data in BagReader(bag):
+        got.setdefault(topic, []).append(t)
+    assert got["/toy/state"] == [k * 1_000_000 for k in range(0, 301, 20)]
+    assert got["/toy/force"] == [k * 5_000_000 for k in range(0, 61, 20)]
+
+
+def digest(bag: Path) -> str:
+    return hashlib.sha256(
+        mcap_file(bag).read_bytes() + (bag / "metadata.yaml").read_bytes()
+    ).hexdigest()
+
+
+@pytest.mark.parametrize("seed", [None, 1, 7])
+def test_byte_identical_across_runs_and_callback_orders(tmp_path: Path, seed: int | None) -> None:
+    ref_dir, run_dir = tmp_path / "ref", tmp_path / "run"
+    ref_dir.mkdir()
+    run_dir.mkdir()
+    args = ("-p", "topics:=[/toy/state, /toy/force]", "-p", "reorder_window:=0.02")
+    record_toy(ref_dir / "bag", rec_args=args)
+    record_toy(run_dir / "bag", seed=seed, rec_args=args, recorder_first=seed != 7)
+    assert digest(run_dir / "bag") == digest(ref_dir / "bag")
+
+
+def test_late_joiner_gets_transient_local_history(tmp_path: Path) -> None:
+    ctx = create_context([])
+    plant = ToyPlant(context=ctx, cli_args=["--ros-args", "-p", "ticks:=100"])
+    ctrl = ToyController(context=ctx)
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(plant)
+    ex.add_node(ctrl)
+    ex.spin_until_idle()
+    assert plant.done
+    rec = Recorder(context=ctx, cli_args=["--ros-args", "-p", f"bag_path:={tmp_path / 'b'}"])
+    ex.add_node(rec)
+    ex.spin_until_idle()
+    ctx.shutdown()
+    times = [t for topic, _ty, t, _d in BagReader(tmp_path / "b") if topic == "/toy/state"]
+    assert times == [k * 1_000_000 for k in range(101)]
+
+
+def test_topic_appearing_late_is_recorded(tmp_path: Path) -> None:
+    ctx, ex, rec, _plant = toy_graph(tmp_path / "late", rec_args=("-p", "discovery_every:=10"))
+    ex.spin_until_idle()
+    assert "/chatter" not in rec.topics
+    talker = Talker(context=ctx, cli_args=["--ros-args", "-p", "period:=0.005"])
+    ex.add_node(talker)
+    assert ex.spin_until(lambda: rec.topics.get("/chatter") is not None, 5.0)
+    assert ex.spin_until(lambda: rec.topics["/chatter"].received >= 3, 5.0)
+    ctx.shutdown()
+    data = [d for topic, _ty, _t, d in BagReader(tmp_path / "late") if topic == "/chatter"]
+    assert len(data) >= 3
+    assert fg_msgs_py.deserialize(data[0], "std_msgs/msg/String").data.startswith("hello ")
+
+
+def test_unserializable_message_counted_rest_unaffected(tmp_path: Path) -> None:
+    ctx = create_context([])
+    pub_node = Node("src", context=ctx)
+    pub = pub_node.create_publisher(JointState, "/probe", qos_profile_lockstep)
+    rec = Recorder(context=ctx, cli_args=["--ros-args", "-p", f"bag_path:={tmp_path / 'e'}"])
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(pub_node)
+    ex.add_node(rec)
+    for k in range(5):
+        msg = JointState(name=["j1"], position=[float("nan") if k == 1 else 0.1 * k])
+        if k == 3:  # a wrong type put into the field's list after assignment
+            msg.position.append("not a number")  # type: ignore[arg-type]
+        msg.header.stamp = time_msg(k * 1_000_000)
+        pub.publish(msg)
+    ex.spin_until_idle()
+    ctx.shutdown()
+    assert rec.stats.serialize_errors == 1
+    times = [t for topic, _ty, t, _d in BagReader(tmp_path / "e") if topic == "/probe"]
+    assert times == [0, 1_000_000, 2_000_000, 4_000_000]
+
+
+def test_refuses_existing_bag_path(tmp_path: Path) -> None:
+    (tmp_path / "exists").mkdir()
+    ctx = create_context([])
+    with pytest.raises(RecorderError, match="exists"):
+        Recorder(context=ctx, cli_args=["--ros-args", "-p", f"bag_path:={tmp_path / 'exists'}"])
+    assert not any(n.get_name() == "recorder" for n in ctx.nodes)
+    ctx.shutdown()
+
+
+def test_zstd_and_clean_close_on_destroy(tmp_path: Path) -> None:
+    ctx, ex, rec, _plant = toy_graph(
+        tmp_path / "z", rec_args=("-p", "storage_compression:=zstd", "-p", "flush_period:=0.05")
+    )
+    ex.spin_until_idle()
+    rec.destroy_node()
+    assert not rec.is_open
+    md = load_metadata(tmp_path / "z")
+    info = BagReader(tmp_path / "z").info()  # complete: no recovery needed
+    assert not info.recovered and info.message_count == md.message_count == rec.stats.written
+    with open(mcap_file(tmp_path / "z"), "rb") as fh:
+        summary = make_reader(fh).get_summary()
+        assert summary is not None
+        assert {c.compression for c in summary.chunk_indexes} == {"zstd"}
+    ctx.shutdown()
+
+
+def test_default_bag_path_and_log_time_rules() -> None:
+    p = default_bag_path("alignment nac", now_s=0.0)
+    assert p == Path("bags") / "1970_01_01-00_00_00_alignment_nac"
+    from fg_msgs_py.rosgraph_msgs.msg import Clock
+    from fg_msgs_py.std_msgs.msg import String
+    from fg_msgs_py.views import MotorTorques
+
+    assert message_log_time_ns(Clock(clock=time_msg(42))) == 42
+    assert message_log_time_ns(MotorTorques(stamp_ns=7, tau=(0.0, 0.0, 0.0)).to_msg()) == 7
+    assert message_log_time_ns(String(data="x")) is None
