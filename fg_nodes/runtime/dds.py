@@ -26,6 +26,7 @@ the executor thread, one at a time.
 
 from __future__ import annotations
 
+import ctypes
 import itertools
 import os
 import struct
@@ -399,6 +400,39 @@ def next_sequence_number() -> int:
         return next(_service_seq)
 
 
+# -- raw writes without the GIL ------------------------------------------------------------
+
+
+class _SampleContainer(ctypes.Structure):
+    """What the cyclonedds-python sertype takes as a sample: a pointer to CDR bytes and a size."""
+
+    _fields_ = [("usample", ctypes.c_void_p), ("usample_size", ctypes.c_size_t)]
+
+
+_dds_write_fn: Any = None
+
+
+def raw_write(writer_ref: int, data: bytes) -> int:
+    """``dds_write`` of CDR bytes through ctypes, which releases the GIL during the call.
+
+    ``cyclonedds._clayer.ddspy_write`` keeps the GIL while Cyclone delivers the
+    sample to readers of this process; if one of them is running a listener
+    on another thread that waits for the GIL, both threads wait for ever.
+    Returns the DDS return code (0 on success).
+    """
+    global _dds_write_fn
+    if _dds_write_fn is None:
+        from cyclonedds.internal import DDS
+
+        fn = DDS._dll_handle.dds_write
+        fn.argtypes = [ctypes.c_int32, ctypes.c_void_p]
+        fn.restype = ctypes.c_int32
+        _dds_write_fn = fn
+    buf = ctypes.c_char_p(data)
+    container = _SampleContainer(ctypes.cast(buf, ctypes.c_void_p), len(data))
+    return int(_dds_write_fn(writer_ref, ctypes.byref(container)))
+
+
 # -- endpoints ----------------------------------------------------------------------------
 
 
@@ -421,9 +455,7 @@ class _Writer:
         self.ref = self.writer._ref
 
     def write(self, data: bytes) -> None:
-        from cyclonedds._clayer import ddspy_write
-
-        ret = ddspy_write(self.ref, pad_payload(data))
+        ret = raw_write(self.ref, pad_payload(data))
         if ret < 0:
             raise DdsError(f"DDS write failed with code {ret}")
 
@@ -584,9 +616,10 @@ class _Srv:
                 f"dropping a malformed request on {self.srv.srv_name}: {exc}"
             )
             return
-        client_pp = self._client_participant(info.publication_handle)
+        writer_handle = info.publication_handle
 
         def handle() -> None:
+            client_pp = self._client_participant(writer_handle)
             try:
                 response = self.srv.handle_request(req)
             except Exception as exc:  # reported like rclpy: the client gets no reply
@@ -642,7 +675,7 @@ class _Cli:
         self._pending: dict[int, Future] = {}
         self._lock = threading.Lock()
         self.requests = _Writer(ctx, rq, cli.srv_type.Request, qos, service=True)
-        self.guid = int(self.requests.writer.get_instance_handle())
+        self.guid = int(self.requests.writer.get_instance_handle()) & 0xFFFFFFFFFFFFFFFF
         self.replies = _Reader(ctx, rr, cli.srv_type.Response, qos, self._on_reply, service=True)
         ctx._add_entity(node, self.requests.guid, writer=True)
         ctx._add_entity(node, self.replies.guid, writer=False)
