@@ -41,10 +41,10 @@ servo_board:
   initial_mode:
     type: string
     default: hold
-    choices: [hold, 'off']
+    choices: [hold, zero]
     description: >-
       command used before the sequencer's first command (and for ever when command_input is false):
-      hold = PD hold of the first encoder reading with pd_kp, pd_kd; off = zero torque
+      hold = PD hold of the first encoder reading with pd_kp, pd_kd; zero = zero torque (mode OFF)
   command_timeout_ticks:
     type: integer
     default: 50

@@ -12,7 +12,7 @@ from the encoders, velocity = observed ω, effort = commanded τ).
 Before the sequencer's first command (tick 0, or always with ``command_input``
 false) the board runs ``initial_mode``: ``hold`` (default) is a PD hold, with
 ``pd_kp``/``pd_kd``, of the first encoder reading, so the arm stays where it is
-when the graph starts; ``off`` commands zero torque.
+when the graph starts; ``zero`` commands zero torque (mode OFF).
 
 Safety: a non-finite or missing encoder angle, or a malformed or non-finite
 command, gives zero torque on every joint for that tick, an ERROR on
@@ -194,7 +194,7 @@ class ServoBoard(Node):
         if msg is None:
             if self._hold is None:
                 self._hold = list(q)
-            if self._values["initial_mode"] == "off":
+            if self._values["initial_mode"] == "zero":
                 return ServoCommand(0, (ServoMode.OFF,) * 3, (0.0,) * 3, (0.0,) * 3, (0.0,) * 3)
             return hold_command(0, self._hold)
         try:
