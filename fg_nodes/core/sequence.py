@@ -59,6 +59,7 @@ __all__ = [
     "SequenceMachine",
     "SequenceSpec",
     "StepSpec",
+    "StrategyCheck",
     "StrategyRejectedError",
     "TickResult",
     "fixel_wrench_matrix",
