@@ -84,35 +84,37 @@ servo_board:
     length: 3
   pd_kp:
     type: double_array
-    default: [4300.0, 950.0, 9.4]
+    default: [4300.0, 950.0, 40.0]
     units: N·m/rad
-    description: PD (and hold) position gain per joint (about 20 rad/s on observer_inertia)
+    description: >-
+      PD (and hold) position gain per joint (about 20, 20 and 41 rad/s on observer_inertia; joint 4 is
+      stiffer against its static friction)
     min: 0.0
     length: 3
   pd_kd:
     type: double_array
-    default: [300.0, 66.0, 0.66]
+    default: [300.0, 66.0, 1.3]
     units: N·m·s/rad
     description: PD (and hold) velocity gain per joint (damping ratio about 0.7)
     min: 0.0
     length: 3
   pid_kp:
     type: double_array
-    default: [4300.0, 950.0, 9.4]
+    default: [4300.0, 950.0, 40.0]
     units: N·m/rad
     description: PID position gain per joint
     min: 0.0
     length: 3
   pid_ki:
     type: double_array
-    default: [20000.0, 4000.0, 40.0]
+    default: [20000.0, 4000.0, 185.0]
     units: N·m/(rad·s)
     description: PID integral gain per joint
     min: 0.0
     length: 3
   pid_kd:
     type: double_array
-    default: [300.0, 66.0, 0.66]
+    default: [300.0, 66.0, 1.3]
     units: N·m·s/rad
     description: PID velocity gain per joint
     min: 0.0
