@@ -4,6 +4,11 @@
   storage, distro, duration, start, end, counts and per-topic lines);
   times are shown in UTC.  ``--recover`` reads a truncated bag as far as it goes.
 - ``fg bag reindex <bag>`` rebuilds a bag whose recorder was killed.
+- ``fg bag play <bag> [--rate R] [--topics T ...] [--backend B]`` republishes a bag's
+  messages on their topics in log-time order, publishing ``/clock`` from the
+  bag's time (``--rate 0``: as fast as possible).
+- ``fg bag report <bag> [--out DIR]`` prints a run's metrics and writes
+  ``summary.md``, ``summary.csv`` and PNG figures (default ``<bag>/report``).
 """
 
 from __future__ import annotations
@@ -12,6 +17,7 @@ import argparse
 import sys
 import time
 from collections.abc import Sequence
+from pathlib import Path
 
 from fg_nodes.bag import BagError, BagInfo, BagReader, reindex
 
@@ -98,12 +104,50 @@ def _cmd_reindex(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_play(args: argparse.Namespace) -> int:
+    from fg_nodes import runtime
+    from fg_nodes.analysis.play import BagPlayer
+
+    runtime.init(args=[], backend=args.backend)
+    player = None
+    try:
+        player = BagPlayer(
+            args.bag, rate=args.rate, topics=args.topics or None, clock=not args.no_clock
+        )
+        executor = runtime.SingleThreadedExecutor()
+        executor.add_node(player)
+        executor.spin_until(lambda: player is not None and player.done)
+        print(f"played {player.published} messages from {args.bag}")
+    except KeyboardInterrupt:
+        pass
+    finally:
+        if player is not None:
+            player.destroy_node()
+        if runtime.ok():
+            runtime.shutdown()
+    return 0
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    from fg_nodes.analysis.metrics import MetricSettings
+    from fg_nodes.analysis.report import write_report
+
+    settings = MetricSettings(
+        contact_threshold=args.contact_threshold, final_window=args.final_window
+    )
+    rep = write_report(args.bag, args.out, settings=settings, recover=args.recover)
+    print(rep.markdown)
+    for f in rep.files:
+        print(f"wrote {f}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """Return the argparse parser of ``fg bag``."""
     parser = argparse.ArgumentParser(
         prog="fg bag", description="Inspect and repair rosbag2 MCAP bags."
     )
-    sub = parser.add_subparsers(dest="command", metavar="{info,reindex}")
+    sub = parser.add_subparsers(dest="command", metavar="{info,reindex,play,report}")
     info = sub.add_parser(
         "info",
         help="print a bag's files, size, duration, start, end and per-topic counts",
@@ -127,6 +171,42 @@ def build_parser() -> argparse.ArgumentParser:
     )
     rx.add_argument("bag", help="bag directory")
     rx.set_defaults(func=_cmd_reindex)
+    play = sub.add_parser(
+        "play",
+        help="republish a bag's messages on their topics, with /clock from the bag's time",
+        description=(
+            "Republish a bag's messages in log-time order; /clock follows the bag's time."
+        ),
+    )
+    play.add_argument("bag", help="bag directory")
+    play.add_argument(
+        "--rate",
+        type=float,
+        default=1.0,
+        help="log-time seconds per wall second (default 1; 0 = as fast as possible)",
+    )
+    play.add_argument("--topics", nargs="+", metavar="TOPIC", help="only these topics")
+    play.add_argument("--backend", default=None, help="runtime backend (default: $FG_BACKEND)")
+    play.add_argument("--no-clock", action="store_true", help="do not publish /clock")
+    play.set_defaults(func=_cmd_play)
+    rep = sub.add_parser(
+        "report",
+        help="print a run's metrics and write summary.md, summary.csv and PNG figures",
+        description=(
+            "Analyse a run's bag: first contact, convergence, final and peak forces, "
+            "outcome, chatter; write a Markdown/CSV summary and thesis-style figures."
+        ),
+    )
+    rep.add_argument("bag", help="bag directory")
+    rep.add_argument("--out", type=Path, default=None, help="output directory (<bag>/report)")
+    rep.add_argument("--recover", action="store_true", help="read a truncated bag")
+    rep.add_argument(
+        "--contact-threshold", type=float, default=0.5, help="contact force threshold [N]"
+    )
+    rep.add_argument(
+        "--final-window", type=float, default=0.2, help="window of the final forces [s]"
+    )
+    rep.set_defaults(func=_cmd_report)
     return parser
 
 
@@ -140,9 +220,11 @@ def main(argv: Sequence[str]) -> int:
     if args.command is None:
         parser.print_help(sys.stderr)
         return 2
+    from fg_nodes.analysis.series import AnalysisError
+
     try:
         status: int = args.func(args)
-    except BagError as exc:
+    except (BagError, AnalysisError) as exc:
         print(f"fg bag {args.command}: error: {exc}", file=sys.stderr)
         return 1
     return status

@@ -1,0 +1,68 @@
+"""Thesis-style PNG figures of a run (matplotlib, Agg backend).
+
+- ``joint_angles.png``: q1, q2, q4 (rad) against time (s), one panel per joint;
+- ``endpoint_forces.png``: f_x, f_y (N) and m_z (N·m) against time (s), the
+  layout of the thesis' section 5 force plots, with first contact and
+  convergence marked;
+- ``contact_forces.png``: the fixel contact forces (N), when the bag has them.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+
+from fg_nodes.analysis.metrics import RunMetrics
+from fg_nodes.analysis.series import RunData, Series
+
+_UNITS = {"f_x": "N", "f_y": "N", "m_z": "N·m"}
+
+
+def _panels(
+    series: Series, title: str, units: list[str], metrics: RunMetrics | None, out: Path
+) -> Path:
+    k = series.values.shape[1]
+    fig, axes = plt.subplots(k, 1, figsize=(6.4, 1.9 * k + 0.6), sharex=True, squeeze=False)
+    for i in range(k):
+        ax = axes[i][0]
+        ax.plot(series.t, series.values[:, i], lw=0.9, color="black")
+        ax.set_ylabel(f"{series.labels[i]} [{units[i]}]")
+        ax.grid(True, lw=0.3)
+        if metrics is not None:
+            if metrics.first_contact_s is not None:
+                ax.axvline(metrics.first_contact_s, color="tab:blue", lw=0.8, ls="--")
+            if metrics.converged_s is not None:
+                ax.axvline(metrics.converged_s, color="tab:green", lw=0.8, ls=":")
+    axes[-1][0].set_xlabel("time [s]")
+    axes[0][0].set_title(f"{title} ({series.topic})", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
+    return out
+
+
+def write_figures(data: RunData, metrics: RunMetrics | None, out_dir: Path | str) -> list[Path]:
+    """Write the run's PNG figures into ``out_dir`` (created if needed); return their paths."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    paths: list[Path] = []
+    if data.joints is not None and len(data.joints):
+        n = data.joints.values.shape[1]
+        paths.append(
+            _panels(data.joints, "Joint angles", ["rad"] * n, None, out / "joint_angles.png")
+        )
+    if data.wrench is not None and len(data.wrench):
+        units = [_UNITS.get(label, "") for label in data.wrench.labels]
+        paths.append(
+            _panels(data.wrench, "Endpoint forces", units, metrics, out / "endpoint_forces.png")
+        )
+    if data.contact is not None and len(data.contact):
+        n = data.contact.values.shape[1]
+        paths.append(
+            _panels(data.contact, "Fixel forces", ["N"] * n, metrics, out / "contact_forces.png")
+        )
+    return paths

@@ -1,0 +1,49 @@
+"""``fg bag report``: a run's metrics (printed, Markdown and CSV) and its figures."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from fg_nodes.analysis.figures import write_figures
+from fg_nodes.analysis.metrics import (
+    MetricSettings,
+    RunMetrics,
+    compute_metrics,
+    metrics_csv,
+    metrics_markdown,
+)
+from fg_nodes.analysis.series import load_run
+
+
+@dataclass(frozen=True)
+class Report:
+    """What :func:`write_report` produced: the metrics, the summary text and the files."""
+
+    metrics: RunMetrics
+    markdown: str
+    files: tuple[Path, ...]
+
+
+def write_report(
+    bag: Path | str,
+    out_dir: Path | str | None = None,
+    *,
+    settings: MetricSettings | None = None,
+    recover: bool = False,
+) -> Report:
+    """Analyse ``bag``; write ``summary.md``, ``summary.csv`` and the PNG figures to ``out_dir``.
+
+    ``out_dir`` defaults to ``<bag>/report``.
+    """
+    bag = Path(bag)
+    data = load_run(bag, recover=recover)
+    metrics = compute_metrics(data, settings)
+    out = Path(out_dir) if out_dir is not None else bag / "report"
+    out.mkdir(parents=True, exist_ok=True)
+    rows = {bag.name: metrics}
+    md = f"# Run {bag.name}\n\n" + metrics_markdown(rows)
+    (out / "summary.md").write_text(md)
+    (out / "summary.csv").write_text(metrics_csv(rows))
+    figures = write_figures(data, metrics, out)
+    return Report(metrics, md, (out / "summary.md", out / "summary.csv", *figures))
