@@ -820,11 +820,13 @@ class DdsContext(Context):
         info_cls = self._graph.info_cls
         latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self._info_writer = _Writer(self, "ros_discovery_info", info_cls, latched, service=False)
+        # one keyless instance carries every participant's announcement: keep more than one
+        # sample on the reader side so a burst from several peers is not overwritten before take
         self._info_reader = _Reader(
             self,
             "ros_discovery_info",
             info_cls,
-            latched,
+            latched.with_depth(100),
             lambda data, _info: self._graph.add_info(data),
             service=False,
         )
