@@ -71,6 +71,9 @@ _GAIN_NAMES = (
 )
 
 
+_ZERO_COMMAND = ServoCommand(0, (ServoMode.OFF,) * 3, (0.0,) * 3, (0.0,) * 3, (0.0,) * 3)
+
+
 class ServoBoardError(ValueError):
     """The servo board cannot start with its parameters (names the parameter)."""
 
@@ -100,7 +103,8 @@ class ServoBoard(Node):
         self._period_ns = int(round(float(values["tick_period"]) * 1e9))
         self._offset = [float(x) for x in values["encoder_offset"]]
         self._wallclock = values["timing"] == "wallclock"
-        self._hold: list[float] | None = None
+        self._hold: ServoCommand | None = None
+        self._skipped = 0
         self.add_on_set_parameters_callback(self._on_set_params)
 
         self._pub_tau = self.create_publisher(
@@ -161,9 +165,11 @@ class ServoBoard(Node):
             t_ns = stamp_ns(enc.header.stamp)
         q = self._joint_angles(enc)
         if isinstance(q, str):
+            self._skipped += 1  # the observer catches up over the missed periods
             self._fault(t_ns, q, [math.nan] * 3)
             return
-        omega = self.servo.observe(self._dt, q)
+        omega = self.servo.observe(self._dt * (1 + self._skipped), q)
+        self._skipped = 0
         cmd = self._command(inputs.get("command"), q, t_ns)
         if isinstance(cmd, str):
             self._fault(t_ns, cmd, q)
@@ -193,10 +199,10 @@ class ServoBoard(Node):
     def _command(self, msg: Any, q: list[float], t_ns: int) -> ServoCommand | str:
         if msg is None:
             if self._hold is None:
-                self._hold = list(q)
+                self._hold = hold_command(0, q)
             if self._values["initial_mode"] == "zero":
-                return ServoCommand(0, (ServoMode.OFF,) * 3, (0.0,) * 3, (0.0,) * 3, (0.0,) * 3)
-            return hold_command(0, self._hold)
+                return _ZERO_COMMAND
+            return self._hold
         try:
             cmd: ServoCommand = ServoCommand.from_msg(msg)
         except ViewError as exc:

@@ -80,7 +80,7 @@ def run_loop(
     args = ["--ros-args"]
     for p in servo or []:
         args += ["-p", p]
-    nodes = [
+    nodes: list[Node] = [
         log,
         Commander(script, context=ctx),
         ServoBoard(context=ctx, cli_args=args),
