@@ -12,6 +12,7 @@ from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray
 from fg_msgs_py.sensor_msgs.msg import JointState
 from fg_msgs_py.std_msgs.msg import Float64MultiArray
 from fg_msgs_py.views import MotorTorques, ServoCommand, ServoMode
+from fg_nodes.boards._common import view_msg
 from fg_nodes.boards.servo_board import ServoBoard, ServoBoardError
 from fg_nodes.runtime import Parameter, ParameterError, qos_profile_lockstep, stamp_ns, time_msg
 from fg_nodes.runtime.context import create_context
@@ -183,20 +184,28 @@ def test_pid_integrates_only_while_in_pid() -> None:
     rig.close()
 
 
-@pytest.mark.parametrize("bad", ["encoder", "command"])
-def test_non_finite_input_gives_zero_torque_and_an_error(bad: str) -> None:
+@pytest.mark.parametrize("bad", ["encoder", "command", "mode"])
+def test_bad_input_gives_zero_torque_and_an_error(bad: str) -> None:
     rig = Rig()
     rig.tick(Q0)
     cmd = command(ServoMode.TORQUE, tau_ff=(1.0, 1.0, 0.5))
     assert rig.tick(Q0, cmd).tolist() == [1.0, 1.0, 0.5]
     if bad == "encoder":
         tau = rig.tick([math.nan, Q0[1], Q0[2]], cmd)
-    else:
+    elif bad == "command":
         tau = rig.tick(Q0, command(ServoMode.TORQUE, tau_ff=(1.0, math.inf, 0.5)))
+    else:  # an unknown mode code on joint 2
+        rig.cmd_pub.publish(view_msg(ServoCommand, (rig.k - 1) * T_NS, [1, 9, 1, *[0.0] * 9]))
+        tau = rig.tick(Q0)
     assert tau.tolist() == [0.0, 0.0, 0.0]
     assert list(rig.states[-1].effort) == [0.0, 0.0, 0.0]
     level, msg = rig.levels()[-1]
-    assert level == 2 and "non-finite" in msg and bad in msg
+    expected = {
+        "encoder": "non-finite encoder",
+        "command": "non-finite /sequencer/command",
+        "mode": "malformed /sequencer/command",
+    }[bad]
+    assert level == 2 and expected in msg, msg
     assert rig.tick(Q0, cmd).tolist() == [1.0, 1.0, 0.5]
     assert rig.levels()[-1][0] == 0
     rig.close()
