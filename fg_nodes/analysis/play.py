@@ -20,6 +20,8 @@ import fg_msgs_py
 from fg_nodes.analysis.series import AnalysisError
 from fg_nodes.bag import BagMessage, BagReader
 from fg_nodes.runtime import (
+    Clock,
+    ClockType,
     DurabilityPolicy,
     HistoryPolicy,
     Node,
@@ -27,7 +29,6 @@ from fg_nodes.runtime import (
     ReliabilityPolicy,
     time_msg,
 )
-from fg_nodes.runtime.clock import Clock, ClockType
 from fg_nodes.runtime.qos import INFINITE_NS
 
 _REL = {"reliable": ReliabilityPolicy.RELIABLE, "best_effort": ReliabilityPolicy.BEST_EFFORT}
@@ -118,8 +119,8 @@ class BagPlayer(Node):
         self._t0_wall = 0.0
         self.published = 0
         self.done = self._next is None
-        self._wall = Clock(ClockType.STEADY_TIME)
-        self._play_timer = self.create_timer(0.001, self._step, self._wall)
+        self._wall = Clock(clock_type=ClockType.STEADY_TIME)
+        self._play_timer = self.create_timer(0.001, self._step, clock=self._wall)
 
     def _publish(self, m: BagMessage) -> None:
         if self._clock_pub is not None and m.log_time_ns != self._last_clock:

@@ -41,8 +41,15 @@ from typing import Any
 
 from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from fg_msgs_py.std_srvs.srv import Trigger
-from fg_nodes.runtime import Node, Parameter, QoSProfile, ReliabilityPolicy, time_msg
-from fg_nodes.runtime.clock import Clock, ClockType
+from fg_nodes.runtime import (
+    Clock,
+    ClockType,
+    Node,
+    Parameter,
+    QoSProfile,
+    ReliabilityPolicy,
+    time_msg,
+)
 from fg_nodes.runtime.entry import run_node
 from fg_nodes.runtime.param_client import ParameterClient
 from fg_nodes.runtime.schema import Schema, SchemaError, board_schema, declare_schema
@@ -160,8 +167,8 @@ class Host(Node):
             self._trigger_clients[srv] = self.create_client(Trigger, target)
             self.create_service(Trigger, f"~/{srv}", self._forwarder(srv))
         self.add_post_set_parameters_callback(self._push_changes)
-        self._wall = Clock(ClockType.STEADY_TIME)
-        self._poll_timer = self.create_timer(float(p["poll_period"]), self._poll, self._wall)
+        self._wall = Clock(clock_type=ClockType.STEADY_TIME)
+        self._poll_timer = self.create_timer(float(p["poll_period"]), self._poll, clock=self._wall)
         self._publish_diag(OK, "ready")
 
     # -- pushing parameters -----------------------------------------------------------------

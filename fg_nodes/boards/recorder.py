@@ -57,6 +57,8 @@ import fg_msgs_py
 from fg_msgs_py.views import ViewError, decode_view
 from fg_nodes.bag import BagError, BagWriter
 from fg_nodes.runtime import (
+    Clock,
+    ClockType,
     DurabilityPolicy,
     HistoryPolicy,
     Node,
@@ -65,7 +67,6 @@ from fg_nodes.runtime import (
     qos_profile_parameter_events,
     stamp_ns,
 )
-from fg_nodes.runtime.clock import Clock, ClockType
 from fg_nodes.runtime.entry import run_node
 from fg_nodes.runtime.schema import board_schema, declare_schema
 
@@ -193,9 +194,9 @@ class Recorder(Node):
             qos_profile_parameter_events,
         )
         self.discover()
-        self._wall = Clock(ClockType.STEADY_TIME)
+        self._wall = Clock(clock_type=ClockType.STEADY_TIME)
         self._discovery_timer = self.create_timer(
-            float(p["discovery_period"]), self.discover, self._wall
+            float(p["discovery_period"]), self.discover, clock=self._wall
         )
 
     # -- parameters -------------------------------------------------------------------------
