@@ -369,6 +369,38 @@ def _typehash_userdata(msg_cls: type) -> bytes:
     return f"typehash={h};".encode()
 
 
+def parse_user_data(data: bytes | None) -> dict[str, str]:
+    """``k=v;k2=v2;`` user data (rmw_cyclonedds' convention) as a dict."""
+    out: dict[str, str] = {}
+    if not data:
+        return out
+    for item in bytes(data).decode("utf-8", "replace").split(";"):
+        key, sep, value = item.partition("=")
+        if sep:
+            out[key] = value
+    return out
+
+
+def endpoint_user_data(ep: Any) -> dict[str, str]:
+    """The parsed user data of a discovered endpoint (a cyclonedds ``DcpsEndpoint``)."""
+    from cyclonedds.qos import Policy
+
+    try:
+        ud = ep.qos[Policy.Userdata]
+    except (ValueError, TypeError, KeyError):
+        return {}
+    return parse_user_data(getattr(ud, "data", None))
+
+
+def csid_to_string(csid: bytes) -> str:
+    """A client/service id as rmw_cyclonedds prints it into user data.
+
+    Hex bytes separated by dots, the first one right-aligned in two columns
+    (``std::setw(2)`` with the default fill), the others unpadded.
+    """
+    return f"{csid[0]:2x}" + "".join(f".{b:x}" for b in csid[1:])
+
+
 # -- payloads ---------------------------------------------------------------------------
 
 
@@ -440,14 +472,21 @@ class _Writer:
     """A raw-bytes DataWriter on a DDS topic."""
 
     def __init__(
-        self, ctx: DdsContext, topic: str, msg_cls: type, qos: QoSProfile, *, service: bool
+        self,
+        ctx: DdsContext,
+        topic: str,
+        msg_cls: type,
+        qos: QoSProfile,
+        *,
+        service: bool,
+        user_data: bytes = b"",
     ) -> None:
         from cyclonedds.pub import DataWriter
 
         tp = ctx._topic(topic, msg_cls, service=service)
         try:
             self.writer = DataWriter(
-                ctx.participant, tp, qos=_dds_qos(qos, _typehash_userdata(msg_cls))
+                ctx.participant, tp, qos=_dds_qos(qos, user_data + _typehash_userdata(msg_cls))
             )
         except Exception as exc:
             raise DdsError(f"cannot create a DDS writer on {topic}: {exc}") from exc
@@ -478,6 +517,7 @@ class _Reader:
         on_payload: Callable[[bytes, Any], None],
         *,
         service: bool,
+        user_data: bytes = b"",
     ) -> None:
         from cyclonedds.core import Listener
         from cyclonedds.sub import DataReader
@@ -491,7 +531,7 @@ class _Reader:
             self.reader = DataReader(
                 ctx.participant,
                 tp,
-                qos=_dds_qos(qos, _typehash_userdata(msg_cls)),
+                qos=_dds_qos(qos, user_data + _typehash_userdata(msg_cls)),
                 listener=self._listener,
             )
         except Exception as exc:
@@ -598,13 +638,24 @@ def _service_topics(srv_name: str) -> tuple[str, str]:
     )
 
 
+def _matched(lookup: Callable[[int], Any], handle: int) -> Any:
+    try:
+        return lookup(handle)
+    except Exception:  # the endpoint left between listing and lookup
+        return None
+
+
 class _Srv:
     def __init__(self, ctx: DdsContext, node: Node, srv: Service) -> None:
         self.ctx, self.node, self.srv = ctx, node, srv
         rq, rr = _service_topics(srv.srv_name)
         qos = qos_profile_services_default
-        self.replies = _Writer(ctx, rr, srv.srv_type.Response, qos, service=True)
-        self.requests = _Reader(ctx, rq, srv.srv_type.Request, qos, self._on_request, service=True)
+        self.service_id = csid_to_string(ctx._next_csid())
+        ud = f"serviceid={self.service_id};".encode()
+        self.replies = _Writer(ctx, rr, srv.srv_type.Response, qos, service=True, user_data=ud)
+        self.requests = _Reader(
+            ctx, rq, srv.srv_type.Request, qos, self._on_request, service=True, user_data=ud
+        )
         ctx._add_entity(node, self.replies.guid, writer=True)
         ctx._add_entity(node, self.requests.guid, writer=False)
 
@@ -619,32 +670,34 @@ class _Srv:
         writer_handle = info.publication_handle
 
         def handle() -> None:
-            client_pp = self._client_participant(writer_handle)
+            client_id = self._client_id(writer_handle)
             try:
                 response = self.srv.handle_request(req)
             except Exception as exc:  # reported like rclpy: the client gets no reply
                 self.node.get_logger().error(f"service {self.srv.srv_name} failed: {exc!r}")
                 return
-            self._wait_for_reply_reader(client_pp)
+            self._wait_for_reply_reader(client_id)
             self.replies.write(fg_msgs_py.serialize_service_payload(response, guid, seq))
 
         self.ctx.post(self.node, self, handle)
 
-    def _client_participant(self, publication_handle: int) -> bytes | None:
+    def _client_id(self, publication_handle: int) -> str | None:
+        """The ``clientid`` user data of the request writer (None: unknown or not given)."""
         try:
             ep = self.requests.reader.get_matched_publication_data(publication_handle)
         except Exception:
             return None
-        return ep.participant_key.bytes if ep is not None else None
+        return endpoint_user_data(ep).get("clientid") if ep is not None else None
 
-    def _wait_for_reply_reader(self, client_pp: bytes | None) -> None:
-        """Wait (bounded) until the reply writer matches a reader of the requesting participant.
+    def _wait_for_reply_reader(self, client_id: str | None) -> None:
+        """Wait (bounded) until the reply writer matches the requesting client's reply reader.
 
         Discovery is not symmetric: the client may see the server before the
         server's reply writer knows the client's reply reader, and a reply
-        written then would be lost.
+        written then would be lost. As in rmw_cyclonedds the reader is found
+        by the ``clientid`` in its user data; a client without one is trusted.
         """
-        if client_pp is None:
+        if client_id is None:
             return
         deadline = time.monotonic() + REPLY_MATCH_WAIT_S
         w = self.replies.writer
@@ -654,11 +707,15 @@ class _Srv:
                     ep = w.get_matched_subscription_data(h)
                 except Exception:
                     continue
-                if ep is not None and ep.participant_key.bytes == client_pp:
+                if ep is not None and endpoint_user_data(ep).get("clientid") == client_id:
                     return
             if time.monotonic() > deadline:
+                self.node.get_logger().warning(
+                    f"service {self.srv.srv_name}: the client's reply reader is not matched"
+                    f" after {REPLY_MATCH_WAIT_S} s; replying anyway"
+                )
                 return
-            time.sleep(0.001)
+            time.sleep(0.002)
 
     def destroy(self) -> None:
         self.ctx._remove_entity(self.node, self.replies.guid)
@@ -674,9 +731,13 @@ class _Cli:
         qos = qos_profile_services_default
         self._pending: dict[int, Future] = {}
         self._lock = threading.Lock()
-        self.requests = _Writer(ctx, rq, cli.srv_type.Request, qos, service=True)
+        self.client_id = csid_to_string(ctx._next_csid())
+        ud = f"clientid={self.client_id};".encode()
+        self.requests = _Writer(ctx, rq, cli.srv_type.Request, qos, service=True, user_data=ud)
         self.guid = int(self.requests.writer.get_instance_handle()) & 0xFFFFFFFFFFFFFFFF
-        self.replies = _Reader(ctx, rr, cli.srv_type.Response, qos, self._on_reply, service=True)
+        self.replies = _Reader(
+            ctx, rr, cli.srv_type.Response, qos, self._on_reply, service=True, user_data=ud
+        )
         ctx._add_entity(node, self.requests.guid, writer=True)
         ctx._add_entity(node, self.replies.guid, writer=False)
 
@@ -705,7 +766,26 @@ class _Cli:
         self.ctx.post(self.node, self, lambda: future.set_result(resp))
 
     def service_is_ready(self) -> bool:
-        return self.requests.matched() > 0 and self.replies.matched() > 0
+        """rmw_cyclonedds' test: a matched request reader and reply writer of one server.
+
+        The pair is recognised by equal ``serviceid`` user data; servers that
+        announce none count if both kinds of endpoint are matched at all.
+        """
+        readers = self.requests.writer.get_matched_subscriptions()
+        writers = self.replies.reader.get_matched_publications()
+        ids = set()
+        for h in readers:
+            ep = _matched(self.requests.writer.get_matched_subscription_data, h)
+            sid = endpoint_user_data(ep).get("serviceid") if ep is not None else None
+            if sid is not None:
+                ids.add(sid)
+        if not ids:
+            return bool(readers) and bool(writers)
+        for h in writers:
+            ep = _matched(self.replies.reader.get_matched_publication_data, h)
+            if ep is not None and endpoint_user_data(ep).get("serviceid") in ids:
+                return True
+        return False
 
     def destroy(self) -> None:
         self.ctx._remove_entity(self.node, self.requests.guid)
@@ -814,6 +894,7 @@ class DdsContext(Context):
             raise DdsError(f"cannot create a DDS participant on domain {self.domain_id}") from exc
         self.gid = self.participant.guid.bytes
         self._topics: dict[str, tuple[Any, str]] = {}
+        self._csid = 0
         self._entities_lock = threading.Lock()
         self._node_entities: dict[Node, tuple[list[bytes], list[bytes]]] = {}
         self._graph = _Graph(self)
@@ -882,6 +963,12 @@ class DdsContext(Context):
                 raise DdsError(f"cannot create DDS topic {name} of type {tname}: {exc}") from exc
             self._topics[name] = (tp, tname)
             return tp
+
+    def _next_csid(self) -> bytes:
+        """A new client/service id: the participant's GUID prefix + a big-endian counter."""
+        with self._entities_lock:
+            self._csid += 1
+            return self.gid[:12] + self._csid.to_bytes(4, "big")
 
     def _add_entity(self, node: Node, guid: bytes, *, writer: bool) -> None:
         with self._entities_lock:

@@ -490,3 +490,52 @@ def test_interrupted_process_leaves_at_once(
     procs[0].stop()  # SIGINT: the node and participant are deleted, peers are told
     assert wait(lambda: ("listener", "/") not in ctx.node_names_and_namespaces(), 2)
     assert time.monotonic() - t0 < 2.0
+
+
+def test_client_service_ids_as_rmw_cyclonedds_prints_them() -> None:
+    csid = bytes([0x01, 0x10, 0xAB, 0x00] + [0x0F] * 8 + [0, 0, 0, 3])
+    assert dds.csid_to_string(csid) == " 1.10.ab.0." + ".".join(["f"] * 8) + ".0.0.0.3"
+    assert dds.parse_user_data(b"serviceid= 1.2;typehash=RIHS01_ab;") == {
+        "serviceid": " 1.2",
+        "typehash": "RIHS01_ab",
+    }
+
+
+def test_service_endpoints_carry_ids_and_type_hashes(ctx: dds.DdsContext) -> None:
+    """Request reader and reply writer share a serviceid; the client's pair a clientid."""
+    from cyclonedds.builtin import (
+        BuiltinDataReader,
+        BuiltinTopicDcpsPublication,
+        BuiltinTopicDcpsSubscription,
+    )
+    from cyclonedds.domain import DomainParticipant
+
+    server = Node("ids", context=ctx)
+    client_node = Node("ids_client", context=ctx, start_parameter_services=False)
+    cli = client_node.create_client(GetParameters, "/ids/get_parameters")
+    assert cli.wait_for_service(5)
+    bare = DomainParticipant(ctx.domain_id)
+    pubs = BuiltinDataReader(bare, BuiltinTopicDcpsPublication)
+    subs = BuiltinDataReader(bare, BuiltinTopicDcpsSubscription)
+    found: dict[tuple[str, str], dict[str, str]] = {}
+
+    def poll() -> bool:
+        for kind, reader in (("w", pubs), ("r", subs)):
+            for s in reader.take(N=200):
+                if s.sample_info.valid_data and "/ids/get_parameters" in s.topic_name:
+                    found[(kind, s.topic_name)] = dds.endpoint_user_data(s)
+        return len(found) == 4
+
+    assert wait(poll, 5), found
+    rq, rr = "rq/ids/get_parametersRequest", "rr/ids/get_parametersReply"
+    srv_r, srv_w = found[("r", rq)], found[("w", rr)]
+    cli_w, cli_r = found[("w", rq)], found[("r", rr)]
+    assert srv_r["serviceid"] == srv_w["serviceid"]
+    assert cli_w["clientid"] == cli_r["clientid"] != srv_r["serviceid"]
+    assert srv_r["typehash"] == fg_msgs_py.type_hash("rcl_interfaces/srv/GetParameters_Request")
+    assert srv_w["typehash"] == fg_msgs_py.type_hash("rcl_interfaces/srv/GetParameters_Response")
+    # the ids start with this participant's GUID prefix
+    prefix = dds.csid_to_string(ctx.gid[:12] + bytes(4)).rsplit(".", 4)[0]
+    assert srv_r["serviceid"].startswith(prefix)
+    assert server is not None
+    dds._delete_entity(bare)
