@@ -283,7 +283,10 @@ def _dds_qos(qos: QoSProfile, user_data: bytes | None = None) -> Any:
     """Map a QoSProfile one to one onto a cyclonedds Qos (plus XCDR1 and user data)."""
     from cyclonedds.qos import Policy, Qos
 
-    pols: list[Any] = [Policy.DataRepresentation(use_cdrv0_representation=True)]
+    pols: list[Any] = [
+        Policy.DataRepresentation(use_cdrv0_representation=True),
+        Policy.WriterDataLifecycle(autodispose=False),  # as rmw_cyclonedds: no autodispose
+    ]
     if qos.reliability == ReliabilityPolicy.BEST_EFFORT:
         pols.append(Policy.Reliability.BestEffort)
     elif qos.reliability in (ReliabilityPolicy.RELIABLE, ReliabilityPolicy.BEST_AVAILABLE):
@@ -901,13 +904,13 @@ class DdsContext(Context):
         info_cls = self._graph.info_cls
         latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self._info_writer = _Writer(self, "ros_discovery_info", info_cls, latched, service=False)
-        # one keyless instance carries every participant's announcement: keep more than one
-        # sample on the reader side so a burst from several peers is not overwritten before take
+        # one keyless instance carries every participant's announcement: the reader keeps all
+        # (as rmw_cyclonedds does) so a burst from several peers is not overwritten before take
         self._info_reader = _Reader(
             self,
             "ros_discovery_info",
             info_cls,
-            latched.with_depth(100),
+            QoSProfile(history=HistoryPolicy.KEEP_ALL, durability=DurabilityPolicy.TRANSIENT_LOCAL),
             lambda data, _info: self._graph.add_info(data),
             service=False,
         )
