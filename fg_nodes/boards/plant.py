@@ -332,6 +332,7 @@ class PlantNode(Node):
         self._publish(t_ns)
         if self._max_ticks and k >= self._max_ticks:
             self.sync.stop()
+            self.watchdog.timer.cancel()  # finished, not stalled
             self.done = True
 
     def _input_torques(self, msg: Any, t_ns: int) -> tuple[float, float, float]:

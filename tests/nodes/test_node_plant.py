@@ -195,6 +195,16 @@ def test_outputs_on_the_grid_and_bit_identical_to_the_core_plant() -> None:
     ctx.shutdown()
 
 
+def test_a_finished_run_is_not_reported_as_a_stall() -> None:
+    plant, _, ctx = run_plant(zero, 5, ["stall_timeout:=0.02"])
+    assert plant.done
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(plant)
+    assert not ex.spin_until(lambda: plant.watchdog.stalled, timeout_sec=0.2)
+    assert plant.diagnostics.history == []
+    ctx.shutdown()
+
+
 def test_tf_and_latched_robot_description() -> None:
     plant, probe, ctx = run_plant(zero, 3)
     tf = probe.got["/tf"][-1].transforms
