@@ -367,7 +367,10 @@ def test_wallclock_steps_on_a_timer_with_the_latest_torque() -> None:
 
 def test_schema_file_is_generated_from_plant_params() -> None:
     doc = yaml.safe_load(config_path("schema/plant.yaml").read_text())
-    assert doc == plant_schema_document()
+    assert doc == plant_schema_document(), (
+        "configs/schema/plant.yaml is stale: run fg_nodes.boards.plant.write_plant_schema"
+        "(fg_nodes.paths.config_path('schema/plant.yaml'))"
+    )
     schema = board_schema("plant")
     info = PlantParams.field_info()
     yaml_defaults = load_plant_params().to_ros_parameters()
