@@ -73,6 +73,14 @@ class Jr3Board(Node):
     def __init__(self, **kwargs: Any) -> None:
         """Declare the schema parameters, build the processor, subscribe and start ticking."""
         super().__init__("jr3_board", **kwargs)
+        try:
+            self._build()
+        except Exception:
+            self.destroy_node()  # a node that cannot start leaves nothing in the graph
+            raise
+
+    def _build(self) -> None:
+        """Declare the parameters, validate them, create the entities and start ticking."""
         self._values = declare_schema(self, board_schema("jr3_board"))
         values = self._values()
         try:

@@ -105,7 +105,16 @@ class Sequencer(Node):
     def __init__(self, **kwargs: Any) -> None:
         """Declare and validate the parameters, build the state machine, start ticking."""
         super().__init__("sequencer", **kwargs)
-        self._values = declare_schema(self, board_schema("sequencer"))
+        try:
+            self._build()
+        except Exception:
+            self.destroy_node()  # a node that cannot start leaves nothing in the graph
+            raise
+
+    def _build(self) -> None:
+        """Declare the parameters, validate them, create the entities and start ticking."""
+        self._schema = board_schema("sequencer")
+        self._values = declare_schema(self, self._schema)
         values = self._values()
         self.arm = ArmModel.from_urdf()
         self._dt = float(values["tick_period"]) * int(values["period_ticks"])
@@ -201,6 +210,11 @@ class Sequencer(Node):
 
     def _check_params(self, params: list[Any]) -> SetParametersResult:
         """Validate a set together with the current values; reject naming the test."""
+        for p in params:
+            spec = self._schema.params.get(p.name)
+            reason = spec.check(p.value) if spec is not None else ""
+            if reason:
+                return SetParametersResult(successful=False, reason=reason)
         names = {p.name for p in params}
         values = dict(self._values())
         values.update({p.name: p.value for p in params})

@@ -181,7 +181,13 @@ def validate_strategy(
     ``g_v``, N·m·s/rad per joint) or "nac" (uses Cartesian ``b_des``); a failing
     stability limit is tolerated when ``allow_unstable_gains``.
     """
-    Am = np.asarray(A, dtype=np.float64).reshape(3, 3)
+    Am = np.asarray(A, dtype=np.float64)
+    if Am.size != 9 or not np.all(np.isfinite(Am)):
+        raise SequenceError(f"accommodation_matrix: expected 9 finite values, got {Am.size}")
+    Am = Am.reshape(3, 3)
+    for name, vec in (("nominal_twist", v0), ("g_v", g_v), ("b_des", b_des)):
+        if vec is not None and np.asarray(vec, dtype=np.float64).size != 3:
+            raise SequenceError(f"{name}: expected 3 values, got {np.asarray(vec).size}")
     t1 = check_nominal_twist(W, v0)
     if not t1.passed:
         bad = ", ".join(f"fixel {k + 1}: wᵀv0 = {t1.values[k]:.4g}" for k in t1.failing())
