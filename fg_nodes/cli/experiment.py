@@ -1,0 +1,104 @@
+"""``fg experiment alignment``: run the thesis' force-guided alignment end to end.
+
+Composes plant, servo_board, jr3_board, sequencer, host and recorder in one
+process (inproc, lock-step: the result depends only on the configuration and
+the seed), writes the bag under ``bags/``, prints a summary and writes the
+thesis-style figures next to the bag.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from fg_nodes.graphs import CONTROLLERS
+
+if TYPE_CHECKING:
+    from fg_nodes.analysis import RunMetrics
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="fg experiment", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="name", required=True)
+    a = sub.add_parser("alignment", help="Peshkin–Schimmels alignment with NAC or accommodation")
+    a.add_argument("--controller", choices=CONTROLLERS, default="nac")
+    a.add_argument(
+        "--n",
+        type=int,
+        default=1,
+        choices=range(1, 7),
+        metavar="1..6",
+        help="nominal-twist multiple (thesis section 5.6)",
+    )
+    a.add_argument("--seed", type=int, default=0, help="plant noise seed")
+    a.add_argument("--max-time", type=float, default=20.0, help="simulated-time limit [s]")
+    a.add_argument("--bag", type=Path, default=None, help="bag directory (default bags/<name>)")
+    a.add_argument("--no-plots", action="store_true", help="skip the figures")
+    a.add_argument("--quiet", action="store_true", help="no progress bar")
+    return p
+
+
+def main(argv: list[str]) -> int:
+    """Run ``fg experiment``; returns 0 when the alignment converged."""
+    args = _parser().parse_args(argv)
+    from fg_nodes.experiment import ProgressBar, run_alignment
+
+    bar = None if args.quiet else ProgressBar(args.max_time)
+
+    def progress(t: float, status: object) -> None:
+        if bar is not None:
+            state = getattr(status, "state", "") if status is not None else ""
+            bar.update(t, f"t={t:6.2f} s {state}")
+
+    try:
+        result = run_alignment(
+            args.controller,
+            n=args.n,
+            seed=args.seed,
+            bag_path=args.bag,
+            max_time_s=args.max_time,
+            progress=progress,
+        )
+    except (ValueError, FileNotFoundError) as exc:
+        print(f"fg experiment: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        if bar is not None:
+            bar.close()
+    print(f"bag: {result.bag_path}")
+    print(f"simulated {result.sim_time_s:.3f} s in {result.wall_time_s:.1f} s wall")
+    m = _summary(result.bag_path, plots=not args.no_plots)
+    return 0 if m.outcome == "converged" else 1
+
+
+def _summary(bag: Path, plots: bool) -> RunMetrics:
+    """Print the run's metrics (from the bag only); write summary and figures beside the bag."""
+    from fg_nodes.analysis import compute_metrics, load_run
+
+    if plots:
+        from fg_nodes.analysis.report import write_report
+
+        report = write_report(bag, bag.parent / f"{bag.name}_report")
+        m = report.metrics
+        files = report.files
+    else:
+        m = compute_metrics(load_run(bag))
+        files = ()
+
+    def f(v: float | None, unit: str) -> str:
+        return "—" if v is None else f"{v:.3f} {unit}"
+
+    print(
+        f"outcome:           {m.outcome}" + (f" ({m.outcome_reason})" if m.outcome_reason else "")
+    )
+    print(f"first contact:     {f(m.first_contact_s, 's')}")
+    print(f"converged at:      {f(m.converged_s, 's')}")
+    print(f"final f_x, f_y:    {f(m.final_fx, 'N')}, {f(m.final_fy, 'N')}")
+    print(f"final m_z:         {f(m.final_mz, 'N·m')}")
+    print(f"peak force:        {f(m.peak_force, 'N')}")
+    print(f"chattering:        {'yes' if m.chattering else 'no'}")
+    for path in files:
+        print(f"wrote {path}")
+    return m
