@@ -170,6 +170,7 @@ class Host(Node):
         self._wall = Clock(clock_type=ClockType.STEADY_TIME)
         self._poll_timer = self.create_timer(float(p["poll_period"]), self._poll, clock=self._wall)
         self._publish_diag(OK, "ready")
+        self._poll()  # boards started before the host get the configuration at once
 
     # -- pushing parameters -----------------------------------------------------------------
     def experiment_config(self) -> dict[str, Any]:
