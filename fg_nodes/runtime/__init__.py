@@ -19,7 +19,9 @@ Backends:
   conventions.
 
 The choice between rclpy and the others is made once, at import; inproc vs
-dds is the context given to ``init(backend=...)``.
+dds is the context given to ``init(backend=...)``. Under rclpy, ``Clock``,
+``ClockType``, ``Time`` and ``Duration`` are rclpy's too, so a board may hand a
+``Clock(clock_type=ClockType.STEADY_TIME)`` to ``create_timer(..., clock=...)``.
 """
 
 from __future__ import annotations
@@ -54,9 +56,12 @@ BACKEND_IS_RCLPY: bool = rosidl_enabled()
 
 if BACKEND_IS_RCLPY:  # pragma: no cover - exercised on a ROS 2 machine
     import rclpy
+    from rclpy.clock import Clock, ClockType  # type: ignore[no-redef]
+    from rclpy.duration import Duration  # type: ignore[no-redef]
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
     from rclpy.parameter import Parameter
+    from rclpy.time import Time  # type: ignore[no-redef]
 
     def init(*, args: Any = None, backend: str | None = None, **kwargs: Any) -> Any:
         """``rclpy.init`` (``backend`` is ignored under rclpy)."""
