@@ -125,9 +125,8 @@ class Timer:
         self._last_ns = clock.now().nanoseconds
         self._next_ns = self._last_ns + period_ns
 
-    @property
     def is_canceled(self) -> bool:
-        """True once canceled."""
+        """True once canceled (a method, as in rclpy)."""
         return self._canceled
 
     def cancel(self) -> None:
