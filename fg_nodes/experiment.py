@@ -101,13 +101,17 @@ def run_alignment(
     shuffle_seed: int | None = None,
     progress: Callable[[float, SequencerStatus | None], None] | None = None,
     stop_after_s: float | None = None,
+    settle_s: float = 0.5,
 ) -> ExperimentResult:
     """Run the force-guided alignment with ``controller`` (``nac`` | ``accommodation``).
 
     ``n`` is the nominal-twist multiple, ``seed`` the plant's noise seed,
     ``max_time_s`` the simulated-time limit (s), ``overrides`` extra parameters
     per node name. ``stop_after_s`` ends the run early at that simulated time
-    (as if killed), leaving the bag as recorded so far.
+    (as if killed), leaving the bag as recorded so far. After the sequencer's
+    outcome the simulation goes on for ``settle_s`` (s) of simulated time and
+    then stops at that tick, so the recording ends at the same tick whatever
+    order the callbacks ran in.
     """
     from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray
     from fg_msgs_py.rosgraph_msgs.msg import Clock
@@ -116,6 +120,7 @@ def run_alignment(
     from fg_nodes.runtime.context import create_context
     from fg_nodes.runtime.executors import SingleThreadedExecutor
     from fg_nodes.runtime.node import Node
+    from fg_nodes.runtime.parameters import Parameter
     from fg_nodes.runtime.qos import qos_profile_lockstep
 
     if bag_path is None:
@@ -138,10 +143,23 @@ def run_alignment(
         nodes = build_nodes(graph.nodes, ctx)
         monitor = Node("_experiment_monitor", context=ctx, start_parameter_services=False)
 
+        plant = next(n for n in nodes if n.get_name() == "plant")
+        tick_ns = int(round(float(plant.get_parameter("tick_period").value) * 1e9))
+        limit_s = max_time_s if stop_after_s is None else min(max_time_s, stop_after_s)
+        plant.set_parameters([Parameter("max_ticks", value=int(round(limit_s * 1e9 / tick_ns)))])
+
         def on_status(msg: Any) -> None:
             st = SequencerStatus.from_msg(msg)
-            if st is not None:
-                latest["status"] = st
+            if st is None:
+                return
+            first_outcome = st.outcome and (
+                latest["status"] is None or not latest["status"].outcome
+            )
+            latest["status"] = st
+            if first_outcome and stop_after_s is None:
+                end = st.stamp_ns // tick_ns + int(round(settle_s * 1e9 / tick_ns))
+                current = int(plant.get_parameter("max_ticks").value)
+                plant.set_parameters([Parameter("max_ticks", value=min(end, current))])
 
         def on_clock(msg: Any) -> None:
             latest["t"] = stamp_ns(msg.clock)
@@ -155,15 +173,8 @@ def run_alignment(
         ex = SingleThreadedExecutor(context=ctx)
         for node in [*nodes, monitor]:
             ex.add_node(node)
-        limit_ns = int(round((stop_after_s if stop_after_s is not None else max_time_s) * 1e9))
         t0 = time.monotonic()
-
-        def finished() -> bool:
-            st = latest["status"]
-            return (st is not None and st.outcome != "") or latest["t"] >= limit_ns
-
-        ex.spin_until(finished)
-        ex.spin_until_idle(max_callbacks=10_000)  # let the last tick's messages reach the recorder
+        ex.spin_until_idle()  # the plant stops at max_ticks; the graph then runs dry
         wall = time.monotonic() - t0
     finally:
         ctx.shutdown()

@@ -1,0 +1,101 @@
+"""The alignment end to end on inproc: convergence, NAC vs accommodation, determinism, kill."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from fg_nodes.bag import BagReader, reindex
+from fg_nodes.experiment import ExperimentResult, run_alignment
+
+pytestmark = pytest.mark.slow
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def _messages(bag: Path) -> list[tuple[str, int, bytes]]:
+    return [(m[0], m[2], bytes(m[3])) for m in BagReader(bag)]
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, ExperimentResult]:
+    out = {}
+    for controller in ("nac", "accommodation"):
+        bag = tmp_path_factory.mktemp(controller) / "bag"
+        out[controller] = run_alignment(controller, bag_path=bag, max_time_s=20.0)
+    return out
+
+
+@pytest.mark.parametrize("controller", ["nac", "accommodation"])
+def test_converges_from_the_default_misalignment(
+    runs: dict[str, ExperimentResult], controller: str
+) -> None:
+    r = runs[controller]
+    assert r.status is not None, "no sequencer status recorded"
+    assert r.status.outcome == "converged", r.status.values
+    topics = BagReader(r.bag_path).topics()
+    for t in ("/joint_states", "/jr3/wrench", "/sequencer/status", "/plant/true_wrench"):
+        assert t in topics and topics[t].message_count > 0, t
+        assert topics[t].msgdef
+
+
+def test_nac_interaction_forces_lower_than_accommodation(
+    runs: dict[str, ExperimentResult],
+) -> None:
+    from fg_nodes.analysis import compute_metrics, load_run
+
+    nac = compute_metrics(load_run(runs["nac"].bag_path))
+    acc = compute_metrics(load_run(runs["accommodation"].bag_path))
+    assert nac.peak_force is not None and acc.peak_force is not None
+    ratio = nac.peak_force / acc.peak_force
+    print(
+        f"peak interaction force NAC / accommodation = {ratio:.3f}"
+        f" ({nac.peak_force:.2f} N / {acc.peak_force:.2f} N)"
+    )
+    assert nac.peak_force < acc.peak_force
+
+
+def test_two_runs_give_identical_bags(tmp_path: Path, runs: dict[str, ExperimentResult]) -> None:
+    again = run_alignment("nac", bag_path=tmp_path / "bag", max_time_s=20.0, shuffle_seed=7)
+    assert _messages(again.bag_path) == _messages(runs["nac"].bag_path)
+
+
+def test_killing_the_graph_leaves_a_readable_bag(tmp_path: Path) -> None:
+    bag = tmp_path / "bag"
+    env = dict(os.environ, PYTHONPATH=str(REPO))
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "fg_nodes",
+            "experiment",
+            "alignment",
+            "--quiet",
+            "--no-plots",
+            "--bag",
+            str(bag),
+            "--max-time",
+            "20",
+        ],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and not list(bag.glob("*.mcap")):
+        time.sleep(0.2)
+    time.sleep(3.0)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait(timeout=30)
+    assert (bag / "metadata.yaml").is_file()
+    reindex(bag)
+    msgs = _messages(bag)
+    assert len(msgs) > 100
+    stamps = [t for topic, t, _ in msgs if topic == "/joint_states"]
+    assert stamps == sorted(stamps) and stamps
