@@ -183,6 +183,12 @@ sequencer:
     min: 1.0e-9
     units: N
     description: RMS of the wrench's sample differences above which reversals count as chatter
+  chatter_hold:
+    type: double
+    default: 0.6
+    min: 0.0
+    units: s
+    description: the chatter condition must persist this long (an impact bounce decays within ~0.35 s)
   status_period:
     type: double
     default: 0.01

@@ -91,6 +91,7 @@ _DETECTOR_PARAMETERS = (
     "chatter_window",
     "chatter_rate",
     "chatter_amplitude",
+    "chatter_hold",
     "sequence",
 )
 
@@ -203,6 +204,7 @@ class Sequencer(Node):
                 float(values["chatter_rate"]),
                 float(values["chatter_amplitude"]),
                 self._dt,
+                float(values["chatter_hold"]),
             ),
             timeout=float(values["timeout"]),
             force_limit=float(values["force_limit"]),

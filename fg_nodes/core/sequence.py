@@ -269,26 +269,39 @@ class ChatterDetector:
 
     Over a sliding window of ``window`` s, for each wrench component the first
     differences d_k = f_k − f_{k−1} are formed; a reversal is a sign change of
-    consecutive differences. The detector fires when, on some component, the
+    consecutive differences. A window shows chatter when, on some component, the
     reversal rate (Hz) ≥ ``rate`` and the RMS of d exceeds ``amplitude`` (N, or
-    N·m for a moment): a sustained oscillation at a high fraction of the sample
-    rate, well above the sensor noise, as contact chatter makes.
+    N·m for a moment); the detector fires once that has held for ``hold`` s more:
+    a sustained oscillation well above the sensor noise, as contact chatter
+    makes, and not the bounce and ring-down of an impact (≈ 0.35 s on the plant
+    at the default approach speed).
     """
 
-    def __init__(self, window: float, rate: float, amplitude: float, dt: float) -> None:
-        """``window`` s, ``rate`` Hz, ``amplitude`` N per sample difference, sample ``dt`` s."""
+    def __init__(
+        self, window: float, rate: float, amplitude: float, dt: float, hold: float | None = None
+    ) -> None:
+        """``window`` s, ``rate`` Hz, ``amplitude`` N per sample difference, sample ``dt`` s;
+        ``hold`` s the windows must keep showing chatter (default: one window)."""
         self.window = _positive(window, "chatter_window")
         self.rate = _positive(rate, "chatter_rate")
         self.amplitude = _positive(amplitude, "chatter_amplitude")
         self.dt = _positive(dt, "dt")
         self.n = max(3, int(round(self.window / self.dt)))
+        h = self.window if hold is None else float(hold)
+        if not (math.isfinite(h) and h >= 0.0):
+            raise SequenceError(f"chatter_hold must be ≥ 0 s, got {hold!r}")
+        self.hold = h
+        self._hold_n = int(round(h / self.dt))
         self._buf: deque[FloatArray] = deque(maxlen=self.n)
+        #: consecutive samples whose window showed chatter
+        self.persisted = 0
         self.reversal_rate: FloatArray = np.zeros(0)
         self.diff_rms: FloatArray = np.zeros(0)
 
     def reset(self) -> None:
         """Empty the window."""
         self._buf.clear()
+        self.persisted = 0
         self.reversal_rate = np.zeros(0)
         self.diff_rms = np.zeros(0)
 
@@ -304,7 +317,9 @@ class ChatterDetector:
         span = (len(d) - 1) * self.dt
         self.reversal_rate = np.asarray(rev / span, dtype=np.float64)
         self.diff_rms = np.asarray(np.sqrt(np.mean(d * d, axis=0)), dtype=np.float64)
-        return bool(np.any((self.reversal_rate >= self.rate) & (self.diff_rms > self.amplitude)))
+        hit = bool(np.any((self.reversal_rate >= self.rate) & (self.diff_rms > self.amplitude)))
+        self.persisted = self.persisted + 1 if hit else 0
+        return hit and self.persisted > self._hold_n
 
 
 # ----------------------------------------------------------------------------- sequences

@@ -115,6 +115,13 @@ def test_chatter_detector_fires_on_oscillation_not_on_noise_or_steps() -> None:
     det = ChatterDetector(window=0.05, rate=100.0, amplitude=0.3, dt=dt)
     slow = np.column_stack([8.0 * np.sin(2 * np.pi * 5.0 * t), 0 * t, 0 * t]) + noise
     assert not any(det.update(x) for x in slow)
+    # a decaying bounce shorter than the hold time is not chatter; the same kept up is
+    det = ChatterDetector(window=0.05, rate=100.0, amplitude=0.3, dt=dt, hold=0.2)
+    burst = chatter * np.exp(-t / 0.05)[:, None] + noise
+    assert not any(det.update(x) for x in burst)
+    det.reset()
+    fired = [det.update(x) for x in chatter + noise]
+    assert fired.index(True) == pytest.approx(250, abs=3)  # window 50 + hold 200 samples
     with pytest.raises(SequenceError, match="chatter_rate"):
         ChatterDetector(window=0.05, rate=0.0, amplitude=0.3, dt=dt)
 

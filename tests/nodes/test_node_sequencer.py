@@ -131,7 +131,7 @@ def rig_factory() -> Iterator[Callable[..., Rig]]:
         r.ctx.shutdown()
 
 
-FAST = ["completion_hold:=0.02", "timeout:=0.5"]
+FAST = ["completion_hold:=0.02", "timeout:=0.5", "chatter_hold:=0.05"]
 
 
 # ----------------------------------------------------------------------------- parameters
