@@ -10,6 +10,7 @@ the plant's true contact forces.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -23,6 +24,10 @@ from fg_nodes.core.sequence import fixel_wrench_matrix
 from fg_nodes.runtime import qos_profile_lockstep
 from fg_nodes.runtime.context import create_context
 from fg_nodes.runtime.executors import SingleThreadedExecutor
+
+
+def _past(plant: PlantNode, tick: int) -> Callable[[], bool]:
+    return lambda: bool(plant.sync.next_tick > tick)
 
 
 def test_nac_approach_contact_and_fixel_forces_against_the_plant() -> None:
@@ -52,7 +57,7 @@ def test_nac_approach_contact_and_fixel_forces_against_the_plant() -> None:
             ex.add_node(n)
         record: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         for T in [*range(100, 2500, 100), *range(3000, 3400, 10)]:
-            assert ex.spin_until(lambda T=T: plant.sync.next_tick > T, timeout_sec=60)
+            assert ex.spin_until(_past(plant, T), timeout_sec=60)
             gt = plant.plant.ground_truth()
             record[T] = (gt.fixture_pose.copy(), gt.contact_normal_forces.copy(), seq.fixel_forces)
         assert states[:2] == [(0, "hold"), (500_000_000, "align")]
