@@ -18,6 +18,15 @@
 #   rotation 33 N s/m x (0.1 m)^2, the lever of the farthest fixel.
 #   k_v = [126, 126, 6] the inner velocity gain (the same as g_v).
 # Check with fg stability on these parameters.
+#
+# Measured in closed loop (plant, servo_board, jr3_board, sequencer; n = 1):
+# NAC lands fixel 1 on the block's -y face about 2.6 s after start, rides out the
+# impact bounce (~0.35 s) and slides on that face with 0.54 N (A + B_des^-1
+# predicts 0.55 N), but B_des^-1 is a diagonal compliance that breaks test 2 for
+# the two fixels on one face (w2' B_des^-1 w3 > 0): the fixture keeps turning
+# (~0.08 rad/s) and fixel 2 does not land. Restoring test 2 through A needs an A
+# about 20 times beyond the force-feedback limit. Accommodation jams on fixel 1
+# at 9.8 N: G_v J^-1 v0 stays below the joints' static friction.
 sequencer:
   tick_period:
     type: double
