@@ -24,7 +24,8 @@
 # impact bounce (~0.35 s) and slides on that face with 0.54 N (A + B_des^-1
 # predicts 0.55 N), but B_des^-1 is a diagonal compliance that breaks test 2 for
 # the two fixels on one face (w2' B_des^-1 w3 > 0): the fixture keeps turning
-# (~0.08 rad/s) and fixel 2 does not land. Restoring test 2 through A needs an A
+# (~0.08 rad/s, 0.26 rad after 9 s against the block's 0.06 rad) and the three
+# fixels never load together. Restoring test 2 through A needs an A
 # about 20 times beyond the force-feedback limit. Accommodation jams on fixel 1
 # at 9.8 N: G_v J^-1 v0 stays below the joints' static friction.
 sequencer:
