@@ -38,6 +38,12 @@ recorder:
     units: s
     description: flush the bag (chunk to disk, metadata.yaml rewritten) each time the log time advances this much
     read_only: true
+  time_base:
+    type: string
+    default: stamp
+    choices: [stamp, receive]
+    description: log time of a message - its own stamp (unstamped ones the sim clock) or, as ros2 bag record, the node clock when it is received
+    read_only: true
   reorder_window:
     type: double
     default: 0.5

@@ -5,9 +5,9 @@ ignored; the default ``[""]`` records every topic — the runtime cannot declare
 an empty array), ``exclude`` (default ``[""]``, nothing), ``decimation``
 (keep every n-th message per topic),
 ``bag_path`` (default ``bags/<UTC time>_<experiment>``; an existing path is
-refused), ``storage_compression`` (``none`` | ``zstd``), ``flush_period`` (s
-of log time), ``reorder_window`` (s), ``discovery_period`` (s, wall clock)
-and ``discovery_every`` (messages).
+refused), ``time_base`` (``stamp`` | ``receive``), ``storage_compression``
+(``none`` | ``zstd``), ``flush_period`` (s of log time), ``reorder_window``
+(s), ``discovery_period`` (s, wall clock) and ``discovery_every`` (messages).
 
 Discovery. The graph is checked for topics at start, on a wall-clock timer,
 after every ``discovery_every`` received messages and on every
@@ -24,9 +24,12 @@ the first transform's stamp of a ``tf2_msgs/TFMessage``. A message without a
 stamp gets the node's sim clock when ``use_sim_time`` is true (run the
 recorder so in a graph with a ``/clock``); without sim time it gets the newest
 stamp seen so far, so wall-clock times never mix with the experiment's time
-base (in a graph without any stamps, every log time is then 0). Messages wait
-in a buffer until the newest log time seen is ``reorder_window`` past them
-and are then written sorted by (log time, topic, bytes); topics enter the bag
+base (in a graph without any stamps, every log time is then 0: record such a
+graph with ``time_base:=receive``, which logs every message at the node clock's
+time of receipt, as ``ros2 bag record`` does). Messages wait
+in a buffer until the newest log time seen is more than ``reorder_window``
+past them (with a window of 0: until a later log time is seen) and are then
+written sorted by (log time, topic, bytes); topics enter the bag
 when their first message is written. So the bag's content and byte layout
 depend only on the messages and their stamps, never on callback order or
 wall-clock time: two runs of one lock-step experiment give byte-identical
@@ -164,6 +167,7 @@ class Recorder(Node):
         self._decimation = int(p["decimation"])
         self._window_ns = int(round(float(p["reorder_window"]) * 1e9))
         self._discovery_every = int(p["discovery_every"])
+        self._stamp_base = p["time_base"] == "stamp"
         self.add_post_set_parameters_callback(self._on_params)
         compression = str(p["storage_compression"])
         path = Path(str(p["bag_path"])) if p["bag_path"] else default_bag_path(p["experiment"])
@@ -288,10 +292,14 @@ class Recorder(Node):
             self.stats.serialize_errors += 1
             self.get_logger().error(f"cannot serialize a message on {state.name}: {exc}")
             return
-        try:
-            t = message_log_time_ns(msg)
-        except (AttributeError, TypeError, ValueError):
-            t = None
+        t: int | None = None
+        if self._stamp_base:
+            try:
+                t = message_log_time_ns(msg)
+            except (AttributeError, TypeError, ValueError):
+                t = None
+        else:
+            t = int(self.get_clock().now().nanoseconds)
         if t is None or t < 0:
             t = self._fallback_time_ns()
         state.kept += 1
@@ -307,12 +315,12 @@ class Recorder(Node):
         return max(self._max_seen_ns, 0)
 
     def _release(self, upto_ns: int | None) -> None:
-        """Write buffered messages with log time ≤ ``upto_ns`` (all when None) in sorted order."""
+        """Write buffered messages with log time < ``upto_ns`` (all when None) in sorted order."""
         w = self._writer
         if w is None:
             return
         buf = self._buffer
-        while buf and (upto_ns is None or buf[0][0] <= upto_ns):
+        while buf and (upto_ns is None or buf[0][0] < upto_ns):
             t, topic, data = heapq.heappop(buf)
             state = self.topics[topic]
             if not state.in_bag:
