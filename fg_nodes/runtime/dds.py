@@ -323,6 +323,10 @@ def qos_from_dds(dqos: Any) -> QoSProfile:
         except (ValueError, TypeError, KeyError):
             return None
 
+    def kind(p: Any) -> str:
+        # cyclonedds names its policy classes "Durability.TransientLocal" and so on
+        return type(p).__name__.rsplit(".", 1)[-1] if p is not None else ""
+
     rel = get(Policy.Reliability)
     dur = get(Policy.Durability)
     hist = get(Policy.History)
@@ -330,22 +334,20 @@ def qos_from_dds(dqos: Any) -> QoSProfile:
     ls = get(Policy.Lifespan)
     lv = get(Policy.Liveliness)
     reliability = (
-        ReliabilityPolicy.BEST_EFFORT
-        if rel is not None and type(rel).__name__ == "BestEffort"
-        else ReliabilityPolicy.RELIABLE
+        ReliabilityPolicy.BEST_EFFORT if kind(rel) == "BestEffort" else ReliabilityPolicy.RELIABLE
     )
     durability = (
         DurabilityPolicy.TRANSIENT_LOCAL
-        if dur is not None and type(dur).__name__ == "TransientLocal"
+        if kind(dur) in ("TransientLocal", "Transient", "Persistent")
         else DurabilityPolicy.VOLATILE
     )
-    if hist is not None and type(hist).__name__ == "KeepAll":
+    if kind(hist) == "KeepAll":
         history, depth = HistoryPolicy.KEEP_ALL, 1
     else:
         history, depth = HistoryPolicy.KEEP_LAST, int(getattr(hist, "depth", 1) or 1)
     liveliness = (
         LivelinessPolicy.MANUAL_BY_TOPIC
-        if lv is not None and type(lv).__name__ == "ManualByTopic"
+        if kind(lv) == "ManualByTopic"
         else LivelinessPolicy.AUTOMATIC
     )
 

@@ -539,3 +539,40 @@ def test_service_endpoints_carry_ids_and_type_hashes(ctx: dds.DdsContext) -> Non
     assert srv_r["serviceid"].startswith(prefix)
     assert server is not None
     dds._delete_entity(bare)
+
+
+def test_discovered_qos_round_trips(ctx: dds.DdsContext) -> None:
+    """endpoints_info reports each offered policy as set (a recorder subscribes from it)."""
+    from fg_nodes.runtime.qos import HistoryPolicy, LivelinessPolicy, qos_profile_latched
+
+    node = Node("qos_pub", context=ctx)
+    profiles = {
+        "/lockstep": qos_profile_lockstep,
+        "/latched": qos_profile_latched,
+        "/all": QoSProfile(history=HistoryPolicy.KEEP_ALL),
+        "/timed": QoSProfile(
+            depth=3,
+            reliability=ReliabilityPolicy.BEST_EFFORT,
+            deadline_ns=10**9,
+            lifespan_ns=2 * 10**9,
+            liveliness=LivelinessPolicy.MANUAL_BY_TOPIC,
+            liveliness_lease_duration_ns=5 * 10**9,
+        ),
+    }
+    for topic, q in profiles.items():
+        node.create_publisher(String, topic, q)
+    for topic, q in profiles.items():
+        (info,) = ctx.endpoints_info(topic, publishers=True)
+        got = info.qos_profile
+        assert (got.reliability, got.durability, got.history) == (
+            q.reliability,
+            q.durability,
+            q.history,
+        ), topic
+        if q.history == HistoryPolicy.KEEP_LAST:
+            assert got.depth == q.depth, topic
+        assert (got.deadline_ns, got.lifespan_ns) == (q.deadline_ns, q.lifespan_ns), topic
+        assert (got.liveliness, got.liveliness_lease_duration_ns) == (
+            q.liveliness,
+            q.liveliness_lease_duration_ns,
+        ), topic
