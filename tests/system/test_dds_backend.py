@@ -576,3 +576,37 @@ def test_discovered_qos_round_trips(ctx: dds.DdsContext) -> None:
             q.liveliness,
             q.liveliness_lease_duration_ns,
         ), topic
+
+
+def test_alignment_graph_on_dds_records_what_inproc_records(
+    domain: int, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The six boards in one dds context: 300 ticks, every lock-step topic bit-identical."""
+    from collections import defaultdict
+
+    from fg_nodes.bag import BagReader
+    from fg_nodes.experiment import run_alignment
+    from fg_nodes.runtime import context as ctxmod
+
+    def topics(bag: Path) -> dict[str, list[tuple[int, bytes]]]:
+        out: dict[str, list[tuple[int, bytes]]] = defaultdict(list)
+        for m in BagReader(bag):
+            out[m[0]].append((m[2], bytes(m[3])))
+        return out
+
+    ref = topics(run_alignment("nac", bag_path=tmp_path / "inproc", stop_after_s=0.3).bag_path)
+    real_create = ctxmod.create_context
+
+    def on_dds(args: Any = None, backend: str | None = None, **kw: Any) -> Any:
+        return real_create(args, backend="dds", **kw)
+
+    monkeypatch.setattr(ctxmod, "create_context", on_dds)
+    got = topics(run_alignment("nac", bag_path=tmp_path / "dds", stop_after_s=0.3).bag_path)
+    assert sorted(got) == sorted(ref)
+    lockstep = [t for t in ref if len(ref[t]) == 301]
+    assert "/joint_states" in lockstep and "/servo/motor_torques" in lockstep
+    for t in ref:
+        if t == "/parameter_events":  # one event carries a wall-clock stamp
+            assert len(got[t]) == len(ref[t])
+            continue
+        assert got[t] == ref[t], t
