@@ -13,13 +13,18 @@ through the boards' parameter services (:class:`ParameterClient`):
   ``k_v`` under NAC, whenever ``controller`` or the selected gain changes
   (a scalar gain is given to every joint).
 
-With ``push_on_start`` the whole configuration is pushed to each board once
-its parameter services appear. Nothing blocks inside a callback: requests
-return futures whose callbacks record the outcome. A board's rejection (or a
-board that is absent or does not answer within ``reply_timeout`` s) therefore
-cannot fail the host's own set; it is reported asynchronously: logged as an
-error, published on ``/diagnostics`` (status ``host``, level ERROR, naming
-the board, the parameter and its reason) and appended to :attr:`Host.pushes`.
+The servo board's gain is sent only after the sequencer accepted its own
+parameters, so a gain the sequencer refuses (its force-feedback stability
+check) never reaches the joint loops. With ``push_on_start`` the whole
+configuration is pushed to each board once its parameter services appear
+(at construction for boards already up). Nothing blocks inside a callback:
+requests return futures whose callbacks record the outcome. A board's
+rejection (or a board that is absent or does not answer within
+``reply_timeout`` s) therefore cannot fail the host's own set; it is reported
+asynchronously: logged as an error, published on ``/diagnostics`` (status
+``host``, level ERROR, naming the board, the parameter and its reason) and
+appended to :attr:`Host.pushes`; a parameter the sequencer refused returns on
+the host to the value the sequencer last accepted.
 
 Services (``std_srvs/Trigger``): ``~/start``, ``~/step``, ``~/abort`` forward
 to the sequencer's services of those names, ``~/calibrate`` to the JR3
@@ -132,7 +137,7 @@ class ForwardResult:
 class _Board:
     client: ParameterClient
     pushed_once: bool = False
-    pending: list[tuple[Any, list[PushResult]]] = field(default_factory=list)
+    pending: list[tuple[Any, list[PushResult], Any]] = field(default_factory=list)
 
 
 class Host(Node):
@@ -152,6 +157,8 @@ class Host(Node):
             "servo_board": _Board(ParameterClient(self, str(p["servo_node"]))),
         }
         self._push_on_start = bool(p["push_on_start"])
+        self._accepted: dict[str, Any] = {}  # last value the sequencer accepted, per parameter
+        self._reverting = False
         self._diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", _STATUS_QOS)
         self._diag_state: tuple[int, str] = (OK, "")
         self._seq_state: tuple[str, ...] | None = None
@@ -193,10 +200,16 @@ class Host(Node):
             )
         return {b: s for b, s in out.items() if s}
 
-    def push(self, board: str, values: dict[str, Any]) -> list[PushResult]:
+    def push(
+        self,
+        board: str,
+        values: dict[str, Any],
+        then: Callable[[list[PushResult]], None] | None = None,
+    ) -> list[PushResult]:
         """Send ``values`` (name -> value) to ``board``'s parameter services without waiting.
 
-        Returns the pending results; they complete when the board replies.
+        Returns the pending results; they complete when the board replies, and
+        ``then(results)`` runs once they all have.
         """
         entry = self._boards[board]
         results = [
@@ -207,50 +220,104 @@ class Host(Node):
         if not entry.client.services_ready():
             for r in results:
                 self._finish_push(r, False, f"board {entry.client.target} is not available")
+            if then is not None:
+                then(results)
             return results
         future = entry.client.set_parameters([Parameter(n, value=v) for n, v in values.items()])
-        entry.pending.append((future, results))
-        future.add_done_callback(lambda f, rs=results: self._on_set_reply(f, rs))
+        entry.pending.append((future, results, then))
+        future.add_done_callback(lambda f, rs=results, cb=then: self._on_set_reply(f, rs, cb))
         return results
 
-    def push_all(self) -> list[PushResult]:
+    def _dispatch(self, sets: dict[str, dict[str, Any]]) -> None:
+        """Push ``sets`` (board -> values); the servo gain goes once the sequencer took its own.
+
+        A velocity gain the sequencer refuses (e.g. beyond its force-feedback
+        limit) never reaches the servo board.
+        """
+        seq, servo = sets.get("sequencer"), sets.get("servo_board")
+        if seq and servo and self._boards["sequencer"].client.services_ready():
+
+            def after(results: list[PushResult], values: dict[str, Any] = servo) -> None:
+                refused = [r.name for r in results if not r.successful]
+                if not refused:
+                    self.push("servo_board", values)
+                    return
+                for name, value in values.items():
+                    r = PushResult(self._boards["servo_board"].client.target, name, value)
+                    self.pushes.append(r)
+                    self._finish_push(
+                        r, False, f"not sent: the sequencer refused {', '.join(refused)}"
+                    )
+
+            self.push("sequencer", seq, after)
+            return
+        for board, values in sets.items():
+            self.push(board, values)
+
+    def push_all(self) -> None:
         """Push the whole experiment configuration to the sequencer and the servo board."""
-        cfg = self.experiment_config()
-        out: list[PushResult] = []
-        for board, values in self._board_sets(cfg).items():
-            out += self.push(board, values)
-            self._boards[board].pushed_once = True
-        return out
+        for board in self._boards.values():
+            board.pushed_once = True
+        self._dispatch(self._board_sets(self.experiment_config()))
 
     def _push_changes(self, params: list[Parameter]) -> None:
         changed = {p.name: p.value for p in params}
         if "reply_timeout" in changed:
             self._timeout_s = float(changed["reply_timeout"])
-        for board, values in self._board_sets(changed).items():
-            self.push(board, values)
+        if self._reverting:
+            return
+        self._dispatch(self._board_sets(changed))
 
-    def _on_set_reply(self, future: Any, results: list[PushResult]) -> None:
+    def _on_set_reply(
+        self,
+        future: Any,
+        results: list[PushResult],
+        then: Callable[[list[PushResult]], None] | None,
+    ) -> None:
         if any(r.successful is not None for r in results):
             return  # already timed out
         exc = future.exception()
         if exc is not None:
             for r in results:
                 self._finish_push(r, False, f"no reply: {exc}")
-            return
-        replies = list(future.result().results)
-        for i, r in enumerate(results):
-            res = replies[i] if i < len(replies) else None
-            if res is None:
-                self._finish_push(r, False, "the board's reply has no result for it")
-            else:
-                self._finish_push(r, bool(res.successful), str(res.reason))
+        else:
+            replies = list(future.result().results)
+            for i, r in enumerate(results):
+                res = replies[i] if i < len(replies) else None
+                if res is None:
+                    self._finish_push(r, False, "the board's reply has no result for it")
+                else:
+                    self._finish_push(r, bool(res.successful), str(res.reason))
+        self._revert_refused(results)
+        if then is not None:
+            then(results)
+
+    def _revert_refused(self, results: list[PushResult]) -> None:
+        """Return host parameters the sequencer refused to the value it last accepted."""
+        seq = self._boards["sequencer"].client.target
+        back = []
+        for r in results:
+            if r.board != seq:
+                continue
+            if r.successful:
+                self._accepted[r.name] = r.value
+            elif r.name in self._accepted and self.get_parameter(r.name).value == r.value:
+                back.append(Parameter(r.name, value=self._accepted[r.name]))
+        if back:
+            self._reverting = True
+            try:
+                self.set_parameters(back)
+            finally:
+                self._reverting = False
+            names = ", ".join(p.name for p in back)
+            self.get_logger().warning(f"{names} back to the value {seq} last accepted")
 
     def _finish_push(self, r: PushResult, ok: bool, reason: str) -> None:
         r.successful, r.reason = ok, reason
         if ok:
             self.get_logger().info(f"{r.board}: {r.name} set")
             return
-        text = f"{r.board} rejected {r.name}: {reason}"
+        text = f"{r.board}: {r.name} not set: {reason}"
         self.get_logger().error(text)
         self._publish_diag(ERROR, text, [KeyValue(key=r.name, value=reason)])
 
@@ -294,24 +361,28 @@ class Host(Node):
     # -- periodic ---------------------------------------------------------------------------
     def _poll(self) -> None:
         if self._push_on_start:
-            cfg = self.experiment_config()
+            cfg = self._board_sets(self.experiment_config())
+            ready = {}
             for name, entry in self._boards.items():
                 if not entry.pushed_once and entry.client.services_ready():
                     entry.pushed_once = True
-                    values = self._board_sets(cfg).get(name, {})
-                    if values:
-                        self.push(name, values)
+                    if cfg.get(name):
+                        ready[name] = cfg[name]
+            if ready:
+                self._dispatch(ready)
         now = time.monotonic()
         for entry in self._boards.values():
             still = []
-            for fut, results in entry.pending:
+            for fut, results, then in entry.pending:
                 if fut.done():
                     continue
                 if now - results[0].sent_s > self._timeout_s:
                     for r in results:
                         self._finish_push(r, False, f"no reply within {self._timeout_s} s")
+                    if then is not None:
+                        then(results)
                 else:
-                    still.append((fut, results))
+                    still.append((fut, results, then))
             entry.pending = still
         keep = []
         for fut, rec in self._pending_forwards:

@@ -94,8 +94,8 @@ def test_push_on_start_and_controller_switch() -> None:
 
 
 def test_board_rejection_is_reported() -> None:
-    ctx, ex, n = graph(FakeSequencer, FakeServo)
-    seq, host = n["FakeSequencer"], n["host"]
+    ctx, ex, n = graph(FakeSequencer, FakeServo, host_args=["-p", "controller:=accommodation"])
+    seq, servo, host = n["FakeSequencer"], n["FakeServo"], n["host"]
     seen: list[DiagnosticStatus] = []
     probe = Node("probe", context=ctx)
     probe.create_subscription(
@@ -104,16 +104,28 @@ def test_board_rejection_is_reported() -> None:
     ex.add_node(probe)
     settle(ex, lambda: bool(host.pushes) and all(p.successful is not None for p in host.pushes))
     before = seq.get_parameter("g_v").value
+    gain = servo.get_parameter("velocity_gain").value
+    assert gain == before == host.get_parameter("g_v").value  # accommodation: G_v = g_v
 
     assert host.set_parameters([Parameter("g_v", value=[300.0, 300.0, 0.5])])[0].successful
-    settle(ex, lambda: host.pushes[-1].successful is not None)
-    last = host.pushes[-1]
-    assert last.board == "/sequencer" and last.name == "g_v"
-    assert last.successful is False and "above 200" in last.reason
+    settle(ex, lambda: host.pushes[-1].board == "/servo_board")
+    refused, skipped = host.pushes[-2:]
+    assert refused.board == "/sequencer" and refused.name == "g_v"
+    assert refused.successful is False and "above 200" in refused.reason
     assert seq.get_parameter("g_v").value == before
+    # the gain the sequencer refused never reaches the joint loops
+    assert skipped.name == "velocity_gain" and skipped.successful is False
+    assert "sequencer refused g_v" in skipped.reason
+    assert servo.get_parameter("velocity_gain").value == gain
+    # and the host's own value returns to what the sequencer accepted
+    assert host.get_parameter("g_v").value == before
     ex.spin_until_idle()
     errors = [s for s in seen if s.name == "host" and int(s.level) == 2]
-    assert errors and "g_v" in errors[-1].message and "above 200" in errors[-1].message
+    assert [e.message for e in errors[-2:]] == [
+        "/sequencer: g_v not set: g_v above 200 N·m·s/rad",
+        "/servo_board: velocity_gain not set: not sent: the sequencer refused g_v",
+    ]
+    assert errors[-2].values[0].key == "g_v"
     # the host schema itself refuses bad values synchronously, naming the parameter
     bad = host.set_parameters([Parameter("nominal_twist_multiple", value=9)])[0]
     assert not bad.successful and "nominal_twist_multiple" in bad.reason
@@ -121,10 +133,11 @@ def test_board_rejection_is_reported() -> None:
 
 
 def test_absent_board_reported() -> None:
-    ctx, _ex, n = graph(FakeSequencer)  # no servo board
+    ctx, ex, n = graph(FakeSequencer)  # no servo board
     host = n["host"]
 
     host.set_parameters([Parameter("controller", value="accommodation")])
+    settle(ex, lambda: any(p.board == "/servo_board" for p in host.pushes))
     servo_push = [p for p in host.pushes if p.board == "/servo_board"]
     assert servo_push and servo_push[0].successful is False
     assert "not available" in servo_push[0].reason

@@ -1,0 +1,116 @@
+"""Recorder as its own process on the dds backend: the same bag content as in-process."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from fg_nodes.bag import BagReader
+from fg_nodes.bag.metadata import load_metadata
+from fg_nodes.boards.recorder import Recorder
+from fg_nodes.examples.toy_lockstep import ToyController, ToyPlant
+from fg_nodes.runtime import DurabilityPolicy, SingleThreadedExecutor
+from fg_nodes.runtime.context import create_context
+
+pytestmark = pytest.mark.dds
+
+TOY = ["/toy/force", "/toy/state"]
+TICKS = 300
+
+
+def toy_messages(bag: Path) -> list[tuple[str, int, bytes]]:
+    return [(m.topic, m.log_time_ns, m.data) for m in BagReader(bag) if m.topic in TOY]
+
+
+def record_inproc(bag: Path) -> None:
+    ctx = create_context([])
+    nodes = [
+        Recorder(context=ctx, cli_args=["--ros-args", "-p", f"bag_path:={bag}"]),
+        ToyPlant(context=ctx, cli_args=["--ros-args", "-p", f"ticks:={TICKS}"]),
+        ToyController(context=ctx),
+    ]
+    ex = SingleThreadedExecutor(context=ctx)
+    for n in nodes:
+        ex.add_node(n)
+    ex.spin_until_idle()
+    ctx.shutdown()
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
+def test_dds_recorder_process_matches_inproc(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    pytest.importorskip("cyclonedds")
+    domain = 1 + (os.getpid() * 13 + 101) % 232
+    monkeypatch.setenv("ROS_DOMAIN_ID", str(domain))
+    monkeypatch.delenv("ROS_AUTOMATIC_DISCOVERY_RANGE", raising=False)
+    record_inproc(tmp_path / "inproc")
+
+    bag = tmp_path / "dds"
+    env = {**os.environ, "FG_BACKEND": "dds", "PYTHONUNBUFFERED": "1"}
+    args = ["-p", f"bag_path:={bag}", "-p", "topics:=[/toy/state, /toy/force]"]
+    # write and flush at every tick, so metadata.yaml shows how far the recorder got
+    args += ["-p", "reorder_window:=0.0", "-p", "flush_period:=0.001"]
+    rec = subprocess.Popen(
+        [sys.executable, "-m", "fg_nodes", "run", "recorder", "--ros-args", *args],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+    try:
+        deadline = time.monotonic() + 20.0
+        while not (bag / "metadata.yaml").exists():
+            assert rec.poll() is None and time.monotonic() < deadline, "recorder did not start"
+            time.sleep(0.05)
+        ctx = create_context([], backend="dds")
+        plant = ToyPlant(context=ctx, cli_args=["--ros-args", "-p", f"ticks:={TICKS}"])
+        ctrl = ToyController(context=ctx)
+        ex = SingleThreadedExecutor(context=ctx)
+        ex.add_node(plant)
+        ex.add_node(ctrl)
+        # start ticking once the recorder's readers are matched (controller + recorder)
+        matched = ctx.wait_for_graph(  # type: ignore[attr-defined]
+            lambda: (
+                plant.count_subscribers("/toy/state") >= 2
+                and ctrl.count_subscribers("/toy/force") >= 2
+            ),
+            20.0,
+        )
+        assert matched, "the recorder did not subscribe to the toy topics"
+        assert ex.spin_until(lambda: plant.done, 30.0)
+        offered = plant.get_publishers_info_by_topic("/toy/state")[0].qos_profile
+        # caught up: the last tick stays buffered until a later stamp or the close, and
+        # a flush follows the first message of each new log time
+        want = TICKS + 1 + TICKS // 5 + 1
+        assert ex.spin_until(lambda: _count(bag) >= want - 5, 20.0)
+        ex.spin_until(lambda: False, 1.0)  # the controller's last tick, and its delivery
+        rec.send_signal(signal.SIGINT)
+        assert rec.wait(20) == 0
+        ctx.shutdown()
+    finally:
+        if rec.poll() is None:
+            rec.kill()
+            rec.wait(5)
+    assert not BagReader(bag).info().recovered
+    got, ref = toy_messages(bag), toy_messages(tmp_path / "inproc")
+    if offered.durability != DurabilityPolicy.TRANSIENT_LOCAL and got != ref:
+        # the dds backend reports the lock-step writers as volatile, so the recorder
+        # subscribes volatile and may miss what was published before its readers matched
+        late = [m for m in ref if m[1] >= 10_000_000]
+        assert set(got) <= set(ref) and got[-len(late) :] == late
+        pytest.xfail("dds endpoint info reports a transient-local writer as volatile")
+    assert got == ref
+
+
+def _count(bag: Path) -> int:
+    try:
+        return load_metadata(bag).message_count
+    except Exception:  # metadata.yaml being rewritten: read it again later
+        return 0
