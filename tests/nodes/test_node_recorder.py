@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+import time
 from pathlib import Path
 from typing import Any
 
@@ -221,3 +222,32 @@ def test_default_bag_path_and_log_time_rules() -> None:
     assert message_log_time_ns(Clock(clock=time_msg(42))) == 42
     assert message_log_time_ns(MotorTorques(stamp_ns=7, tau=(0.0, 0.0, 0.0)).to_msg()) == 7
     assert message_log_time_ns(String(data="x")) is None
+
+
+def test_time_base_receive_and_unstamped_fallback(tmp_path: Path) -> None:
+    for base in ("stamp", "receive"):
+        ctx = create_context([])
+        rec = Recorder(
+            context=ctx,
+            cli_args=[
+                "--ros-args",
+                "-p",
+                f"bag_path:={tmp_path / base}",
+                "-p",
+                f"time_base:={base}",
+            ],
+        )
+        talker = Talker(context=ctx, cli_args=["--ros-args", "-p", "period:=0.002"])
+        ex = SingleThreadedExecutor(context=ctx)
+        ex.add_node(rec)
+        ex.add_node(talker)
+        t0 = time.time_ns()
+        assert ex.spin_until(lambda r=rec: r.topics.get("/chatter") is not None, 5.0)
+        assert ex.spin_until(lambda r=rec: r.topics["/chatter"].received >= 5, 5.0)
+        ctx.shutdown()
+        times = [t for topic, _ty, t, _d in BagReader(tmp_path / base) if topic == "/chatter"]
+        assert len(times) >= 5 and times == sorted(times)
+        if base == "stamp":  # no stamps and no sim time: the newest stamp seen, here none
+            assert set(times) == {0}
+        else:  # the node clock (wall time without use_sim_time) when received
+            assert t0 <= times[0] <= times[-1] <= time.time_ns()
