@@ -295,10 +295,25 @@ def _dds_qos(qos: QoSProfile, user_data: bytes | None = None) -> Any:
         pols.append(Policy.Durability.TransientLocal)
     elif qos.durability in (DurabilityPolicy.VOLATILE, DurabilityPolicy.BEST_AVAILABLE):
         pols.append(Policy.Durability.Volatile)
+    history: Any = None
     if qos.history == HistoryPolicy.KEEP_ALL:
-        pols.append(Policy.History.KeepAll)
+        history = Policy.History.KeepAll
     elif qos.history == HistoryPolicy.KEEP_LAST:
-        pols.append(Policy.History.KeepLast(int(qos.depth)))
+        history = Policy.History.KeepLast(int(qos.depth))
+    if history is not None:
+        pols.append(history)
+    if qos.durability == DurabilityPolicy.TRANSIENT_LOCAL:
+        # what a late joiner gets is the durability service's history (Cyclone's default:
+        # the last sample only); rmw_cyclonedds sets it to the endpoint's history, so do we
+        pols.append(
+            Policy.DurabilityService(
+                cleanup_delay=0,
+                history=history if history is not None else Policy.History.KeepLast(1),
+                max_samples=-1,
+                max_instances=-1,
+                max_samples_per_instance=-1,
+            )
+        )
     if qos.deadline_ns < INFINITE_NS:
         pols.append(Policy.Deadline(int(qos.deadline_ns)))
     if qos.lifespan_ns < INFINITE_NS:

@@ -463,6 +463,18 @@ def test_toy_lockstep_across_processes_equals_inproc(
     for k, ((t, x, v), (xr, vr)) in enumerate(zip(trace, ref, strict=True)):
         assert t == k * 1_000_000
         assert struct.pack("<dd", x, v) == struct.pack("<dd", xr, vr), f"tick {k}"
+    # a subscriber joining after the run still gets every state (transient local, depth 1000)
+    late: list[tuple[int, float, float]] = []
+    node.create_subscription(
+        JointState,
+        "/toy/state",
+        lambda m: late.append(
+            (m.header.stamp.sec * 10**9 + m.header.stamp.nanosec, m.position[0], m.velocity[0])
+        ),
+        qos_profile_lockstep,
+    )
+    assert spin_until(ctx, [node], lambda: len(late) >= ticks + 1, 10), len(late)
+    assert late == trace
 
 
 def test_killed_process_leaves_the_graph(
@@ -610,3 +622,34 @@ def test_alignment_graph_on_dds_records_what_inproc_records(
             assert len(got[t]) == len(ref[t])
             continue
         assert got[t] == ref[t], t
+
+
+def test_late_joiner_gets_the_whole_transient_local_history(domain: int) -> None:
+    """Cyclone keeps only the durability service's history for late joiners: it must be depth."""
+    c1 = create_context([], backend="dds")
+    c2 = create_context([], backend="dds")
+    try:
+        pub = Node("early", context=c1).create_publisher(String, "/hist", qos_profile_lockstep)
+        for i in range(50):
+            pub.publish(String(data=str(i)))
+        node = Node("late", context=c2)
+        got: list[str] = []
+        node.create_subscription(
+            String, "/hist", lambda m: got.append(m.data), qos_profile_lockstep
+        )
+        assert spin_until(c2, [node], lambda: len(got) >= 50, 5), got
+        assert got == [str(i) for i in range(50)]
+        # keep last 1 (latched): only the newest
+        one = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        pub1 = Node("early1", context=c1).create_publisher(String, "/hist1", one)
+        for i in range(5):
+            pub1.publish(String(data=str(i)))
+        got1: list[str] = []
+        node.create_subscription(String, "/hist1", lambda m: got1.append(m.data), one)
+        assert spin_until(c2, [node], lambda: bool(got1), 5)
+        time.sleep(0.1)
+        spin_until(c2, [node], lambda: False, 0.1)
+        assert got1 == ["4"]
+    finally:
+        c1.shutdown()
+        c2.shutdown()
