@@ -48,6 +48,7 @@ periodic flush (``fg bag reindex`` repairs the bag).
 
 from __future__ import annotations
 
+import contextlib
 import heapq
 import signal
 import time
@@ -141,6 +142,7 @@ class TopicState:
     kept: int = 0
     written: int = 0
     in_bag: bool = False
+    failed: bool = False
 
 
 @dataclass
@@ -152,6 +154,7 @@ class RecorderStats:
     decimated: int = 0
     serialize_errors: int = 0
     late: int = 0
+    write_errors: int = 0
     skipped_topics: dict[str, str] = field(default_factory=dict)
 
 
@@ -323,14 +326,21 @@ class Recorder(Node):
         while buf and (upto_ns is None or buf[0][0] < upto_ns):
             t, topic, data = heapq.heappop(buf)
             state = self.topics[topic]
+            if state.failed:
+                continue
             if not state.in_bag:
-                w.add_topic(
-                    topic,
-                    state.type_name,
-                    fg_msgs_py.msgdef(state.type_name),
-                    qos=state.qos,  # type: ignore[arg-type]
-                    type_hash=fg_msgs_py.type_hash(state.type_name),
-                )
+                try:
+                    w.add_topic(
+                        topic,
+                        state.type_name,
+                        fg_msgs_py.msgdef(state.type_name),
+                        qos=state.qos,  # type: ignore[arg-type]
+                        type_hash=fg_msgs_py.type_hash(state.type_name),
+                    )
+                except (BagError, fg_msgs_py.UnknownTypeError, ValueError) as exc:
+                    state.failed = True
+                    self._skip(topic, f"cannot be added to the bag: {exc}")
+                    continue
                 state.in_bag = True
             if t < self._last_written_ns:
                 self.stats.late += 1
@@ -340,7 +350,15 @@ class Recorder(Node):
                         " was written; written at that time (raise reorder_window)"
                     )
                 t = self._last_written_ns
-            w.write(topic, data, t)
+            try:
+                w.write(topic, data, t)
+            except (BagError, OSError) as exc:
+                self.stats.write_errors += 1
+                self.get_logger().error(f"cannot write to {self.bag_path}: {exc}; recording stops")
+                self._writer, self._buffer = None, []
+                with contextlib.suppress(BagError, OSError):
+                    w.close()
+                return
             self._last_written_ns = t
             state.written += 1
             self.stats.written += 1

@@ -251,3 +251,29 @@ def test_time_base_receive_and_unstamped_fallback(tmp_path: Path) -> None:
             assert set(times) == {0}
         else:  # the node clock (wall time without use_sim_time) when received
             assert t0 <= times[0] <= times[-1] <= time.time_ns()
+
+
+def test_write_failure_stops_recording_and_keeps_the_bag(tmp_path: Path) -> None:
+    ctx, ex, rec, _plant = toy_graph(
+        tmp_path / "full", ticks=100, rec_args=("-p", "reorder_window:=0.0")
+    )
+    ex.spin_until_idle()
+    writer = rec._writer
+    assert writer is not None
+    written = rec.stats.written
+    assert written > 100
+
+    def disk_full(*_a: object, **_k: object) -> None:
+        raise OSError(28, "No space left on device")
+
+    writer.write = disk_full  # type: ignore[method-assign]
+    pub = ctx.nodes[0].create_publisher(JointState, "/toy/state", qos_profile_lockstep)
+    for k in (101, 102):
+        msg = JointState(name=["x"], position=[0.0], velocity=[0.0])
+        msg.header.stamp = time_msg(k * 1_000_000)
+        pub.publish(msg)
+    ex.spin_until_idle()
+    assert rec.stats.write_errors == 1 and not rec.is_open
+    ctx.shutdown()
+    info = BagReader(tmp_path / "full").info()  # closed cleanly with what was written
+    assert info.message_count == written and not info.recovered
