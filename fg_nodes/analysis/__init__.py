@@ -4,8 +4,9 @@
   sequencer status from its bag (:mod:`fg_nodes.analysis.series`);
 - :func:`compute_metrics` gives first contact, convergence, final forces, peak
   force, outcome and chatter indicators (:mod:`fg_nodes.analysis.metrics`);
-- :func:`write_figures` / :func:`write_report` write thesis-style PNG figures and a
-  Markdown/CSV summary; :class:`BagPlayer` republishes a bag (``fg bag play``).
+- :func:`write_figures` / :func:`write_report` / :func:`write_comparison` write
+  thesis-style PNG figures and a Markdown/CSV summary (one run, or several side
+  by side); :class:`BagPlayer` republishes a bag (``fg bag play``).
 """
 
 from fg_nodes.analysis.metrics import (
@@ -29,6 +30,7 @@ __all__ = [
     "load_run",
     "metrics_csv",
     "metrics_markdown",
+    "write_comparison",
     "write_figures",
     "write_report",
 ]
@@ -40,7 +42,7 @@ def __getattr__(name: str) -> object:
         from fg_nodes.analysis.figures import write_figures
 
         return write_figures
-    if name in ("write_report", "Report"):
+    if name in ("write_report", "write_comparison", "Report"):
         from fg_nodes.analysis import report
 
         return getattr(report, name)

@@ -13,7 +13,7 @@ from fg_nodes.analysis.metrics import (
     metrics_csv,
     metrics_markdown,
 )
-from fg_nodes.analysis.series import load_run
+from fg_nodes.analysis.series import AnalysisError, load_run
 
 
 @dataclass(frozen=True)
@@ -47,3 +47,35 @@ def write_report(
     (out / "summary.csv").write_text(metrics_csv(rows))
     figures = write_figures(data, metrics, out)
     return Report(metrics, md, (out / "summary.md", out / "summary.csv", *figures))
+
+
+def write_comparison(
+    bags: list[Path | str],
+    out_dir: Path | str,
+    *,
+    settings: MetricSettings | None = None,
+    recover: bool = False,
+) -> Report:
+    """Analyse several runs: each run's figures in ``out_dir/<bag name>/``, one summary table.
+
+    The table (``summary.md``, ``summary.csv`` in ``out_dir``) has one column
+    (Markdown) or line (CSV) per run, e.g. NAC against accommodation. The
+    returned :attr:`Report.metrics` is the first run's.
+    """
+    if not bags:
+        raise AnalysisError("no bag to report on")
+    names = [Path(b).name for b in bags]
+    if len(set(names)) != len(names):
+        raise AnalysisError(f"bag names must differ to share one table: {', '.join(names)}")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    rows: dict[str, RunMetrics] = {}
+    files: list[Path] = []
+    for bag, name in zip(bags, names, strict=True):
+        data = load_run(bag, recover=recover)
+        rows[name] = compute_metrics(data, settings)
+        files += write_figures(data, rows[name], out / name)
+    md = "# Runs " + ", ".join(names) + "\n\n" + metrics_markdown(rows)
+    (out / "summary.md").write_text(md)
+    (out / "summary.csv").write_text(metrics_csv(rows))
+    return Report(rows[names[0]], md, (out / "summary.md", out / "summary.csv", *files))

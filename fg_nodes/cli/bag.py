@@ -7,8 +7,9 @@
 - ``fg bag play <bag> [--rate R] [--topics T ...] [--backend B]`` republishes a bag's
   messages on their topics in log-time order, publishing ``/clock`` from the
   bag's time (``--rate 0``: as fast as possible).
-- ``fg bag report <bag> [--out DIR]`` prints a run's metrics and writes
-  ``summary.md``, ``summary.csv`` and PNG figures (default ``<bag>/report``).
+- ``fg bag report <bag> [<bag> ...] [--out DIR]`` prints the runs' metrics and
+  writes ``summary.md``, ``summary.csv`` (one column/line per run) and PNG
+  figures (default ``<bag>/report``; for several bags ``./report/<bag name>/``).
 """
 
 from __future__ import annotations
@@ -130,12 +131,16 @@ def _cmd_play(args: argparse.Namespace) -> int:
 
 def _cmd_report(args: argparse.Namespace) -> int:
     from fg_nodes.analysis.metrics import MetricSettings
-    from fg_nodes.analysis.report import write_report
+    from fg_nodes.analysis.report import write_comparison, write_report
 
     settings = MetricSettings(
         contact_threshold=args.contact_threshold, final_window=args.final_window
     )
-    rep = write_report(args.bag, args.out, settings=settings, recover=args.recover)
+    if len(args.bags) == 1:
+        rep = write_report(args.bags[0], args.out, settings=settings, recover=args.recover)
+    else:
+        out = args.out if args.out is not None else Path("report")
+        rep = write_comparison(args.bags, out, settings=settings, recover=args.recover)
     print(rep.markdown)
     for f in rep.files:
         print(f"wrote {f}")
@@ -197,8 +202,13 @@ def build_parser() -> argparse.ArgumentParser:
             "outcome, chatter; write a Markdown/CSV summary and thesis-style figures."
         ),
     )
-    rep.add_argument("bag", help="bag directory")
-    rep.add_argument("--out", type=Path, default=None, help="output directory (<bag>/report)")
+    rep.add_argument("bags", nargs="+", metavar="bag", help="bag directory (several: compared)")
+    rep.add_argument(
+        "--out",
+        type=Path,
+        default=None,
+        help="output directory (default <bag>/report; ./report for several bags)",
+    )
     rep.add_argument("--recover", action="store_true", help="read a truncated bag")
     rep.add_argument(
         "--contact-threshold", type=float, default=0.5, help="contact force threshold [N]"

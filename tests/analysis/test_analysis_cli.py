@@ -124,3 +124,22 @@ def test_play_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> N
 
 def test_qos_round_trip() -> None:
     assert qos_from_bag(qos_profile_lockstep.to_bag_dict()) == qos_profile_lockstep
+
+
+def test_report_compares_runs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    write_run(tmp_path / "calm", duration=1.6)
+    write_run(tmp_path / "chatter", duration=1.6, chatter_cycles=5)
+    out = tmp_path / "cmp"
+    assert (
+        bag_main(["report", str(tmp_path / "calm"), str(tmp_path / "chatter"), "--out", str(out)])
+        == 0
+    )
+    text = capsys.readouterr().out
+    assert "| metric | unit | calm | chatter |" in text
+    assert "| chattering |  | no | yes |" in text and "| contact_losses |  | 0 | 5 |" in text
+    lines = (out / "summary.csv").read_text().splitlines()
+    assert [line.split(",")[0] for line in lines] == ["run", "calm", "chatter"]
+    for run in ("calm", "chatter"):
+        assert (out / run / "endpoint_forces.png").stat().st_size > 10_000
+    assert bag_main(["report", str(tmp_path / "calm"), str(tmp_path / "calm")]) == 1
+    assert "must differ" in capsys.readouterr().err
