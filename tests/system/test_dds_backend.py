@@ -653,3 +653,51 @@ def test_late_joiner_gets_the_whole_transient_local_history(domain: int) -> None
     finally:
         c1.shutdown()
         c2.shutdown()
+
+
+def test_alignment_graph_in_six_processes_records_what_inproc_records(
+    domain: int, ctx: dds.DdsContext, procs: list[Proc], tmp_path: Path
+) -> None:
+    """One process per board (as on the VME rack): the recorded lock-step data equal inproc's."""
+    from collections import defaultdict
+
+    from fg_msgs_py.rosgraph_msgs.msg import Clock
+    from fg_nodes.bag import BagReader
+    from fg_nodes.experiment import run_alignment
+    from fg_nodes.graphs import alignment
+
+    bag = tmp_path / "dds"
+    graph = alignment({"controller": "nac", "bag_path": str(bag), "max_time": "0.3"})
+    node = Node("watch", context=ctx, start_parameter_services=False)
+    clock: list[int] = []
+    node.create_subscription(Clock, "/clock", lambda m: clock.append(m.clock.sec), 1000)
+    for spec in graph.nodes:
+        args = ["run", spec.executable, "--backend", "dds", "--ros-args"]
+        for p in spec.parameters:
+            if isinstance(p, Path):
+                args += ["--params-file", str(p)]
+            else:
+                for k, v in p.items():
+                    args += ["-p", f"{k}:={v}"]
+        procs.append(Proc(*args))
+    assert spin_until(ctx, [node], lambda: len(clock) >= 301, 40), len(clock)
+    time.sleep(0.5)
+    for p in reversed(procs):  # the recorder first: it closes the bag on shutdown
+        p.stop()
+
+    def topics(path: Path) -> dict[str, list[tuple[int, bytes]]]:
+        out: dict[str, list[tuple[int, bytes]]] = defaultdict(list)
+        for m in BagReader(path):
+            out[m[0]].append((m[2], bytes(m[3])))
+        return out
+
+    got = topics(bag)
+    ref = topics(run_alignment("nac", bag_path=tmp_path / "inproc", stop_after_s=0.3).bag_path)
+    assert sorted(got) == sorted(ref)
+    for t in ref:
+        if t == "/parameter_events":  # depends on which nodes were up when the recorder joined
+            continue
+        if t == "/robot_description":  # latched: logged when the recorder received it
+            assert [b for _, b in got[t]] == [b for _, b in ref[t]]
+            continue
+        assert got[t] == ref[t], t
