@@ -100,12 +100,9 @@ def test_dds_recorder_process_matches_inproc(
             rec.wait(5)
     assert not BagReader(bag).info().recovered
     got, ref = toy_messages(bag), toy_messages(tmp_path / "inproc")
-    if offered.durability != DurabilityPolicy.TRANSIENT_LOCAL and got != ref:
-        # the dds backend reports the lock-step writers as volatile, so the recorder
-        # subscribes volatile and may miss what was published before its readers matched
-        late = [m for m in ref if m[1] >= 10_000_000]
-        assert set(got) <= set(ref) and got[-len(late) :] == late
-        pytest.xfail("dds endpoint info reports a transient-local writer as volatile")
+    # the lock-step writers are offered transient local, so the recorder gets tick 0
+    # even though it matched after the plant published it
+    assert offered.durability == DurabilityPolicy.TRANSIENT_LOCAL
     assert got == ref
 
 
