@@ -233,7 +233,7 @@ def test_wire_names_user_data_and_payload_bytes(ctx: dds.DdsContext) -> None:
     pub.publish(msg)  # transient local: a late reader still gets it
 
     bare = DomainParticipant(ctx.domain_id)
-    tp = Topic(bare, "rt/joints", dds.idl_type(JointState))
+    tp: Any = Topic(bare, "rt/joints", dds.idl_type(JointState))
     qos = Qos(
         Policy.Reliability.Reliable(0),
         Policy.Durability.TransientLocal,
@@ -254,6 +254,7 @@ def test_wire_names_user_data_and_payload_bytes(ctx: dds.DdsContext) -> None:
     pubs = [p for p in reader.get_matched_publications() if p is not None]
     assert len(pubs) == 1
     ep = reader.get_matched_publication_data(pubs[0])
+    assert ep is not None
     assert ep.topic_name == "rt/joints"
     assert ep.type_name == "sensor_msgs::msg::dds_::JointState_"
     ud = ep.qos[Policy.Userdata].data
@@ -290,7 +291,7 @@ def test_reader_of_bare_idlstruct_writer(ctx: dds.DdsContext) -> None:
     node.create_subscription(String, "/bare", lambda m: heard.append(m.data), 10)
     bare = DomainParticipant(ctx.domain_id)
     mirror = dds.idl_type(String)
-    w = DataWriter(
+    w: Any = DataWriter(
         bare,
         Topic(bare, "rt/bare", mirror),
         qos=Qos(Policy.DataRepresentation(use_cdrv0_representation=True)),
@@ -415,7 +416,8 @@ def _load_lockstep_reference() -> Callable[..., list[tuple[float, float]]]:
     assert spec is not None and spec.loader is not None
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
-    return mod.reference  # type: ignore[no-any-return]
+    ref: Callable[..., list[tuple[float, float]]] = mod.reference
+    return ref
 
 
 def test_toy_lockstep_across_processes_equals_inproc(
@@ -673,12 +675,11 @@ def test_alignment_graph_in_six_processes_records_what_inproc_records(
     node.create_subscription(Clock, "/clock", lambda m: clock.append(m.clock.sec), 1000)
     for spec in graph.nodes:
         args = ["run", spec.executable, "--backend", "dds", "--ros-args"]
-        for p in spec.parameters:
-            if isinstance(p, Path):
-                args += ["--params-file", str(p)]
+        for item in spec.parameters:
+            if isinstance(item, dict):
+                args += [a for k, v in item.items() for a in ("-p", f"{k}:={v}")]
             else:
-                for k, v in p.items():
-                    args += ["-p", f"{k}:={v}"]
+                args += ["--params-file", str(item)]
         procs.append(Proc(*args))
     assert spin_until(ctx, [node], lambda: len(clock) >= 301, 40), len(clock)
     time.sleep(0.5)
