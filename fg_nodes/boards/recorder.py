@@ -40,6 +40,9 @@ time and counted in ``late``.
 
 Failures. A message that cannot be serialized (a field of the wrong type) is
 logged and counted in ``serialize_errors``; the rest of the bag is unaffected.
+A write that fails (disk full) stops the recording and closes the bag on what
+was written. Each of these, late messages and topics that cannot be recorded
+are also reported on ``/diagnostics`` (status ``recorder``, on change).
 The bag is closed cleanly by :meth:`Recorder.destroy_node`, which context
 shutdown calls; :func:`main` also turns SIGINT and SIGTERM into a clean
 shutdown. A SIGKILL loses at most what came after the bag layer's last
@@ -60,6 +63,7 @@ from typing import Any
 import fg_msgs_py
 from fg_msgs_py.views import ViewError, decode_view
 from fg_nodes.bag import BagError, BagWriter
+from fg_nodes.boards._common import ERROR, WARN, Diagnostics
 from fg_nodes.runtime import (
     Clock,
     ClockType,
@@ -177,6 +181,7 @@ class Recorder(Node):
         if not p["bag_path"]:
             path.parent.mkdir(parents=True, exist_ok=True)
         self.stats = RecorderStats()
+        self.diagnostics = Diagnostics(self)
         self.topics: dict[str, TopicState] = {}
         self._buffer: list[tuple[int, str, bytes]] = []
         self._max_seen_ns = -1
@@ -270,6 +275,7 @@ class Recorder(Node):
     def _skip(self, topic: str, reason: str) -> None:
         self.stats.skipped_topics[topic] = reason
         self.get_logger().warning(f"not recording {topic}: {reason}")
+        self.diagnostics.report(WARN, f"not recording {topic}: {reason}", self._last_written_ns)
 
     # -- messages ---------------------------------------------------------------------------
     def _on_message(self, state: TopicState, msg: Any) -> None:
@@ -294,6 +300,13 @@ class Recorder(Node):
         except _SERIALIZE_ERRORS as exc:
             self.stats.serialize_errors += 1
             self.get_logger().error(f"cannot serialize a message on {state.name}: {exc}")
+            self.diagnostics.report(
+                WARN,
+                f"unserializable messages on {state.name} left out",
+                self._last_written_ns,
+                count=self.stats.serialize_errors,
+                error=str(exc),
+            )
             return
         t: int | None = None
         if self._stamp_base:
@@ -349,12 +362,19 @@ class Recorder(Node):
                         f"{topic}: a message stamped {t} ns came after {self._last_written_ns} ns"
                         " was written; written at that time (raise reorder_window)"
                     )
+                    self.diagnostics.report(
+                        WARN,
+                        f"messages later than reorder_window (first on {topic})",
+                        self._last_written_ns,
+                    )
                 t = self._last_written_ns
             try:
                 w.write(topic, data, t)
             except (BagError, OSError) as exc:
                 self.stats.write_errors += 1
-                self.get_logger().error(f"cannot write to {self.bag_path}: {exc}; recording stops")
+                text = f"cannot write to {self.bag_path}: {exc}; recording stopped"
+                self.get_logger().error(text)
+                self.diagnostics.report(ERROR, text, self._last_written_ns)
                 self._writer, self._buffer = None, []
                 with contextlib.suppress(BagError, OSError):
                     w.close()

@@ -104,7 +104,8 @@ def test_every_topic_by_default(tmp_path: Path) -> None:
     rec = record_toy(tmp_path / "all")
     names = {t.name for t in BagReader(tmp_path / "all").info().topics}
     assert set(TOY) <= names and "/parameter_events" in names
-    assert set(rec.topics) == names
+    # subscribed to every topic; its own /diagnostics stays empty when all goes well
+    assert set(rec.topics) == names | {"/diagnostics"}
 
 
 def test_decimation_keeps_every_nth(tmp_path: Path) -> None:
@@ -184,6 +185,11 @@ def test_unserializable_message_counted_rest_unaffected(tmp_path: Path) -> None:
     assert rec.stats.serialize_errors == 1
     times = [t for topic, _ty, t, _d in BagReader(tmp_path / "e") if topic == "/probe"]
     assert times == [0, 1_000_000, 2_000_000, 4_000_000]
+    assert rec.diagnostics.history == [(1, "unserializable messages on /probe left out")]
+    # the recorder's own report is in the bag too
+    diag = [d for topic, _ty, _t, d in BagReader(tmp_path / "e") if topic == "/diagnostics"]
+    status = fg_msgs_py.deserialize(diag[0], "diagnostic_msgs/msg/DiagnosticArray").status[0]
+    assert status.name == "recorder" and "/probe" in status.message
 
 
 def test_refuses_existing_bag_path(tmp_path: Path) -> None:
