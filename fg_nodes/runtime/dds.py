@@ -38,6 +38,7 @@ from typing import TYPE_CHECKING, Any
 
 import fg_msgs_py
 from fg_nodes.runtime.context import Context, register_backend
+from fg_nodes.runtime.logging import RcutilsLogger
 from fg_nodes.runtime.qos import (
     INFINITE_NS,
     DurabilityPolicy,
@@ -66,6 +67,7 @@ PARTICIPANT_LEASE_S = 3.0
 #: Longest wait (s) of a server for the requesting client's reply reader before it replies.
 REPLY_MATCH_WAIT_S = 0.5
 
+_log = RcutilsLogger("fg_nodes.dds")
 _TAKE_MASK = 0xFFFFFFFF  # any sample, view and instance state
 _TAKE_BATCH = 256
 _ALIVE = 16  # InstanceState.Alive
@@ -543,6 +545,7 @@ class _Reader:
         from cyclonedds.sub import DataReader
 
         self._on_payload = on_payload
+        self.topic = topic
         self._lock = threading.Lock()
         self.alive = True
         tp = ctx._topic(topic, msg_cls, service=service)
@@ -574,8 +577,12 @@ class _Reader:
                 if isinstance(ret, int) or not ret:
                     return
                 for data, info in ret:
-                    if info.valid_data:  # a leaving writer yields a sample without data
+                    if not info.valid_data:  # a leaving writer yields a sample without data
+                        continue
+                    try:
                         self._on_payload(unpad_payload(data), info)
+                    except Exception as exc:  # never let one sample kill the listener
+                        _log.error(f"dropping a sample on {self.topic}: {exc!r}")
                 if len(ret) < _TAKE_BATCH:
                     return
 
