@@ -76,6 +76,7 @@ from fg_nodes.runtime import (
     stamp_ns,
 )
 from fg_nodes.runtime.entry import run_node
+from fg_nodes.runtime.qos import bag_qos_dict
 from fg_nodes.runtime.schema import board_schema, declare_schema
 
 _SERIALIZE_ERRORS = (
@@ -263,7 +264,7 @@ class Recorder(Node):
                 self._skip(topic, f"type {types[0]} is unknown: {exc}")
                 continue
             offered = [i.qos_profile for i in infos]
-            state = TopicState(topic, type_name, [q.to_bag_dict() for q in offered])
+            state = TopicState(topic, type_name, [bag_qos_dict(q) for q in offered])
             self.topics[topic] = state
             state.subscription = self.create_subscription(
                 cls, topic, lambda m, s=state: self._on_message(s, m), subscription_qos(offered)

@@ -136,6 +136,34 @@ _LIV_NAMES = {
 }
 
 
+def bag_qos_dict(profile: Any) -> dict[str, Any]:
+    """rosbag2's metadata form of a QoS profile: ours, or an ``rclpy.qos.QoSProfile``.
+
+    rclpy's profile has the same policy names, with durations as
+    ``rclpy.duration.Duration`` (``.nanoseconds``) and policies as enums whose
+    values are rmw's, which are the values of the enums here.
+    """
+    if isinstance(profile, QoSProfile):
+        return profile.to_bag_dict()
+
+    def ns(d: Any) -> int:
+        value = int(getattr(d, "nanoseconds", 0))
+        return INFINITE_NS if value <= 0 or value >= INFINITE_NS else value
+
+    ours = QoSProfile(
+        history=HistoryPolicy(int(profile.history)),
+        depth=max(1, int(profile.depth)),
+        reliability=ReliabilityPolicy(int(profile.reliability)),
+        durability=DurabilityPolicy(int(profile.durability)),
+        deadline_ns=ns(profile.deadline),
+        lifespan_ns=ns(profile.lifespan),
+        liveliness=LivelinessPolicy(int(profile.liveliness)),
+        liveliness_lease_duration_ns=ns(profile.liveliness_lease_duration),
+        avoid_ros_namespace_conventions=bool(profile.avoid_ros_namespace_conventions),
+    )
+    return ours.to_bag_dict()
+
+
 def as_profile(qos: QoSProfile | int) -> QoSProfile:
     """Accept rclpy's shorthand: an int is a KEEP_LAST depth with default policies."""
     if isinstance(qos, QoSProfile):

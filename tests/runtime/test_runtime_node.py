@@ -262,3 +262,29 @@ def test_endpoint_info_reports_qos(ctx: Context) -> None:
     assert info.qos_profile == latched
     assert len(a.get_subscriptions_info_by_topic("/robot_description")) == 1
     assert a.get_publishers_info_by_topic("/nothing") == []
+
+
+def test_bag_qos_dict_accepts_an_rclpy_style_profile() -> None:
+    """Under rclpy the recorder gets rclpy QoSProfiles: durations as Duration, 0 = default."""
+    from types import SimpleNamespace
+
+    from fg_nodes.runtime.qos import bag_qos_dict
+
+    def dur(ns: int) -> SimpleNamespace:
+        return SimpleNamespace(nanoseconds=ns)
+
+    rclpy_like = SimpleNamespace(
+        history=1,
+        depth=1,
+        reliability=1,
+        durability=1,
+        deadline=dur(0),
+        lifespan=dur(0),
+        liveliness=1,
+        liveliness_lease_duration=dur(0),
+        avoid_ros_namespace_conventions=False,
+    )
+    ours = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    assert bag_qos_dict(rclpy_like) == bag_qos_dict(ours) == ours.to_bag_dict()
+    rclpy_like.deadline = dur(5_000_000)
+    assert bag_qos_dict(rclpy_like)["deadline"] == {"sec": 0, "nsec": 5_000_000}
