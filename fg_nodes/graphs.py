@@ -65,7 +65,9 @@ def alignment(
         "plant": {"noise_seed": int(args.get("seed", "0"))},
         "sequencer": {"controller": controller, "nominal_twist_multiple": n},
         "host": {"controller": controller, "nominal_twist_multiple": n},
-        "recorder": {},
+        # /parameter_events carry no tick stamp and the host's pushes land on them at
+        # times set by scheduling; leaving them out keeps two runs' bags identical
+        "recorder": {"exclude": ["/parameter_events"]},
     }
     if "max_time" in args:
         per_node["plant"]["max_ticks"] = _ticks(float(args["max_time"]))
