@@ -596,7 +596,9 @@ class Node:
                 if default is not None
                 else ParameterType.NOT_SET
             )
-        if ptype == ParameterType.NOT_SET and int(desc.type) != 0:
+        if int(desc.type) != 0 and (
+            ptype == ParameterType.NOT_SET or (default == [] and desc.type in _ARRAY_CODES)
+        ):
             ptype = ParameterType(int(desc.type))
         final = default
         if not ignore_override and name in self._overrides:
@@ -611,7 +613,7 @@ class Node:
                 f"Trying to set parameter '{name}' to '{final!r}' of type"
                 f" '{_type_name_of(final)}', expecting type '{TYPE_NAMES[ptype].upper()}'"
             )
-        if final is not None:
+        if final is not None and not (final == [] and ptype in _ARRAY_CODES):
             ftype = ParameterType.from_parameter_value(final)
             ptype = ftype if (desc.dynamic_typing or ptype == ParameterType.NOT_SET) else ptype
         desc.type = int(ptype)
@@ -772,6 +774,8 @@ class Node:
                     successful=False, reason=f"Trying to set a read-only parameter: {p.name}."
                 )
             declared_type = ParameterType(int(desc.type))
+            if p.value == [] and declared_type in _ARRAY_CODES:
+                p = Parameter(p.name, declared_type, [])  # [] fits every array type
             if (
                 not desc.dynamic_typing
                 and declared_type != ParameterType.NOT_SET
@@ -904,6 +908,17 @@ class Node:
     def count_subscribers(self, topic: str) -> int:
         """Subscribers on a topic in the whole graph."""
         return self.context.count_subscribers(self.resolve_topic_name(topic))
+
+
+_ARRAY_CODES = frozenset(
+    {
+        ParameterType.BYTE_ARRAY,
+        ParameterType.BOOL_ARRAY,
+        ParameterType.INTEGER_ARRAY,
+        ParameterType.DOUBLE_ARRAY,
+        ParameterType.STRING_ARRAY,
+    }
+)
 
 
 def _close(v: float, a: float, b: float) -> bool:

@@ -74,7 +74,8 @@ class ParameterType(enum.IntEnum):
         if isinstance(value, list | tuple) or hasattr(value, "tolist"):
             items = list(value.tolist() if hasattr(value, "tolist") else value)
             if not items:
-                raise TypeError("an empty list has no parameter type; declare the type explicitly")
+                # rclpy's reading of []; an empty list also fits any declared array type
+                return cls.BYTE_ARRAY
             if all(isinstance(v, bool) for v in items):
                 return cls.BOOL_ARRAY
             if all(isinstance(v, int) and not isinstance(v, bool) for v in items):
@@ -92,10 +93,12 @@ class ParameterType(enum.IntEnum):
 
     def check(self, value: Any) -> bool:
         """Return True if ``value`` is of this parameter type."""
+        if self in _ARRAY_TYPES and _is_empty_sequence(value):
+            return True
         try:
             return ParameterType.from_parameter_value(value) == self
         except TypeError:
-            return self in _ARRAY_TYPES and _is_empty_sequence(value)
+            return False
 
 
 _ARRAY_TYPES = frozenset(

@@ -288,3 +288,18 @@ def test_bag_qos_dict_accepts_an_rclpy_style_profile() -> None:
     assert bag_qos_dict(rclpy_like) == bag_qos_dict(ours) == ours.to_bag_dict()
     rclpy_like.deadline = dur(5_000_000)
     assert bag_qos_dict(rclpy_like)["deadline"] == {"sec": 0, "nsec": 5_000_000}
+
+
+def test_empty_arrays_take_the_declared_array_type(ctx: Context) -> None:
+    n = Node("rec", context=ctx, cli_args=["--ros-args", "-p", "exclude:=[]", "-p", "gains:=[1.0]"])
+    desc = ParameterDescriptor(type=int(Parameter.Type.STRING_ARRAY))
+    assert n.declare_parameter("topics", [], desc).type_ == Parameter.Type.STRING_ARRAY
+    p = n.declare_parameter("exclude", ["/a"])
+    assert (p.type_, p.value) == (Parameter.Type.STRING_ARRAY, [])
+    n.declare_parameter("gains", [0.0])
+    assert n.set_parameters([Parameter("topics", value=["/x"])])[0].successful
+    r = n.set_parameters([Parameter("topics", value=[])])[0]
+    assert r.successful and n.get_parameter("topics").value == []
+    assert n.get_parameter("topics").type_ == Parameter.Type.STRING_ARRAY
+    assert not n.set_parameters([Parameter("topics", value=[1.0])])[0].successful
+    assert n.get_parameter("gains").value == [1.0]
