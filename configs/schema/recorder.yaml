@@ -2,11 +2,11 @@
 recorder:
   topics:
     type: string_array
-    default: [""]
-    description: topics to record (fully qualified names); empty strings are ignored, so the default [""] records every topic in the graph
+    default: []
+    description: topics to record (fully qualified names); empty (the default) records every topic in the graph; empty strings are ignored
   exclude:
     type: string_array
-    default: [""]
+    default: []
     description: topics never recorded, even when listed in topics (empty strings are ignored)
   decimation:
     type: integer
