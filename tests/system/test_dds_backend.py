@@ -47,8 +47,11 @@ _counter = itertools.count()
 
 
 def unique_domain() -> int:
-    """A domain id in 1..232 unlikely to be used by a concurrent test process."""
-    return 1 + (os.getpid() * 7 + next(_counter) * 31) % 232
+    """A domain id in 1..200 unlikely to be used by a concurrent test process.
+
+    (Above ~200 the unicast ports of the higher participant indices pass 65535.)
+    """
+    return 1 + (os.getpid() * 7 + next(_counter) * 31) % 200
 
 
 @pytest.fixture
@@ -696,7 +699,8 @@ def test_alignment_graph_in_six_processes_records_what_inproc_records(
     ref = topics(run_alignment("nac", bag_path=tmp_path / "inproc", stop_after_s=0.3).bag_path)
     assert sorted(got) == sorted(ref)
     for t in ref:
-        if t == "/parameter_events":  # depends on which nodes were up when the recorder joined
+        # events, not ticks: what they say (and when) depends on the order the processes came up
+        if t in ("/parameter_events", "/diagnostics"):
             continue
         if t == "/robot_description":  # latched: logged when the recorder received it
             assert [b for _, b in got[t]] == [b for _, b in ref[t]]
