@@ -1132,6 +1132,58 @@ class DdsContext(Context):
             )
         return out
 
+    def _names_and_types_by_node(
+        self, node_name: str, node_namespace: str, *, publishers: bool, prefix: str, suffix: str
+    ) -> list[tuple[str, list[str]]]:
+        eps = self._endpoints(publishers=publishers)
+        with self._graph.lock:
+            owners = self._endpoint_nodes()
+        out: dict[str, set[str]] = {}
+        for ep in eps:
+            if owners.get(ep.key.bytes) != (node_name, node_namespace):
+                continue
+            n: str = ep.topic_name
+            if not (n.startswith(prefix + "/") and n.endswith(suffix)):
+                continue
+            t = ros_type_from_dds(ep.type_name)
+            for part in ("_Request", "_Response"):
+                if suffix and t.endswith(part):
+                    t = t[: -len(part)]
+            out.setdefault(n[len(prefix) : len(n) - len(suffix)], set()).add(t)
+        return sorted((k, sorted(v)) for k, v in out.items())
+
+    def publisher_names_and_types_by_node(
+        self, node_name: str, node_namespace: str
+    ) -> list[tuple[str, list[str]]]:
+        """Topics a node (of any process) publishes, with types (rclpy's ``…_by_node``)."""
+        return self._names_and_types_by_node(
+            node_name, node_namespace, publishers=True, prefix="rt", suffix=""
+        )
+
+    def subscriber_names_and_types_by_node(
+        self, node_name: str, node_namespace: str
+    ) -> list[tuple[str, list[str]]]:
+        """Topics a node subscribes to, with types."""
+        return self._names_and_types_by_node(
+            node_name, node_namespace, publishers=False, prefix="rt", suffix=""
+        )
+
+    def service_names_and_types_by_node(
+        self, node_name: str, node_namespace: str
+    ) -> list[tuple[str, list[str]]]:
+        """Services a node serves (its request readers), with types."""
+        return self._names_and_types_by_node(
+            node_name, node_namespace, publishers=False, prefix="rq", suffix="Request"
+        )
+
+    def client_names_and_types_by_node(
+        self, node_name: str, node_namespace: str
+    ) -> list[tuple[str, list[str]]]:
+        """Services a node calls (its request writers), with types."""
+        return self._names_and_types_by_node(
+            node_name, node_namespace, publishers=True, prefix="rq", suffix="Request"
+        )
+
     def wait_for_graph(self, predicate: Callable[[], bool], timeout_s: float) -> bool:
         """Poll ``predicate()`` (a graph query) every 10 ms until true or ``timeout_s`` passes."""
         deadline = time.monotonic() + timeout_s

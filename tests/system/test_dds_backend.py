@@ -369,6 +369,21 @@ def test_parameters_across_processes(domain: int, ctx: dds.DdsContext, procs: li
     cli = node.create_client(SetParameters, "/talker/set_parameters")
     assert cli.wait_for_service(10), procs[0].stop()
     assert ("talker", "/") in node.get_node_names_and_namespaces()
+    # the other process's node, entity by entity, from the graph alone
+    assert wait(
+        lambda: (
+            ("/chatter", ["std_msgs/msg/String"])
+            in ctx.publisher_names_and_types_by_node("talker", "/")
+        ),
+        5,
+    )
+    assert ctx.subscriber_names_and_types_by_node("talker", "/") == []
+    services = dict(ctx.service_names_and_types_by_node("talker", "/"))
+    assert services["/talker/set_parameters"] == ["rcl_interfaces/srv/SetParameters"]
+    assert len(services) == 6
+    assert ctx.client_names_and_types_by_node("tester", "/") == [
+        ("/talker/set_parameters", ["rcl_interfaces/srv/SetParameters"])
+    ]
     req = SetParameters.Request(
         parameters=[
             ParameterMsg(name="message", value=ParameterValue(type=4, string_value="from test"))
