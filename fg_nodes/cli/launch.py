@@ -9,10 +9,14 @@ lock-step graph that has finished).
 from __future__ import annotations
 
 import argparse
+import contextlib
+import signal
+import subprocess
 import sys
 import time
 
 from fg_nodes.graphs import GRAPHS, get_graph
+from fg_nodes.runtime.compose import NodeSpec
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -24,6 +28,11 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("graph", help="graph name (or <name>.launch.py)")
     p.add_argument("launch_args", nargs="*", metavar="name:=value", help="launch arguments")
     p.add_argument("--backend", default="inproc", help="middleware backend (default inproc)")
+    p.add_argument(
+        "--processes",
+        action="store_true",
+        help="one process per node on the dds backend (as ros2 launch does); Ctrl-C stops all",
+    )
     p.add_argument("--duration", type=float, default=None, help="stop after this many wall seconds")
     p.add_argument("--until-idle", action="store_true", help="stop when nothing is left to run")
     p.add_argument(
@@ -43,14 +52,51 @@ def parse_launch_args(items: list[str]) -> dict[str, str]:
     return out
 
 
+def run_processes(specs: list[NodeSpec], duration: float | None) -> int:
+    """Start each spec as ``python -m fg_nodes run <exe> --backend dds ...``; stop them together.
+
+    On Ctrl-C (or after ``duration`` seconds, or when any process exits) every
+    process gets SIGINT, the recorder last so it still records the others'
+    last messages, and is killed if it has not ended within 10 s. Returns the
+    first non-zero exit status, else 0.
+    """
+    procs: list[tuple[str, subprocess.Popen[bytes]]] = []
+    try:
+        for spec in specs:
+            cmd = [sys.executable, "-m", "fg_nodes", "run", spec.executable, "--backend", "dds"]
+            procs.append((spec.executable, subprocess.Popen([*cmd, *spec.ros_args()])))
+        end = None if duration is None else time.monotonic() + duration
+        while all(p.poll() is None for _, p in procs):
+            if end is not None and time.monotonic() >= end:
+                break
+            time.sleep(0.1)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        ordered = sorted(procs, key=lambda item: item[0] == "recorder")
+        for _name, p in ordered:
+            if p.poll() is None:
+                p.send_signal(signal.SIGINT)
+            with contextlib.suppress(subprocess.TimeoutExpired):
+                p.wait(timeout=10)
+            if p.poll() is None:
+                p.kill()
+                p.wait()
+    codes = [p.returncode for _, p in procs]
+    bad = [c for c in codes if c not in (0, -signal.SIGINT, 130)]
+    return int(bad[0]) if bad else 0
+
+
 def main(argv: list[str]) -> int:
     """Run ``fg launch``; returns the exit status."""
-    args = _parser().parse_args(argv)
+    args = _parser().parse_intermixed_args(argv)
     try:
         graph = get_graph(args.graph, parse_launch_args(args.launch_args))
     except (KeyError, ValueError) as exc:
         print(f"fg launch: {exc.args[0] if exc.args else exc}", file=sys.stderr)
         return 2
+    if args.processes:
+        return run_processes(graph.nodes, args.duration)
     from fg_nodes.runtime.compose import build_nodes
     from fg_nodes.runtime.context import create_context
     from fg_nodes.runtime.executors import SingleThreadedExecutor
