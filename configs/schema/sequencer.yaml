@@ -112,6 +112,16 @@ sequencer:
     units: N/m, N/m, N·m/rad
     description: NAC desired stiffness K_des per task axis (0 = pure damping)
     default: [0.0, 0.0, 0.0]
+  nac_space:
+    type: string
+    default: cartesian
+    choices: [cartesian, joint]
+    description: NAC impedance law, Cartesian f_imp = B_des (v_cmd - J w) (eq. 60) or joint space (eq. 68, b_des per joint)
+  nac_admittance:
+    type: string
+    default: additive
+    choices: [additive, designed]
+    description: NAC velocity command v0 + A f_e (additive, the thesis; robot admittance A + B_des^-1) or v0 + (A - B_des^-1) f_e (designed; robot admittance A)
   torque_limit:
     type: double_array
     length: 3

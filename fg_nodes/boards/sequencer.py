@@ -76,6 +76,8 @@ STRATEGY_PARAMETERS = (
     "b_des",
     "k_v",
     "k_des",
+    "nac_space",
+    "nac_admittance",
     "max_stable_gain",
     "allow_unstable_gains",
     "fixel_positions",

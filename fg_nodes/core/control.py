@@ -570,7 +570,12 @@ class NACParams:
     joint-space form; k_des: desired stiffness, per task axis (N/m, N·m/rad) or
     per joint (N·m/rad), zero by default; k_v: inner velocity gain per joint
     (N·m·s/rad); torque_limit: N·m per joint; space: "cartesian" (eq. 60–61)
-    or "joint" (eq. 68); omega_des_limit: optional bound on |ω_des| (rad/s).
+    or "joint" (eq. 68); omega_des_limit: optional bound on |ω_des| (rad/s);
+    admittance: "additive" (the thesis' form, v_cmd = v0 + A f_e: quasi-statically
+    the robot moves with v = v0 + (A + B_des⁻¹) f_e) or "designed" (v_cmd =
+    v0 + (A − B_des⁻¹) f_e, so that quasi-statically v = v0 + A f_e; in the
+    joint form ω_cmd = J⁻¹ v_cmd − B_des,j⁻¹ Jᵀ f_e). "designed" needs every
+    b_des > 0.
     """
 
     accommodation_matrix: FloatArray
@@ -581,6 +586,7 @@ class NACParams:
     torque_limit: FloatArray
     omega_des_limit: FloatArray
     space: Literal["cartesian", "joint"] = "cartesian"
+    admittance: Literal["additive", "designed"] = "additive"
 
     @classmethod
     def create(
@@ -594,6 +600,7 @@ class NACParams:
         torque_limit: ArrayLike | None = None,
         space: str = "cartesian",
         omega_des_limit: ArrayLike | None = None,
+        admittance: str = "additive",
     ) -> NACParams:
         """Build validated NAC parameters (units in the class docstring); n defaults to m."""
         A, v0, m = _strategy(accommodation_matrix, nominal_twist, None)
@@ -602,15 +609,24 @@ class NACParams:
             raise ControlError(f"space must be 'cartesian' or 'joint', got {space!r}")
         axes = m if space == "cartesian" else nj
         sp: Literal["cartesian", "joint"] = "cartesian" if space == "cartesian" else "joint"
+        if admittance not in ("additive", "designed"):
+            raise ControlError(f"admittance must be 'additive' or 'designed', got {admittance!r}")
+        adm: Literal["additive", "designed"] = (
+            "additive" if admittance == "additive" else "designed"
+        )
+        b = _as_vector(b_des, axes, "b_des", nonneg=True)
+        if adm == "designed" and np.any(b <= 0.0):
+            raise ControlError(f"admittance 'designed' needs every b_des > 0, got {b}")
         return cls(
             accommodation_matrix=_freeze(A),
             nominal_twist=_freeze(v0),
-            b_des=_freeze(_as_vector(b_des, axes, "b_des", nonneg=True)),
+            b_des=_freeze(b),
             k_v=_freeze(_as_vector(k_v, nj, "k_v", nonneg=True)),
             k_des=_freeze(_as_vector(k_des, axes, "k_des", nonneg=True)),
             torque_limit=_freeze(_limits(torque_limit, nj)),
             omega_des_limit=_freeze(_limits(omega_des_limit, nj)),
             space=sp,
+            admittance=adm,
         )
 
     @property
@@ -712,6 +728,9 @@ class NACController(_Saturating):
             st.omega_des = w.copy()
 
         st.v_cmd = p.nominal_twist + p.accommodation_matrix @ fe  # (59)
+        designed = p.admittance == "designed"
+        if designed and p.space == "cartesian":
+            st.v_cmd = st.v_cmd - fe / p.b_des  # the realised admittance is A, not A + B⁻¹
         stiff = bool(np.any(p.k_des > 0.0))
         if p.space == "cartesian":
             f_imp = p.b_des * (st.v_cmd - Jm @ w)  # (60)
@@ -725,6 +744,8 @@ class NACController(_Saturating):
             tau_imp = Jm.T @ f_imp  # (61)
         else:
             w_cmd = _solve(Jm, st.v_cmd, "J")
+            if designed:
+                w_cmd = w_cmd - (Jm.T @ fe) / p.b_des
             tau_imp = p.b_des * (w_cmd - w)  # (68)
             if stiff:
                 if st.q_des is None:
@@ -760,7 +781,9 @@ def params_from_sequencer(
     (double[9], row-major, (m/s)/N), ``nominal_twist`` (double[3], m/s, rad/s),
     ``nominal_twist_multiple`` (int 1..6; v0 used = n·v0), and ``g_v``
     (N·m·s/rad) for accommodation or ``b_des``, ``k_v`` (N·m·s/rad) and
-    ``k_des`` (double[3], default zeros) for NAC. ``torque_limit`` is per
+    ``k_des`` (double[3], default zeros), ``nac_space`` ("cartesian" | "joint",
+    default cartesian) and ``nac_admittance`` ("additive" | "designed", default
+    additive) for NAC. ``torque_limit`` is per
     joint in N·m. Missing or malformed entries raise :class:`ControlError`.
     """
 
@@ -789,5 +812,7 @@ def params_from_sequencer(
             n=n,
             k_des=parameters.get("k_des", 0.0),
             torque_limit=torque_limit,
+            space=str(parameters.get("nac_space", "cartesian")),
+            admittance=str(parameters.get("nac_admittance", "additive")),
         )
     raise ControlError(f"controller must be 'nac' or 'accommodation', got {kind!r}")
