@@ -721,3 +721,39 @@ def test_alignment_graph_in_six_processes_records_what_inproc_records(
             assert [b for _, b in got[t]] == [b for _, b in ref[t]]
             continue
         assert got[t] == ref[t], t
+
+
+def test_each_client_gets_only_its_own_replies(domain: int) -> None:
+    """Two clients of one service: replies go to every reader, each client keeps its own."""
+    c_srv = create_context([], backend="dds")
+    c_cli = create_context([], backend="dds")
+    try:
+        server = Node("answer", context=c_srv)
+        server.declare_parameter("x", 1.0)
+        ex_srv = SingleThreadedExecutor(context=c_srv)
+        ex_srv.add_node(server)
+        stop = threading.Event()
+        th = threading.Thread(
+            target=lambda: [ex_srv.spin_once(0.01) for _ in iter(stop.is_set, True)]
+        )
+        th.start()
+        try:
+            a = Node("client_a", context=c_cli, start_parameter_services=False)
+            b = Node("client_b", context=c_cli, start_parameter_services=False)
+            ca = a.create_client(GetParameters, "/answer/get_parameters")
+            cb = b.create_client(GetParameters, "/answer/get_parameters")
+            assert ca.wait_for_service(5) and cb.wait_for_service(5)
+            assert ca._handle.guid != cb._handle.guid
+            fa = [ca.call_async(GetParameters.Request(names=["x"])) for _ in range(5)]
+            fb = [cb.call_async(GetParameters.Request(names=["use_sim_time"])) for _ in range(5)]
+            done = lambda: all(f.done() for f in fa + fb)  # noqa: E731
+            assert spin_until(c_cli, [a, b], done, 10)
+            assert all(f.result().values[0].double_value == 1.0 for f in fa)
+            assert all(f.result().values[0].type == 1 for f in fb)  # bool: b's own question
+            assert not ca._handle._pending and not cb._handle._pending
+        finally:
+            stop.set()
+            th.join(5)
+    finally:
+        c_cli.shutdown()
+        c_srv.shutdown()
