@@ -757,3 +757,21 @@ def test_each_client_gets_only_its_own_replies(domain: int) -> None:
     finally:
         c_cli.shutdown()
         c_srv.shutdown()
+
+
+def test_reply_with_a_foreign_guid_is_dropped(ctx: dds.DdsContext) -> None:
+    """Sequence numbers collide across processes; the guid decides whose reply it is."""
+    node = Node("guid_check", context=ctx, start_parameter_services=False)
+    cli = node.create_client(GetParameters, "/nobody/get_parameters")
+    handle = cli._handle
+    fut = cli.call_async(GetParameters.Request(names=["x"]))
+    (seq,) = handle._pending
+    resp = GetParameters.Response(values=[ParameterValue(type=3, double_value=2.0)])
+    foreign = fg_msgs_py.serialize_service_payload(resp, handle.guid ^ 1, seq)
+    handle._on_reply(foreign, None)
+    spin_until(ctx, [node], fut.done, 0.2)
+    assert not fut.done()
+    own = fg_msgs_py.serialize_service_payload(resp, handle.guid, seq)
+    handle._on_reply(own, None)
+    assert spin_until(ctx, [node], fut.done, 2)
+    assert fut.result().values[0].double_value == 2.0
