@@ -775,3 +775,10 @@ def test_reply_with_a_foreign_guid_is_dropped(ctx: dds.DdsContext) -> None:
     handle._on_reply(own, None)
     assert spin_until(ctx, [node], fut.done, 2)
     assert fut.result().values[0].double_value == 2.0
+
+
+def test_one_topic_one_type(ctx: dds.DdsContext) -> None:
+    node = Node("typed", context=ctx, start_parameter_services=False)
+    node.create_publisher(String, "/typed", 10)
+    with pytest.raises(TypeError, match="std_msgs/msg/String"):
+        node.create_subscription(JointState, "/typed", lambda m: None, 10)
