@@ -41,20 +41,15 @@ def main(argv: list[str]) -> int:
 
 
 def _info(node: Any, target: str) -> None:
-    ctx = node.context
-    # entities are listed for nodes of this process; a remote node is named only
-    other = next((n for n in ctx.nodes if n.get_fully_qualified_name() == target), None)
+    ns, _, name = target.rpartition("/")
+    ns = ns or "/"
     print(target)
-    if other is None:
-        return
-    print("  Subscribers:")
-    for s in other.subscriptions:
-        print(f"    {s.topic_name}: {getattr(s.msg_type, '__ros_type__', s.msg_type.__name__)}")
-    print("  Publishers:")
-    for pub in other.publishers:
-        print(
-            f"    {pub.topic_name}: {getattr(pub.msg_type, '__ros_type__', pub.msg_type.__name__)}"
-        )
-    print("  Service Servers:")
-    for srv in other.services:
-        print(f"    {srv.srv_name}: {getattr(srv.srv_type, '__ros_type__', srv.srv_type.__name__)}")
+    sections = [
+        ("Subscribers", node.get_subscriber_names_and_types_by_node),
+        ("Publishers", node.get_publisher_names_and_types_by_node),
+        ("Service Servers", node.get_service_names_and_types_by_node),
+    ]
+    for title, query in sections:
+        print(f"  {title}:")
+        for topic, types in query(name, ns):
+            print(f"    {topic}: {', '.join(types)}")

@@ -190,9 +190,43 @@ class Context(ABC):
     def endpoints_info(self, topic: str, *, publishers: bool) -> list[Any]:
         """``TopicEndpointInfo`` of the publishers (or subscriptions) of ``topic``."""
 
+    def _local_node(self, node_name: str, node_namespace: str) -> Node | None:
+        for n in self._nodes:
+            if n.get_name() == node_name and n.get_namespace() == node_namespace:
+                return n
+        return None
+
+    def publisher_names_and_types_by_node(
+        self, node_name: str, node_namespace: str
+    ) -> list[tuple[str, list[str]]]:
+        """Topics a node publishes, with types (this process's nodes; dds sees all)."""
+        n = self._local_node(node_name, node_namespace)
+        return _names_types([(p.topic_name, p.msg_type) for p in n.publishers] if n else [])
+
+    def subscriber_names_and_types_by_node(
+        self, node_name: str, node_namespace: str
+    ) -> list[tuple[str, list[str]]]:
+        """Topics a node subscribes to, with types."""
+        n = self._local_node(node_name, node_namespace)
+        return _names_types([(s.topic_name, s.msg_type) for s in n.subscriptions] if n else [])
+
+    def service_names_and_types_by_node(
+        self, node_name: str, node_namespace: str
+    ) -> list[tuple[str, list[str]]]:
+        """Services a node serves, with types."""
+        n = self._local_node(node_name, node_namespace)
+        return _names_types([(s.srv_name, s.srv_type) for s in n.services] if n else [])
+
     def service_names_and_types(self) -> list[tuple[str, list[str]]]:
         """Every service with its ROS type names."""
         return []
+
+
+def _names_types(pairs: list[tuple[str, Any]]) -> list[tuple[str, list[str]]]:
+    out: dict[str, set[str]] = {}
+    for name, t in pairs:
+        out.setdefault(name, set()).add(str(getattr(t, "__ros_type__", t.__name__)))
+    return sorted((name, sorted(ts)) for name, ts in out.items())
 
 
 # -- backend registry and the default context -------------------------------------

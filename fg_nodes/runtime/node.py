@@ -901,6 +901,24 @@ class Node:
         """The subscriptions of a topic with their node, type and QoS."""
         return self.context.endpoints_info(self.resolve_topic_name(topic_name), publishers=False)
 
+    def get_publisher_names_and_types_by_node(
+        self, node_name: str, node_namespace: str
+    ) -> list[tuple[str, list[str]]]:
+        """Topics ``node_name`` in ``node_namespace`` publishes (rclpy's call of that name)."""
+        return self.context.publisher_names_and_types_by_node(node_name, node_namespace)
+
+    def get_subscriber_names_and_types_by_node(
+        self, node_name: str, node_namespace: str
+    ) -> list[tuple[str, list[str]]]:
+        """Topics the node subscribes to."""
+        return self.context.subscriber_names_and_types_by_node(node_name, node_namespace)
+
+    def get_service_names_and_types_by_node(
+        self, node_name: str, node_namespace: str
+    ) -> list[tuple[str, list[str]]]:
+        """Services the node serves."""
+        return self.context.service_names_and_types_by_node(node_name, node_namespace)
+
     def count_publishers(self, topic: str) -> int:
         """Publishers on a topic in the whole graph."""
         return self.context.count_publishers(self.resolve_topic_name(topic))
