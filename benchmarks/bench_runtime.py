@@ -53,6 +53,47 @@ def dispatch_per_second(count: int = 100_000) -> float:
     return count / dt
 
 
+def dds_lockstep_ticks_per_second(ticks: int = 2000) -> float:
+    """Plant ticks per second of the toy graph with plant and controller in two dds processes."""
+    import os
+    import subprocess
+    import sys
+
+    from fg_msgs_py.sensor_msgs.msg import JointState
+    from fg_nodes.runtime.qos import qos_profile_lockstep
+
+    os.environ.setdefault("ROS_DOMAIN_ID", str(1 + os.getpid() % 200))
+    ctx = create_context([], backend="dds")
+    watch = Node("bench_watch", context=ctx, start_parameter_services=False)
+    stamps: list[float] = []
+    watch.create_subscription(
+        JointState, "/toy/state", lambda m: stamps.append(time.perf_counter()), qos_profile_lockstep
+    )
+    run = [sys.executable, "-m", "fg_nodes", "run", "--backend", "dds"]
+    ctrl = subprocess.Popen([*run, "toy_controller", "--ros-args", "-p", "period_ticks:=1"])
+    plant = subprocess.Popen(
+        [
+            *run,
+            "toy_plant",
+            "--ros-args",
+            "-p",
+            f"ticks:={ticks}",
+            "-p",
+            "controller_period_ticks:=1",
+        ]
+    )
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(watch)
+    ex.spin_until(lambda: len(stamps) > ticks, timeout_sec=300)
+    for p in (plant, ctrl):
+        p.terminate()
+        p.wait(timeout=20)
+    ctx.shutdown()
+    n = len(stamps) - 1
+    return n / (stamps[-1] - stamps[0]) if n > 0 else 0.0
+
+
 if __name__ == "__main__":
     print(f"inproc lock-step toy graph: {lockstep_ticks_per_second():,.0f} ticks/s")
+    print(f"dds lock-step toy graph (2 processes): {dds_lockstep_ticks_per_second():,.0f} ticks/s")
     print(f"inproc publish -> callback: {dispatch_per_second():,.0f} messages/s")
