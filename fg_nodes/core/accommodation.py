@@ -79,6 +79,7 @@ __all__ = [
     "EigenTest",
     "NoValidDesignError",
     "Objective",
+    "SingleContactMotion",
     "accommodation_basis",
     "accommodation_from_alpha",
     "basis_matrices",
@@ -91,6 +92,7 @@ __all__ = [
     "propose_alpha",
     "rsoh",
     "scale_accommodation",
+    "single_contact_motion",
     "soh",
 ]
 
@@ -672,3 +674,88 @@ def basis_matrices(W: ArrayLike) -> list[NDArray[np.float64]]:
     """The nine basis accommodation matrices rsoh(Ba[:, k]), k = 11, 12, …, 33."""
     Ba = accommodation_basis(W)
     return [rsoh(Ba[:, k]) for k in range(Ba.shape[1])]
+
+
+# --------------------------------------------------------------------------- one contact
+
+
+@dataclass(frozen=True)
+class SingleContactMotion:
+    """Quasi-static motion of the robot under v = v0 + A f_e while one fixel slides on a face.
+
+    normal_force: the fixel's contact force magnitude f_n, N; twist: the
+    fixture-origin twist (v_x m/s, v_y m/s, ω_z rad/s) in base coordinates;
+    slide: the fixel point's velocity along the face tangent t, m/s (negative:
+    towards −t, the direction friction was assumed to oppose); slide_per_radian:
+    |slide| / |ω_z|, m/rad (inf without rotation).
+    """
+
+    normal_force: float
+    twist: NDArray[np.float64]
+    slide: float
+    slide_per_radian: float
+
+
+def single_contact_motion(
+    A: ArrayLike,
+    v0: ArrayLike,
+    lever: ArrayLike,
+    normal: ArrayLike,
+    friction: float = 0.0,
+) -> SingleContactMotion:
+    """Twist realised by the admittance v = v0 + A f_e with one fixel on a flat face.
+
+    A: 3×3 accommodation matrix in SI ((m/s)/N, ...) mapping (f_x, f_y, m_z)
+    about the fixture origin to its twist; v0: nominal twist (m/s, m/s, rad/s);
+    lever: the fixel's position relative to the fixture origin, base
+    coordinates, m; normal: the face's outward normal (the direction of the
+    contact force on the robot), base coordinates (normalised here); friction:
+    Coulomb coefficient μ; the friction force μ f_n acts along the face tangent
+    t ⟂ n with t_x > 0 (t_y > 0 if t_x = 0), i.e. it opposes a slide towards −t
+    (when the returned ``slide`` is positive, that assumption was wrong and the
+    fixel sticks or slides the other way). Contact is kept: the fixel point's
+    normal velocity is zero, which fixes
+    f_n = −w_nᵀ v0 / (w_nᵀ A (w_n + μ w_t)), with w = (d, r × d) for a direction d.
+
+    Raises AccommodationDesignError for malformed input or when A gives the
+    fixel no normal compliance (w_nᵀ A w = 0).
+    """
+    Aarr = np.asarray(A, dtype=np.float64)
+    v = np.asarray(v0, dtype=np.float64).reshape(-1)
+    r = np.asarray(lever, dtype=np.float64).reshape(-1)
+    n = np.asarray(normal, dtype=np.float64).reshape(-1)
+    if Aarr.shape != (3, 3) or v.shape != (3,) or r.shape != (2,) or n.shape != (2,):
+        raise AccommodationDesignError(
+            "single_contact_motion needs A 3×3, v0 (3,), lever (2,) and normal (2,)"
+        )
+    if not (np.all(np.isfinite(Aarr)) and np.all(np.isfinite(v)) and np.all(np.isfinite(r))):
+        raise AccommodationDesignError("single_contact_motion: non-finite input")
+    norm = float(np.hypot(n[0], n[1]))
+    if not (math.isfinite(norm) and norm > 0.0):
+        raise AccommodationDesignError(f"normal must be a non-zero direction, got {normal!r}")
+    if not (math.isfinite(friction) and friction >= 0.0):
+        raise AccommodationDesignError(f"friction must be >= 0, got {friction!r}")
+    n = n / norm
+    t = np.array([-n[1], n[0]])
+    if t[0] < 0.0 or (t[0] == 0.0 and t[1] < 0.0):
+        t = -t
+
+    def wrench(d: NDArray[np.float64]) -> NDArray[np.float64]:
+        return np.array([d[0], d[1], r[0] * d[1] - r[1] * d[0]])
+
+    wn, wt = wrench(n), wrench(t)
+    w = wn + friction * wt
+    den = float(wn @ Aarr @ w)
+    if abs(den) < 1e-15 * max(1.0, float(np.max(np.abs(Aarr)))):
+        raise AccommodationDesignError("A gives the fixel no normal compliance (w_nᵀ A w = 0)")
+    f_n = -float(wn @ v) / den
+    twist = v + Aarr @ w * f_n
+    point = twist[:2] + twist[2] * np.array([-r[1], r[0]])
+    slide = float(t @ point)
+    rate = abs(float(twist[2]))
+    return SingleContactMotion(
+        normal_force=f_n,
+        twist=twist,
+        slide=slide,
+        slide_per_radian=abs(slide) / rate if rate > 0.0 else math.inf,
+    )
