@@ -122,6 +122,13 @@ sequencer:
     default: additive
     choices: [additive, designed]
     description: NAC velocity command v0 + A f_e (additive, the thesis; robot admittance A + B_des^-1) or v0 + (A - B_des^-1) f_e (designed; robot admittance A)
+  nac_compensation_time_constant:
+    type: double
+    default: 0.0
+    min: 0.0
+    max: 10.0
+    units: s
+    description: with nac_admittance designed, low-pass time constant of the B_des^-1 f_e compensation (0 = none; an impact then meets the additive law's compliance)
   torque_limit:
     type: double_array
     length: 3

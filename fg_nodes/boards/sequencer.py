@@ -78,6 +78,7 @@ STRATEGY_PARAMETERS = (
     "k_des",
     "nac_space",
     "nac_admittance",
+    "nac_compensation_time_constant",
     "max_stable_gain",
     "allow_unstable_gains",
     "fixel_positions",

@@ -575,7 +575,10 @@ class NACParams:
     the robot moves with v = v0 + (A + B_des⁻¹) f_e) or "designed" (v_cmd =
     v0 + (A − B_des⁻¹) f_e, so that quasi-statically v = v0 + A f_e; in the
     joint form ω_cmd = J⁻¹ v_cmd − B_des,j⁻¹ Jᵀ f_e). "designed" needs every
-    b_des > 0.
+    b_des > 0. compensation_time_constant: with "designed", the B_des⁻¹ f_e
+    term is passed through a first-order low-pass of this time constant (s;
+    0 = unfiltered), so that a contact transient (an impact) meets the additive
+    law's compliance while the quasi-static admittance is still A.
     """
 
     accommodation_matrix: FloatArray
@@ -587,6 +590,7 @@ class NACParams:
     omega_des_limit: FloatArray
     space: Literal["cartesian", "joint"] = "cartesian"
     admittance: Literal["additive", "designed"] = "additive"
+    compensation_time_constant: float = 0.0
 
     @classmethod
     def create(
@@ -601,6 +605,7 @@ class NACParams:
         space: str = "cartesian",
         omega_des_limit: ArrayLike | None = None,
         admittance: str = "additive",
+        compensation_time_constant: float = 0.0,
     ) -> NACParams:
         """Build validated NAC parameters (units in the class docstring); n defaults to m."""
         A, v0, m = _strategy(accommodation_matrix, nominal_twist, None)
@@ -617,6 +622,9 @@ class NACParams:
         b = _as_vector(b_des, axes, "b_des", nonneg=True)
         if adm == "designed" and np.any(b <= 0.0):
             raise ControlError(f"admittance 'designed' needs every b_des > 0, got {b}")
+        tau_c = float(compensation_time_constant)
+        if not (np.isfinite(tau_c) and tau_c >= 0.0):
+            raise ControlError(f"compensation_time_constant must be >= 0 s, got {tau_c!r}")
         return cls(
             accommodation_matrix=_freeze(A),
             nominal_twist=_freeze(v0),
@@ -627,6 +635,7 @@ class NACParams:
             omega_des_limit=_freeze(_limits(omega_des_limit, nj)),
             space=sp,
             admittance=adm,
+            compensation_time_constant=tau_c,
         )
 
     @property
@@ -650,6 +659,7 @@ class NACState:
     v_cmd: FloatArray = field(default_factory=lambda: np.zeros(0))
     tau_imp: FloatArray = field(default_factory=lambda: np.zeros(0))
     omega_dot_des: FloatArray = field(default_factory=lambda: np.zeros(0))
+    compensation: FloatArray | None = None
 
 
 def _wrap_pose_error(err: FloatArray, m: int) -> FloatArray:
@@ -729,8 +739,20 @@ class NACController(_Saturating):
 
         st.v_cmd = p.nominal_twist + p.accommodation_matrix @ fe  # (59)
         designed = p.admittance == "designed"
+        comp = np.zeros(m)
+        if designed:
+            # B_des⁻¹ f_e (Cartesian) or B_des,j⁻¹ Jᵀ f_e (joint), optionally low-passed
+            raw = fe / p.b_des if p.space == "cartesian" else (Jm.T @ fe) / p.b_des
+            if p.compensation_time_constant > 0.0 and st.compensation is not None:
+                k = dt / (p.compensation_time_constant + dt)
+                comp = st.compensation + k * (raw - st.compensation)
+            elif p.compensation_time_constant > 0.0:
+                comp = np.zeros_like(raw)
+            else:
+                comp = raw
+            st.compensation = comp
         if designed and p.space == "cartesian":
-            st.v_cmd = st.v_cmd - fe / p.b_des  # the realised admittance is A, not A + B⁻¹
+            st.v_cmd = st.v_cmd - comp  # the realised admittance is A, not A + B⁻¹
         stiff = bool(np.any(p.k_des > 0.0))
         if p.space == "cartesian":
             f_imp = p.b_des * (st.v_cmd - Jm @ w)  # (60)
@@ -745,7 +767,7 @@ class NACController(_Saturating):
         else:
             w_cmd = _solve(Jm, st.v_cmd, "J")
             if designed:
-                w_cmd = w_cmd - (Jm.T @ fe) / p.b_des
+                w_cmd = w_cmd - comp
             tau_imp = p.b_des * (w_cmd - w)  # (68)
             if stiff:
                 if st.q_des is None:
@@ -783,7 +805,8 @@ def params_from_sequencer(
     (N·m·s/rad) for accommodation or ``b_des``, ``k_v`` (N·m·s/rad) and
     ``k_des`` (double[3], default zeros), ``nac_space`` ("cartesian" | "joint",
     default cartesian) and ``nac_admittance`` ("additive" | "designed", default
-    additive) for NAC. ``torque_limit`` is per
+    additive) and ``nac_compensation_time_constant`` (s, default 0) for NAC.
+    ``torque_limit`` is per
     joint in N·m. Missing or malformed entries raise :class:`ControlError`.
     """
 
@@ -814,5 +837,6 @@ def params_from_sequencer(
             torque_limit=torque_limit,
             space=str(parameters.get("nac_space", "cartesian")),
             admittance=str(parameters.get("nac_admittance", "additive")),
+            compensation_time_constant=float(parameters.get("nac_compensation_time_constant", 0.0)),
         )
     raise ControlError(f"controller must be 'nac' or 'accommodation', got {kind!r}")

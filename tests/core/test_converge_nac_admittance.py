@@ -22,11 +22,26 @@ K_V = np.array([126.0, 126.0, 6.0])
 
 
 def _steady_twist(
-    admittance: str, f_e: np.ndarray, space: str = "cartesian", seconds: float = 10.0
+    admittance: str,
+    f_e: np.ndarray,
+    space: str = "cartesian",
+    seconds: float = 10.0,
+    tau_c: float = 0.0,
 ) -> np.ndarray:
     """Simulate H ω̇ = τ_m + Jᵀ f_e at 1 kHz; return the final twist J ω (m/s, rad/s)."""
     b = B_DES if space == "cartesian" else np.array([20.0, 10.0, 0.3])
-    ctrl = NACController(NACParams.create(A, V0, b, K_V, n=3, space=space, admittance=admittance))
+    ctrl = NACController(
+        NACParams.create(
+            A,
+            V0,
+            b,
+            K_V,
+            n=3,
+            space=space,
+            admittance=admittance,
+            compensation_time_constant=tau_c,
+        )
+    )
     dt = 1e-3
     q = np.zeros(3)
     w = np.zeros(3)
@@ -82,3 +97,19 @@ def test_sequencer_parameters_select_the_admittance_and_space() -> None:
     assert isinstance(p, NACParams) and p.admittance == "designed" and p.space == "joint"
     with pytest.raises(ControlError, match="admittance"):
         params_from_sequencer({**base, "nac_admittance": "both"})
+
+
+def test_low_passed_compensation_keeps_the_quasi_static_admittance() -> None:
+    f_e = np.array([0.5, -1.0, 0.02])
+    v = _steady_twist("designed", f_e, tau_c=0.3)
+    np.testing.assert_allclose(v, V0 + A.reshape(3, 3) @ f_e, atol=2e-5)
+    # shortly after the wrench appears the filtered law still moves like the additive one
+    early = _steady_twist("designed", f_e, tau_c=5.0, seconds=0.5)
+    additive = _steady_twist("additive", f_e, seconds=0.5)
+    designed = _steady_twist("designed", f_e, seconds=0.5)
+    assert np.linalg.norm(early - additive) < np.linalg.norm(early - designed)
+
+
+def test_negative_compensation_time_constant_is_refused() -> None:
+    with pytest.raises(ControlError, match="compensation_time_constant"):
+        NACParams.create(A, V0, B_DES, K_V, admittance="designed", compensation_time_constant=-1.0)
