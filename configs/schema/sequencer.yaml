@@ -19,15 +19,21 @@
 #   k_v = [126, 126, 6] the inner velocity gain (the same as g_v).
 # Check with fg stability on these parameters.
 #
-# Measured in closed loop (plant, servo_board, jr3_board, sequencer; n = 1):
-# NAC lands fixel 1 on the block's -y face about 2.6 s after start, rides out the
-# impact bounce (~0.35 s) and slides on that face with 0.54 N (A + B_des^-1
-# predicts 0.55 N), but B_des^-1 is a diagonal compliance that breaks test 2 for
-# the two fixels on one face (w2' B_des^-1 w3 > 0): the fixture keeps turning
-# (~0.08 rad/s, 0.26 rad after 9 s against the block's 0.06 rad) and the three
-# fixels never load together. Restoring test 2 through A needs an A
-# about 20 times beyond the force-feedback limit. Accommodation jams on fixel 1
-# at 9.8 N: G_v J^-1 v0 stays below the joints' static friction.
+# Measured in closed loop (plant, servo_board, jr3_board, sequencer; n = 1;
+# docs/alignment.md has every run):
+# with these defaults (the thesis' additive NAC, v_cmd = v0 + A f_e) NAC lands
+# fixel 1 on the block's -y face about 2.6 s after start and slides with
+# 0.54 N; the robot's admittance is A + B_des^-1, whose diagonal B_des^-1 breaks
+# test 2 for fixels 2, 3, and the default A turns the fixture about fixel 1
+# instead of sliding it (the block's 0.06 rad tilt and the fixel friction
+# mu = 0.05 each cancel most of the slide: fg_nodes.core.accommodation.
+# single_contact_motion), so fixel 3 passes above the block's corner and the
+# alignment does not complete. Accommodation jams on fixel 1 at 9.8 N:
+# G_v J^-1 v0 stays below the joints' static friction.
+# The NAC experiment (configs/experiments/alignment_nac.yaml) converges with
+# nac_admittance: designed (realised admittance A), a 0.1 s low-pass on its
+# B_des^-1 f_e compensation and an Appendix A design that slides on fixel 1
+# (converged 8.7 s after start, peak 24.2 N at fixel 1's impact).
 sequencer:
   tick_period:
     type: double
