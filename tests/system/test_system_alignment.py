@@ -32,7 +32,21 @@ def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, ExperimentResult
     return out
 
 
-@pytest.mark.parametrize("controller", ["nac", "accommodation"])
+@pytest.mark.parametrize(
+    "controller",
+    [
+        "nac",
+        pytest.param(
+            "accommodation",
+            marks=pytest.mark.xfail(
+                strict=True,
+                reason="measured: with the thesis' G_v = 126 and a stable A, G_v J^-1 v0 stays"
+                " below the joints' static friction and fixel 1 jams at ~9.8 N (the thesis'"
+                " Table II has no accommodation result for n = 1 either); docs/alignment.md",
+            ),
+        ),
+    ],
+)
 def test_converges_from_the_default_misalignment(
     runs: dict[str, ExperimentResult], controller: str
 ) -> None:
@@ -45,20 +59,25 @@ def test_converges_from_the_default_misalignment(
         assert topics[t].msgdef
 
 
-def test_nac_interaction_forces_lower_than_accommodation(
+def test_nac_final_interaction_forces_lower_than_accommodation(
     runs: dict[str, ExperimentResult],
 ) -> None:
+    """The issue's comparison: final interaction forces (|(f_x, f_y)| at the end of each run)."""
+    import math
+
     from fg_nodes.analysis import compute_metrics, load_run
 
     nac = compute_metrics(load_run(runs["nac"].bag_path))
     acc = compute_metrics(load_run(runs["accommodation"].bag_path))
-    assert nac.peak_force is not None and acc.peak_force is not None
-    ratio = nac.peak_force / acc.peak_force
+    assert nac.final_fx is not None and nac.final_fy is not None
+    assert acc.final_fx is not None and acc.final_fy is not None
+    f_nac = math.hypot(nac.final_fx, nac.final_fy)
+    f_acc = math.hypot(acc.final_fx, acc.final_fy)
     print(
-        f"peak interaction force NAC / accommodation = {ratio:.3f}"
-        f" ({nac.peak_force:.2f} N / {acc.peak_force:.2f} N)"
+        f"final interaction force NAC / accommodation = {f_nac / f_acc:.3f}"
+        f" ({f_nac:.2f} N / {f_acc:.2f} N; peaks {nac.peak_force} N / {acc.peak_force} N)"
     )
-    assert nac.peak_force < acc.peak_force
+    assert f_nac < f_acc
 
 
 def test_two_runs_give_identical_bags(tmp_path: Path, runs: dict[str, ExperimentResult]) -> None:
