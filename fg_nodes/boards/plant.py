@@ -243,7 +243,9 @@ class PlantNode(Node):
         """Declare the parameters, build the plant (raising PlantNodeError on bad ones)."""
         super().__init__("plant", **kwargs)
         self._schema = board_schema("plant")
-        values = declare_schema(self, self._schema)()
+        values = declare_schema(
+            self, self._schema, check=self._check_params, apply=self._apply_params
+        )()
         try:
             params = plant_params_from_ros(values)
             self.plant = Plant(params)
@@ -260,7 +262,6 @@ class PlantNode(Node):
         self._max_ticks = int(values["max_ticks"])
         self.done = False
         self._torques = (0.0, 0.0, 0.0)
-        self.add_on_set_parameters_callback(self._on_set_params)
 
         q = qos_profile_lockstep
         self._pub_clock = self.create_publisher(ClockMsg, "/clock", q)
@@ -299,30 +300,20 @@ class PlantNode(Node):
         self.sync.start()
 
     # ------------------------------------------------------------ parameters
-    def _on_set_params(self, params: list[Any]) -> Any:
-        from fg_msgs_py.rcl_interfaces.msg import SetParametersResult
-
-        merged = dict(self._values)
-        for p in params:
-            spec = self._schema.params.get(p.name)
-            if spec is None:
-                continue
-            reason = spec.check(p.value)
-            if reason:
-                return SetParametersResult(successful=False, reason=reason)
-            if spec.read_only:
-                return SetParametersResult(
-                    successful=False, reason=f"{p.name}: read-only while the plant runs"
-                )
-            merged[p.name] = p.value
+    # (the schema refuses each bad value; physical constants are read-only while running)
+    def _check_params(self, merged: dict[str, Any]) -> str:
         try:
-            new = plant_params_from_ros(merged)
+            plant_params_from_ros(merged)
         except PlantConfigError as exc:
-            return SetParametersResult(successful=False, reason=str(exc))
-        self._values = merged
-        self._max_ticks = int(merged["max_ticks"])
-        self.plant.set_external_push(ExternalPush.from_params(new))
-        return SetParametersResult(successful=True, reason="")
+            return str(exc)
+        return ""
+
+    def _apply_params(self, values: dict[str, Any]) -> None:
+        if not hasattr(self, "plant"):
+            return  # declaration, before the plant exists
+        self._values = values
+        self._max_ticks = int(values["max_ticks"])
+        self.plant.set_external_push(ExternalPush.from_params(plant_params_from_ros(values)))
 
     # ------------------------------------------------------------------ tick
     def _tick(self, k: int, t_ns: int, inputs: Mapping[str, Any]) -> None:

@@ -93,7 +93,9 @@ class ServoBoard(Node):
         """Declare the parameters and inputs; raises ServoBoardError for bad gains."""
         super().__init__("servo_board", **kwargs)
         self._schema = board_schema("servo_board")
-        values = declare_schema(self, self._schema)()
+        values = declare_schema(
+            self, self._schema, check=self._check_params, apply=self._apply_params
+        )()
         try:
             self.servo = JointServo(_gains(values))
         except ServoError as exc:
@@ -105,7 +107,6 @@ class ServoBoard(Node):
         self._wallclock = values["timing"] == "wallclock"
         self._hold: ServoCommand | None = None
         self._skipped = 0
-        self.add_on_set_parameters_callback(self._on_set_params)
 
         self._pub_tau = self.create_publisher(
             Float64MultiArray, "/servo/motor_torques", qos_profile_lockstep
@@ -135,25 +136,18 @@ class ServoBoard(Node):
         self.sync.start()
 
     # ------------------------------------------------------------ parameters
-    def _on_set_params(self, params: list[Any]) -> Any:
-        from fg_msgs_py.rcl_interfaces.msg import SetParametersResult
-
-        merged = dict(self._values)
-        for p in params:
-            spec = self._schema.params.get(p.name)
-            if spec is None:
-                continue
-            reason = spec.check(p.value)
-            if reason:
-                return SetParametersResult(successful=False, reason=reason)
-            merged[p.name] = p.value
+    def _check_params(self, merged: dict[str, Any]) -> str:
         try:
-            gains = _gains(merged)
+            _gains(merged)
         except ServoError as exc:
-            return SetParametersResult(successful=False, reason=str(exc))
-        self.servo.set_gains(gains)
-        self._values = merged
-        return SetParametersResult(successful=True, reason="")
+            return str(exc)
+        return ""
+
+    def _apply_params(self, values: dict[str, Any]) -> None:
+        if not hasattr(self, "servo"):
+            return  # declaration, before the servo exists
+        self.servo.set_gains(_gains(values))
+        self._values = values
 
     # ------------------------------------------------------------------ tick
     def _tick(self, k: int, t_ns: int, inputs: Mapping[str, Any]) -> None:

@@ -213,12 +213,23 @@ def board_schema(board: str) -> Schema:
     return load_schema(config_path(f"schema/{board}.yaml"), board)
 
 
-def declare_schema(node: Any, schema: Schema) -> Callable[[], dict[str, Any]]:
+def declare_schema(
+    node: Any,
+    schema: Schema,
+    *,
+    check: Callable[[dict[str, Any]], str] | None = None,
+    apply: Callable[[dict[str, Any]], None] | None = None,
+) -> Callable[[], dict[str, Any]]:
     """Declare every schema parameter on ``node`` and validate sets against the schema.
 
     Returns a function giving the current values as a dict. Overrides from the
     command line or params files that break the schema raise at declaration
-    (the node cannot start with an invalid configuration).
+    (the node cannot start with an invalid configuration). A set is checked
+    per parameter against its spec, then, with ``check``, as a whole: ``check``
+    gets every value as it would be after the set and returns "" or the reason
+    to refuse it (cross-parameter rules: the board's own). ``apply`` gets the
+    values once a set has succeeded (every validator agreed), to update the
+    board's state.
     """
     from fg_msgs_py.rcl_interfaces.msg import SetParametersResult
 
@@ -228,6 +239,9 @@ def declare_schema(node: Any, schema: Schema) -> Callable[[], dict[str, Any]]:
         if reason:
             raise SchemaError(f"{node.get_name()}: {reason}")
 
+    def values() -> dict[str, Any]:
+        return {n: node.get_parameter(n).value for n in schema.params}
+
     def on_set(params: list[Any]) -> Any:
         for p in params:
             spec = schema.params.get(p.name)
@@ -236,11 +250,17 @@ def declare_schema(node: Any, schema: Schema) -> Callable[[], dict[str, Any]]:
             reason = spec.check(p.value)
             if reason:
                 return SetParametersResult(successful=False, reason=reason)
+        if check is not None:
+            merged = values()
+            merged.update({p.name: p.value for p in params if p.name in schema.params})
+            reason = check(merged)
+            if reason:
+                return SetParametersResult(successful=False, reason=reason)
         return SetParametersResult(successful=True, reason="")
 
     node.add_on_set_parameters_callback(on_set)
-
-    def values() -> dict[str, Any]:
-        return {n: node.get_parameter(n).value for n in schema.params}
-
+    if apply is not None:
+        node.add_post_set_parameters_callback(
+            lambda params: apply(values()) if any(p.name in schema.params for p in params) else None
+        )
     return values

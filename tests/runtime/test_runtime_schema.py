@@ -98,3 +98,27 @@ def test_bad_override_stops_the_node(ctx: Context, tmp_path: Path) -> None:
 def test_malformed_schemas(tmp_path: Path, text: str) -> None:
     with pytest.raises(SchemaError, match="demo_board"):
         load_schema(schema_file(tmp_path, text))
+
+
+def test_board_check_sees_the_whole_set_and_apply_runs_after_success(
+    ctx: Context, tmp_path: Path
+) -> None:
+    schema = load_schema(schema_file(tmp_path))
+    node = Node("demo_board", context=ctx)
+    applied: list[dict[str, object]] = []
+
+    def check(values: dict[str, object]) -> str:
+        if values["controller"] == "accommodation" and values["stages"] == 0:  # type: ignore[comparison-overlap]
+            return "accommodation needs at least one filter stage"
+        return ""
+
+    declare_schema(node, schema, check=check, apply=applied.append)
+    ok = node.set_parameters_atomically([Parameter("stages", value=0)])
+    assert ok.successful and applied[-1]["stages"] == 0
+    r = node.set_parameters([Parameter("controller", value="accommodation")])[0]
+    assert (r.successful, r.reason) == (False, "accommodation needs at least one filter stage")
+    assert len(applied) == 1 and node.get_parameter("controller").value == "nac"
+    r = node.set_parameters_atomically(
+        [Parameter("controller", value="accommodation"), Parameter("stages", value=2)]
+    )
+    assert r.successful and applied[-1]["controller"] == "accommodation"
