@@ -108,7 +108,7 @@ def test_board_check_sees_the_whole_set_and_apply_runs_after_success(
     applied: list[dict[str, object]] = []
 
     def check(values: dict[str, object]) -> str:
-        if values["controller"] == "accommodation" and values["stages"] == 0:  # type: ignore[comparison-overlap]
+        if values["controller"] == "accommodation" and values["stages"] == 0:
             return "accommodation needs at least one filter stage"
         return ""
 
