@@ -67,6 +67,10 @@ from fg_nodes.runtime.schema import board_schema, declare_schema
 __all__ = ["STRATEGY_PARAMETERS", "Sequencer", "SequencerError", "main"]
 
 #: parameters whose change re-runs the strategy validation
+#: strategy parameters that may change during an align step (tuning live, as on the
+#: thesis' host): the controller keeps its state and uses the new gains from the next tick
+LIVE_GAINS = frozenset({"g_v", "b_des", "k_v", "k_des"})
+
 STRATEGY_PARAMETERS = (
     "controller",
     "accommodation_matrix",
@@ -129,6 +133,7 @@ class Sequencer(Node):
         except (SequenceError, ControlError) as exc:
             raise SequencerError(f"sequencer: {exc}") from exc
         self.add_on_set_parameters_callback(self._check_params)
+        self.add_post_set_parameters_callback(self._retune)
         self._q_hold: np.ndarray | None = None
         self._ctrl: AccommodationController | NACController | None = None
         self._t_ns = 0
@@ -226,10 +231,15 @@ class Sequencer(Node):
         try:
             if names & set(STRATEGY_PARAMETERS):
                 check = self._validate(values)
-                if self.machine.phase is Phase.RUNNING and self._ctrl is not None:
+                if (
+                    self.machine.phase is Phase.RUNNING
+                    and self._ctrl is not None
+                    and not names <= LIVE_GAINS
+                ):
                     return SetParametersResult(
                         successful=False,
-                        reason="the force strategy cannot change during an align step; abort first",
+                        reason="the force strategy cannot change during an align step; abort"
+                        f" first (gains {', '.join(sorted(LIVE_GAINS))} can)",
                     )
                 self.check = check
             if names & set(_DETECTOR_PARAMETERS):
@@ -242,6 +252,11 @@ class Sequencer(Node):
         except (SequenceError, ControlError) as exc:
             return SetParametersResult(successful=False, reason=str(exc))
         return SetParametersResult(successful=True, reason="")
+
+    def _retune(self, params: list[Any]) -> None:
+        """Gains set during an align step take effect at the next tick; the state is kept."""
+        if self._ctrl is not None and {p.name for p in params} & LIVE_GAINS:
+            self._ctrl.params = self._controller_params(self._values())
 
     # ------------------------------------------------------------------ services
     def _on_start(self, request: Any, response: Any) -> Any:
