@@ -121,6 +121,13 @@ class ServoOutput:
     saturated: tuple[bool, bool, bool]
 
 
+def _pid_params(gains: ServoGains) -> PIDParams:
+    """The PID loop's parameters for three joints from ``gains``."""
+    return PIDParams.create(
+        3, gains.pid_kp, gains.pid_ki, gains.pid_kd, gains.torque_limit, gains.pid_integral_limit
+    )
+
+
 class JointServo:
     """Observer and joint loops of the three servoed joints (see the module docstring)."""
 
@@ -130,16 +137,7 @@ class JointServo:
             ObserverParams.create(gains.observer_inertia, gains.observer_bandwidth)
         )
         self._tau_prev = np.zeros(3)
-        self._pid = PIDController(
-            PIDParams.create(
-                3,
-                gains.pid_kp,
-                gains.pid_ki,
-                gains.pid_kd,
-                gains.torque_limit,
-                gains.pid_integral_limit,
-            )
-        )
+        self._pid = PIDController(_pid_params(gains))
         self.gains = gains
         self.set_gains(gains)
 
@@ -152,16 +150,7 @@ class JointServo:
         old = self.gains
         self._pd = PDController(PDParams.create(3, gains.pd_kp, gains.pd_kd, gains.torque_limit))
         integral = self._pid.integral_torque.copy()
-        self._pid = PIDController(
-            PIDParams.create(
-                3,
-                gains.pid_kp,
-                gains.pid_ki,
-                gains.pid_kd,
-                gains.torque_limit,
-                gains.pid_integral_limit,
-            )
-        )
+        self._pid = PIDController(_pid_params(gains))
         self._pid.reset(np.clip(integral, -gains.pid_integral_limit, gains.pid_integral_limit))
         self._vel = VelocityLoopController(
             VelocityLoopParams.create(3, gains.velocity_gain, gains.torque_limit)
