@@ -19,11 +19,20 @@ class SingleThreadedExecutor:
     in a seeded random order among subscriptions, see ``Context``); a timer
     fires when it is due on its clock. ``spin`` returns when the context shuts
     down or, with ``until_idle``, when nothing is queued and no timer is due.
+
+    Timers on a wall clock (steady, system, ROS time without sim time) are also
+    checked every :attr:`WALL_TIMER_CHECK_EVERY` work items, so a graph whose
+    queue never runs dry (lock-step boards feeding each other) still runs its
+    watchdogs; timers on sim time fire when the queue is empty, as before.
     """
+
+    #: work items between two checks for due wall-clock timers while work is queued
+    WALL_TIMER_CHECK_EVERY = 128
 
     def __init__(self, *, context: Context | None = None) -> None:
         self._context = context
         self._nodes: list[Node] = []
+        self._items_since_wall_check = 0
 
     @property
     def context(self) -> Context:
@@ -60,6 +69,26 @@ class SingleThreadedExecutor:
                     best, best_t = t, left
         return best
 
+    def _due_wall_timer(self) -> Timer | None:
+        for node in self._nodes:
+            for t in node.timers:
+                if t.clock.ros_time_is_active:
+                    continue
+                left = t.time_until_next_call()
+                if left is not None and left <= 0:
+                    return t
+        return None
+
+    def _take_work(self, ctx: Context, nodes: set[Node]) -> Callable[[], None] | None:
+        """The next work item, or a due wall-clock timer's callback every N items."""
+        self._items_since_wall_check += 1
+        if self._items_since_wall_check >= self.WALL_TIMER_CHECK_EVERY:
+            self._items_since_wall_check = 0
+            timer = self._due_wall_timer()
+            if timer is not None:
+                return timer._fire
+        return ctx.take(nodes)
+
     def _next_wall_wait(self) -> float | None:
         """Seconds until the next wall-clock timer (None if no timer runs on wall time)."""
         waits = []
@@ -81,7 +110,7 @@ class SingleThreadedExecutor:
         nodes = set(self._nodes)
         deadline = None if timeout_sec is None else time.monotonic() + timeout_sec
         while ctx.ok():
-            fn = ctx.take(nodes)
+            fn = self._take_work(ctx, nodes)
             if fn is not None:
                 fn()
                 return True
@@ -104,7 +133,7 @@ class SingleThreadedExecutor:
         nodes = set(self._nodes)
         count = 0
         while ctx.ok() and (max_callbacks is None or count < max_callbacks):
-            fn = ctx.take(nodes)
+            fn = self._take_work(ctx, nodes)
             if fn is None:
                 timer = self._due_timer()
                 if timer is None:
