@@ -85,3 +85,17 @@ jr3_board:
     type: bool
     default: true
     description: tare over the first tare_samples ticks (arm at rest) before publishing tared wrenches
+  peer_nodes:
+    type: string_array
+    default: ["/plant", "/servo_board"]
+    description: >-
+      nodes this board needs (full names): a lost one is reported on /diagnostics (empty: no watch)
+    read_only: true
+  peer_poll_period:
+    type: double
+    default: 0.25
+    units: s
+    min: 0.01
+    max: 10.0
+    description: wall-time period of the graph poll that detects a lost peer node
+    read_only: true

@@ -207,3 +207,12 @@ plant:
       shut down, min: 0}
   stall_timeout: {type: double, default: 5.0, units: s, description: wall time without a tick before a
       stall is reported on /diagnostics, min: 0.01, read_only: true}
+  peer_nodes:
+    type: string_array
+    default: [/servo_board]
+    units: ''
+    description: 'node whose motor torques drive the plant; once it leaves the graph the plant applies
+      zero torque and keeps integrating at real time (empty: no watch)'
+    read_only: true
+  peer_poll_period: {type: double, default: 0.25, units: s, description: wall-time period of the graph
+      poll that detects a lost peer node, min: 0.01, max: 10.0, read_only: true}

@@ -228,3 +228,17 @@ sequencer:
     min: 0.0
     units: s
     description: /sequencer/status is published on every state change and at this period (0 = every tick)
+  peer_nodes:
+    type: string_array
+    default: ["/plant", "/servo_board", "/jr3_board"]
+    description: >-
+      nodes this board needs (full names): once one leaves the graph the sequence fails naming it and the board commands zero torque (empty: no watch)
+    read_only: true
+  peer_poll_period:
+    type: double
+    default: 0.25
+    units: s
+    min: 0.01
+    max: 10.0
+    description: wall-time period of the graph poll that detects a lost peer node
+    read_only: true

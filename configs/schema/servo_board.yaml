@@ -143,3 +143,17 @@ servo_board:
     description: motor torque limit per joint (the board clips every command here)
     min: 1.0e-6
     length: 3
+  peer_nodes:
+    type: string_array
+    default: ["/plant", "/sequencer"]
+    description: >-
+      nodes this board needs (full names): once one leaves the graph the board commands zero torque on every joint and reports it (empty: no watch)
+    read_only: true
+  peer_poll_period:
+    type: double
+    default: 0.25
+    units: s
+    min: 0.01
+    max: 10.0
+    description: wall-time period of the graph poll that detects a lost peer node
+    read_only: true

@@ -14,6 +14,10 @@
 - :class:`StallWatchdog`: a steady-clock timer that reports on ``/diagnostics`` when a
   lock-step board has not fired a tick for ``stall_timeout`` s of wall time. It only
   reads the tick counter, so it cannot change lock-step results.
+- :class:`PeerWatch`: a steady-clock poll of the ROS graph for the nodes a board
+  depends on (``peer_nodes``); a peer that was in the graph and left it is reported
+  once at ERROR and handed to the board's ``on_lost``, which puts the board in its
+  safe state (zero torque). Detection bound: docs/graph.md, Node loss.
 """
 
 from __future__ import annotations
@@ -34,6 +38,7 @@ __all__ = [
     "OK",
     "WARN",
     "Diagnostics",
+    "PeerWatch",
     "StallWatchdog",
     "make_lockstep",
     "view_msg",
@@ -207,3 +212,78 @@ class StallWatchdog:
                 f"stalled: no tick for {waited:.1f} s, waiting for {self._waiting_for()}",
                 next_tick=self._lockstep.next_tick,
             )
+
+
+def fq_node_name(name: str, namespace: str) -> str:
+    """``/namespace/name`` from a node's name and namespace."""
+    ns = namespace.rstrip("/")
+    return f"{ns}/{name}"
+
+
+class PeerWatch:
+    """Steady-clock watch of the graph for the nodes a board needs (``peers``: full names).
+
+    Every ``period`` s of wall time it reads ``node.get_node_names_and_namespaces()``
+    (the rclpy graph API, so it works on every backend). A peer is *present* once
+    seen; a present peer missing from the graph is *lost*: the watch logs it, reports
+    ERROR ``node <peer> left the graph`` on ``/diagnostics`` and calls
+    ``on_lost(peer)`` once. A loss is latched: a peer that comes back is logged but
+    the board stays in its safe state (its state no longer matches the peer's).
+    A peer never seen is not lost (the graph may still be starting).
+    """
+
+    def __init__(
+        self,
+        node: Any,
+        peers: Sequence[str],
+        diagnostics: Diagnostics,
+        on_lost: Callable[[str], None],
+        period: float,
+        stamp: Callable[[], int] | None = None,
+    ) -> None:
+        """Start polling every ``period`` s (steady clock); ``peers`` like ``/sequencer``.
+
+        ``stamp()`` gives the stamp (ns) of the ERROR report (default: the node's clock,
+        sim time under ``use_sim_time``).
+        """
+        if not period > 0 or not math.isfinite(period):
+            raise ValueError(f"peer poll period must be a positive number of s, got {period}")
+        self._node = node
+        self.peers = [p if p.startswith("/") else f"/{p}" for p in peers]
+        self._diag = diagnostics
+        self._on_lost = on_lost
+        self._stamp = stamp or (lambda: int(node.get_clock().now().nanoseconds))
+        self._clock = Clock(clock_type=ClockType.STEADY_TIME)
+        self.seen: set[str] = set()
+        self.lost: list[str] = []
+        #: steady-clock time (ns) at which each loss was detected
+        self.lost_at_ns: dict[str, int] = {}
+        self.timer = (
+            node.create_timer(float(period), self.check, clock=self._clock) if self.peers else None
+        )
+
+    def check(self) -> None:
+        """Poll the graph once; report and hand over each newly lost peer."""
+        present = {fq_node_name(n, ns) for n, ns in self._node.get_node_names_and_namespaces()}
+        for peer in self.peers:
+            if peer in present:
+                if peer in self.lost and peer not in self.seen:
+                    self._node.get_logger().warn(
+                        f"node {peer} is back in the graph; staying in the safe state"
+                    )
+                self.seen.add(peer)
+            elif peer in self.seen:
+                self.seen.discard(peer)
+                if peer in self.lost:
+                    continue
+                self.lost.append(peer)
+                self.lost_at_ns[peer] = self._clock.now().nanoseconds
+                reason = f"node {peer} left the graph"
+                self._node.get_logger().error(reason)
+                self._diag.report(ERROR, reason, self._stamp(), missing=" ".join(self.lost))
+                self._on_lost(peer)
+
+    def cancel(self) -> None:
+        """Stop polling."""
+        if self.timer is not None:
+            self.timer.cancel()

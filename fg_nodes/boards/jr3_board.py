@@ -9,7 +9,8 @@ Inputs (lock-step, lag 0): ``/plant/jr3_raw`` (``Jr3Raw`` view, A/D counts) and
   about the fixture origin, so f_e = (force.x, force.y, torque.z) pairs with
   ``ArmModel.jacobian`` and the plant's ``GroundTruth.wrench_base``;
 * ``/diagnostics``: saturation (raw channel beyond full scale or at the A/D
-  limit), non-finite input, tare progress.
+  limit), non-finite input, tare progress, and a producer (``peer_nodes``: the
+  plant, the servo board) that left the graph (docs/graph.md, Node loss).
 
 Tare: with ``tare_on_start`` the first ``tare_samples`` ticks are averaged into
 the bias (the arm at rest); during that window the published wrench uses the
@@ -32,7 +33,15 @@ from fg_msgs_py.sensor_msgs.msg import JointState
 from fg_msgs_py.std_msgs.msg import Float64MultiArray
 from fg_msgs_py.std_srvs.srv import Trigger
 from fg_msgs_py.views import Jr3Raw, ViewError
-from fg_nodes.boards._common import ERROR, OK, WARN, Diagnostics, make_lockstep, view_stamp
+from fg_nodes.boards._common import (
+    ERROR,
+    OK,
+    WARN,
+    Diagnostics,
+    PeerWatch,
+    make_lockstep,
+    view_stamp,
+)
 from fg_nodes.core.jr3 import CHANNELS, Jr3Error, Jr3Params, Jr3Processor, wrench_sensor_to_base
 from fg_nodes.core.kinematics import ArmModel
 from fg_nodes.runtime import Node, qos_profile_lockstep, time_msg
@@ -113,6 +122,15 @@ class Jr3Board(Node):
                 TickInput("joints", "/joint_states", JointState, lag=0),
             ],
             self._tick,
+        )
+        # a lost producer (plant, servo board) is reported; the board has no actuator
+        self.peers = PeerWatch(
+            self,
+            list(values["peer_nodes"]),
+            self.diagnostics,
+            lambda peer: None,
+            float(values["peer_poll_period"]),
+            stamp=lambda: self.sync.tick_time_ns(self.sync.next_tick),
         )
 
     # ------------------------------------------------------------------ parameters

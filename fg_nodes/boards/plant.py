@@ -24,6 +24,14 @@ values only).
 
 A torque message with a non-finite value is applied as zero torque on all joints;
 the node logs it and reports ERROR on ``/diagnostics``.
+
+Node loss (docs/graph.md): a steady-clock poll of the graph every
+``peer_poll_period`` s watches ``peer_nodes`` (default ``/servo_board``). Once the
+servo board has left the graph its amplifiers get no command: the plant applies
+zero motor torque from then on and, with nothing left to wait for, steps on a
+steady-clock timer at real time (lock-step) so the arm coasts to rest under
+friction and the other nodes keep seeing sim time advance; ERROR on
+``/diagnostics`` names the node.
 """
 
 from __future__ import annotations
@@ -46,6 +54,7 @@ from fg_nodes.boards._common import (
     ERROR,
     OK,
     Diagnostics,
+    PeerWatch,
     StallWatchdog,
     make_lockstep,
     view_msg,
@@ -132,6 +141,23 @@ NODE_PARAMETERS: dict[str, dict[str, Any]] = {
         "units": "s",
         "description": "wall time without a tick before a stall is reported on /diagnostics",
         "min": 0.01,
+        "read_only": True,
+    },
+    "peer_nodes": {
+        "type": "string_array",
+        "default": ["/servo_board"],
+        "units": "",
+        "description": "node whose motor torques drive the plant; once it leaves the graph the "
+        "plant applies zero torque and keeps integrating at real time (empty: no watch)",
+        "read_only": True,
+    },
+    "peer_poll_period": {
+        "type": "double",
+        "default": 0.25,
+        "units": "s",
+        "description": "wall-time period of the graph poll that detects a lost peer node",
+        "min": 0.01,
+        "max": 10.0,
         "read_only": True,
     },
 }
@@ -297,7 +323,22 @@ class PlantNode(Node):
             float(values["stall_timeout"]),
             lambda: f"/servo/motor_torques of tick {self.sync.next_tick - 1}",
         )
+        self.peer_fault = ""
+        self.peers = PeerWatch(
+            self,
+            list(values["peer_nodes"]),
+            self.diagnostics,
+            self._on_peer_lost,
+            float(values["peer_poll_period"]),
+            stamp=lambda: self.sync.tick_time_ns(self.sync.next_tick),
+        )
         self.sync.start()
+
+    def _on_peer_lost(self, peer: str) -> None:
+        """The torque source left the graph: zero torque, and stop waiting for it."""
+        if not self.peer_fault:
+            self.peer_fault = f"node {peer} left the graph; zero motor torque"
+        self.sync.release("torques")
 
     # ------------------------------------------------------------ parameters
     # (the schema refuses each bad value; physical constants are read-only while running)
@@ -320,10 +361,13 @@ class PlantNode(Node):
         t_ns = k * self._period_ns
         if k > 0:
             self.plant.step(self._dt, self._input_torques(inputs["torques"], t_ns))
+        if self.peer_fault:
+            self.diagnostics.report(ERROR, self.peer_fault, t_ns)
         self._publish(t_ns)
         if self._max_ticks and k >= self._max_ticks:
             self.sync.stop()
             self.watchdog.timer.cancel()  # finished, not stalled
+            self.peers.cancel()
             self.done = True
 
     def _input_torques(self, msg: Any, t_ns: int) -> tuple[float, float, float]:

@@ -14,7 +14,13 @@ fixture origin, N and N·m). Outputs, stamped t_k:
   since start), ``controller``, ``fixel_forces`` (N, comma separated),
   ``outcome`` ("" / converged / failed / aborted), ``reason``), published on every
   change of state or outcome and every ``status_period`` s;
-* ``/diagnostics``: missing or non-finite inputs, rejected commands.
+* ``/diagnostics``: missing or non-finite inputs, rejected commands, lost peers.
+
+Node loss (docs/graph.md): a steady-clock poll of the graph every
+``peer_poll_period`` s watches ``peer_nodes`` (default the plant, the servo board
+and the JR3 board). When one leaves, the sequence fails with reason ``node <name>
+left the graph`` (status published at once), the board stops waiting for that
+node's input and commands zero torque (``OFF`` on every joint) from then on.
 
 Services (std_srvs/Trigger): ``~/start``, ``~/step`` (advance to the next step),
 ``~/abort``. The force strategy and gains are validated at start-up and on every
@@ -37,7 +43,7 @@ from fg_msgs_py.sensor_msgs.msg import JointState
 from fg_msgs_py.std_msgs.msg import Float64MultiArray
 from fg_msgs_py.std_srvs.srv import Trigger
 from fg_msgs_py.views import FixelForces, ServoCommand, ServoMode
-from fg_nodes.boards._common import ERROR, OK, Diagnostics, make_lockstep
+from fg_nodes.boards._common import ERROR, OK, Diagnostics, PeerWatch, make_lockstep
 from fg_nodes.core.control import (
     AccommodationController,
     AccommodationParams,
@@ -103,6 +109,13 @@ _DETECTOR_PARAMETERS = (
 )
 
 
+#: which node of the alignment graph produces each lock-step input
+_INPUT_PRODUCERS = {"joints": "servo_board", "wrench": "jr3_board"}
+
+#: the command sent once a peer is lost: zero torque (mode OFF) on every joint
+_ZERO_TORQUE = (ServoMode.OFF, np.zeros(3), np.zeros(3), np.zeros(3))
+
+
 class SequencerError(ValueError):
     """The sequencer cannot start with its parameters (the message names the test or value)."""
 
@@ -162,7 +175,32 @@ class Sequencer(Node):
                 TickInput("wrench", "/jr3/wrench", WrenchStamped, lag=0),
             ],
             self._tick,
+            autostart=False,
         )
+        self.peer_fault = ""
+        self.peers = PeerWatch(
+            self,
+            list(values["peer_nodes"]),
+            self.diagnostics,
+            self._on_peer_lost,
+            float(values["peer_poll_period"]),
+            stamp=lambda: self._t_ns,
+        )
+        self.sync.start()
+
+    def _on_peer_lost(self, peer: str) -> None:
+        """A board left the graph: fail the sequence, command zero torque, stop waiting for it."""
+        reason = f"node {peer} left the graph"
+        if not self.peer_fault:
+            self.peer_fault = reason
+        self.machine.fail(reason)
+        self._ctrl = None
+        controller = str(self._values()["controller"])
+        self._publish_status(self._t_ns, controller, float(self._values()["status_period"]))
+        base = peer.rsplit("/", 1)[-1]
+        for name, producer in _INPUT_PRODUCERS.items():
+            if producer == base:
+                self.sync.release(name)
 
     # ------------------------------------------------------------------ parameters
     def _jacobian(self, values: Mapping[str, Any]) -> np.ndarray:
@@ -315,6 +353,11 @@ class Sequencer(Node):
         self._t_ns = t_ns
         t = t_ns / 1e9
         js, wr = inputs["joints"], inputs["wrench"]
+        if self.peer_fault:
+            self._publish_command(t_ns, _ZERO_TORQUE)
+            values = self._values()
+            self._publish_status(t_ns, str(values["controller"]), float(values["status_period"]))
+            return
         if js is None or wr is None or len(js.position) < 3 or len(js.velocity) < 3:
             self.diagnostics.report(ERROR, "missing /joint_states or /jr3/wrench", t_ns)
             return

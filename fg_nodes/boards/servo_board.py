@@ -21,6 +21,11 @@ command older than ``command_timeout_ticks`` (measured against the encoder stamp
 gives zero torque and an ERROR too. A saturated joint is reported as WARN. A
 steady-clock watchdog reports when no tick has fired for ``stall_timeout`` s of
 wall time (lock-step waits for missing inputs); it only reads the tick counter.
+A steady-clock poll of the graph (``peer_nodes``, default ``/plant`` and
+``/sequencer``, every ``peer_poll_period`` s) detects a node that left the graph:
+the board then commands zero torque on every joint for good (its ticks no longer
+wait for the sequencer's command), reports ERROR ``node <name> left the graph``
+and logs it (docs/graph.md, Node loss).
 
 Gains, limits, observer settings, ``initial_mode`` and ``command_timeout_ticks``
 may be changed while running (the host pushes ``velocity_gain``); the timing
@@ -41,6 +46,7 @@ from fg_nodes.boards._common import (
     OK,
     WARN,
     Diagnostics,
+    PeerWatch,
     StallWatchdog,
     make_lockstep,
     view_msg,
@@ -107,6 +113,8 @@ class ServoBoard(Node):
         self._wallclock = values["timing"] == "wallclock"
         self._hold: ServoCommand | None = None
         self._skipped = 0
+        #: why the board commands zero torque for good ("" while its peers are present)
+        self.peer_fault = ""
 
         self._pub_tau = self.create_publisher(
             Float64MultiArray, "/servo/motor_torques", qos_profile_lockstep
@@ -133,7 +141,22 @@ class ServoBoard(Node):
             float(values["stall_timeout"]),
             lambda: f"{names} for tick {self.sync.next_tick}",
         )
+        self.peers = PeerWatch(
+            self,
+            list(values["peer_nodes"]),
+            self.diagnostics,
+            self._on_peer_lost,
+            float(values["peer_poll_period"]),
+            stamp=lambda: self.sync.tick_time_ns(self.sync.next_tick),
+        )
         self.sync.start()
+
+    def _on_peer_lost(self, peer: str) -> None:
+        """A peer left the graph: zero torque from the next tick on, without its command."""
+        if not self.peer_fault:
+            self.peer_fault = f"node {peer} left the graph"
+        if "command" in {i.name for i in self.sync.inputs}:
+            self.sync.release("command")
 
     # ------------------------------------------------------------ parameters
     def _check_params(self, merged: dict[str, Any]) -> str:
@@ -164,6 +187,11 @@ class ServoBoard(Node):
             return
         omega = self.servo.observe(self._dt * (1 + self._skipped), q)
         self._skipped = 0
+        if self.peer_fault:
+            self.servo.hold_zero()
+            self.diagnostics.report(ERROR, f"{self.peer_fault}; zero torque", t_ns)
+            self._publish(t_ns, q, omega.tolist(), [0.0, 0.0, 0.0])
+            return
         cmd = self._command(inputs.get("command"), q, t_ns)
         if isinstance(cmd, str):
             self._fault(t_ns, cmd, q)

@@ -497,6 +497,13 @@ class SequenceMachine:
         self.outcome = "aborted"
         self.reason = reason
 
+    def fail(self, reason: str) -> None:
+        """End the sequence with outcome "failed" for ``reason`` (from outside the detectors,
+        e.g. a board that left the graph); a finished sequence keeps its outcome."""
+        if self.phase in (Phase.FAILED, Phase.ABORTED, Phase.DONE):
+            return
+        self._fail(reason)
+
     def _fail(self, reason: str) -> None:
         self.phase = Phase.FAILED
         self.outcome = "failed"

@@ -17,6 +17,12 @@ plant: torques of tick k-1 move it to tick k) fires tick 0 at ``start()``.
 In ``wallclock`` mode the same board runs on a wall timer with the latest
 value of each input instead, for hardware-like runs.
 
+An input whose producer has gone (its node left the graph) can be
+released (``release``): from then on the board's ticks no longer wait for it and see
+``None`` in its place. A board whose inputs are all released keeps ticking on
+a steady-clock timer at ``real_time_factor`` × real time (the plant, once the
+servo board is gone, goes on integrating under zero torque).
+
 Only the rclpy API subset is used here, so this runs under rclpy too.
 """
 
@@ -115,6 +121,9 @@ class LockStep:
         self._started = False
         self._stopped = False
         self._firing = False
+        self._released: set[str] = set()
+        self._real_time_factor = float(real_time_factor)
+        self._pace_timer: Any = None
         self.ticks_fired = 0
         #: messages dropped because their stamp was off the tick grid
         self.dropped = 0
@@ -130,6 +139,11 @@ class LockStep:
             )
         if autostart:
             self.start()
+
+    @property
+    def inputs(self) -> tuple[TickInput, ...]:
+        """The declared inputs."""
+        return tuple(self._inputs)
 
     @property
     def next_tick(self) -> int:
@@ -149,8 +163,52 @@ class LockStep:
     def stop(self) -> None:
         """Fire no more ticks."""
         self._stopped = True
-        if self._timer is not None:
-            self._timer.cancel()
+        for timer in (self._timer, self._pace_timer):
+            if timer is not None:
+                timer.cancel()
+
+    @property
+    def released(self) -> frozenset[str]:
+        """Names of the inputs released with :meth:`release`."""
+        return frozenset(self._released)
+
+    def release(self, name: str) -> None:
+        """Stop waiting for input ``name`` (its producer is gone); it reads ``None`` from now.
+
+        Once every input is released the board ticks on a steady-clock timer, one tick
+        per ``period`` × base period / ``real_time_factor`` s of wall time.
+        LockStepError for an unknown input.
+        """
+        if name not in self._buffers:
+            raise LockStepError(f"no input {name!r}; inputs: {', '.join(self._buffers)}")
+        if name in self._released:
+            return
+        self._released.add(name)
+        self._buffers[name].clear()
+        self._latest[name] = None
+        if self.mode != "lockstep":
+            return
+        if self._released >= set(self._buffers) and self._pace_timer is None:
+            from fg_nodes.runtime import Clock, ClockType
+
+            period_s = self.period * self.base_period_ns / 1e9 / self._real_time_factor
+            self._pace_timer = self._node.create_timer(
+                period_s, self._paced_tick, clock=Clock(clock_type=ClockType.STEADY_TIME)
+            )
+            return
+        self._try_fire()
+
+    def _paced_tick(self) -> None:
+        if not self._started or self._stopped or self._firing:
+            return
+        k = self._next
+        self._next = k + self.period
+        self.ticks_fired += 1
+        self._firing = True
+        try:
+            self._on_tick(k, self.tick_time_ns(k), {i.name: None for i in self._inputs})
+        finally:
+            self._firing = False
 
     def _make_cb(self, inp: TickInput) -> Callable[[Any], None]:
         def cb(msg: Any) -> None:
@@ -159,6 +217,8 @@ class LockStep:
         return cb
 
     def _receive(self, inp: TickInput, msg: Any) -> None:
+        if inp.name in self._released:
+            return
         self._latest[inp.name] = msg
         if self.mode != "lockstep":
             return
@@ -181,7 +241,7 @@ class LockStep:
         got: dict[str, Any] = {}
         for inp in self._inputs:
             j = inp.required_tick(k)
-            if j is None:
+            if j is None or inp.name in self._released:
                 got[inp.name] = None
                 continue
             msg = self._buffers[inp.name].get(j)
@@ -191,7 +251,7 @@ class LockStep:
         return got
 
     def _try_fire(self) -> None:
-        if not self._started or self._stopped or self._firing:
+        if not self._started or self._stopped or self._firing or self._pace_timer is not None:
             return
         self._firing = True  # on_tick may publish and, in-process, re-enter through delivery
         try:
