@@ -5,6 +5,11 @@ process on the inproc backend (deterministic: the result depends only on
 the configuration and the seed), runs it until the sequencer reports an
 outcome or the simulated time limit passes, shuts the graph down (the
 recorder closes its bag) and returns where the bag is.
+
+With ``processes=True`` the same graph runs as one process per node on the
+dds backend (``fg launch alignment --processes``), watched from this process
+over DDS; the plant's stop tick is set through its parameter services, so the
+run ends at the same tick and records the same messages as inproc.
 """
 
 from __future__ import annotations
@@ -44,6 +49,10 @@ class SequencerStatus:
             if st.name.endswith("sequencer"):
                 return cls(stamp_ns(msg.header.stamp), {kv.key: kv.value for kv in st.values})
         return None
+
+
+class ExperimentError(RuntimeError):
+    """The experiment could not run to its end (a process died, the graph stalled)."""
 
 
 @dataclass
@@ -102,6 +111,9 @@ def run_alignment(
     progress: Callable[[float, SequencerStatus | None], None] | None = None,
     stop_after_s: float | None = None,
     settle_s: float = 0.5,
+    processes: bool = False,
+    stall_timeout_s: float = 30.0,
+    drain_s: float = 1.0,
 ) -> ExperimentResult:
     """Run the force-guided alignment with ``controller`` (``nac`` | ``accommodation``).
 
@@ -112,6 +124,13 @@ def run_alignment(
     outcome the simulation goes on for ``settle_s`` (s) of simulated time and
     then stops at that tick, so the recording ends at the same tick whatever
     order the callbacks ran in.
+
+    ``processes``: run each node as its own process on the dds backend (the
+    domain is ``ROS_DOMAIN_ID``); ExperimentError if a process exits before the
+    end or simulated time stands still for ``stall_timeout_s`` s of wall time
+    (the processes are stopped and the bag keeps what was recorded). After the
+    last tick the processes run on for ``drain_s`` s of wall time, so the last
+    tick's messages reach the recorder before the graph is stopped.
     """
     from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray
     from fg_msgs_py.rosgraph_msgs.msg import Clock
@@ -126,16 +145,28 @@ def run_alignment(
     if bag_path is None:
         stamp = time.strftime("%Y%m%dT%H%M%SZ", time.gmtime())
         bag_path = bags_dir() / f"alignment_{controller}_n{n}_s{seed}_{stamp}"
+    limit_s = max_time_s if stop_after_s is None else min(max_time_s, stop_after_s)
     graph = alignment(
         {
             "controller": controller,
             "n": str(n),
             "seed": str(seed),
             "bag_path": str(bag_path),
-            "max_time": str(max_time_s),
+            "max_time": str(limit_s),
         },
         overrides=overrides,
     )
+    if processes:
+        return _run_processes(
+            graph,
+            Path(bag_path),
+            limit_s,
+            stop_after_s,
+            settle_s,
+            progress,
+            stall_timeout_s,
+            drain_s,
+        )
     kwargs = {"shuffle_seed": shuffle_seed} if shuffle_seed is not None else {}
     ctx = create_context([], backend="inproc", **kwargs)
     latest: dict[str, Any] = {"status": None, "t": 0}
@@ -144,9 +175,8 @@ def run_alignment(
         monitor = Node("_experiment_monitor", context=ctx, start_parameter_services=False)
 
         plant = next(n for n in nodes if n.get_name() == "plant")
+        recorder = next(n for n in nodes if n.get_name() == "recorder")
         tick_ns = int(round(float(plant.get_parameter("tick_period").value) * 1e9))
-        limit_s = max_time_s if stop_after_s is None else min(max_time_s, stop_after_s)
-        plant.set_parameters([Parameter("max_ticks", value=int(round(limit_s * 1e9 / tick_ns)))])
 
         def on_status(msg: Any) -> None:
             st = SequencerStatus.from_msg(msg)
@@ -158,8 +188,9 @@ def run_alignment(
             latest["status"] = st
             if first_outcome and stop_after_s is None:
                 end = st.stamp_ns // tick_ns + int(round(settle_s * 1e9 / tick_ns))
-                current = int(plant.get_parameter("max_ticks").value)
-                plant.set_parameters([Parameter("max_ticks", value=min(end, current))])
+                end = min(end, int(plant.get_parameter("max_ticks").value))
+                plant.set_parameters([Parameter("max_ticks", value=end)])
+                recorder.set_parameters([Parameter("end_time", value=end * tick_ns / 1e9)])
 
         def on_clock(msg: Any) -> None:
             latest["t"] = stamp_ns(msg.clock)
@@ -181,6 +212,111 @@ def run_alignment(
     st = latest["status"]
     return ExperimentResult(
         bag_path=Path(bag_path),
+        status=st,
+        sim_time_s=latest["t"] / 1e9,
+        wall_time_s=wall,
+        timed_out=st is None or st.outcome == "",
+    )
+
+
+def _run_processes(
+    graph: Any,
+    bag_path: Path,
+    limit_s: float,
+    stop_after_s: float | None,
+    settle_s: float,
+    progress: Callable[[float, SequencerStatus | None], None] | None,
+    stall_timeout_s: float,
+    drain_s: float,
+) -> ExperimentResult:
+    """``run_alignment`` with one dds process per node, watched from a monitor node here."""
+    from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray
+    from fg_msgs_py.rosgraph_msgs.msg import Clock
+    from fg_nodes.runtime.context import create_context
+    from fg_nodes.runtime.executors import SingleThreadedExecutor
+    from fg_nodes.runtime.node import Node
+    from fg_nodes.runtime.param_client import ParameterClient
+    from fg_nodes.runtime.parameters import Parameter
+    from fg_nodes.runtime.processes import ProcessGroup
+    from fg_nodes.runtime.qos import qos_profile_lockstep
+
+    final = {"tick": -1, "tick_ns": 0}
+    latest: dict[str, Any] = {"status": None, "t": 0, "wall": time.monotonic()}
+    ctx = create_context([], backend="dds")
+    group: ProcessGroup | None = None
+    t0 = time.monotonic()
+    try:
+        monitor = Node("_experiment_monitor", context=ctx, start_parameter_services=False)
+        plant_params = ParameterClient(monitor, "/plant")
+        recorder_params = ParameterClient(monitor, "/recorder")
+        pending: list[Any] = []
+
+        def on_status(msg: Any) -> None:
+            st = SequencerStatus.from_msg(msg)
+            if st is None:
+                return
+            first_outcome = st.outcome and (
+                latest["status"] is None or not latest["status"].outcome
+            )
+            latest["status"] = st
+            tick_ns = final["tick_ns"]
+            if first_outcome and stop_after_s is None and tick_ns > 0:
+                end = st.stamp_ns // tick_ns + int(round(settle_s * 1e9 / tick_ns))
+                if end < final["tick"]:
+                    final["tick"] = end
+                    pending.append(plant_params.set_parameters([Parameter("max_ticks", value=end)]))
+                    end_time = Parameter("end_time", value=end * tick_ns / 1e9)
+                    pending.append(recorder_params.set_parameters([end_time]))
+
+        def on_clock(msg: Any) -> None:
+            latest["t"] = stamp_ns(msg.clock)
+            latest["wall"] = time.monotonic()
+            if progress is not None:
+                progress(latest["t"] / 1e9, latest["status"])
+
+        monitor.create_subscription(
+            DiagnosticArray, "/sequencer/status", on_status, qos_profile_lockstep
+        )
+        monitor.create_subscription(Clock, "/clock", on_clock, qos_profile_lockstep)
+        ex = SingleThreadedExecutor(context=ctx)
+        ex.add_node(monitor)
+        logs = bag_path.parent / f"{bag_path.name}_logs"
+        group = ProcessGroup(graph.nodes, log_dir=logs)
+        try:
+            (_, period), *_ = plant_params.get_sync(["tick_period"], timeout_sec=stall_timeout_s)
+        except Exception as exc:
+            raise ExperimentError(f"the plant did not come up: {exc}; logs in {logs}") from exc
+        final["tick_ns"] = int(round(float(period) * 1e9))
+        final["tick"] = int(round(limit_s / float(period)))
+        latest["wall"] = time.monotonic()
+        while latest["t"] < final["tick"] * final["tick_ns"]:
+            ex.spin_once(timeout_sec=0.05)
+            if not group.all_running():
+                gone = ", ".join(f"{n} (exit status {c})" for n, c in group.exited())
+                raise ExperimentError(
+                    f"a node process ended before the run did: {gone}; logs in {logs}"
+                )
+            if time.monotonic() - latest["wall"] > stall_timeout_s:
+                raise ExperimentError(
+                    f"no simulated time for {stall_timeout_s:g} s of wall time at "
+                    f"t = {latest['t'] / 1e9:.3f} s; see the nodes' /diagnostics"
+                )
+        # the boards' outputs of the last tick follow the plant's: let them reach the recorder
+        quiet_until = time.monotonic() + drain_s
+        while time.monotonic() < quiet_until:
+            ex.spin_once(timeout_sec=0.05)
+        for fut in pending:
+            result = fut.result() if fut.done() else None
+            if result is not None and not all(r.successful for r in result.results):
+                raise ExperimentError(f"the run's end was refused: {result.results}")
+        wall = time.monotonic() - t0
+    finally:
+        if group is not None:
+            group.stop()  # the recorder last: it drains what it received and closes the bag
+        ctx.shutdown()
+    st = latest["status"]
+    return ExperimentResult(
+        bag_path=bag_path,
         status=st,
         sim_time_s=latest["t"] / 1e9,
         wall_time_s=wall,

@@ -71,6 +71,8 @@ def alignment(
     }
     if "max_time" in args:
         per_node["plant"]["max_ticks"] = _ticks(float(args["max_time"]))
+        # what the boards say while the graph shuts down after the last tick is not the run's
+        per_node["recorder"]["end_time"] = float(args["max_time"])
     if "bag_path" in args:
         per_node["recorder"]["bag_path"] = args["bag_path"]
     for node, params in (overrides or {}).items():

@@ -65,3 +65,12 @@ recorder:
     min: 1
     max: 100000000
     description: also check the graph for new topics after this many received messages
+  end_time:
+    type: double
+    default: 0.0
+    min: 0.0
+    units: s
+    description: >-
+      log time after which messages are not written (the experiment's end, set by fg experiment once
+      the last tick is known, so what the nodes say while the graph shuts down stays out of the bag);
+      0 = record until shut down

@@ -338,7 +338,7 @@ class PlantNode(Node):
         """The torque source left the graph: zero torque, and stop waiting for it."""
         if not self.peer_fault:
             self.peer_fault = f"node {peer} left the graph; zero motor torque"
-        self.sync.release("torques")
+        self.sync.release("torques", free_run=True)
 
     # ------------------------------------------------------------ parameters
     # (the schema refuses each bad value; physical constants are read-only while running)

@@ -7,7 +7,10 @@ an empty array), ``exclude`` (default ``[""]``, nothing), ``decimation``
 ``bag_path`` (default ``bags/<UTC time>_<experiment>``; an existing path is
 refused), ``time_base`` (``stamp`` | ``receive``), ``storage_compression``
 (``none`` | ``zstd``), ``flush_period`` (s of log time), ``reorder_window``
-(s), ``discovery_period`` (s, wall clock) and ``discovery_every`` (messages).
+(s), ``discovery_period`` (s, wall clock), ``discovery_every`` (messages) and
+``end_time`` (s of log time; messages logged later are not written, counted in
+``after_end``: the end of an experiment, so what the nodes say while the graph
+shuts down stays out of its bag; 0 = no end).
 
 Discovery. The graph is checked for topics at start, on a wall-clock timer,
 after every ``discovery_every`` received messages and on every
@@ -150,6 +153,11 @@ class TopicState:
     failed: bool = False
 
 
+def _end_ns(end_time: Any) -> int | None:
+    """``end_time`` (s of log time, 0 = none) in ns."""
+    return None if float(end_time) <= 0 else int(round(float(end_time) * 1e9))
+
+
 @dataclass
 class RecorderStats:
     """Counters of a recording (messages)."""
@@ -159,6 +167,7 @@ class RecorderStats:
     decimated: int = 0
     serialize_errors: int = 0
     late: int = 0
+    after_end: int = 0
     write_errors: int = 0
     skipped_topics: dict[str, str] = field(default_factory=dict)
 
@@ -174,6 +183,7 @@ class Recorder(Node):
         self._exclude = self._topic_set(p["exclude"])
         self._decimation = int(p["decimation"])
         self._window_ns = int(round(float(p["reorder_window"]) * 1e9))
+        self._end_ns = _end_ns(p["end_time"])
         self._discovery_every = int(p["discovery_every"])
         self._stamp_base = p["time_base"] == "stamp"
         self.add_post_set_parameters_callback(self._on_params)
@@ -219,6 +229,8 @@ class Recorder(Node):
                 self._decimation = int(prm.value)
             elif prm.name == "reorder_window":
                 self._window_ns = int(round(float(prm.value) * 1e9))
+            elif prm.name == "end_time":
+                self._end_ns = _end_ns(prm.value)
             elif prm.name == "discovery_every":
                 self._discovery_every = int(prm.value)
             elif prm.name == "topics":
@@ -319,6 +331,9 @@ class Recorder(Node):
             t = int(self.get_clock().now().nanoseconds)
         if t is None or t < 0:
             t = self._fallback_time_ns()
+        if self._end_ns is not None and t > self._end_ns:
+            self.stats.after_end += 1
+            return
         state.kept += 1
         heapq.heappush(self._buffer, (t, state.name, data))
         if t > self._max_seen_ns:
@@ -412,9 +427,32 @@ class Recorder(Node):
             )
         )
 
+    def drain(self, max_s: float = 2.0) -> int:
+        """Run the deliveries already queued for this node (at most ``max_s`` s); how many ran.
+
+        At shutdown the other nodes' last messages may have arrived but not been
+        written yet; draining puts them in the bag before it closes. No-op under rclpy
+        (its executor owns the queue).
+        """
+        take = getattr(self.context, "take", None)
+        if take is None:
+            return 0
+        end = time.monotonic() + max_s
+        count = 0
+        while time.monotonic() < end:
+            fn = take({self})
+            if fn is None:
+                break
+            fn()
+            count += 1
+        return count
+
     def destroy_node(self) -> None:
-        """Close the bag, then remove the node from the graph."""
+        """Write what already arrived, close the bag, then remove the node from the graph."""
         try:
+            if self._writer is not None:
+                with contextlib.suppress(Exception):
+                    self.drain()
             self.close_bag()
         finally:
             super().destroy_node()

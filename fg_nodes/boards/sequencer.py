@@ -184,7 +184,7 @@ class Sequencer(Node):
             self.diagnostics,
             self._on_peer_lost,
             float(values["peer_poll_period"]),
-            stamp=lambda: self._t_ns,
+            stamp=lambda: self.sync.tick_time_ns(self.sync.next_tick),
         )
         self.sync.start()
 
@@ -195,8 +195,9 @@ class Sequencer(Node):
             self.peer_fault = reason
         self.machine.fail(reason)
         self._ctrl = None
-        controller = str(self._values()["controller"])
-        self._publish_status(self._t_ns, controller, float(self._values()["status_period"]))
+        # the loss is noticed after the last tick ran: it belongs to the next one
+        t_ns = self.sync.tick_time_ns(self.sync.next_tick)
+        self._publish_status(t_ns, str(self._values()["controller"]), 0.0)
         base = peer.rsplit("/", 1)[-1]
         for name, producer in _INPUT_PRODUCERS.items():
             if producer == base:

@@ -3,7 +3,10 @@
 Composes plant, servo_board, jr3_board, sequencer, host and recorder in one
 process (inproc, lock-step: the result depends only on the configuration and
 the seed), writes the bag under ``bags/``, prints a summary and writes the
-thesis-style figures next to the bag.
+thesis-style figures next to the bag. With ``--processes`` each node runs as
+its own process on the dds backend (domain ``ROS_DOMAIN_ID``, loopback only),
+as ``ros2 launch`` would start them; the bag holds the same messages, and
+each node's log is in ``<bag>_logs/``.
 """
 
 from __future__ import annotations
@@ -37,13 +40,18 @@ def _parser() -> argparse.ArgumentParser:
     a.add_argument("--bag", type=Path, default=None, help="bag directory (default bags/<name>)")
     a.add_argument("--no-plots", action="store_true", help="skip the figures")
     a.add_argument("--quiet", action="store_true", help="no progress bar")
+    a.add_argument(
+        "--processes",
+        action="store_true",
+        help="one dds process per node (as ros2 launch); same bag as the default inproc run",
+    )
     return p
 
 
 def main(argv: list[str]) -> int:
     """Run ``fg experiment``; returns 0 when the alignment converged."""
     args = _parser().parse_args(argv)
-    from fg_nodes.experiment import ProgressBar, run_alignment
+    from fg_nodes.experiment import ExperimentError, ProgressBar, run_alignment
 
     bar = None if args.quiet else ProgressBar(args.max_time)
 
@@ -60,8 +68,9 @@ def main(argv: list[str]) -> int:
             bag_path=args.bag,
             max_time_s=args.max_time,
             progress=progress,
+            processes=args.processes,
         )
-    except (ValueError, FileNotFoundError) as exc:
+    except (ValueError, FileNotFoundError, ExperimentError) as exc:
         print(f"fg experiment: {exc}", file=sys.stderr)
         return 2
     finally:

@@ -9,9 +9,6 @@ lock-step graph that has finished).
 from __future__ import annotations
 
 import argparse
-import contextlib
-import signal
-import subprocess
 import sys
 import time
 
@@ -60,31 +57,22 @@ def run_processes(specs: list[NodeSpec], duration: float | None) -> int:
     last messages, and is killed if it has not ended within 10 s. Returns the
     first non-zero exit status, else 0.
     """
-    procs: list[tuple[str, subprocess.Popen[bytes]]] = []
+    from fg_nodes.runtime.processes import ProcessGroup
+
+    group: ProcessGroup | None = None
     try:
-        for spec in specs:
-            cmd = [sys.executable, "-m", "fg_nodes", "run", spec.executable, "--backend", "dds"]
-            procs.append((spec.executable, subprocess.Popen([*cmd, *spec.ros_args()])))
+        group = ProcessGroup(specs)
         end = None if duration is None else time.monotonic() + duration
-        while all(p.poll() is None for _, p in procs):
+        while group.all_running():
             if end is not None and time.monotonic() >= end:
                 break
             time.sleep(0.1)
     except KeyboardInterrupt:
         pass
     finally:
-        ordered = sorted(procs, key=lambda item: item[0] == "recorder")
-        for _name, p in ordered:
-            if p.poll() is None:
-                p.send_signal(signal.SIGINT)
-            with contextlib.suppress(subprocess.TimeoutExpired):
-                p.wait(timeout=10)
-            if p.poll() is None:
-                p.kill()
-                p.wait()
-    codes = [p.returncode for _, p in procs]
-    bad = [c for c in codes if c not in (0, -signal.SIGINT, 130)]
-    return int(bad[0]) if bad else 0
+        if group is not None:
+            group.stop()
+    return 0 if group is None else group.first_failure()
 
 
 def main(argv: list[str]) -> int:

@@ -19,9 +19,10 @@ value of each input instead, for hardware-like runs.
 
 An input whose producer has gone (its node left the graph) can be
 released (``release``): from then on the board's ticks no longer wait for it and see
-``None`` in its place. A board whose inputs are all released keeps ticking on
-a steady-clock timer at ``real_time_factor`` × real time (the plant, once the
-servo board is gone, goes on integrating under zero torque).
+``None`` in its place. A board whose inputs are all released stops ticking,
+or, if it asked for ``free_run``, keeps ticking on a steady-clock timer at
+``real_time_factor`` × real time (the plant, once the servo board is gone,
+goes on integrating under zero torque).
 
 Only the rclpy API subset is used here, so this runs under rclpy too.
 """
@@ -172,12 +173,12 @@ class LockStep:
         """Names of the inputs released with :meth:`release`."""
         return frozenset(self._released)
 
-    def release(self, name: str) -> None:
+    def release(self, name: str, *, free_run: bool = False) -> None:
         """Stop waiting for input ``name`` (its producer is gone); it reads ``None`` from now.
 
-        Once every input is released the board ticks on a steady-clock timer, one tick
-        per ``period`` × base period / ``real_time_factor`` s of wall time.
-        LockStepError for an unknown input.
+        Once every input is released the board stops ticking, or with ``free_run``
+        ticks on a steady-clock timer, one tick per ``period`` × base period /
+        ``real_time_factor`` s of wall time. LockStepError for an unknown input.
         """
         if name not in self._buffers:
             raise LockStepError(f"no input {name!r}; inputs: {', '.join(self._buffers)}")
@@ -188,7 +189,10 @@ class LockStep:
         self._latest[name] = None
         if self.mode != "lockstep":
             return
-        if self._released >= set(self._buffers) and self._pace_timer is None:
+        if self._released >= set(self._buffers):
+            if not free_run or self._pace_timer is not None or self._stopped:
+                self._stopped = self._stopped or not free_run
+                return
             from fg_nodes.runtime import Clock, ClockType
 
             period_s = self.period * self.base_period_ns / 1e9 / self._real_time_factor

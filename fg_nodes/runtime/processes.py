@@ -1,0 +1,122 @@
+"""A graph of node specs run as one process per node on the dds backend (as ``ros2 launch``).
+
+Each :class:`~fg_nodes.runtime.compose.NodeSpec` becomes
+``python -m fg_nodes run <executable> --backend dds --ros-args ...``. The group
+stops together: every process gets SIGINT (the ones named ``last``, e.g. the
+recorder, after the others so they still record the others' last messages)
+and is killed if it has not ended within ``grace_s``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import signal
+import subprocess
+import sys
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+from typing import IO, Any
+
+from fg_nodes.runtime.compose import NodeSpec
+
+__all__ = ["ProcessGroup", "node_command"]
+
+#: exit statuses of a node that ended because it was asked to (SIGINT / SIGTERM)
+_CLEAN_EXITS = (0, -signal.SIGINT, -signal.SIGTERM, 130, 143)
+
+
+def node_command(spec: NodeSpec) -> list[str]:
+    """The command line that runs ``spec`` alone on the dds backend."""
+    return [
+        sys.executable,
+        "-m",
+        "fg_nodes",
+        "run",
+        spec.executable,
+        "--backend",
+        "dds",
+        *spec.ros_args(),
+    ]
+
+
+class ProcessGroup:
+    """The processes of a graph; ``stop()`` ends them all (recorder-like ``last`` ones last)."""
+
+    def __init__(
+        self,
+        specs: Sequence[NodeSpec],
+        *,
+        last: Iterable[str] = ("recorder",),
+        grace_s: float = 10.0,
+        log_dir: str | Path | None = None,
+        **popen: Any,
+    ) -> None:
+        """Start one process per spec; ``popen`` goes to ``subprocess.Popen`` (env, ...).
+
+        ``log_dir``: each node's stdout and stderr go to ``<log_dir>/<node>.log``
+        (default: inherited from this process).
+        """
+        self.grace_s = float(grace_s)
+        self._last = set(last)
+        self.procs: list[tuple[NodeSpec, subprocess.Popen[bytes]]] = []
+        self._logs: list[IO[bytes]] = []
+        try:
+            if log_dir is not None:
+                Path(log_dir).mkdir(parents=True, exist_ok=True)
+            for spec in specs:
+                kw = dict(popen)
+                if log_dir is not None:
+                    log = open(Path(log_dir) / f"{spec.name or spec.executable}.log", "wb")  # noqa: SIM115
+                    self._logs.append(log)
+                    kw.update(stdout=log, stderr=subprocess.STDOUT)
+                self.procs.append((spec, subprocess.Popen(node_command(spec), **kw)))
+        except BaseException:
+            self.stop()
+            raise
+
+    def by_name(self, name: str) -> subprocess.Popen[bytes]:
+        """The process running the node named ``name`` (KeyError if none)."""
+        for spec, p in self.procs:
+            if (spec.name or spec.executable) == name:
+                return p
+        raise KeyError(f"no process for node {name!r}")
+
+    def exited(self) -> list[tuple[str, int]]:
+        """(node name, exit status) of the processes that have ended."""
+        return [
+            (spec.name or spec.executable, p.returncode)
+            for spec, p in self.procs
+            if p.poll() is not None
+        ]
+
+    def all_running(self) -> bool:
+        """True while no process has ended."""
+        return all(p.poll() is None for _, p in self.procs)
+
+    def stop(self) -> list[int]:
+        """SIGINT every process still running, ``last`` ones after the others; their statuses."""
+        ordered = sorted(
+            self.procs, key=lambda item: (item[0].name or item[0].executable) in self._last
+        )
+        for _spec, p in ordered:
+            if p.poll() is None:
+                p.send_signal(signal.SIGINT)
+            with contextlib.suppress(subprocess.TimeoutExpired):
+                p.wait(timeout=self.grace_s)
+            if p.poll() is None:
+                p.kill()
+                p.wait()
+        for log in self._logs:
+            log.close()
+        return [int(p.returncode) for _, p in self.procs]
+
+    def first_failure(self) -> int:
+        """The first exit status that is not a clean end (0 if all ended cleanly)."""
+        bad = [p.returncode for _, p in self.procs if p.returncode not in _CLEAN_EXITS]
+        return int(bad[0]) if bad and bad[0] is not None else 0
+
+    def __enter__(self) -> ProcessGroup:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.stop()

@@ -1,0 +1,156 @@
+"""The alignment as six dds processes (one per board, as on the VME rack) against inproc.
+
+* The whole experiment, run to its outcome with ``processes=True``, records the
+  same messages, byte for byte and at the same log times, as the inproc run.
+* Killing the sequencer's process mid-align (SIGKILL, no goodbye on the wire):
+  within the bound of docs/graph.md (Node loss) the servo board reports the
+  missing node and commands zero torque, and the bag of the run stays readable.
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+import signal
+import time
+from collections import defaultdict
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+pytest.importorskip("cyclonedds")
+
+import fg_msgs_py
+from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray
+from fg_msgs_py.std_msgs.msg import Float64MultiArray
+from fg_msgs_py.views import MotorTorques
+from fg_nodes.bag import BagReader
+from fg_nodes.experiment import SequencerStatus, run_alignment
+from fg_nodes.graphs import alignment
+from fg_nodes.runtime.context import create_context
+from fg_nodes.runtime.dds import PARTICIPANT_LEASE_S
+from fg_nodes.runtime.executors import SingleThreadedExecutor
+from fg_nodes.runtime.node import Node
+from fg_nodes.runtime.processes import ProcessGroup
+from fg_nodes.runtime.qos import qos_profile_lockstep, qos_profile_system_default
+
+pytestmark = [pytest.mark.dds, pytest.mark.slow]
+
+_counter = itertools.count()
+
+
+@pytest.fixture
+def domain(monkeypatch: pytest.MonkeyPatch) -> int:
+    """A test-unique ROS_DOMAIN_ID for this process and the node processes it starts."""
+    d = 1 + (os.getpid() * 11 + 17 + next(_counter) * 37) % 200
+    monkeypatch.setenv("ROS_DOMAIN_ID", str(d))
+    monkeypatch.delenv("ROS_AUTOMATIC_DISCOVERY_RANGE", raising=False)
+    return d
+
+
+def _topics(bag: Path) -> dict[str, list[tuple[int, bytes]]]:
+    out: dict[str, list[tuple[int, bytes]]] = defaultdict(list)
+    for m in BagReader(bag):
+        out[m[0]].append((m[2], bytes(m[3])))
+    return out
+
+
+def _board_diagnostics(msgs: list[tuple[int, bytes]]) -> list[tuple[int, bytes]]:
+    """The tick-stamped board statuses: the host's come from its wall-clock start-up."""
+    out = []
+    for t, data in msgs:
+        arr = fg_msgs_py.deserialize(data, "diagnostic_msgs/msg/DiagnosticArray")
+        if all(st.name != "host" for st in arr.status):
+            out.append((t, data))
+    return out
+
+
+def test_whole_experiment_in_processes_records_what_inproc_records(
+    domain: int, tmp_path: Path
+) -> None:
+    dds = run_alignment("nac", bag_path=tmp_path / "dds", max_time_s=14.0, processes=True)
+    ref = run_alignment("nac", bag_path=tmp_path / "inproc", max_time_s=14.0)
+    assert ref.status is not None and ref.status.outcome == "converged"
+    assert dds.status is not None and dds.status.outcome == "converged"
+    assert dds.sim_time_s == ref.sim_time_s
+    print(
+        f"\nprocesses: {dds.sim_time_s:.3f} s simulated in {dds.wall_time_s:.1f} s wall;"
+        f" inproc {ref.wall_time_s:.1f} s"
+    )
+    got, want = _topics(dds.bag_path), _topics(ref.bag_path)
+    assert sorted(got) == sorted(want)
+    assert len(want["/joint_states"]) == round(ref.sim_time_s * 1000) + 1
+    for topic in want:
+        if topic == "/robot_description":
+            # latched and unstamped: logged at the sim time the recorder received it
+            assert [b for _, b in got[topic]] == [b for _, b in want[topic]]
+        elif topic == "/diagnostics":
+            assert _board_diagnostics(got[topic]) == _board_diagnostics(want[topic])
+        else:
+            assert got[topic] == want[topic], topic
+
+
+def test_killed_sequencer_process_servo_board_zeroes_torque(domain: int, tmp_path: Path) -> None:
+    bag = tmp_path / "bag"
+    graph = alignment({"controller": "nac", "bag_path": str(bag), "max_time": "30"})
+    ctx = create_context([], backend="dds")
+    node = Node("watch", context=ctx, start_parameter_services=False)
+    seen: dict[str, Any] = {"state": "", "diag": [], "tau": []}
+
+    def on_status(msg: Any) -> None:
+        st = SequencerStatus.from_msg(msg)
+        if st is not None:
+            seen["state"] = st.state
+
+    def on_diag(msg: Any) -> None:
+        for st in msg.status:
+            seen["diag"].append((time.monotonic(), st.name, st.message))
+
+    node.create_subscription(DiagnosticArray, "/sequencer/status", on_status, qos_profile_lockstep)
+    node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, qos_profile_system_default)
+    node.create_subscription(
+        Float64MultiArray,
+        "/servo/motor_torques",
+        lambda m: seen["tau"].append((time.monotonic(), MotorTorques.from_msg(m))),
+        qos_profile_lockstep,
+    )
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(node)
+    group = ProcessGroup(graph.nodes, log_dir=tmp_path / "logs")
+    try:
+        assert ex.spin_until(lambda: seen["state"] == "align", timeout_sec=90), seen["state"]
+        n_tau = len(seen["tau"])
+        assert ex.spin_until(lambda: len(seen["tau"]) > n_tau + 100, timeout_sec=30)
+        group.by_name("sequencer").send_signal(signal.SIGKILL)
+        killed = time.monotonic()
+
+        def reported() -> list[tuple[float, str, str]]:
+            return [
+                d
+                for d in seen["diag"]
+                if d[0] >= killed and d[1] == "servo_board" and "/sequencer left" in d[2]
+            ]
+
+        bound = PARTICIPANT_LEASE_S + 2 * 0.25  # docs/graph.md, Node loss
+        assert ex.spin_until(lambda: bool(reported()), timeout_sec=bound + 10)
+        detected = reported()[0][0] - killed
+        print(
+            f"\nservo_board reported the killed sequencer after {detected:.2f} s (bound {bound} s)"
+        )
+        assert detected <= bound + 1.0  # scheduling margin on a loaded machine
+        n_after = len(seen["tau"])
+        assert ex.spin_until(lambda: len(seen["tau"]) > n_after + 200, timeout_sec=30)
+        assert all(not any(tau.tau) for _, tau in seen["tau"][n_after:])
+    finally:
+        group.stop()
+        ctx.shutdown()
+    # the bag holds the run before and after the kill
+    topics = _topics(bag)
+    torques = [
+        MotorTorques.from_msg(fg_msgs_py.deserialize(b, "std_msgs/msg/Float64MultiArray"))
+        for _, b in topics["/servo/motor_torques"]
+    ]
+    assert any(any(m.tau) for m in torques)
+    assert len(torques) >= n_after + 200 and not any(torques[-1].tau)
+    assert len(topics["/sequencer/command"]) < len(torques)
