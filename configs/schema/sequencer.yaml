@@ -101,8 +101,12 @@ sequencer:
     type: double_array
     length: 3
     min: 0.0
+    scalar: true
     units: N·s/m, N·s/m, N·m·s/rad
-    description: NAC desired damping B_des per task axis (x, y, theta_z)
+    description: >-
+      NAC desired damping B_des per task axis (x, y, theta_z); one double b gives the thesis' single
+      B_des: (b, b, b l^2) with l the farthest fixel's distance from the fixture origin (0.1 m:
+      33 -> 0.33)
     default: [33.0, 33.0, 0.33]
   k_v:
     type: double_array

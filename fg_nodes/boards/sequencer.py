@@ -70,7 +70,7 @@ from fg_nodes.runtime.entry import run_node
 from fg_nodes.runtime.lockstep import TickInput
 from fg_nodes.runtime.schema import board_schema, declare_schema
 
-__all__ = ["STRATEGY_PARAMETERS", "Sequencer", "SequencerError", "main"]
+__all__ = ["STRATEGY_PARAMETERS", "Sequencer", "SequencerError", "main", "task_gains"]
 
 #: parameters whose change re-runs the strategy validation
 #: strategy parameters that may change during an align step (tuning live, as on the
@@ -114,6 +114,22 @@ _INPUT_PRODUCERS = {"joints": "servo_board", "wrench": "jr3_board"}
 
 #: the command sent once a peer is lost: zero torque (mode OFF) on every joint
 _ZERO_TORQUE = (ServoMode.OFF, np.zeros(3), np.zeros(3), np.zeros(3))
+
+
+def task_gains(values: Mapping[str, Any]) -> dict[str, Any]:
+    """``values`` with a single-number ``b_des`` b expanded to (b, b, b l²) (N·s/m, N·m·s/rad).
+
+    l (m) is the farthest fixel's distance from the fixture origin (``fixel_positions``):
+    the thesis quotes one B_des for x and y; on the rotation the same damping acts at
+    the lever of the farthest fixel.
+    """
+    out = dict(values)
+    b = out.get("b_des")
+    if b is not None and not isinstance(b, list | tuple | np.ndarray):
+        xy = np.asarray(out["fixel_positions"], dtype=np.float64).reshape(-1, 2)
+        lever = float(np.max(np.hypot(xy[:, 0], xy[:, 1])))
+        out["b_des"] = [float(b), float(b), float(b) * lever**2]
+    return out
 
 
 class SequencerError(ValueError):
@@ -210,6 +226,7 @@ class Sequencer(Node):
 
     def _validate(self, values: Mapping[str, Any]) -> StrategyCheck:
         """Strategy and gains: test 1, test 3, the stability limit; the controller builds."""
+        values = task_gains(values)
         controller = str(values["controller"])
         if controller not in ("nac", "accommodation"):
             raise SequenceError(f"controller must be 'nac' or 'accommodation', got {controller!r}")
@@ -232,6 +249,7 @@ class Sequencer(Node):
         return check
 
     def _controller_params(self, values: Mapping[str, Any]) -> AccommodationParams | NACParams:
+        values = task_gains(values)
         return params_from_sequencer(
             {k: values[k] for k in STRATEGY_PARAMETERS if k in values},
             n=3,

@@ -13,6 +13,8 @@ A schema is YAML (``configs/schema/<board>.yaml``)::
         length: 3                 # optional, arrays only
         choices: [nac, accommodation]   # optional, strings only
         read_only: false          # optional
+        scalar: true              # optional, double_array only: one double is accepted
+                                  # too (dynamic typing; the board says what it means)
 
 ``declare_schema(node, schema)`` declares every parameter with a descriptor
 carrying the description, units and range, and registers an on-set callback
@@ -63,11 +65,17 @@ class ParamSpec:
     length: int | None = None
     choices: tuple[str, ...] = ()
     read_only: bool = False
+    scalar: bool = False
 
     def check(self, value: Any) -> str:
         """Return "" if ``value`` is acceptable, else the reason (naming the parameter)."""
         value = normalize_value(value)
         is_array = isinstance(value, list)
+        if self.scalar and not is_array and not isinstance(value, float):
+            return (
+                f"{self.name}: expected a double or {self.length or 'an array of'} doubles,"
+                f" got {type(value).__name__} {value!r}"
+            )
         if self.length is not None and is_array and len(value) != self.length:
             return f"{self.name}: expected {self.length} values, got {len(value)}"
         items = value if is_array else [value]
@@ -97,6 +105,7 @@ class ParamSpec:
             type=int(self.type),
             description=f"{self.description} [{self.units}]" if self.units else self.description,
             read_only=self.read_only,
+            dynamic_typing=self.scalar,
         )
         constraints = []
         if self.length is not None:
@@ -166,6 +175,7 @@ def _spec(board: str, name: str, entry: Any, path: Path) -> ParamSpec:
         "length",
         "choices",
         "read_only",
+        "scalar",
     }
     extra = set(entry) - known
     if extra:
@@ -181,7 +191,10 @@ def _spec(board: str, name: str, entry: Any, path: Path) -> ParamSpec:
         length=entry.get("length"),
         choices=tuple(entry.get("choices", ())),
         read_only=bool(entry.get("read_only", False)),
+        scalar=bool(entry.get("scalar", False)),
     )
+    if spec.scalar and ptype != ParameterType.DOUBLE_ARRAY:
+        raise SchemaError(f"{path}: {board}.{name}: 'scalar' is for double_array parameters")
     reason = spec.check(default)
     if reason:
         raise SchemaError(f"{path}: default of {reason}")

@@ -62,5 +62,9 @@ def test_gains_change_mid_align_and_strategy_is_refused(
     # the strategy itself may not change mid-align: the node's reason reaches the caller
     assert fg_main(["param", "set", "/sequencer", "controller", "accommodation"]) == 1
     assert "cannot change during an align step" in capsys.readouterr().err
-    assert fg_main(["param", "set", "/sequencer", "b_des", "40.0"]) == 1  # a double array
-    assert "Wrong parameter type" in capsys.readouterr().err
+    # one number is the thesis' single B_des: (b, b, b l^2), l = 0.1 m the farthest fixel
+    assert fg_main(["param", "set", "/sequencer", "b_des", "50.0"]) == 0
+    capsys.readouterr()
+    np.testing.assert_allclose(np.asarray(seq._ctrl.params.b_des).ravel()[:3], [50.0, 50.0, 0.5])
+    assert fg_main(["param", "set", "/sequencer", "b_des", "50"]) == 1  # an integer
+    assert "b_des: expected a double or 3 doubles, got int 50" in capsys.readouterr().err

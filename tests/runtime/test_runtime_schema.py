@@ -122,3 +122,42 @@ def test_board_check_sees_the_whole_set_and_apply_runs_after_success(
         [Parameter("controller", value="accommodation"), Parameter("stages", value=2)]
     )
     assert r.successful and applied[-1]["controller"] == "accommodation"
+
+
+SCALAR_SCHEMA = """
+demo_board:
+  damping:
+    type: double_array
+    default: [33.0, 33.0, 0.33]
+    min: 0.0
+    length: 3
+    scalar: true
+"""
+
+
+def test_scalar_array_takes_one_double_or_the_array(tmp_path: Path, ctx: Context) -> None:
+    path = tmp_path / "s.yaml"
+    path.write_text(SCALAR_SCHEMA)
+    schema = load_schema(path)
+    node = Node("scalar_board", context=ctx)
+    declare_schema(node, schema)
+    assert node.describe_parameter("damping").dynamic_typing
+    assert node.set_parameters([Parameter("damping", value=40.0)])[0].successful
+    assert node.get_parameter("damping").value == 40.0
+    assert node.set_parameters([Parameter("damping", value=[1.0, 2.0, 3.0])])[0].successful
+    for bad, reason in [
+        (40, "damping: expected a double or 3 doubles, got int 40"),
+        ("40", "damping: expected a double or 3 doubles, got str '40'"),
+        ([1.0, 2.0], "damping: expected 3 values, got 2"),
+        (-1.0, "-1.0"),
+    ]:
+        res = node.set_parameters([Parameter("damping", value=bad)])[0]
+        assert not res.successful and reason in res.reason, (bad, res.reason)
+    assert node.get_parameter("damping").value == [1.0, 2.0, 3.0]
+
+
+def test_scalar_only_for_double_arrays(tmp_path: Path) -> None:
+    path = tmp_path / "s.yaml"
+    path.write_text("b:\n  x: {type: double, default: 1.0, scalar: true}\n")
+    with pytest.raises(SchemaError, match="'scalar' is for double_array"):
+        load_schema(path)

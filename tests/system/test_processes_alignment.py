@@ -2,6 +2,9 @@
 
 * The whole experiment, run to its outcome with ``processes=True``, records the
   same messages, byte for byte and at the same log times, as the inproc run.
+* Tuning the running graph from another process: ``fg param set /sequencer
+  b_des 40.0`` changes the sequencer mid-align (``/parameter_events`` says so),
+  a rejected value returns the sequencer's reason to the caller.
 * Killing the sequencer's process mid-align (SIGKILL, no goodbye on the wire):
   within the bound of docs/graph.md (Node loss) the servo board reports the
   missing node and commands zero torque, and the bag of the run stays readable.
@@ -12,6 +15,8 @@ from __future__ import annotations
 import itertools
 import os
 import signal
+import subprocess
+import sys
 import time
 from collections import defaultdict
 from pathlib import Path
@@ -23,6 +28,7 @@ pytest.importorskip("cyclonedds")
 
 import fg_msgs_py
 from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray
+from fg_msgs_py.rcl_interfaces.msg import ParameterEvent
 from fg_msgs_py.std_msgs.msg import Float64MultiArray
 from fg_msgs_py.views import MotorTorques
 from fg_nodes.bag import BagReader
@@ -91,7 +97,14 @@ def test_whole_experiment_in_processes_records_what_inproc_records(
             assert got[topic] == want[topic], topic
 
 
-def test_killed_sequencer_process_servo_board_zeroes_torque(domain: int, tmp_path: Path) -> None:
+def _fg(*args: str) -> subprocess.CompletedProcess[str]:
+    """``fg <args>`` in its own process (another program on the same domain)."""
+    return subprocess.run(
+        [sys.executable, "-m", "fg_nodes", *args], capture_output=True, text=True, timeout=60
+    )
+
+
+def test_tune_then_kill_the_sequencer_process(domain: int, tmp_path: Path) -> None:
     bag = tmp_path / "bag"
     graph = alignment({"controller": "nac", "bag_path": str(bag), "max_time": "30"})
     ctx = create_context([], backend="dds")
@@ -109,6 +122,8 @@ def test_killed_sequencer_process_servo_board_zeroes_torque(domain: int, tmp_pat
 
     node.create_subscription(DiagnosticArray, "/sequencer/status", on_status, qos_profile_lockstep)
     node.create_subscription(DiagnosticArray, "/diagnostics", on_diag, qos_profile_system_default)
+    events: list[Any] = []
+    node.create_subscription(ParameterEvent, "/parameter_events", events.append, 1000)
     node.create_subscription(
         Float64MultiArray,
         "/servo/motor_torques",
@@ -120,6 +135,26 @@ def test_killed_sequencer_process_servo_board_zeroes_torque(domain: int, tmp_pat
     group = ProcessGroup(graph.nodes, log_dir=tmp_path / "logs")
     try:
         assert ex.spin_until(lambda: seen["state"] == "align", timeout_sec=90), seen["state"]
+        # tuning mid-align from another process, through the parameter services only
+        res = _fg("param", "set", "/sequencer", "b_des", "40.0")
+        assert res.returncode == 0 and "Set parameter successful" in res.stdout, res.stderr
+
+        def b_des_event() -> bool:
+            return any(
+                e.node == "/sequencer"
+                and any(
+                    p.name == "b_des" and p.value.double_value == 40.0 for p in e.changed_parameters
+                )
+                for e in events
+            )
+
+        assert ex.spin_until(b_des_event, timeout_sec=10)
+        res = _fg("param", "get", "/sequencer", "b_des")
+        assert res.returncode == 0 and "40.0" in res.stdout, (res.stdout, res.stderr)
+        res = _fg("param", "set", "/sequencer", "b_des", "-1.0")
+        assert res.returncode == 1 and "floating point range" in res.stderr, res.stderr
+        res = _fg("param", "set", "/sequencer", "controller", "accommodation")
+        assert res.returncode == 1 and "cannot change during an align step" in res.stderr
         n_tau = len(seen["tau"])
         assert ex.spin_until(lambda: len(seen["tau"]) > n_tau + 100, timeout_sec=30)
         group.by_name("sequencer").send_signal(signal.SIGKILL)
