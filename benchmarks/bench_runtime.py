@@ -1,4 +1,5 @@
-"""Runtime seam speed: lock-step ticks per second of the toy graph and message dispatch on inproc.
+"""Runtime seam speed: lock-step ticks per second (toy graph, the full alignment graph), inproc
+and over dds, and message dispatch on inproc.
 
 Prints figures, asserts nothing: ``python benchmarks/bench_runtime.py`` or ``fg bench runtime``.
 """
@@ -93,7 +94,43 @@ def dds_lockstep_ticks_per_second(ticks: int = 2000) -> float:
     return n / (stamps[-1] - stamps[0]) if n > 0 else 0.0
 
 
+def alignment_ticks_per_second(processes: bool, sim_s: float = 3.0) -> float:
+    """Plant ticks per second of the whole alignment graph (NAC), after its first 0.5 s.
+
+    ``processes``: six dds processes (``fg experiment alignment --processes``), else inproc.
+    """
+    import os
+    import tempfile
+    from pathlib import Path
+
+    from fg_nodes.experiment import run_alignment
+
+    os.environ.setdefault("ROS_DOMAIN_ID", str(1 + (os.getpid() * 3) % 200))
+    marks: list[tuple[float, float]] = []
+
+    def progress(t: float, status: object) -> None:
+        marks.append((time.perf_counter(), t))
+
+    with tempfile.TemporaryDirectory() as tmp:
+        run_alignment(
+            "nac",
+            bag_path=Path(tmp) / "bag",
+            max_time_s=sim_s,
+            processes=processes,
+            progress=progress,
+        )
+    steady = [(w, t) for w, t in marks if t >= 0.5]
+    if len(steady) < 2:
+        return 0.0
+    (w0, t0), (w1, t1) = steady[0], steady[-1]
+    return (t1 - t0) / 1e-3 / (w1 - w0)
+
+
 if __name__ == "__main__":
     print(f"inproc lock-step toy graph: {lockstep_ticks_per_second():,.0f} ticks/s")
     print(f"dds lock-step toy graph (2 processes): {dds_lockstep_ticks_per_second():,.0f} ticks/s")
     print(f"inproc publish -> callback: {dispatch_per_second():,.0f} messages/s")
+    inproc = alignment_ticks_per_second(processes=False)
+    print(f"inproc alignment graph (6 nodes, 1 process): {inproc:,.0f} ticks/s")
+    dds = alignment_ticks_per_second(processes=True)
+    print(f"dds alignment graph (6 processes): {dds:,.0f} ticks/s")
