@@ -28,21 +28,27 @@ Checks provided:
 * passivity of an n×n admittance over frequency (eq. 47–50): with inputs
   u = a + j b the real power Re(uᴴ Y(jω) u) must be ≥ 0 for all real a, b, which
   holds iff the Hermitian part (Y + Yᴴ)/2 is positive semidefinite at every ω.
-  Evaluated on a log-spaced grid; the worst frequency and margin are reported.
+  Evaluated on a log-spaced grid; the worst frequency and margin are reported;
+* NAC's designed admittance (``nac_admittance: designed``, v_cmd = v0 + (A − LP[B_des⁻¹]) f_e):
+  its torque feedback as a function of frequency (:func:`nac_torque_feedback`) and the
+  product that must stay below the limit (:func:`designed_nac_gain`, derivation there
+  and in ``docs/stability.md``).
 """
 
 from __future__ import annotations
 
+import functools
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
     "BlockCheck",
+    "DriveModel",
     "LimitCheck",
     "PassivityCheck",
     "StabilityError",
@@ -50,8 +56,12 @@ __all__ = [
     "check_diagonal_limits",
     "check_passivity",
     "check_rotated_block",
+    "compensation_response",
+    "designed_nac_gain",
+    "nac_torque_feedback",
     "principal_gains",
     "rotated_gain",
+    "sequencer_stability_report",
     "stability_report",
     "torque_feedback_gain",
     "transformed_accommodation",
@@ -153,6 +163,253 @@ def torque_feedback_gain(
         Jj = _mat(J, (3, 3), "Jacobian J")
         return (Jj.T @ B @ Jj) @ GA
     raise StabilityError(f"controller must be 'accommodation' or 'nac', got {controller!r}")
+
+
+# ----------------------------------------------------------------------------- designed NAC
+
+
+def compensation_response(
+    omega: float, compensation_time_constant: float, period: float
+) -> complex:
+    """L(e^{jωT}): the designed law's low-pass on its B_des⁻¹ f_e compensation, at ω rad/s.
+
+    ``fg_nodes.core.control.NACController`` updates c_k = c_{k−1} + κ (r_k − c_{k−1}),
+    κ = T/(τ_c + T), once per servo period T (s), so L(z) = κ / (1 − (1 − κ) z⁻¹);
+    τ_c = 0 (s) is no filter, L = 1. Dimensionless.
+
+    Raises:
+        StabilityError: for a negative time constant, a non-positive period or ω < 0.
+    """
+    tau_c, T, w = float(compensation_time_constant), float(period), float(omega)
+    if not (math.isfinite(tau_c) and tau_c >= 0.0):
+        raise StabilityError(f"compensation_time_constant must be >= 0 s, got {tau_c!r}")
+    if not (math.isfinite(T) and T > 0.0):
+        raise StabilityError(f"servo period must be positive (s), got {period!r}")
+    if not (math.isfinite(w) and w >= 0.0):
+        raise StabilityError(f"frequency must be >= 0 rad/s, got {omega!r}")
+    if tau_c == 0.0:
+        return 1.0 + 0.0j
+    k = T / (tau_c + T)
+    return complex(k / (1.0 - (1.0 - k) * np.exp(-1j * w * T)))
+
+
+def _additive_product(
+    A: NDArray[np.float64], J: NDArray[np.float64], b_des: float | ArrayLike, nac_space: str
+) -> NDArray[np.float64]:
+    return torque_feedback_gain(A, J, "nac", b_des=b_des, nac_space=nac_space)
+
+
+def _per_joint(
+    value: float | ArrayLike, what: str, *, allow_zero: bool = False
+) -> NDArray[np.float64]:
+    arr = np.asarray(value, dtype=np.float64).reshape(-1)
+    if arr.size == 1:
+        arr = np.full(3, float(arr[0]))
+    ok = np.all(arr >= 0.0) if allow_zero else np.all(arr > 0.0)
+    if arr.shape != (3,) or not np.all(np.isfinite(arr)) or not ok:
+        sign = "non-negative" if allow_zero else "positive"
+        raise StabilityError(f"{what} must be one {sign} number or 3 of them, got {value!r}")
+    return arr
+
+
+def nac_torque_feedback(
+    A: ArrayLike,
+    J: ArrayLike,
+    H: ArrayLike,
+    b_des: float | ArrayLike,
+    k_v: float | ArrayLike,
+    omega: float,
+    *,
+    nac_space: str = "cartesian",
+    admittance: str = "designed",
+    compensation_time_constant: float = 0.0,
+    period: float = 1e-3,
+) -> NDArray[np.complex128]:
+    """Motor torque per unit τ_e = Jᵀ f_e of the NAC law at ω rad/s (complex, dimensionless).
+
+    The law of ``NACController.step`` with its inputs ω (the joint velocity) held at 0
+    is linear in τ_e; per servo period T, with z = e^{jωT}:
+
+        τ_imp = (G_add − L(z) I) τ_e            G_add = Jᵀ B_des A J⁻ᵀ (Cartesian, eq. 60–61)
+                                                       = B_des,j J⁻¹ A J⁻ᵀ (joint form, eq. 68)
+        ω̇_des = H⁻¹ (τ_imp + τ_e),  ω_des = T/(1 − z⁻¹) ω̇_des      (eq. 64–65)
+        τ_m = τ_imp + K_v ω_des                                        (eq. 66)
+
+    so  C_f(z) = (G_add − L I) + K_v T/(1 − z⁻¹) H⁻¹ (G_add + (1 − L) I).
+
+    The compensation −L τ_e is exact: Jᵀ B_des L(B_des⁻¹ f_e) = L Jᵀ f_e (the joint form
+    alike). ``admittance="additive"`` is L = 0 (the thesis' law); ``"designed"`` uses
+    :func:`compensation_response` (L = 1 when unfiltered). Limits: far above 1/τ_c the
+    compensation is gone and C_f → G_add + K_v H⁻¹/(jω) (G_add + I), the additive
+    law's; below 1/τ_c (or τ_c = 0) C_f → G_add − I + K_v H⁻¹/(jω) G_add.
+
+    Args:
+        A: accommodation matrix, SI (3×3 or 9 values).
+        J: planar Jacobian (3×3).
+        H: joint-space inertia the controller uses, kg·m² (3×3).
+        b_des: desired damping (N·s/m, N·m·s/rad per Cartesian axis, or N·m·s/rad per joint).
+        k_v: inner velocity gain per joint, N·m·s/rad.
+        omega: frequency, rad/s (> 0).
+        nac_space: "cartesian" or "joint".
+        admittance: "additive" or "designed".
+        compensation_time_constant: τ_c, s.
+        period: servo period T, s.
+    """
+    Aa = _mat(A, (3, 3), "accommodation matrix A")
+    Jj = _mat(J, (3, 3), "Jacobian J")
+    Hm = _mat(H, (3, 3), "inertia H")
+    K = np.diag(_per_joint(k_v, "k_v", allow_zero=True))
+    if admittance not in ("additive", "designed"):
+        raise StabilityError(f"admittance must be 'additive' or 'designed', got {admittance!r}")
+    w = float(omega)
+    if not (math.isfinite(w) and w > 0.0):
+        raise StabilityError(f"frequency must be positive (rad/s), got {omega!r}")
+    L = (
+        compensation_response(w, compensation_time_constant, period)
+        if admittance == "designed"
+        else 0.0j
+    )
+    G = _additive_product(Aa, Jj, b_des, nac_space)
+    T = float(period)
+    integ = T / (1.0 - np.exp(-1j * w * T))
+    eye = np.eye(3)
+    try:
+        Hinv = np.linalg.inv(Hm)
+    except np.linalg.LinAlgError as exc:
+        raise StabilityError("inertia H is singular") from exc
+    return np.asarray((G - L * eye) + integ * (K @ Hinv @ (G + (1.0 - L) * eye)), np.complex128)
+
+
+@dataclass(frozen=True)
+class DriveModel:
+    """The two-inertia drive of each joint (q1, q2, q4), as in ``docs/plant.md``.
+
+    Attributes:
+        stiffness: k_d, motor-to-link coupling stiffness, N·m/rad.
+        damping: b_d, coupling damping, N·m·s/rad.
+        motor_inertia: J_m, kg·m² (link-side units).
+    """
+
+    stiffness: tuple[float, float, float]
+    damping: tuple[float, float, float]
+    motor_inertia: tuple[float, float, float]
+
+    def __post_init__(self) -> None:
+        for name in ("stiffness", "motor_inertia"):
+            _per_joint(getattr(self, name), f"drive {name}")
+        _per_joint(self.damping, "drive damping", allow_zero=True)
+
+    @property
+    def pinned_frequency(self) -> NDArray[np.float64]:
+        """√(k_d/J_m): the motor on its drive with the link held by a stiff contact, rad/s."""
+        return np.sqrt(np.asarray(self.stiffness) / np.asarray(self.motor_inertia))
+
+    @property
+    def time_constant(self) -> NDArray[np.float64]:
+        """b_d/k_d, the coupling's damping time constant, s."""
+        return np.asarray(self.damping) / np.asarray(self.stiffness)
+
+    @classmethod
+    def from_plant_params(cls, params: Any = None) -> DriveModel:
+        """The plant's drives: ``PlantParams`` (default ``configs/plant.yaml``).
+
+        J_m,i = drive_inertia_ratio · H_ii(q_ref) from the robot model, as the plant builds it.
+        """
+        from fg_nodes.core.kinematics import ArmModel
+        from fg_nodes.core.plant import load_plant_params
+
+        p = load_plant_params() if params is None else params
+        arm = ArmModel.from_urdf(p.urdf or None, joint3_position=p.joint3_position)
+        Jm = p.drive_inertia_ratio * np.diag(arm.inertia(p.drive_reference_configuration))
+        as3 = lambda v: (float(v[0]), float(v[1]), float(v[2]))  # noqa: E731
+        return cls(as3(p.drive_stiffness), as3(p.drive_damping), as3(Jm))
+
+
+@functools.lru_cache(maxsize=1)
+def _plant_drive() -> DriveModel:
+    return DriveModel.from_plant_params()
+
+
+def designed_nac_gain(
+    A: ArrayLike,
+    J: ArrayLike,
+    b_des: float | ArrayLike,
+    *,
+    nac_space: str = "cartesian",
+    compensation_time_constant: float = 0.0,
+    period: float = 1e-3,
+    mode_frequency: float | ArrayLike | None = None,
+    k_v: float | ArrayLike | None = None,
+    H: ArrayLike | None = None,
+    drive: DriveModel | None = None,
+) -> NDArray[np.float64]:
+    """The designed law's torque-feedback product P (dimensionless, joints q1, q2, q4).
+
+    Derivation (the thesis' eq. 26–28 for v_cmd = v0 + (A − L[B_des⁻¹]) f_e): the
+    force-fed part of the motor torque per unit τ_e is C_f of :func:`nac_torque_feedback`,
+
+        C_f = (G_add − L I) + K_v H⁻¹/(jω) (G_add + (1 − L) I),   G_add = Jᵀ B_des A J⁻ᵀ.
+
+    Contact chatter on the two-inertia drive is the motor working against its own
+    drive spring while the contact holds the link (``docs/plant.md``): the explicit
+    torque feedback that matters is the in-phase part at that mode,
+    ω_p = √(k_d/J_m) (55.6 rad/s on joint 1 of the plant). The compensation enters
+    as −Re L(e^{jω_p T}), so
+
+        P = G_add − ℓ I,   ℓ = Re L(e^{jω_p T}) ∈ (0, 1]
+
+    * high frequency, τ_c ω_p ≫ 1 (the filtered law): ℓ → 0, P → G_add, the additive
+      law's product — the low-pass passes nothing of the −Jᵀ f_e compensation there;
+    * quasi-static, τ_c ω_p ≪ 1 or τ_c = 0: ℓ → 1, P → G_add − I = Jᵀ B_des (A − B_des⁻¹) J⁻ᵀ:
+      the unfiltered law cancels the sensed contact torque and gains exactly 1 of margin.
+
+    Measured on the plant (``tests/core/test_stability_designed_onset.py``): the chatter
+    onset in G_add of the designed law lies above the additive law's by ℓ within
+    0.05 for τ_c = 0, 0.005, 0.02, 0.1 s and k_v = 126, 500 N·m·s/rad.
+
+    Inner-loop correction (only when ``drive``, ``k_v`` and ``H`` are all given): the
+    model path K_v H⁻¹/(jω) is in quadrature with τ_e; on the plant it lowers the onset
+    as an in-phase gain X = diag(b_d/k_d) K_v H⁻¹ would (measured on joint 1: onset
+    1.96 at k_v = 0, 1.50 at 126, 0.76 at 500, i.e. X₁₁ = 0.0063 s · K_v/H₁₁ against
+    b_d/k_d = 0.006 s), giving
+
+        P = (I + X)(G_add − ℓ I) + X.
+
+    On joint 4 (k_v = 6, H₄₄ = 0.0094 kg·m²) X = 3.2 over-predicts: measured onset 0.67
+    against 0.19 predicted from its k_v = 0 onset of 4.0 (conservative). The thesis'
+    limit excludes this model path (see :func:`torque_feedback_gain`), so it is off by
+    default.
+
+    Args:
+        A, J, b_des, nac_space: as :func:`torque_feedback_gain`.
+        compensation_time_constant: τ_c, s (0 = unfiltered).
+        period: servo period T, s.
+        mode_frequency: ω_p per joint or one value, rad/s; default the plant's
+            drives (``DriveModel.from_plant_params()``) or ``drive``'s.
+        k_v: inner velocity gain per joint, N·m·s/rad (correction only).
+        H: joint-space inertia the controller uses, kg·m² (correction only).
+        drive: drive model; with k_v and H it switches the inner-loop correction on.
+    """
+    Aa = _mat(A, (3, 3), "accommodation matrix A")
+    Jj = _mat(J, (3, 3), "Jacobian J")
+    G = _additive_product(Aa, Jj, b_des, nac_space)
+    if mode_frequency is None:
+        wp = (drive if drive is not None else _plant_drive()).pinned_frequency
+    else:
+        wp = _per_joint(mode_frequency, "mode_frequency")
+    ell = np.array(
+        [compensation_response(float(w), compensation_time_constant, period).real for w in wp]
+    )
+    P = G - np.diag(ell)
+    if drive is not None and k_v is not None and H is not None:
+        Hm = _mat(H, (3, 3), "inertia H")
+        K = np.diag(_per_joint(k_v, "k_v", allow_zero=True))
+        try:
+            X = np.diag(drive.time_constant) @ K @ np.linalg.inv(Hm)
+        except np.linalg.LinAlgError as exc:
+            raise StabilityError("inertia H is singular") from exc
+        P = (np.eye(3) + X) @ P + X
+    return np.asarray(P, dtype=np.float64)
 
 
 @dataclass(frozen=True)
@@ -354,6 +611,11 @@ class StabilityReport:
         diagonal: diagonal-limit checks per joint (q1, q2, q4).
         block: coupled check of the joint 1–2 block (eq. 37–46).
         passivity: passivity of a supplied closed-loop admittance model, or None.
+        admittance: NAC's "additive" (thesis) or "designed" law; "additive" for
+            accommodation. For "designed", G_tau is :func:`designed_nac_gain`'s P and
+            the sign conditions are on the realised admittances (``extra``).
+        extra: further checks (the designed law's admittance positivity).
+        rescale: for reports that are not linear in A, k ↦ whether k·A passes.
     """
 
     controller: str
@@ -363,6 +625,9 @@ class StabilityReport:
     diagonal: tuple[LimitCheck, ...]
     block: BlockCheck
     passivity: PassivityCheck | None = None
+    admittance: str = "additive"
+    extra: tuple[LimitCheck, ...] = ()
+    rescale: Callable[[float], bool] | None = field(default=None, compare=False, repr=False)
 
     @property
     def checks(self) -> list[LimitCheck]:
@@ -371,7 +636,7 @@ class StabilityReport:
             "min Re eig(A)", min(e.real for e in self.accommodation_eigenvalues), math.inf
         )
         # the block's own diagonal checks repeat ``diagonal``; keep its coupled ones
-        return [ev, *self.diagonal, *self.block.checks[2:]]
+        return [ev, *self.extra, *self.diagonal, *self.block.checks[2:]]
 
     @property
     def passed(self) -> bool:
@@ -390,11 +655,112 @@ class StabilityReport:
         limit allows k < limit / value for a positive value; 0 when a lower
         bound (positive diagonal, positive principal gains, det > 0, Re eig(A) > 0)
         already fails, since scaling by k > 0 cannot repair it. Dimensionless.
+        A report with ``rescale`` (the designed NAC law, affine in A) is bisected instead.
         """
+        if self.rescale is not None:
+            return _bisect_scale(self.rescale)
         if any(c.value <= c.lower for c in self.checks):
             return 0.0
         ratios = [c.limit / c.value for c in self.checks if math.isfinite(c.limit)]
         return float(min(ratios)) if ratios else math.inf
+
+
+def _bisect_scale(passes: Callable[[float], bool]) -> float:
+    """Largest k with passes(k), for a property that holds on (0, k*) (dimensionless)."""
+    if not passes(1e-9):
+        return 0.0
+    lo, hi = 1e-9, 1.0
+    while passes(hi):
+        lo, hi = hi, hi * 2.0
+        if hi > 1e12:
+            return math.inf
+    for _ in range(80):
+        mid = math.sqrt(lo * hi)
+        if passes(mid):
+            lo = mid
+        else:
+            hi = mid
+        if hi - lo <= 1e-12 * hi:
+            break
+    return lo
+
+
+def _min_sym_eig(M: NDArray[np.float64]) -> float:
+    return float(np.linalg.eigvalsh(0.5 * (M + M.T))[0])
+
+
+def _designed_report(
+    Aa: NDArray[np.float64],
+    Jj: NDArray[np.float64],
+    lim: NDArray[np.float64],
+    b_des: float | ArrayLike | None,
+    nac_space: str,
+    compensation_time_constant: float,
+    period: float,
+    mode_frequency: float | ArrayLike | None,
+    k_v: float | ArrayLike | None,
+    H: ArrayLike | None,
+    drive: DriveModel | None,
+) -> StabilityReport:
+    if b_des is None:
+        raise StabilityError("natural admittance control needs the desired damping b_des")
+    P = designed_nac_gain(
+        Aa,
+        Jj,
+        b_des,
+        nac_space=nac_space,
+        compensation_time_constant=compensation_time_constant,
+        period=period,
+        mode_frequency=mode_frequency,
+        k_v=k_v,
+        H=H,
+        drive=drive,
+    )
+    B = _gain_matrix(b_des, 3, "b_des")
+    try:
+        Binv = np.linalg.inv(B)
+    except np.linalg.LinAlgError as exc:
+        raise StabilityError("b_des must be invertible for the designed admittance") from exc
+    # the admittance a fast contact meets: A + B_des⁻¹ (Cartesian), A + J B_j⁻¹ Jᵀ (joint)
+    fast = Aa + (Binv if nac_space == "cartesian" else Jj @ Binv @ Jj.T)
+    extra = (
+        LimitCheck("min eig sym(A) (quasi-static admittance)", _min_sym_eig(Aa), math.inf),
+        LimitCheck("min eig sym(A + B_des⁻¹) (fast admittance)", _min_sym_eig(fast), math.inf),
+    )
+    names = ["P[q1,q1]", "P[q2,q2]", "P[q4,q4]"]
+    diag = tuple(LimitCheck(names[i], float(P[i, i]), float(lim[i]), -math.inf) for i in range(3))
+    vals, psi = principal_gains(P[:2, :2])
+    kmin = float(np.min(lim[:2]))
+    block = BlockCheck(
+        block=P[:2, :2].copy(),
+        principal=vals,
+        angle=psi,
+        checks=(
+            diag[0],
+            diag[1],
+            LimitCheck("principal gain P_min (q1q2 block)", float(vals[0]), kmin, -math.inf),
+            LimitCheck("principal gain P_max (q1q2 block)", float(vals[1]), kmin, -math.inf),
+        ),
+    )
+    ev = np.linalg.eigvals(Aa)
+
+    def rescale(k: float) -> bool:
+        return _designed_report(
+            k * Aa, Jj, lim, b_des, nac_space, compensation_time_constant, period,
+            mode_frequency, k_v, H, drive,
+        ).passed  # fmt: skip
+
+    return StabilityReport(
+        controller="nac",
+        G_A=transformed_accommodation(Aa, Jj),
+        G_tau=P,
+        accommodation_eigenvalues=tuple(complex(e) for e in ev[np.argsort(ev.real)]),
+        diagonal=diag,
+        block=block,
+        admittance="designed",
+        extra=extra,
+        rescale=rescale,
+    )
 
 
 def stability_report(
@@ -408,6 +774,13 @@ def stability_report(
     nac_space: str = "cartesian",
     admittance: Callable[[float, NDArray[np.float64]], ArrayLike] | None = None,
     omega_range: tuple[float, float, int] = (1e-2, 1e4, 400),
+    nac_admittance: str = "additive",
+    compensation_time_constant: float = 0.0,
+    period: float = 1e-3,
+    mode_frequency: float | ArrayLike | None = None,
+    k_v: float | ArrayLike | None = None,
+    H: ArrayLike | None = None,
+    drive: DriveModel | None = None,
 ) -> StabilityReport:
     """Evaluate the diagonal and coupled limits of a gain set.
 
@@ -424,12 +797,34 @@ def stability_report(
             (e.g. eq. 31, y_ee + y_em G_τ y_me from a plant model); when given, its
             passivity over ``omega_range`` = (ω_min rad/s, ω_max rad/s, points) is
             part of the report.
+        nac_admittance: "additive" (the thesis' NAC, G_τ = Jᵀ B_des A J⁻ᵀ) or
+            "designed" (v_cmd = v0 + (A − L[B_des⁻¹]) f_e): then G_tau is the product P
+            of :func:`designed_nac_gain`, checked against ``max_stable_gain`` from
+            above (diagonal, q1–q2 principal gains), and the sign conditions of eq.
+            29–46 become the positivity of the admittances the law realises: sym(A)
+            (quasi-static) and sym(A + B_des⁻¹) (a fast contact, above 1/τ_c).
+        compensation_time_constant: τ_c of the designed law's low-pass, s.
+        period: servo period, s.
+        mode_frequency, k_v, H, drive: see :func:`designed_nac_gain`.
     """
     Aa = _mat(A, (3, 3), "accommodation matrix A")
     Jj = _mat(J, (3, 3), "Jacobian J")
+    lim = _limits(max_stable_gain, 3)
+    if nac_admittance not in ("additive", "designed"):
+        raise StabilityError(
+            f"nac_admittance must be 'additive' or 'designed', got {nac_admittance!r}"
+        )
+    if nac_space not in ("cartesian", "joint"):
+        raise StabilityError(f"nac_space must be 'cartesian' or 'joint', got {nac_space!r}")
+    if controller == "nac" and nac_admittance == "designed":
+        if admittance is not None:
+            raise StabilityError("an admittance model is not supported for the designed law")
+        return _designed_report(
+            Aa, Jj, lim, b_des, nac_space, compensation_time_constant, period,
+            mode_frequency, k_v, H, drive,
+        )  # fmt: skip
     GA = transformed_accommodation(Aa, Jj)
     Gt = torque_feedback_gain(Aa, Jj, controller, g_v=g_v, b_des=b_des, nac_space=nac_space)
-    lim = _limits(max_stable_gain, 3)
     diag = check_diagonal_limits(Gt, lim, ["G_tau[q1,q1]", "G_tau[q2,q2]", "G_tau[q4,q4]"])
     block = check_rotated_block(Gt[:2, :2], lim[:2], ("q1", "q2"))
     ev = np.linalg.eigvals(Aa)
@@ -445,4 +840,58 @@ def stability_report(
         diagonal=tuple(diag),
         block=block,
         passivity=passivity,
+    )
+
+
+def sequencer_stability_report(
+    values: Mapping[str, Any],
+    J: ArrayLike,
+    H: ArrayLike | None = None,
+    *,
+    drive: DriveModel | None = None,
+) -> StabilityReport:
+    """The stability report of a sequencer parameter set, honouring every NAC option.
+
+    Reads ``controller``, ``accommodation_matrix`` (9 values, (m/s)/N), ``g_v``,
+    ``b_des``, ``k_v`` (N·m·s/rad), ``nac_space``, ``nac_admittance``,
+    ``nac_compensation_time_constant`` (s), ``max_stable_gain`` and the servo period
+    ``tick_period`` × ``period_ticks`` (s; default 1 ms). J: planar Jacobian at the
+    configuration; H: the controller's joint-space inertia (kg·m²), used with ``drive``
+    for the inner-loop correction of :func:`designed_nac_gain`.
+
+    Raises:
+        StabilityError: on a missing or malformed parameter.
+    """
+
+    def get(name: str, default: Any = None) -> Any:
+        if name in values:
+            return values[name]
+        if default is None:
+            raise StabilityError(f"sequencer parameter {name!r} is missing")
+        return default
+
+    controller = str(get("controller"))
+    if controller not in ("accommodation", "nac"):
+        raise StabilityError(f"controller must be 'accommodation' or 'nac', got {controller!r}")
+    try:
+        period = float(get("tick_period", 1e-3)) * int(get("period_ticks", 1))
+        tau_c = float(get("nac_compensation_time_constant", 0.0))
+        limit = float(get("max_stable_gain"))
+    except (TypeError, ValueError) as exc:
+        raise StabilityError(f"sequencer parameters: {exc}") from exc
+    nac = controller == "nac"
+    return stability_report(
+        get("accommodation_matrix"),
+        J,
+        limit,
+        controller,
+        g_v=None if nac else np.asarray(get("g_v"), dtype=np.float64),
+        b_des=np.asarray(get("b_des"), dtype=np.float64) if nac else None,
+        nac_space=str(get("nac_space", "cartesian")),
+        nac_admittance=str(get("nac_admittance", "additive")) if nac else "additive",
+        compensation_time_constant=tau_c,
+        period=period,
+        k_v=np.asarray(get("k_v"), dtype=np.float64) if nac and drive is not None else None,
+        H=H if drive is not None else None,
+        drive=drive,
     )
