@@ -3,9 +3,12 @@
 Reads a ROS 2 parameters file (``/**:`` and/or ``<node>:`` with ``ros__parameters``)
 holding the sequencer parameters ``controller``, ``accommodation_matrix``,
 ``nominal_twist``, ``nominal_twist_multiple``, ``g_v``, ``b_des``,
-``max_stable_gain`` and ``joint_configuration``; computes J at the
-configuration with ``fg_nodes.core.kinematics.ArmModel`` (or takes
-``--jacobian``), then prints G_A, G_τ and every limit with its margin.
+``max_stable_gain`` and ``joint_configuration`` (and, for NAC, ``nac_space``,
+``nac_admittance``, ``nac_compensation_time_constant``, ``tick_period``,
+``period_ticks`` when present); computes J at the configuration with
+``fg_nodes.core.kinematics.ArmModel`` (or takes ``--jacobian``), then prints G_A,
+G_τ (for the designed NAC law its product P, ``docs/stability.md``) and every
+limit with its margin.
 
 Exit status: 0 when every limit holds, 1 when one is exceeded ("this gain set
 will chatter"), 2 on bad input.
@@ -100,7 +103,10 @@ def _print(rep: StabilityReport, src: str) -> None:
     print(f"controller: {rep.controller}; Jacobian from {src}")
     print("G_A = J⁻¹ A J⁻ᵀ (rad/(N·m·s)):")
     print(rep.G_A + 0.0)
-    print("G_tau (dimensionless torque-feedback gain, joints q1, q2, q4):")
+    if rep.admittance == "designed":
+        print("P (designed NAC torque-feedback product, dimensionless, joints q1, q2, q4):")
+    else:
+        print("G_tau (dimensionless torque-feedback gain, joints q1, q2, q4):")
     print(rep.G_tau + 0.0)
     print(
         f"q1-q2 block: principal gains {rep.block.principal.round(6).tolist()}, "
@@ -128,8 +134,24 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--nac-space",
         choices=("cartesian", "joint"),
-        default="cartesian",
-        help="NAC form: Cartesian b_des (eq. 60-61, default) or per-joint b_des (eq. 68)",
+        default=None,
+        help="NAC form: Cartesian b_des (eq. 60-61) or per-joint b_des (eq. 68);"
+        " default the file's nac_space, else cartesian",
+    )
+    p.add_argument(
+        "--nac-admittance",
+        choices=("additive", "designed"),
+        default=None,
+        help="NAC law: the thesis' additive command or the designed admittance;"
+        " default the file's nac_admittance, else additive",
+    )
+    p.add_argument(
+        "--compensation-time-constant",
+        type=float,
+        default=None,
+        metavar="S",
+        help="designed law's low-pass time constant, s; default the file's"
+        " nac_compensation_time_constant, else 0",
     )
     p.add_argument("--max-stable-gain", type=float, help="override max_stable_gain")
     return p
@@ -161,6 +183,21 @@ def main(argv: Sequence[str]) -> int:
             if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= 6:
                 raise ParamsFileError(f"parameter 'nominal_twist_multiple' must be 1..6, got {n!r}")
             twist_line = f"nominal twist: {n} × {v0} (m/s, m/s, rad/s)"
+        space = args.nac_space or str(params.get("nac_space", "cartesian"))
+        law = args.nac_admittance or str(params.get("nac_admittance", "additive"))
+        tau_c = (
+            args.compensation_time_constant
+            if args.compensation_time_constant is not None
+            else _floats(params, "nac_compensation_time_constant", 1)[0]
+            if "nac_compensation_time_constant" in params
+            else 0.0
+        )
+        period = 1e-3
+        if "tick_period" in params:
+            ticks = params.get("period_ticks", 1)
+            if isinstance(ticks, bool) or not isinstance(ticks, int) or ticks < 1:
+                raise ParamsFileError(f"parameter 'period_ticks' must be >= 1, got {ticks!r}")
+            period = _floats(params, "tick_period", 1)[0] * ticks
         rep = stability_report(
             A,
             J,
@@ -168,7 +205,10 @@ def main(argv: Sequence[str]) -> int:
             controller,
             g_v=g_v,
             b_des=None if b_des is None else (b_des if len(b_des) > 1 else b_des[0]),
-            nac_space=args.nac_space,
+            nac_space=space,
+            nac_admittance=law if controller == "nac" else "additive",
+            compensation_time_constant=tau_c,
+            period=period,
         )
     except (ParamsFileError, StabilityError) as exc:
         print(f"fg stability: {exc}", file=sys.stderr)

@@ -170,3 +170,39 @@ def test_bad_parameters(
 def test_missing_file(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     rc, _, err = _run(capsys, str(tmp_path / "absent.yaml"))
     assert rc == 2 and "cannot read parameters file" in err
+
+
+def test_designed_nac_law_from_the_file(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    """The NAC experiment's gain set: the designed law passes, the additive check does not."""
+    params = {
+        "controller": "nac",
+        "nac_admittance": "designed",
+        "nac_compensation_time_constant": 0.1,
+        "accommodation_matrix": [
+            0.003715,
+            0.0025805,
+            0.0448,
+            0.0046655,
+            0.0133005,
+            0.04656,
+            0.04591,
+            0.03323,
+            0.6118,
+        ],
+        "b_des": [33.0, 33.0, 0.33],
+        "max_stable_gain": 1.8,
+        "joint_configuration": [-0.35, 1.75, -1.4],
+        "tick_period": 0.001,
+        "period_ticks": 1,
+    }
+    p = _write(tmp_path, "sequencer", params)
+    rc, out, _ = _run(capsys, str(p))
+    assert rc == 0, out
+    assert "P (designed NAC" in out and "fast admittance" in out
+    rc, out, _ = _run(capsys, str(p), "--nac-admittance", "additive")
+    assert rc == 1 and "principal gain K_min" in out
+    # unfiltered, the product is G_add − I: every diagonal entry drops by exactly 1
+    rc, out, _ = _run(capsys, str(p), "--compensation-time-constant", "0")
+    assert rc == 0 and "-0.516" in out  # G_add[q1,q1] = 0.484 − 1
+    rc, _, err = _run(capsys, str(p), "--compensation-time-constant", "-1")
+    assert rc == 2 and "compensation_time_constant" in err
