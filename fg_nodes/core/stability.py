@@ -368,17 +368,21 @@ def designed_nac_gain(
     0.05 for τ_c = 0, 0.005, 0.02, 0.1 s and k_v = 126, 500 N·m·s/rad.
 
     Inner-loop correction (only when ``drive``, ``k_v`` and ``H`` are all given): the
-    model path K_v H⁻¹/(jω) is in quadrature with τ_e; on the plant it lowers the onset
-    as an in-phase gain X = diag(b_d/k_d) K_v H⁻¹ would (measured on joint 1: onset
-    1.96 at k_v = 0, 1.50 at 126, 0.76 at 500, i.e. X₁₁ = 0.0063 s · K_v/H₁₁ against
-    b_d/k_d = 0.006 s), giving
+    model path K_v H⁻¹/(jω) (G_add + (1 − L) I) is in quadrature with τ_e, but with the
+    link held by the contact τ_e is the drive's coupling torque (k_d + jω b_d)(θ_m − q),
+    and the path's torque per unit of the elastic part k_d (θ_m − q) has the in-phase
+    part X (G_add + (1 − L) I) with X = diag(b_d/k_d) K_v H⁻¹ at every frequency (the
+    damper's share of the coupling torque, integrated by the model and multiplied by
+    K_v). Counting it with the direct path gives
 
         P = (I + X)(G_add − ℓ I) + X.
 
-    On joint 4 (k_v = 6, H₄₄ = 0.0094 kg·m²) X = 3.2 over-predicts: measured onset 0.67
-    against 0.19 predicted from its k_v = 0 onset of 4.0 (conservative). The thesis'
-    limit excludes this model path (see :func:`torque_feedback_gain`), so it is off by
-    default.
+    Measured on joint 1 (b_d/k_d = 0.006 s): onset 1.94 at k_v = 0, 1.85 / 1.47 / 0.75
+    at k_v = 30 / 126 / 500 N·m·s/rad, predicted 1.82 / 1.50 / 0.74. On joint 4
+    (k_v = 6, H₄₄ = 0.0094 kg·m², X = 3.2) it over-predicts: measured onset 0.67
+    against 0.2 predicted from that joint's k_v = 0 onset (≈ 4), i.e. conservative. The
+    thesis' limit excludes this model path (see :func:`torque_feedback_gain`), so it is
+    off by default.
 
     Args:
         A, J, b_des, nac_space: as :func:`torque_feedback_gain`.
