@@ -365,7 +365,7 @@ def designed_nac_gain(
 
     Measured on the plant (``tests/core/test_stability_designed_onset.py``): the chatter
     onset in G_add of the designed law lies above the additive law's by ℓ within
-    0.05 for τ_c = 0, 0.005, 0.02, 0.1 s and k_v = 126, 500 N·m·s/rad.
+    0.08 for τ_c = 0, 0.005, 0.02, 0.1 s and k_v = 0, 126, 500 N·m·s/rad (joint 1).
 
     Inner-loop correction (only when ``drive``, ``k_v`` and ``H`` are all given): the
     model path K_v H⁻¹/(jω) (G_add + (1 − L) I) is in quadrature with τ_e, but with the
@@ -726,10 +726,12 @@ def _designed_report(
     except np.linalg.LinAlgError as exc:
         raise StabilityError("b_des must be invertible for the designed admittance") from exc
     # the admittance a fast contact meets: A + B_des⁻¹ (Cartesian), A + J B_j⁻¹ Jᵀ (joint)
-    fast = Aa + (Binv if nac_space == "cartesian" else Jj @ Binv @ Jj.T)
+    cart = nac_space == "cartesian"
+    fast = Aa + (Binv if cart else Jj @ Binv @ Jj.T)
+    fast_name = "A + B_des⁻¹" if cart else "A + J B_des⁻¹ Jᵀ"
     extra = (
         LimitCheck("min eig sym(A) (quasi-static admittance)", _min_sym_eig(Aa), math.inf),
-        LimitCheck("min eig sym(A + B_des⁻¹) (fast admittance)", _min_sym_eig(fast), math.inf),
+        LimitCheck(f"min eig sym({fast_name}) (fast admittance)", _min_sym_eig(fast), math.inf),
     )
     names = ["P[q1,q1]", "P[q2,q2]", "P[q4,q4]"]
     diag = tuple(LimitCheck(names[i], float(P[i, i]), float(lim[i]), -math.inf) for i in range(3))
