@@ -17,10 +17,11 @@
 #   < 0.005 rad/s with the face tilted 0.06 rad and mu = 0.05
 #   (accommodation.single_contact_motion); three-fixel equilibrium
 #   forces (5.2, 15.7, 14.8) N resolved on fixels 1..3;
-# * allow_unstable_gains: the sequencer's NAC check G_tau = J' B_des A J^-T is the
-#   additive law's force path and reports a negative principal gain on (q1, q2)
-#   for this A; the designed law's force path is different (-J' f_e + J' B_des A f_e)
-#   and no check for it exists yet. Measured: converged at 8.7 s.
+# * the stability check is the designed law's (docs/stability.md): the product
+#   P = J' B_des A J^-T - l I, l = the compensation low-pass at the drive's pinned
+#   mode (0.036 for 0.1 s), stays below max_stable_gain (diagonal 0.45, 0.02,
+#   0.20; A could grow 3.2x), so allow_unstable_gains stays false. Measured:
+#   converged at 8.7 s.
 # The host holds the experiment parameters and pushes them to the sequencer, so
 # the accommodation matrix is set on both.
 sequencer:
@@ -28,7 +29,7 @@ sequencer:
     controller: nac
     nac_admittance: designed
     nac_compensation_time_constant: 0.1
-    allow_unstable_gains: true
+    allow_unstable_gains: false
     accommodation_matrix: [0.003715, 0.0025805, 0.0448, 0.0046655, 0.0133005, 0.04656, 0.04591, 0.03323, 0.6118]
 host:
   ros__parameters:

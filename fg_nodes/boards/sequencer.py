@@ -244,6 +244,10 @@ class Sequencer(Node):
             b_des=values["b_des"] if controller == "nac" else None,
             max_stable_gain=float(values["max_stable_gain"]),
             allow_unstable_gains=bool(values["allow_unstable_gains"]),
+            nac_space=str(values["nac_space"]),
+            nac_admittance=str(values["nac_admittance"]),
+            compensation_time_constant=float(values["nac_compensation_time_constant"]),
+            period=self._dt,
         )
         self._controller_params(values)
         return check
@@ -287,7 +291,6 @@ class Sequencer(Node):
         values.update({p.name: p.value for p in params})
         try:
             if names & set(STRATEGY_PARAMETERS):
-                check = self._validate(values)
                 if (
                     self.machine.phase is Phase.RUNNING
                     and self._ctrl is not None
@@ -298,7 +301,7 @@ class Sequencer(Node):
                         reason="the force strategy cannot change during an align step; abort"
                         f" first (gains {', '.join(sorted(LIVE_GAINS))} can)",
                     )
-                self.check = check
+                self.check = self._validate(values)
             if names & set(_DETECTOR_PARAMETERS):
                 if self.machine.phase is Phase.RUNNING:
                     return SetParametersResult(

@@ -172,13 +172,20 @@ def validate_strategy(
     b_des: ArrayLike | None,
     max_stable_gain: float,
     allow_unstable_gains: bool = False,
+    nac_space: str = "cartesian",
+    nac_admittance: str = "additive",
+    compensation_time_constant: float = 0.0,
+    period: float = 1e-3,
 ) -> StrategyCheck:
     """Run test 1, test 3 and the force-feedback limit; raise :class:`StrategyRejectedError`.
 
     A: accommodation matrix (3×3 or 9, (m/s)/N); v0: nominal twist actually
     commanded (m/s, m/s, rad/s); W: unit fixel wrenches (3×3, SI); J: planar
     Jacobian at the current configuration; controller: "accommodation" (uses
-    ``g_v``, N·m·s/rad per joint) or "nac" (uses Cartesian ``b_des``); a failing
+    ``g_v``, N·m·s/rad per joint) or "nac" (uses ``b_des``, Cartesian or per joint
+    as ``nac_space``; ``nac_admittance`` "designed" is checked with
+    ``fg_nodes.core.stability.designed_nac_gain`` for the low-pass time constant
+    ``compensation_time_constant`` (s) at the servo ``period`` (s)); a failing
     stability limit is tolerated when ``allow_unstable_gains``.
     """
     Am = np.asarray(A, dtype=np.float64)
@@ -207,6 +214,10 @@ def validate_strategy(
             controller,
             g_v=None if g_v is None else np.asarray(g_v, dtype=np.float64),
             b_des=None if b_des is None else np.asarray(b_des, dtype=np.float64),
+            nac_space=nac_space,
+            nac_admittance=nac_admittance,
+            compensation_time_constant=compensation_time_constant,
+            period=period,
         )
     except StabilityError as exc:
         raise StrategyRejectedError("force-feedback stability limit", str(exc)) from exc
