@@ -26,20 +26,25 @@ def _rel(p: Path) -> str:
     return str(p.relative_to(HERE))
 
 
+def _config_files() -> list[tuple[str, list[str]]]:
+    out = []
+    for d in sorted({p.parent for p in (HERE / "configs").rglob("*") if p.is_file()}):
+        rel = d.relative_to(HERE)
+        files = sorted(str(p.relative_to(HERE)) for p in d.iterdir() if p.is_file())
+        out.append((f"share/fg_nodes/{rel}", files))
+    return out
+
+
 def _data_files() -> list[tuple[str, list[str]]]:
-    out = [
+    return [
         ("share/ament_index/resource_index/packages", ["resource/fg_nodes"]),
         ("share/fg_nodes", ["package.xml"]),
         (
             "share/fg_nodes/launch",
             sorted(_rel(p) for p in (HERE / "fg_nodes/launch").glob("*.launch.py")),
         ),
+        *_config_files(),
     ]
-    for d in sorted({p.parent for p in (HERE / "configs").rglob("*") if p.is_file()}):
-        rel = d.relative_to(HERE)
-        files = sorted(str(p.relative_to(HERE)) for p in d.iterdir() if p.is_file())
-        out.append((f"share/fg_nodes/{rel}", files))
-    return out
 
 
 class _ColconDistribution(Distribution):
@@ -60,4 +65,4 @@ if _colcon_build():
         distclass=_ColconDistribution,
     )
 else:
-    setup(entry_points={"console_scripts": SCRIPTS})
+    setup(entry_points={"console_scripts": SCRIPTS}, data_files=_config_files())

@@ -145,6 +145,7 @@ def run_alignment(
     if bag_path is None:
         stamp = time.strftime("%Y%m%dT%H%M%SZ", time.gmtime())
         bag_path = bags_dir() / f"alignment_{controller}_n{n}_s{seed}_{stamp}"
+    Path(bag_path).parent.mkdir(parents=True, exist_ok=True)  # the bag itself is never reused
     limit_s = max_time_s if stop_after_s is None else min(max_time_s, stop_after_s)
     graph = alignment(
         {
