@@ -15,10 +15,13 @@ Definitions (times in s of the run's log time, forces in N, moments in N·m):
 - ``outcome``, ``outcome_reason``, ``outcome_s``: the last non-empty ``outcome``
   in ``/sequencer/status`` (else its last ``state``) and when it first appeared;
 - chatter indicators: ``contact_losses`` counts the returns from contact to no
-  contact after first contact; ``chatter_rms`` is the RMS of the planar force
+  contact after first contact, ``contact_losses_at_end`` those in the last
+  ``chatter_tail`` s of the run; ``chatter_rms`` is the RMS of the planar force
   minus its moving average over ``chatter_window`` s, after first contact;
-  ``chattering`` is ``contact_losses >= min_losses`` (repeated loss of contact,
-  the contact instability of the thesis' Table I).
+  ``chattering`` is ``contact_losses_at_end >= min_losses``: contact is still
+  being lost and regained when the run ends, the sustained contact instability
+  of the thesis' Table I — the few bounces after an impact that die out are
+  counted in ``contact_losses`` but are not chatter.
 """
 
 from __future__ import annotations
@@ -44,9 +47,16 @@ class MetricSettings:
     rel_tol: float = 0.05
     chatter_window: float = 0.01
     min_losses: int = 3
+    chatter_tail: float = 1.0
 
     def __post_init__(self) -> None:
-        for name in ("contact_threshold", "final_window", "rel_tol", "chatter_window"):
+        for name in (
+            "contact_threshold",
+            "final_window",
+            "rel_tol",
+            "chatter_window",
+            "chatter_tail",
+        ):
             v = getattr(self, name)
             if not (isinstance(v, int | float) and math.isfinite(v) and v >= 0):
                 raise AnalysisError(f"{name} must be a finite number >= 0, got {v!r}")
@@ -73,6 +83,7 @@ class RunMetrics:
     outcome_reason: str
     outcome_s: float | None
     contact_losses: int
+    contact_losses_at_end: int
     chatter_rms: float | None
     chattering: bool
 
@@ -95,6 +106,7 @@ UNITS = {
     "outcome_reason": "",
     "outcome_s": "s",
     "contact_losses": "",
+    "contact_losses_at_end": "",
     "chatter_rms": "N",
     "chattering": "",
 }
@@ -147,7 +159,7 @@ def compute_metrics(data: RunData, settings: MetricSettings | None = None) -> Ru
     t1 = max(float(t[-1]) for t in times) if times else 0.0
 
     first_contact = None
-    losses = 0
+    losses = losses_at_end = 0
     contact = _in_contact(data, s.contact_threshold)
     if contact is not None:
         ct, inc = contact
@@ -156,7 +168,9 @@ def compute_metrics(data: RunData, settings: MetricSettings | None = None) -> Ru
             first = int(hits[0])
             first_contact = float(ct[first])
             after = inc[first:].astype(np.int8)
-            losses = int(np.count_nonzero(np.diff(after) == -1))
+            lost = np.nonzero(np.diff(after) == -1)[0] + first + 1  # first sample off contact
+            losses = int(lost.size)
+            losses_at_end = int(np.count_nonzero(ct[lost] >= t1 - s.chatter_tail))
 
     final = converged = peak = peak_mz = rms = None
     if data.wrench is not None and len(data.wrench):
@@ -202,8 +216,9 @@ def compute_metrics(data: RunData, settings: MetricSettings | None = None) -> Ru
         outcome_reason=reason,
         outcome_s=outcome_s,
         contact_losses=losses,
+        contact_losses_at_end=losses_at_end,
         chatter_rms=rms,
-        chattering=losses >= s.min_losses,
+        chattering=losses_at_end >= s.min_losses,
     )
 
 

@@ -107,7 +107,10 @@ def _summary(bag: Path, plots: bool) -> RunMetrics:
     print(f"final f_x, f_y:    {f(m.final_fx, 'N')}, {f(m.final_fy, 'N')}")
     print(f"final m_z:         {f(m.final_mz, 'N·m')}")
     print(f"peak force:        {f(m.peak_force, 'N')}")
-    print(f"chattering:        {'yes' if m.chattering else 'no'}")
+    print(
+        f"chattering:        {'yes' if m.chattering else 'no'} ({m.contact_losses} contact"
+        f" losses, {m.contact_losses_at_end} in the run's last second)"
+    )
     for path in files:
         print(f"wrote {path}")
     return m

@@ -128,7 +128,7 @@ def test_qos_round_trip() -> None:
 
 def test_report_compares_runs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     write_run(tmp_path / "calm", duration=1.6)
-    write_run(tmp_path / "chatter", duration=1.6, chatter_cycles=5)
+    write_run(tmp_path / "chatter", duration=1.6, chatter_cycles=5, chatter_at_end=True)
     out = tmp_path / "cmp"
     assert (
         bag_main(["report", str(tmp_path / "calm"), str(tmp_path / "chatter"), "--out", str(out)])

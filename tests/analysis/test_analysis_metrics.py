@@ -52,13 +52,15 @@ def write_run(
     duration: float = 2.0,
     contact_topic: bool = True,
     chatter_cycles: int = 0,
+    chatter_at_end: bool = False,
     noise: float = 0.0,
     seed: int = 0,
 ) -> None:
     """A synthetic run: no force until T_CONTACT, then f_e → FINAL with time constant TAU.
 
     With ``chatter_cycles`` the contact is lost and regained that many times after
-    first contact (20 ms on, 20 ms off).
+    first contact (20 ms on, 20 ms off); with ``chatter_at_end`` those cycles come
+    in the run's last 0.4 s instead (contact unstable when it ends).
     """
     rng = np.random.default_rng(seed)
     n = int(round(duration / T)) + 1
@@ -74,8 +76,9 @@ def write_run(
             t = k * T
             touching = k >= k_contact
             if chatter_cycles and touching:
-                phase = int((k - k_contact) // 20)
-                touching = phase >= 2 * chatter_cycles or phase % 2 == 0
+                k0 = n - 1 - 400 if chatter_at_end else k_contact
+                phase = int((k - k0) // 20)
+                touching = k < k0 or phase >= 2 * chatter_cycles or phase % 2 == 0
             x = max(0.0, t - T_CONTACT)
             f = FINAL * (1.0 - math.exp(-x / TAU)) if k >= k_contact else np.zeros(3)
             if not touching:
@@ -132,9 +135,14 @@ def test_contact_from_wrench_when_no_contact_topic(tmp_path: Path) -> None:
 
 
 def test_chatter_counts_contact_losses(tmp_path: Path) -> None:
-    write_run(tmp_path / "chat", chatter_cycles=5)
+    write_run(tmp_path / "chat", chatter_cycles=5, chatter_at_end=True)
     m = compute_metrics(load_run(tmp_path / "chat"))
-    assert m.contact_losses == 5 and m.chattering
+    assert m.contact_losses == 5 and m.contact_losses_at_end == 5 and m.chattering
+    # the same losses as bounces after first contact that die out: not chatter
+    write_run(tmp_path / "bounce", chatter_cycles=5)
+    bounce = compute_metrics(load_run(tmp_path / "bounce"))
+    assert bounce.contact_losses == 5 and bounce.contact_losses_at_end == 0
+    assert not bounce.chattering
     write_run(tmp_path / "calm")
     calm = compute_metrics(load_run(tmp_path / "calm"))
     assert m.chatter_rms is not None and calm.chatter_rms is not None
