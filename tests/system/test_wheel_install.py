@@ -36,6 +36,7 @@ def test_wheel_ships_the_configs(tmp_path: Path) -> None:
             "-q",
             "--no-deps",
             "--no-build-isolation",
+            "--ignore-installed",  # else pip uninstalls the environment's own fg_nodes
             "--prefix",
             str(prefix),
             str(wheel),
