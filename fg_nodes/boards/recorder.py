@@ -198,13 +198,15 @@ class Recorder(Node):
         self._max_seen_ns = -1
         self._last_written_ns = 0
         try:
+            # as ros2 bag record -o: missing parent directories are made; the bag is new
+            Path(path).parent.mkdir(parents=True, exist_ok=True)
             self._writer: BagWriter | None = BagWriter(
                 path,
                 compression=None if compression == "none" else compression,
                 flush_period_s=float(p["flush_period"]),
                 custom_data={"experiment": str(p["experiment"]), "recorder": "fg_nodes"},
             )
-        except BagError as exc:
+        except (BagError, OSError) as exc:
             super().destroy_node()
             raise RecorderError(f"recorder: cannot open bag_path {str(path)!r}: {exc}") from exc
         self.bag_path = path
