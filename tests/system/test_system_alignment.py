@@ -19,6 +19,16 @@ pytestmark = pytest.mark.slow
 REPO = Path(__file__).resolve().parents[2]
 
 
+def _flushed(bag: Path) -> int:
+    """Messages the bag's metadata.yaml says are on disk (0 while it is missing or rewritten)."""
+    from fg_nodes.bag.metadata import load_metadata
+
+    try:
+        return load_metadata(bag).message_count
+    except Exception:
+        return 0
+
+
 def _messages(bag: Path) -> list[tuple[str, int, bytes]]:
     return [(m[0], m[2], bytes(m[3])) for m in BagReader(bag)]
 
@@ -106,10 +116,12 @@ def test_killing_the_graph_leaves_a_readable_bag(tmp_path: Path) -> None:
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
     )
+    # kill once the bag has been flushed with something in it (how long that takes in
+    # wall time depends on the machine's load)
     deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and not list(bag.glob("*.mcap")):
+    while time.monotonic() < deadline and _flushed(bag) <= 100:
         time.sleep(0.2)
-    time.sleep(3.0)
+    time.sleep(0.5)
     proc.send_signal(signal.SIGKILL)
     proc.wait(timeout=30)
     assert (bag / "metadata.yaml").is_file()
