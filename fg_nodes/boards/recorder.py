@@ -233,6 +233,12 @@ class Recorder(Node):
                 self._window_ns = int(round(float(prm.value) * 1e9))
             elif prm.name == "end_time":
                 self._end_ns = _end_ns(prm.value)
+                end = self._end_ns
+                if end is not None:
+                    kept = [item for item in self._buffer if item[0] <= end]
+                    self.stats.after_end += len(self._buffer) - len(kept)
+                    heapq.heapify(kept)
+                    self._buffer = kept
             elif prm.name == "discovery_every":
                 self._discovery_every = int(prm.value)
             elif prm.name == "topics":
@@ -450,14 +456,26 @@ class Recorder(Node):
         return count
 
     def destroy_node(self) -> None:
-        """Write what already arrived, close the bag, then remove the node from the graph."""
+        """Write what already arrived, close the bag, then remove the node from the graph.
+
+        A signal that arrives meanwhile does not cut the close short: it is dropped, as
+        the node is going away anyway.
+        """
+        _Guard.busy += 1
         try:
             if self._writer is not None:
                 with contextlib.suppress(Exception):
                     self.drain()
-            self.close_bag()
         finally:
-            super().destroy_node()
+            try:
+                self.close_bag()
+            finally:
+                try:
+                    super().destroy_node()
+                finally:
+                    _Guard.busy -= 1
+                    if _Guard.busy == 0:
+                        _Guard.pending = None
 
 
 class _Guard:

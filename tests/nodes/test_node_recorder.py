@@ -283,3 +283,48 @@ def test_write_failure_stops_recording_and_keeps_the_bag(tmp_path: Path) -> None
     ctx.shutdown()
     info = BagReader(tmp_path / "full").info()  # closed cleanly with what was written
     assert info.message_count == written and not info.recovered
+
+
+def test_end_time_cuts_the_run_and_drops_what_is_buffered_past_it(tmp_path: Path) -> None:
+    from fg_nodes.runtime import Parameter
+
+    # a 0.5 s reorder window keeps recent ticks buffered when end_time is lowered
+    ctx, ex, rec, plant = toy_graph(tmp_path / "bag", ticks=300)
+    ex.spin_until(lambda: plant.sync.ticks_fired > 200, 30)
+    assert rec.set_parameters([Parameter("end_time", value=0.15)])[0].successful
+    ex.spin_until_idle()
+    ctx.shutdown()
+    stamps = [m.log_time_ns for m in BagReader(tmp_path / "bag") if m.topic in TOY]
+    assert stamps and max(stamps) == 150_000_000
+    assert rec.stats.after_end > 0
+
+
+def test_queued_messages_are_drained_into_the_bag_and_a_signal_does_not_cut_the_close(
+    tmp_path: Path,
+) -> None:
+    from fg_nodes.boards import recorder as recmod
+
+    ctx = create_context([])
+    rec = Recorder(context=ctx, cli_args=["--ros-args", "-p", f"bag_path:={tmp_path / 'bag'}"])
+    talker = Node("pub", context=ctx)
+    pub = talker.create_publisher(JointState, "/drained", qos_profile_lockstep)
+    rec.discover()
+    for k in range(20):  # queued for the recorder, never spun
+        js = JointState(name=["j1"], position=[float(k)])
+        js.header.stamp = time_msg(k * 1_000_000)
+        pub.publish(js)
+    recmod._Guard.pending = "SIGINT"  # as if a second Ctrl-C came during shutdown
+    rec.destroy_node()
+    assert not rec.is_open and recmod._Guard.pending is None
+    got = [m.log_time_ns for m in BagReader(tmp_path / "bag") if m.topic == "/drained"]
+    assert got == [k * 1_000_000 for k in range(20)]
+    ctx.shutdown()
+
+
+def test_missing_parent_directories_are_made(tmp_path: Path) -> None:
+    ctx = create_context([])
+    bag = tmp_path / "a" / "b" / "bag"
+    rec = Recorder(context=ctx, cli_args=["--ros-args", "-p", f"bag_path:={bag}"])
+    rec.destroy_node()
+    assert (bag / "metadata.yaml").is_file()
+    ctx.shutdown()
