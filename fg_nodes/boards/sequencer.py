@@ -63,6 +63,7 @@ from fg_nodes.core.sequence import (
     fixel_wrench_matrix,
     load_sequence,
     resolve_fixel_forces,
+    single_b_des,
     validate_strategy,
 )
 from fg_nodes.runtime import Node, qos_profile_lockstep, time_msg
@@ -117,18 +118,11 @@ _ZERO_TORQUE = (ServoMode.OFF, np.zeros(3), np.zeros(3), np.zeros(3))
 
 
 def task_gains(values: Mapping[str, Any]) -> dict[str, Any]:
-    """``values`` with a single-number ``b_des`` b expanded to (b, b, b l²) (N·s/m, N·m·s/rad).
-
-    l (m) is the farthest fixel's distance from the fixture origin (``fixel_positions``):
-    the thesis quotes one B_des for x and y; on the rotation the same damping acts at
-    the lever of the farthest fixel.
-    """
+    """``values`` with a single-number ``b_des`` expanded by :func:`single_b_des`."""
     out = dict(values)
     b = out.get("b_des")
     if b is not None and not isinstance(b, list | tuple | np.ndarray):
-        xy = np.asarray(out["fixel_positions"], dtype=np.float64).reshape(-1, 2)
-        lever = float(np.max(np.hypot(xy[:, 0], xy[:, 1])))
-        out["b_des"] = [float(b), float(b), float(b) * lever**2]
+        out["b_des"] = single_b_des(float(b), out["fixel_positions"])
     return out
 
 
@@ -311,6 +305,9 @@ class Sequencer(Node):
                 self.machine = self._build_machine(values)
         except (SequenceError, ControlError) as exc:
             return SetParametersResult(successful=False, reason=str(exc))
+        except (ValueError, TypeError) as exc:  # a value the numerics cannot take
+            names_list = ", ".join(sorted(names))
+            return SetParametersResult(successful=False, reason=f"{names_list}: {exc}")
         return SetParametersResult(successful=True, reason="")
 
     def _retune(self, params: list[Any]) -> None:

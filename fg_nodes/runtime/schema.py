@@ -71,7 +71,11 @@ class ParamSpec:
         """Return "" if ``value`` is acceptable, else the reason (naming the parameter)."""
         value = normalize_value(value)
         is_array = isinstance(value, list)
-        if self.scalar and not is_array and not isinstance(value, float):
+        if self.scalar and not (
+            isinstance(value, float)
+            or (isinstance(value, list) and all(isinstance(v, float) for v in value))
+        ):
+            # dynamic typing: the declared type no longer guards the values, so check here
             return (
                 f"{self.name}: expected a double or {self.length or 'an array of'} doubles,"
                 f" got {type(value).__name__} {value!r}"

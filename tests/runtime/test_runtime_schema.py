@@ -149,6 +149,9 @@ def test_scalar_array_takes_one_double_or_the_array(tmp_path: Path, ctx: Context
         (40, "damping: expected a double or 3 doubles, got int 40"),
         ("40", "damping: expected a double or 3 doubles, got str '40'"),
         ([1.0, 2.0], "damping: expected 3 values, got 2"),
+        ([40, 40, 1], "damping: expected a double or 3 doubles, got list [40, 40, 1]"),
+        ([True, True, True], "got list [True, True, True]"),
+        (["a", "b", "c"], "got list ['a', 'b', 'c']"),
         (-1.0, "-1.0"),
     ]:
         res = node.set_parameters([Parameter("damping", value=bad)])[0]
