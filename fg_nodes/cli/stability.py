@@ -175,6 +175,14 @@ def main(argv: Sequence[str]) -> int:
         )
         g_v = _floats(params, "g_v", 1)[0] if controller == "accommodation" else None
         b_des = _floats(params, "b_des", None) if controller == "nac" else None
+        if b_des is not None and len(b_des) == 1:  # the thesis' single B_des, as the sequencer
+            from fg_nodes.core.sequence import single_b_des
+            from fg_nodes.runtime.schema import board_schema
+
+            fixels = params.get(
+                "fixel_positions", board_schema("sequencer").params["fixel_positions"].default
+            )
+            b_des = single_b_des(b_des[0], _floats({"f": fixels}, "f", None))
         J, src = _jacobian(params, args.jacobian)
         twist_line = None
         if "nominal_twist" in params:
@@ -204,7 +212,7 @@ def main(argv: Sequence[str]) -> int:
             limit if len(limit) > 1 else limit[0],
             controller,
             g_v=g_v,
-            b_des=None if b_des is None else (b_des if len(b_des) > 1 else b_des[0]),
+            b_des=b_des,
             nac_space=space,
             nac_admittance=law if controller == "nac" else "additive",
             compensation_time_constant=tau_c,

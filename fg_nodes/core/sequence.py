@@ -566,3 +566,17 @@ class SequenceMachine:
     def elapsed(self, t: float) -> float:
         """Time (s) since the sequence started (0 before)."""
         return 0.0 if self.index < 0 else float(t) - self.start_time
+
+
+def single_b_des(b: float, fixel_positions: ArrayLike) -> list[float]:
+    """The thesis' single B_des ``b`` (N·s/m) as per-axis damping (b, b, b l²).
+
+    l (m) is the farthest fixel's distance from the fixture origin (``fixel_positions``,
+    (x, y) pairs in m): on the rotation the same damping acts at that lever
+    (N·m·s/rad).
+    """
+    xy = np.asarray(fixel_positions, dtype=np.float64).reshape(-1, 2)
+    if not (np.isfinite(b) and xy.size and np.all(np.isfinite(xy))):
+        raise SequenceError(f"b_des: cannot expand {b!r} with fixel positions {xy.tolist()}")
+    lever = float(np.max(np.hypot(xy[:, 0], xy[:, 1])))
+    return [float(b), float(b), float(b) * lever**2]

@@ -206,3 +206,24 @@ def test_designed_nac_law_from_the_file(capsys: pytest.CaptureFixture[str], tmp_
     assert rc == 0 and "-0.516" in out  # G_add[q1,q1] = 0.484 − 1
     rc, _, err = _run(capsys, str(p), "--compensation-time-constant", "-1")
     assert rc == 2 and "compensation_time_constant" in err
+
+
+def test_single_b_des_is_expanded_as_the_sequencer_does(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    A = [0.000365575, 0.000285107, 0.00395115, 0.000199093, 0.000960759]
+    A += [0.00221418, 0.0039341, 0.00209175, 0.045015]
+    base = {
+        "controller": "nac",
+        "accommodation_matrix": A,
+        "joint_configuration": [0.3, 1.5, 0.0],
+        "max_stable_gain": 1.8,
+    }
+    outs = []
+    for b in (40.0, [40.0, 40.0, 0.4], [40.0, 40.0, 40.0]):
+        rc, out, err = _run(capsys, str(_write(tmp_path, "sequencer", {**base, "b_des": b})))
+        assert rc in (0, 1), err
+        outs.append((rc, out))
+    # one number is (b, b, b l^2) with l = 0.1 m, not an isotropic b
+    assert outs[0] == outs[1]
+    assert outs[0] != outs[2]
