@@ -60,19 +60,25 @@ def main(argv: list[str]) -> int:
             state = getattr(status, "state", "") if status is not None else ""
             bar.update(t, f"t={t:6.2f} s {state}")
 
+    from fg_nodes.runtime.processes import sigterm_as_interrupt
+
     try:
-        result = run_alignment(
-            args.controller,
-            n=args.n,
-            seed=args.seed,
-            bag_path=args.bag,
-            max_time_s=args.max_time,
-            progress=progress,
-            processes=args.processes,
-        )
+        with sigterm_as_interrupt():
+            result = run_alignment(
+                args.controller,
+                n=args.n,
+                seed=args.seed,
+                bag_path=args.bag,
+                max_time_s=args.max_time,
+                progress=progress,
+                processes=args.processes,
+            )
     except (ValueError, FileNotFoundError, ExperimentError) as exc:
         print(f"fg experiment: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("fg experiment: interrupted; the bag keeps what was recorded", file=sys.stderr)
+        return 130
     finally:
         if bar is not None:
             bar.close()

@@ -52,26 +52,27 @@ def parse_launch_args(items: list[str]) -> dict[str, str]:
 def run_processes(specs: list[NodeSpec], duration: float | None) -> int:
     """Start each spec as ``python -m fg_nodes run <exe> --backend dds ...``; stop them together.
 
-    On Ctrl-C (or after ``duration`` seconds, or when any process exits) every
-    process gets SIGINT, the recorder last so it still records the others'
-    last messages, and is killed if it has not ended within 10 s. Returns the
-    first non-zero exit status, else 0.
+    On Ctrl-C or SIGTERM (or after ``duration`` seconds, or when any process
+    exits) every process gets SIGINT, the recorder last so it still records the
+    others' last messages, and is killed if it has not ended within 10 s. Returns
+    the first non-zero exit status, else 0.
     """
-    from fg_nodes.runtime.processes import ProcessGroup
+    from fg_nodes.runtime.processes import ProcessGroup, sigterm_as_interrupt
 
     group: ProcessGroup | None = None
-    try:
-        group = ProcessGroup(specs)
-        end = None if duration is None else time.monotonic() + duration
-        while group.all_running():
-            if end is not None and time.monotonic() >= end:
-                break
-            time.sleep(0.1)
-    except KeyboardInterrupt:
-        pass
-    finally:
-        if group is not None:
-            group.stop()
+    with sigterm_as_interrupt():
+        try:
+            group = ProcessGroup(specs)
+            end = None if duration is None else time.monotonic() + duration
+            while group.all_running():
+                if end is not None and time.monotonic() >= end:
+                    break
+                time.sleep(0.1)
+        except KeyboardInterrupt:
+            pass
+        finally:
+            if group is not None:
+                group.stop()
     return 0 if group is None else group.first_failure()
 
 

@@ -26,6 +26,7 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> i
         and signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
     ):
         signal.signal(signal.SIGTERM, _terminate)  # unless the node installed its own
+    _watch_parent()
     runtime.init(args=list(args) if args is not None else None)
     node = None
     try:
@@ -39,3 +40,35 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> i
         if runtime.ok():
             runtime.shutdown()
     return 0
+
+
+#: set by the process that started this node (``fg launch --processes``): its pid
+PARENT_PID_ENV = "FG_PARENT_PID"
+
+
+def _watch_parent() -> None:
+    """If started by a runner that set ``FG_PARENT_PID``, end like Ctrl-C when it dies.
+
+    A runner killed without the chance to stop its node processes would otherwise
+    leave them running on the DDS domain; the process is reparented, so a poll of
+    ``os.getppid()`` (every 0.5 s, a daemon thread) notices.
+    """
+    import _thread
+    import os
+    import signal
+    import threading
+    import time
+
+    value = os.environ.get(PARENT_PID_ENV, "")
+    if not value.isdigit() or threading.current_thread() is not threading.main_thread():
+        return
+    parent = int(value)
+    if os.getppid() != parent:
+        return  # not the runner's direct child (e.g. under a wrapper): nothing to watch
+
+    def poll() -> None:
+        while os.getppid() == parent:
+            time.sleep(0.5)
+        _thread.interrupt_main(signal.SIGINT)
+
+    threading.Thread(target=poll, name="fg-parent-watch", daemon=True).start()

@@ -10,19 +10,41 @@ and is killed if it has not ended within ``grace_s``.
 from __future__ import annotations
 
 import contextlib
+import os
 import signal
 import subprocess
 import sys
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
 from typing import IO, Any
 
 from fg_nodes.runtime.compose import NodeSpec
+from fg_nodes.runtime.entry import PARENT_PID_ENV
 
-__all__ = ["ProcessGroup", "node_command"]
+__all__ = ["ProcessGroup", "node_command", "sigterm_as_interrupt"]
 
 #: exit statuses of a node that ended because it was asked to (SIGINT / SIGTERM)
 _CLEAN_EXITS = (0, -signal.SIGINT, -signal.SIGTERM, 130, 143)
+
+
+@contextlib.contextmanager
+def sigterm_as_interrupt() -> Iterator[None]:
+    """Within the block SIGTERM raises ``KeyboardInterrupt`` as Ctrl-C does (main thread only),
+    so a runner that is terminated still stops its node processes."""
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum: int, frame: object) -> None:
+        raise KeyboardInterrupt(signal.Signals(signum).name)
+
+    old = signal.signal(signal.SIGTERM, handler)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old)
 
 
 def node_command(spec: NodeSpec) -> list[str]:
@@ -53,6 +75,10 @@ class ProcessGroup:
     ) -> None:
         """Start one process per spec; ``popen`` goes to ``subprocess.Popen`` (env, ...).
 
+        Each node runs in its own session (a Ctrl-C in the terminal reaches only this
+        process, which stops the nodes in order) and ends by itself if this process
+        dies (``FG_PARENT_PID``, see :func:`fg_nodes.runtime.entry.run_node`).
+
         ``log_dir``: each node's stdout and stderr go to ``<log_dir>/<node>.log``
         (default: inherited from this process).
         """
@@ -63,8 +89,12 @@ class ProcessGroup:
         try:
             if log_dir is not None:
                 Path(log_dir).mkdir(parents=True, exist_ok=True)
+            env = dict(popen.pop("env", None) or os.environ)
+            env[PARENT_PID_ENV] = str(os.getpid())  # a node ends when this process dies
             for spec in specs:
-                kw = dict(popen)
+                # its own session: a terminal's Ctrl-C reaches this process only, which then
+                # stops the nodes in order (the recorder last)
+                kw = {"start_new_session": True, **popen, "env": env}
                 if log_dir is not None:
                     log = open(Path(log_dir) / f"{spec.name or spec.executable}.log", "wb")  # noqa: SIM115
                     self._logs.append(log)

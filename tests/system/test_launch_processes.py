@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import os
+import signal
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -32,3 +34,62 @@ def test_fg_launch_processes_talker_listener() -> None:
     )
     assert res.returncode == 0, res.stderr[-2000:]
     assert "I heard: 'across" in res.stderr
+
+
+def _children(pid: int) -> list[int]:
+    """Pids whose parent is ``pid`` (Linux /proc)."""
+    out = []
+    for d in os.listdir("/proc"):
+        if d.isdigit():
+            try:
+                stat = Path(f"/proc/{d}/stat").read_text()
+            except OSError:
+                continue
+            if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
+                out.append(int(d))
+    return out
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    # a zombie is not running
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc"), reason="needs /proc")
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGKILL])
+def test_no_node_process_outlives_its_runner(sig: signal.Signals) -> None:
+    import time
+
+    env = dict(os.environ, ROS_DOMAIN_ID=str(1 + (os.getpid() * 17 + int(sig)) % 200))
+    runner = subprocess.Popen(
+        [sys.executable, "-m", "fg_nodes", "launch", "talker_listener", "--processes"],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    try:
+        deadline = time.monotonic() + 30
+        kids: list[int] = []
+        while time.monotonic() < deadline and len(kids) < 2:
+            time.sleep(0.2)
+            kids = _children(runner.pid)
+        assert len(kids) == 2
+        time.sleep(2.0)  # the nodes are up
+        runner.send_signal(sig)
+        runner.wait(timeout=30)
+        deadline = time.monotonic() + 15
+        while time.monotonic() < deadline and any(_alive(k) for k in kids):
+            time.sleep(0.2)
+        assert not any(_alive(k) for k in kids)
+    finally:
+        if runner.poll() is None:
+            runner.kill()
+        for k in _children(runner.pid):
+            os.kill(k, signal.SIGKILL)
