@@ -306,10 +306,12 @@ def _run_processes(
         quiet_until = time.monotonic() + drain_s
         while time.monotonic() < quiet_until:
             ex.spin_once(timeout_sec=0.05)
+        if not ex.spin_until(lambda: all(f.done() for f in pending), timeout_sec=10.0):
+            raise ExperimentError("the plant or the recorder did not answer setting the run's end")
         for fut in pending:
-            result = fut.result() if fut.done() else None
-            if result is not None and not all(r.successful for r in result.results):
-                raise ExperimentError(f"the run's end was refused: {result.results}")
+            result = fut.result()
+            if result is None or not all(r.successful for r in result.results):
+                raise ExperimentError(f"the run's end was refused: {result}")
         wall = time.monotonic() - t0
     finally:
         if group is not None:

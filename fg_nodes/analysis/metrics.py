@@ -16,12 +16,14 @@ Definitions (times in s of the run's log time, forces in N, moments in N·m):
   in ``/sequencer/status`` (else its last ``state``) and when it first appeared;
 - chatter indicators: ``contact_losses`` counts the returns from contact to no
   contact after first contact, ``contact_losses_at_end`` those in the last
-  ``chatter_tail`` s of the run; ``chatter_rms`` is the RMS of the planar force
-  minus its moving average over ``chatter_window`` s, after first contact;
-  ``chattering`` is ``contact_losses_at_end >= min_losses``: contact is still
-  being lost and regained when the run ends, the sustained contact instability
-  of the thesis' Table I — the few bounces after an impact that die out are
-  counted in ``contact_losses`` but are not chatter.
+  ``chatter_tail`` s before the run's end (its outcome, else its last sample);
+  ``chatter_rms`` is the RMS of the planar force minus its moving average over
+  ``chatter_window`` s, after first contact; ``chattering`` is
+  ``contact_losses_at_end >= min_losses`` or an outcome reason that names chatter
+  (the sequencer's detector): contact is still being lost and regained when the
+  run ends, the sustained contact instability of the thesis' Table I — the few
+  bounces after an impact that die out are counted in ``contact_losses`` but are
+  not chatter.
 """
 
 from __future__ import annotations
@@ -160,6 +162,7 @@ def compute_metrics(data: RunData, settings: MetricSettings | None = None) -> Ru
 
     first_contact = None
     losses = losses_at_end = 0
+    loss_times = np.zeros(0)
     contact = _in_contact(data, s.contact_threshold)
     if contact is not None:
         ct, inc = contact
@@ -170,7 +173,7 @@ def compute_metrics(data: RunData, settings: MetricSettings | None = None) -> Ru
             after = inc[first:].astype(np.int8)
             lost = np.nonzero(np.diff(after) == -1)[0] + first + 1  # first sample off contact
             losses = int(lost.size)
-            losses_at_end = int(np.count_nonzero(ct[lost] >= t1 - s.chatter_tail))
+            loss_times = ct[lost]
 
     final = converged = peak = peak_mz = rms = None
     if data.wrench is not None and len(data.wrench):
@@ -200,6 +203,13 @@ def compute_metrics(data: RunData, settings: MetricSettings | None = None) -> Ru
         outcome = data.status[-1][1].get("state", "")
         outcome_s = data.status[-1][0] if outcome else None
 
+    # the run's end is its outcome (the settle time after it, whose length the runner
+    # chooses, is left out); a sequence failed for chatter is chattering
+    end = outcome_s if outcome_s is not None and outcome not in ("", "running") else t1
+    losses_at_end = int(
+        np.count_nonzero((loss_times >= end - s.chatter_tail) & (loss_times <= end))
+    )
+    chattering = losses_at_end >= s.min_losses or reason.startswith("chatter")
     return RunMetrics(
         duration_s=t1 - t0,
         first_contact_s=first_contact,
@@ -218,7 +228,7 @@ def compute_metrics(data: RunData, settings: MetricSettings | None = None) -> Ru
         contact_losses=losses,
         contact_losses_at_end=losses_at_end,
         chatter_rms=rms,
-        chattering=losses_at_end >= s.min_losses,
+        chattering=chattering,
     )
 
 

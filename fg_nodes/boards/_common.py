@@ -202,7 +202,9 @@ class StallWatchdog:
             self._last_change = now
             if self.stalled:
                 self.stalled = False
-                self._diag.report(OK, "ticking again")
+                self._diag.report(
+                    OK, "ticking again", self._lockstep.tick_time_ns(self._lockstep.next_tick)
+                )
             return
         if not self.stalled and now - self._last_change >= self._timeout_ns:
             self.stalled = True
@@ -210,6 +212,7 @@ class StallWatchdog:
             self._diag.report(
                 ERROR,
                 f"stalled: no tick for {waited:.1f} s, waiting for {self._waiting_for()}",
+                self._lockstep.tick_time_ns(self._lockstep.next_tick),
                 next_tick=self._lockstep.next_tick,
             )
 

@@ -208,10 +208,12 @@ class Sequencer(Node):
         # the loss is noticed after the last tick ran: it belongs to the next one
         t_ns = self.sync.tick_time_ns(self.sync.next_tick)
         self._publish_status(t_ns, str(self._values()["controller"]), 0.0)
+        # stop waiting for what the lost node produced: its input by the board's name, or
+        # any input whose topic has no publisher left (renamed or namespaced boards)
         base = peer.rsplit("/", 1)[-1]
-        for name, producer in _INPUT_PRODUCERS.items():
-            if producer == base:
-                self.sync.release(name)
+        for inp in self.sync.inputs:
+            if _INPUT_PRODUCERS.get(inp.name) == base or self.count_publishers(inp.topic) == 0:
+                self.sync.release(inp.name)
 
     # ------------------------------------------------------------------ parameters
     def _jacobian(self, values: Mapping[str, Any]) -> np.ndarray:

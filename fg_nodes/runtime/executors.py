@@ -70,14 +70,17 @@ class SingleThreadedExecutor:
         return best
 
     def _due_wall_timer(self) -> Timer | None:
+        """The most overdue wall-clock timer (None if none is due)."""
+        best: Timer | None = None
+        best_left = 0
         for node in self._nodes:
             for t in node.timers:
                 if t.clock.ros_time_is_active:
                     continue
                 left = t.time_until_next_call()
-                if left is not None and left <= 0:
-                    return t
-        return None
+                if left is not None and left <= 0 and (best is None or left < best_left):
+                    best, best_left = t, left
+        return best
 
     def _take_work(self, ctx: Context, nodes: set[Node]) -> Callable[[], None] | None:
         """The next work item, or a due wall-clock timer's callback every N items."""

@@ -59,8 +59,8 @@ def write_run(
     """A synthetic run: no force until T_CONTACT, then f_e → FINAL with time constant TAU.
 
     With ``chatter_cycles`` the contact is lost and regained that many times after
-    first contact (20 ms on, 20 ms off); with ``chatter_at_end`` those cycles come
-    in the run's last 0.4 s instead (contact unstable when it ends).
+    first contact (20 ms on, 20 ms off); with ``chatter_at_end`` they start 0.4 s
+    before the outcome instead (contact unstable when the run ends).
     """
     rng = np.random.default_rng(seed)
     n = int(round(duration / T)) + 1
@@ -76,7 +76,7 @@ def write_run(
             t = k * T
             touching = k >= k_contact
             if chatter_cycles and touching:
-                k0 = n - 1 - 400 if chatter_at_end else k_contact
+                k0 = int(round(T_OUTCOME / T)) - 400 if chatter_at_end else k_contact
                 phase = int((k - k0) // 20)
                 touching = k < k0 or phase >= 2 * chatter_cycles or phase % 2 == 0
             x = max(0.0, t - T_CONTACT)
@@ -135,12 +135,13 @@ def test_contact_from_wrench_when_no_contact_topic(tmp_path: Path) -> None:
 
 
 def test_chatter_counts_contact_losses(tmp_path: Path) -> None:
+    settings = MetricSettings(chatter_tail=0.5)  # the synthetic run is 2 s long
     write_run(tmp_path / "chat", chatter_cycles=5, chatter_at_end=True)
-    m = compute_metrics(load_run(tmp_path / "chat"))
+    m = compute_metrics(load_run(tmp_path / "chat"), settings)
     assert m.contact_losses == 5 and m.contact_losses_at_end == 5 and m.chattering
     # the same losses as bounces after first contact that die out: not chatter
     write_run(tmp_path / "bounce", chatter_cycles=5)
-    bounce = compute_metrics(load_run(tmp_path / "bounce"))
+    bounce = compute_metrics(load_run(tmp_path / "bounce"), settings)
     assert bounce.contact_losses == 5 and bounce.contact_losses_at_end == 0
     assert not bounce.chattering
     write_run(tmp_path / "calm")

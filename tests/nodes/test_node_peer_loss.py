@@ -129,9 +129,11 @@ def test_servo_board_lost_plant_and_sequencer(graph: dict[str, Any]) -> None:
     n_status = len(seen["status"])
     # the plant goes on at real time under zero torque; the sequencer fails naming the node
     assert ex.spin_until(
-        lambda: bool(_errors(seen, "plant", killed))
-        and any(s.outcome == "failed" for s in seen["status"][n_status:])
-        and len(seen["true"]) > n_true + 100,
+        lambda: (
+            bool(_errors(seen, "plant", killed))
+            and any(s.outcome == "failed" for s in seen["status"][n_status:])
+            and len(seen["true"]) > n_true + 100
+        ),
         timeout_sec=20,
     )
     assert "node /servo_board left the graph" in _errors(seen, "plant", killed)[0][1]
@@ -156,3 +158,48 @@ def test_jr3_board_lost_sequencer_commands_zero_torque(graph: dict[str, Any]) ->
     assert all(c.mode == (ServoMode.OFF,) * 3 and not any(c.tau_ff) for c in last)
     assert seen["status"][-1].outcome == "failed"
     assert all(not any(m.tau) for m in seen["tau"][-100:])
+
+
+def test_peer_watch_latches_a_loss_and_ignores_peers_never_seen() -> None:
+    from fg_nodes.boards._common import Diagnostics, PeerWatch
+
+    ctx = ctxmod.init(backend="inproc")
+    try:
+        me = Node("me", context=ctx)
+        lost: list[str] = []
+        diag = Diagnostics(me)
+        watch = PeerWatch(me, ["/a", "b"], diag, lost.append, 10.0, stamp=lambda: 7)
+        watch.check()
+        assert lost == [] and watch.seen == set()  # neither was ever there: not lost
+        a = Node("a", context=ctx)
+        watch.check()
+        assert watch.seen == {"/a"}
+        a.destroy_node()
+        watch.check()
+        watch.check()
+        assert lost == ["/a"] and watch.lost == ["/a"]  # reported once
+        assert diag.history[-1] == (2, "node /a left the graph")
+        Node("a", context=ctx)  # back: logged, the loss stays
+        watch.check()
+        assert watch.lost == ["/a"] and lost == ["/a"]
+        with pytest.raises(ValueError, match="positive"):
+            PeerWatch(me, ["/a"], diag, lost.append, 0.0)
+    finally:
+        ctxmod.shutdown()
+
+
+def test_plant_lost_servo_board_and_sequencer_report_it(graph: dict[str, Any]) -> None:
+    ex, seen = graph["ex"], graph["seen"]
+    assert ex.spin_until(lambda: seen["state"] == "align", timeout_sec=60)
+    killed = _kill(graph, "plant")
+    n_status = len(seen["status"])
+    assert ex.spin_until(
+        lambda: (
+            bool(_errors(seen, "servo_board", killed))
+            and any(s.outcome == "failed" for s in seen["status"][n_status:])
+        ),
+        timeout_sec=20,
+    )
+    assert "node /plant left the graph" in _errors(seen, "servo_board", killed)[0][1]
+    failed = next(s for s in seen["status"][n_status:] if s.outcome == "failed")
+    assert failed.values["reason"] == "node /plant left the graph"

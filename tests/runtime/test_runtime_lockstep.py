@@ -154,3 +154,71 @@ def test_off_grid_stamp_is_rejected() -> None:
     assert sync.dropped == 1
     assert fired == [0, 1, 2]
     ctx.shutdown()
+
+
+def _two_input_board(ctx: object, fired: list[tuple[int, dict[str, object]]]) -> LockStep:
+    node = ctx_node(ctx, "b")
+    return LockStep(
+        node,
+        base_period_ns=1_000_000,
+        inputs=[TickInput("a", "/a", JointState), TickInput("b", "/b", JointState)],
+        on_tick=lambda k, t, i: fired.append((k, dict(i))),
+    )
+
+
+def _publish(node: object, topic: str, ticks: range) -> None:
+    pub = node.create_publisher(JointState, topic, qos_profile_lockstep)  # type: ignore[attr-defined]
+    for k in ticks:
+        msg = JointState()
+        msg.header.stamp.nanosec = k * 1_000_000
+        pub.publish(msg)
+
+
+def test_release_stops_waiting_for_a_gone_producer() -> None:
+    ctx = create_context([])
+    fired: list[tuple[int, dict[str, object]]] = []
+    sync = _two_input_board(ctx, fired)
+    src = ctx_node(ctx, "src")
+    _publish(src, "/a", range(5))
+    _publish(src, "/b", range(2))  # the producer of /b stops after tick 1
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(src)
+    ex.add_node(sync._node)
+    ex.spin_until_idle()
+    assert [k for k, _ in fired] == [0, 1]  # waits for /b of tick 2
+    sync.release("b")
+    ex.spin_until_idle()
+    assert [k for k, _ in fired] == [0, 1, 2, 3, 4]
+    assert all(i["b"] is None and i["a"] is not None for _, i in fired[2:])
+    assert sync.released == {"b"}
+    # all released and no free run: the board stops; a later /a is not a tick
+    sync.release("a")
+    _publish(src, "/a", range(5, 7))
+    ex.spin_until_idle()
+    assert len(fired) == 5
+    with pytest.raises(LockStepError, match="no input 'c'"):
+        sync.release("c")
+    ctx.shutdown()
+
+
+def test_release_of_every_input_with_free_run_ticks_on_a_steady_timer() -> None:
+    import time
+
+    ctx = create_context([])
+    fired: list[tuple[int, dict[str, object]]] = []
+    sync = _two_input_board(ctx, fired)
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(sync._node)
+    sync.release("a")
+    sync.release("b", free_run=True)
+    t0 = time.monotonic()
+    ex.spin_until(lambda: len(fired) >= 50, timeout_sec=5)
+    wall = time.monotonic() - t0
+    assert [k for k, _ in fired[:50]] == list(range(50))
+    assert all(i == {"a": None, "b": None} for _, i in fired)
+    assert wall >= 0.045  # paced at real time (1 ms ticks), not as fast as possible
+    sync.stop()
+    n = len(fired)
+    ex.spin_until(lambda: False, timeout_sec=0.05)
+    assert len(fired) == n
+    ctx.shutdown()
