@@ -178,6 +178,16 @@ sequencer:
     min: 1.0e-6
     units: N
     description: every resolved fixel force must reach this for completion
+  fixel_friction:
+    type: double
+    default: 0.0
+    min: 0.0
+    units: '1'
+    description: >-
+      friction coefficient assumed at the fixels for completion: each fixel's force is taken as the
+      smallest one that, with friction up to this times it at every fixel, explains the sensed
+      wrench (0 = the thesis' frictionless W^-1 f_e, eq. 74; friction at one fixel can then read as
+      force at another)
   completion_speed:
     type: double
     default: 0.002

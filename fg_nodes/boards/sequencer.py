@@ -8,7 +8,9 @@ fixture origin, N and N·m). Outputs, stamped t_k:
   step was entered at; in the align step ``VELOCITY`` mode with
   accommodation q̇_des = J⁻¹(n v0 + A f_e), τ_ff = 0, or NAC q̇_des = ω_des,
   τ_ff = τ_imp = Jᵀ B_des (v_cmd − J ω) (docs/graph.md, Control modes);
-* ``/sequencer/fixel_forces`` (``FixelForces``): W⁻¹ f_e, N;
+* ``/sequencer/fixel_forces`` (``FixelForces``): W⁻¹ f_e, N (completion uses, with
+  ``fixel_friction`` > 0, the smallest forces that explain f_e with that friction:
+  :func:`fg_nodes.core.sequence.fixel_force_lower_bounds`);
 * ``/sequencer/status`` (``DiagnosticArray``, one status ``sequencer``, keys
   ``state`` (step name or idle/failed/aborted), ``step`` (index), ``elapsed`` (s
   since start), ``controller``, ``fixel_forces`` (N, comma separated),
@@ -60,6 +62,8 @@ from fg_nodes.core.sequence import (
     SequenceError,
     SequenceMachine,
     StrategyCheck,
+    fixel_force_lower_bounds,
+    fixel_tangent_matrix,
     fixel_wrench_matrix,
     load_sequence,
     resolve_fixel_forces,
@@ -227,6 +231,8 @@ class Sequencer(Node):
         if controller not in ("nac", "accommodation"):
             raise SequenceError(f"controller must be 'nac' or 'accommodation', got {controller!r}")
         W = fixel_wrench_matrix(values["fixel_positions"], values["fixel_normals"])
+        T = fixel_tangent_matrix(values["fixel_positions"], values["fixel_normals"])
+        fixel_force_lower_bounds(W, T, np.zeros(3), float(values["fixel_friction"]))
         v0 = np.asarray(values["nominal_twist"], dtype=np.float64) * int(
             values["nominal_twist_multiple"]
         )
@@ -286,6 +292,10 @@ class Sequencer(Node):
         values = dict(self._values())
         values.update({p.name: p.value for p in params})
         try:
+            if "fixel_friction" in names and not names & set(STRATEGY_PARAMETERS):
+                W = fixel_wrench_matrix(values["fixel_positions"], values["fixel_normals"])
+                T = fixel_tangent_matrix(values["fixel_positions"], values["fixel_normals"])
+                fixel_force_lower_bounds(W, T, np.zeros(3), float(values["fixel_friction"]))
             if names & set(STRATEGY_PARAMETERS):
                 if (
                     self.machine.phase is Phase.RUNNING
@@ -399,10 +409,16 @@ class Sequencer(Node):
         W = fixel_wrench_matrix(values["fixel_positions"], values["fixel_normals"], yaw)
         self.fixel_forces = resolve_fixel_forces(W, f_e)
         speed = float(np.hypot(*(J @ w)[:2]))
+        completion_forces = self.fixel_forces
+        mu = float(values["fixel_friction"])
+        if mu > 0.0 and np.all(self.fixel_forces >= float(values["completion_force"])):
+            # only candidates: the friction-aware bound never exceeds W⁻¹ f_e
+            T = fixel_tangent_matrix(values["fixel_positions"], values["fixel_normals"], yaw)
+            completion_forces = fixel_force_lower_bounds(W, T, f_e, mu)
         if self._start_requested and self.machine.phase is not Phase.RUNNING:
             self._start_requested = False
             self.machine.start(t)
-        res = self.machine.update(t, self._dt, f_e, self.fixel_forces, speed)
+        res = self.machine.update(t, self._dt, f_e, completion_forces, speed)
         if res.entered or (res.phase is not Phase.RUNNING and self._ctrl is not None):
             self._enter_step()
         cmd = self._hold_command()

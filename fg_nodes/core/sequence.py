@@ -35,6 +35,7 @@ Pure numpy; no middleware. The sequencer board (VME board 3) calls into this.
 from __future__ import annotations
 
 import enum
+import itertools
 import math
 from collections import deque
 from dataclasses import dataclass, field
@@ -62,10 +63,13 @@ __all__ = [
     "StrategyCheck",
     "StrategyRejectedError",
     "TickResult",
+    "fixel_force_lower_bounds",
+    "fixel_tangent_matrix",
     "fixel_wrench_matrix",
     "load_sequence",
     "resolve_fixel_forces",
     "sequence_from_dict",
+    "single_b_des",
     "validate_strategy",
 ]
 
@@ -139,6 +143,58 @@ def resolve_fixel_forces(W: ArrayLike, f_e: ArrayLike) -> FloatArray:
         return np.asarray(np.linalg.solve(Wm, fe), dtype=np.float64)
     except np.linalg.LinAlgError as exc:
         raise SequenceError("the fixel wrench matrix W is singular (non-deterministic)") from exc
+
+
+def fixel_tangent_matrix(
+    positions: ArrayLike, normals: ArrayLike, fixture_yaw: float = 0.0
+) -> FloatArray:
+    """Unit wrench matrix T (3×n) of a tangential (friction) force at each fixel.
+
+    The tangent is the normal turned by +90° in the plane; the moment is taken at
+    the fixel centre p (a circular fixel's contact point p − r n adds −r per newton,
+    5 mN·m/N at r = 5 mm, left out).
+    """
+    N = np.asarray(normals, dtype=np.float64).reshape(-1, 2)
+    return fixel_wrench_matrix(positions, np.column_stack([-N[:, 1], N[:, 0]]), fixture_yaw)
+
+
+def fixel_force_lower_bounds(
+    W: ArrayLike, T: ArrayLike, f_e: ArrayLike, friction: float
+) -> FloatArray:
+    """The smallest normal force (N) each fixel can carry under the sensed wrench f_e.
+
+    f_e = W f + T g with a friction force |g_k| ≤ ``friction`` · f_k at each fixel;
+    for each k, min f_k over every (f, g) that explains f_e (a linear program in g,
+    solved at the vertices of its feasible set). With no friction this is W⁻¹ f_e
+    (eq. 73–74). Friction at one fixel would otherwise be read as force at another:
+    a fixel that does not touch can look loaded. NaN where no (f, g) explains f_e.
+    """
+    f0 = resolve_fixel_forces(W, f_e)
+    mu = float(friction)
+    if not (math.isfinite(mu) and mu >= 0.0):
+        raise SequenceError(f"fixel_friction must be a finite number ≥ 0, got {friction!r}")
+    if mu == 0.0:
+        return f0
+    Wm = np.asarray(W, dtype=np.float64)
+    M = np.linalg.solve(Wm, np.asarray(T, dtype=np.float64))  # f(g) = f0 − M g
+    if mu * float(np.max(np.abs(M).sum(axis=1))) >= 1.0:
+        # |g|∞ ≤ μ|f0|∞ / (1 − μ‖M‖∞) bounds the friction forces only below this
+        raise SequenceError(
+            f"fixel_friction {mu:g} is too large for this fixel layout: friction alone"
+            f" could explain the wrench (μ‖W⁻¹T‖∞ = {mu * np.max(np.abs(M).sum(axis=1)):.3g} ≥ 1)"
+        )
+    eye = np.eye(3)
+    A = np.vstack([eye + mu * M, -eye + mu * M])  # A g ≤ b: |g_k| ≤ μ f_k(g)
+    b = np.concatenate([mu * f0, mu * f0])
+    rows = np.array(list(itertools.combinations(range(6), 3)))
+    As, bs = A[rows], b[rows]
+    ok = np.abs(np.linalg.det(As)) > 1e-12
+    vertices = np.linalg.solve(As[ok], bs[ok][..., None])[..., 0]
+    scale = 1e-9 * max(1.0, float(np.max(np.abs(b))))
+    feasible = vertices[np.all(vertices @ A.T <= b + scale, axis=1)]
+    if feasible.size == 0:
+        return np.full(3, np.nan)
+    return np.asarray((f0[None, :] - feasible @ M.T).min(axis=0), dtype=np.float64)
 
 
 # ----------------------------------------------------------------------------- validation

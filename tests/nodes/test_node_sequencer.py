@@ -161,6 +161,8 @@ def test_each_rejection_names_its_reason(rig_factory: Callable[..., Rig]) -> Non
     assert "expected 9 values" in reject("accommodation_matrix", [1.0, 0.0, 0.0])
     assert "expected 3 values" in reject("g_v", [1.0, 2.0])
     assert "nominal_twist_multiple" in reject("nominal_twist_multiple", 7)
+    assert "fixel_friction 0.3 is too large" in reject("fixel_friction", 0.3)
+    assert "b_des: expected a double or 3 doubles" in reject("b_des", ["a", "b", "c"])
     # the values stayed; unstable gains go through once allowed
     assert r.seq.get_parameter("g_v").value == [126.0, 126.0, 6.0]
     ok = r.seq.set_parameters([Parameter("allow_unstable_gains", value=True)])[0]
