@@ -340,6 +340,10 @@ class Recorder(Node):
         if t is None or t < 0:
             t = self._fallback_time_ns()
         if self._end_ns is not None and t > self._end_ns:
+            if self.stats.after_end == 0:
+                self.get_logger().info(
+                    f"end_time {self._end_ns / 1e9:g} s reached: later messages are not recorded"
+                )
             self.stats.after_end += 1
             return
         state.kept += 1

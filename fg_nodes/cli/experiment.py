@@ -6,7 +6,8 @@ the seed), writes the bag under ``bags/``, prints a summary and writes the
 thesis-style figures next to the bag. With ``--processes`` each node runs as
 its own process on the dds backend (domain ``ROS_DOMAIN_ID``, loopback only),
 as ``ros2 launch`` would start them; the bag holds the same messages, and
-each node's log is in ``<bag>_logs/``.
+each node's log is in ``<bag>_logs/``. Two such runs at once need two
+different ``ROS_DOMAIN_ID`` values (the nodes find each other by name).
 """
 
 from __future__ import annotations
@@ -43,7 +44,7 @@ def _parser() -> argparse.ArgumentParser:
     a.add_argument(
         "--processes",
         action="store_true",
-        help="one dds process per node (as ros2 launch); same bag as the default inproc run",
+        help="one dds process per node (as ros2 launch) on ROS_DOMAIN_ID; same bag as inproc",
     )
     return p
 
