@@ -147,9 +147,18 @@ class View:
     @classmethod
     def labels(cls) -> list[str]:
         """The dim labels of the layout (the first one prefixed with the schema id)."""
+        return list(cls._labels())
+
+    @classmethod
+    def _labels(cls) -> tuple[str, ...]:
+        cached = cls.__dict__.get("__fg_labels__")
+        if cached is not None:
+            return cached
         names = [s.name for s in cls._spec()]
         names[0] = f"{cls.schema_id()}:{names[0]}"
-        return names
+        result = tuple(names)
+        cls.__fg_labels__ = result  # type: ignore[attr-defined]
+        return result
 
     def __post_init__(self) -> None:
         """Check and normalise the field values (tuples of the declared length, exact ints)."""
@@ -190,7 +199,7 @@ class View:
         except AttributeError as exc:
             raise ViewError(f"{name}: expected a std_msgs/Float64MultiArray, got {msg!r}") from exc
         spec = cls._spec()
-        labels = cls.labels()
+        labels = cls._labels()
         if dims and dims[0].label.partition(":")[0] != cls.schema_id():
             raise ViewError(
                 f"{name}: schema {dims[0].label.partition(':')[0]!r} in the first dim label, "
@@ -252,6 +261,8 @@ def _field_spec(owner: str, name: str, hint: Any) -> _FieldSpec:
 
 
 def _exact_int(owner: str, field: str, value: Any) -> int:
+    if type(value) is int and -MAX_EXACT_INT <= value <= MAX_EXACT_INT:
+        return value  # already exact (the common case, checked first for speed)
     if isinstance(value, bool) or not isinstance(value, int | float):
         if hasattr(value, "__index__"):
             value = int(value.__index__())
@@ -267,6 +278,8 @@ def _exact_int(owner: str, field: str, value: Any) -> int:
 
 
 def _float(owner: str, field: str, value: Any) -> float:
+    if type(value) is float:
+        return value
     if isinstance(value, bool | str | bytes) or not hasattr(value, "__float__"):
         raise ViewError(f"{owner}.{field}: expected float, got {type(value).__name__} {value!r}")
     return float(value)
@@ -276,6 +289,13 @@ def _check_value(owner: str, s: _FieldSpec, value: Any) -> Any:
     conv = _exact_int if s.elem is int else _float
     if not s.size:
         return conv(owner, s.name, value)
+    if (
+        type(value) is tuple
+        and len(value) == s.size
+        and s.elem is float
+        and all(type(v) is float for v in value)
+    ):
+        return value  # already normalised (what from_msg builds)
     if isinstance(value, str | bytes) or not isinstance(value, Iterable):
         raise ViewError(f"{owner}.{s.name}: expected {s.size} values, got {value!r}")
     items = list(value)
