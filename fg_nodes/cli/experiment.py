@@ -110,13 +110,15 @@ def _summary(bag: Path, plots: bool) -> RunMetrics:
         f"outcome:           {m.outcome}" + (f" ({m.outcome_reason})" if m.outcome_reason else "")
     )
     print(f"first contact:     {f(m.first_contact_s, 's')}")
-    print(f"converged at:      {f(m.converged_s, 's')}")
+    converged = m.outcome_s if m.outcome == "converged" else None
+    print(f"converged at:      {f(converged, 's')}" + ("" if converged else " (not converged)"))
+    print(f"forces settled at: {f(m.converged_s, 's')}")
     print(f"final f_x, f_y:    {f(m.final_fx, 'N')}, {f(m.final_fy, 'N')}")
     print(f"final m_z:         {f(m.final_mz, 'N·m')}")
     print(f"peak force:        {f(m.peak_force, 'N')}")
     print(
         f"chattering:        {'yes' if m.chattering else 'no'} ({m.contact_losses} contact"
-        f" losses, {m.contact_losses_at_end} in the run's last second)"
+        f" losses, {m.contact_losses_at_end} in the second before the outcome)"
     )
     for path in files:
         print(f"wrote {path}")
