@@ -370,6 +370,8 @@ class Sequencer(Node):
         """Set up the step just entered: hold pose or a fresh force-strategy controller."""
         st = self.machine.current
         if st is not None and st.kind == "align" and self.machine.phase is Phase.RUNNING:
+            if self._ctrl is not None:
+                return  # align after align: the same controller runs on, state and all
             params = self._controller_params(self._values())
             self._ctrl = (
                 NACController(params)

@@ -394,8 +394,14 @@ class ChatterDetector:
 
 @dataclass(frozen=True)
 class StepSpec:
-    """One step: ``name``, ``kind`` (hold | align | done), ``duration`` (s, hold only),
-    ``timeout`` (s, align only; None = the sequencer's ``timeout`` parameter)."""
+    """One step: ``name``, ``kind`` (hold | align | done), ``duration`` (s),
+    ``timeout`` (s, align only; None = the sequencer's ``timeout`` parameter).
+
+    ``duration``: how long a hold lasts; on an align step, a duration > 0 runs the
+    force strategy for that long without the completion check (to let it settle at
+    its equilibrium after an earlier align step completed), the failure detectors
+    still armed; 0 (default) ends the align step on completion.
+    """
 
     name: str
     kind: str
@@ -607,6 +613,9 @@ class SequenceMachine:
                         f"{self.chatter.reversal_rate[k]:.0f} Hz, RMS step "
                         f"{self.chatter.diff_rms[k]:.3g}"
                     )
+                elif st.duration > 0.0:
+                    if elapsed >= st.duration - 1e-9:
+                        self._enter(self.index + 1, t)
                 elif self.completion.update(dt, ff, speed):
                     self.reason = (
                         f"all fixel forces ≥ {self.completion.force:g} N at rest for "

@@ -211,3 +211,45 @@ def test_bad_sequences_are_rejected(doc: dict[str, object], match: str) -> None:
 def test_unknown_sequence_name() -> None:
     with pytest.raises(SequenceError, match="no sequence named"):
         load_sequence("no_such_sequence")
+
+
+def test_an_align_step_with_a_duration_settles_without_completion_and_keeps_failing() -> None:
+    spec = load_sequence("alignment_equilibrium")
+    assert [(s.name, s.kind, s.duration) for s in spec.steps] == [
+        ("hold", "hold", 0.5),
+        ("align", "align", 0.0),
+        ("settle", "align", 3.0),
+        ("done", "done", 0.0),
+    ]
+
+    def run(force_after: float | None) -> tuple[list[tuple[float, str]], SequenceMachine]:
+        m = SequenceMachine(
+            spec=spec,
+            completion=CompletionDetector(1.0, 1e-3, 0.02),
+            chatter=ChatterDetector(0.05, 100.0, 0.3, 0.001),
+            timeout=2.0,  # shorter than hold + align + settle: the settle step has no timeout
+            force_limit=50.0,
+        )
+        m.start(0.0)
+        W = fixel_wrench_matrix(POS, NRM)
+        entered = []
+        for k in range(1, 6000):
+            t = k * 0.001
+            f = np.clip((t - 0.6) * 20.0, 0.0, 3.0) * np.array([1.0, 0.7, 0.9])
+            fe = W @ f
+            if force_after is not None and t > force_after:
+                fe = np.array([60.0, 0.0, 0.0])
+            if m.update(t, 0.001, fe, f, 0.0 if t > 0.7 else 0.02).entered:
+                entered.append((round(t, 3), m.state))
+            if m.outcome:
+                break
+        return entered, m
+
+    entered, m = run(None)
+    (_, s1), (t_settle, s2), (t_done, s3) = entered[1:4]
+    assert (s1, s2, s3) == ("align", "settle", "done")
+    assert 0.7 < t_settle < 0.9 and t_done == pytest.approx(t_settle + 3.0, abs=2e-3)
+    assert m.outcome == "converged" and "fixel forces" in m.reason  # the align step's reason
+    # a failure during settling still ends the sequence
+    _, failed = run(2.0)
+    assert failed.outcome == "failed" and "force limit" in failed.reason
