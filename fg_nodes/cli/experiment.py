@@ -8,6 +8,11 @@ its own process on the dds backend (domain ``ROS_DOMAIN_ID``, loopback only),
 as ``ros2 launch`` would start them; the bag holds the same messages, and
 each node's log is in ``<bag>_logs/``. Two such runs at once need two
 different ``ROS_DOMAIN_ID`` values (the nodes find each other by name).
+
+``fg experiment table2`` reruns the thesis' Table II: the alignment for each
+controller and each nominal-velocity multiple n, the final forces printed
+beside the thesis' (``configs/thesis/table2.yaml``), with ``table2.md``,
+``table2.csv`` and ``table2.png`` in the output directory.
 """
 
 from __future__ import annotations
@@ -46,12 +51,76 @@ def _parser() -> argparse.ArgumentParser:
         action="store_true",
         help="one dds process per node (as ros2 launch) on ROS_DOMAIN_ID; same bag as inproc",
     )
+    t = sub.add_parser(
+        "table2", help="the thesis' Table II: final forces against the nominal-velocity multiple"
+    )
+    t.add_argument(
+        "--n",
+        type=int,
+        nargs="+",
+        default=[1, 2, 3, 4, 6],
+        choices=range(1, 7),
+        metavar="N",
+        help="nominal-twist multiples (default the thesis' 1 2 3 4 6)",
+    )
+    t.add_argument(
+        "--controllers", nargs="+", choices=CONTROLLERS, default=list(CONTROLLERS), metavar="C"
+    )
+    t.add_argument("--seed", type=int, default=0, help="plant noise seed")
+    t.add_argument("--max-time", type=float, default=20.0, help="simulated-time limit per run [s]")
+    t.add_argument(
+        "--out", type=Path, default=None, help="output directory (default bags/table2_<time>)"
+    )
     return p
 
 
+def _table2(args: argparse.Namespace) -> int:
+    import time
+
+    from fg_nodes.paths import bags_dir
+    from fg_nodes.table2 import (
+        Table2Error,
+        Table2Row,
+        run_table2,
+        table2_markdown,
+        write_table2,
+    )
+
+    out = args.out
+    if out is None:
+        out = bags_dir() / time.strftime("table2_%Y%m%dT%H%M%SZ", time.gmtime())
+    total = len(args.n) * len(args.controllers)
+    done = [0]
+
+    def on_row(row: Table2Row) -> None:
+        done[0] += 1
+        force = "—" if row.final_force is None else f"{row.final_force:.2f} N"
+        print(f"[{done[0]}/{total}] {row.controller} n={row.n}: {row.outcome}, final |f| {force}")
+        sys.stdout.flush()
+
+    try:
+        rows = run_table2(
+            out,
+            ns=args.n,
+            controllers=args.controllers,
+            seed=args.seed,
+            max_time_s=args.max_time,
+            on_row=on_row,
+        )
+    except (Table2Error, ValueError, FileNotFoundError) as exc:
+        print(f"fg experiment: {exc}", file=sys.stderr)
+        return 2
+    print(table2_markdown(rows), end="")
+    for path in write_table2(rows, out):
+        print(f"wrote {path}")
+    return 0
+
+
 def main(argv: list[str]) -> int:
-    """Run ``fg experiment``; returns 0 when the alignment converged."""
+    """Run ``fg experiment``; returns 0 when the alignment converged (table2: when it ran)."""
     args = _parser().parse_args(argv)
+    if args.name == "table2":
+        return _table2(args)
     from fg_nodes.experiment import ExperimentError, ProgressBar, run_alignment
 
     bar = None if args.quiet else ProgressBar(args.max_time)

@@ -1,0 +1,63 @@
+"""The Table II rerun: rows from real runs, the thesis' numbers beside them, the files."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from fg_nodes.analysis import compute_metrics, load_run
+from fg_nodes.table2 import (
+    Table2Error,
+    Table2Row,
+    run_table2,
+    table2_markdown,
+    thesis_table2,
+    write_table2,
+)
+
+
+def test_thesis_table_is_the_published_one() -> None:
+    t = thesis_table2()
+    assert sorted(t) == [1, 2, 3, 4, 6]
+    assert t[1] == {"accommodation": None, "nac": (1.7, -3.0)}
+    assert t[4]["accommodation"] == (28.0, -47.0)
+
+
+def test_malformed_reference_is_named(tmp_path: Path) -> None:
+    bad = tmp_path / "t.yaml"
+    bad.write_text("table2:\n  1: {nac: [1.0]}\n")
+    with pytest.raises(Table2Error, match=r"n = 1, nac: expected \[f_x, f_y\]"):
+        thesis_table2(bad)
+
+
+def _row(n: int, controller: str, fx: float, fy: float) -> Table2Row:
+    return Table2Row(n, controller, "converged", fx, fy, 10.0, 5.0, None, None, Path("x"))
+
+
+def test_ratio_only_for_runs_that_ended_in_contact() -> None:
+    text = table2_markdown(
+        [
+            _row(2, "nac", 3.0, -4.0),
+            _row(2, "accommodation", 6.0, -8.0),
+            _row(4, "nac", 3.0, -4.0),
+            _row(4, "accommodation", 0.01, 0.0),  # thrown off the block
+        ]
+    )
+    assert "n = 2: 0.500" in text and "n = 4" not in text.split("accommodation (runs")[1]
+
+
+@pytest.mark.slow
+def test_rows_come_from_the_runs_bags(tmp_path: Path) -> None:
+    seen: list[Table2Row] = []
+    rows = run_table2(tmp_path, ns=[1], controllers=["nac"], max_time_s=3.0, on_row=seen.append)
+    assert rows == seen and len(rows) == 1
+    (r,) = rows
+    m = compute_metrics(load_run(tmp_path / "nac_n1"))
+    assert (r.final_fx, r.final_fy, r.outcome) == (m.final_fx, m.final_fy, m.outcome)
+    assert (r.thesis_fx, r.thesis_fy) == (1.7, -3.0)
+    files = write_table2(rows, tmp_path / "out")
+    assert [f.name for f in files] == ["table2.md", "table2.csv", "table2.png"]
+    assert "| 1 | nac |" in files[0].read_text()
+    with pytest.raises(Table2Error, match=r"n must be in 1\.\.6"):
+        run_table2(tmp_path, ns=[7])
