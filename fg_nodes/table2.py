@@ -251,9 +251,24 @@ def _figure(rows: Sequence[Table2Row], path: Path) -> Path | None:
     fig, ax = plt.subplots(figsize=(6, 4))
     for c, colour in zip(CONTROLLERS, ("tab:blue", "tab:red"), strict=True):
         mine = sorted((r for r in rows if r.controller == c), key=lambda r: r.n)
-        pts = [(r.n, r.final_force) for r in mine if r.final_force is not None]
-        if pts:
-            ax.plot(*zip(*pts, strict=True), "o-", color=colour, label=f"{c} (simulated)")
+        # runs thrown off the block (final force ~0) are left out; x: ended in contact but
+        # did not converge (e.g. jammed)
+        pts = [
+            (r.n, r.final_force, r.outcome == "converged")
+            for r in mine
+            if r.final_force is not None and r.final_force >= IN_CONTACT_N
+        ]
+        for conv, style, what in ((True, "o-", "converged"), (False, "x", "not converged")):
+            sel = [(n, f) for n, f, ok in pts if ok is conv]
+            if sel:
+                ax.plot(
+                    [p[0] for p in sel],
+                    [p[1] for p in sel],
+                    style,
+                    color=colour,
+                    ms=8,
+                    label=f"{c}, simulated ({what})",
+                )
         ref = [
             (r.n, math.hypot(r.thesis_fx, r.thesis_fy))
             for r in mine
@@ -263,9 +278,9 @@ def _figure(rows: Sequence[Table2Row], path: Path) -> Path | None:
             ax.plot(*zip(*ref, strict=True), "s--", color=colour, alpha=0.6, label=f"{c} (thesis)")
     ax.set_xlabel("nominal velocity multiple n")
     ax.set_ylabel("final |(f_x, f_y)| [N]")
-    ax.set_title("Table II: equilibrium force against nominal velocity")
+    ax.set_title("Table II: final force against nominal velocity")
     ax.grid(True, alpha=0.3)
-    ax.legend()
+    ax.legend(fontsize=8, loc="upper left")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
