@@ -400,7 +400,9 @@ class StepSpec:
     ``duration``: how long a hold lasts; on an align step, a duration > 0 runs the
     force strategy for that long without the completion check (to let it settle at
     its equilibrium after an earlier align step completed), the failure detectors
-    still armed; 0 (default) ends the align step on completion.
+    still armed, and at its end asks every fixel force to be ≥ the completion
+    force (else the sequence fails naming the fixel); 0 (default) ends the align
+    step on completion. An align step takes a duration or a timeout, not both.
     """
 
     name: str
@@ -441,6 +443,11 @@ def sequence_from_dict(data: Any, source: str = "sequence") -> SequenceSpec:
             raise SequenceError(f"{where}: duration must be ≥ 0 s, got {duration}")
         if timeout is not None and not (math.isfinite(timeout) and timeout > 0.0):
             raise SequenceError(f"{where}: timeout must be > 0 s, got {timeout}")
+        if kind == "align" and duration > 0.0 and timeout is not None:
+            raise SequenceError(
+                f"{where}: an align step takes a duration (settle that long) or a timeout"
+                " (until completion), not both"
+            )
         steps.append(StepSpec(str(item.get("name", kind)), kind, duration, timeout))
     if steps[-1].kind != "done":
         raise SequenceError(f"{source}: the last step must be of kind 'done'")
@@ -615,7 +622,20 @@ class SequenceMachine:
                     )
                 elif st.duration > 0.0:
                     if elapsed >= st.duration - 1e-9:
-                        self._enter(self.index + 1, t)
+                        ffa = np.asarray(ff, dtype=np.float64)
+                        if np.all(np.isfinite(ffa)) and np.all(ffa >= self.completion.force):
+                            self._enter(self.index + 1, t)
+                        else:
+                            lost = [
+                                str(i + 1)
+                                for i, f in enumerate(ffa)
+                                if not f >= self.completion.force
+                            ]
+                            self._fail(
+                                f"step {st.name}: after {st.duration:g} s fixel"
+                                f" {', '.join(lost)} below {self.completion.force:g} N"
+                                f" ({', '.join(f'{f:.3g}' for f in ffa)} N)"
+                            )
                 elif self.completion.update(dt, ff, speed):
                     self.reason = (
                         f"all fixel forces ≥ {self.completion.force:g} N at rest for "

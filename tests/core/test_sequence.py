@@ -201,6 +201,10 @@ def test_machine_step_and_abort() -> None:
         ({"steps": [{"kind": "hold", "duration": -1}, {"kind": "done"}]}, "duration"),
         ({"steps": [{"kind": "hold"}]}, "last step"),
         ({"steps": [{"kind": "done", "speed": 3}]}, "unknown keys"),
+        (
+            {"steps": [{"kind": "align", "duration": 1.0, "timeout": 2.0}, {"kind": "done"}]},
+            "a duration .* or a timeout",
+        ),
     ],
 )
 def test_bad_sequences_are_rejected(doc: dict[str, object], match: str) -> None:
@@ -253,3 +257,26 @@ def test_an_align_step_with_a_duration_settles_without_completion_and_keeps_fail
     # a failure during settling still ends the sequence
     _, failed = run(2.0)
     assert failed.outcome == "failed" and "force limit" in failed.reason
+
+
+def test_a_settle_step_that_ends_out_of_contact_fails_naming_the_fixel() -> None:
+    spec = load_sequence("alignment_equilibrium")
+    m = SequenceMachine(
+        spec=spec,
+        completion=CompletionDetector(1.0, 1e-3, 0.02),
+        chatter=ChatterDetector(0.05, 100.0, 0.3, 0.001),
+        timeout=5.0,
+        force_limit=50.0,
+    )
+    m.start(0.0)
+    W = fixel_wrench_matrix(POS, NRM)
+    for k in range(1, 6000):
+        t = k * 0.001
+        f = np.clip((t - 0.6) * 20.0, 0.0, 3.0) * np.array([1.0, 0.7, 0.9])
+        if t > 2.0:  # fixel 2 lifts off while the strategy settles
+            f[1] = 0.0
+        m.update(t, 0.001, W @ f, f, 0.0 if t > 0.7 else 0.02)
+        if m.outcome:
+            break
+    assert m.outcome == "failed"
+    assert "step settle: after 3 s fixel 2 below 1 N" in m.reason
