@@ -30,8 +30,12 @@ __all__ = ["Table2Row", "run_table2", "table2_markdown", "thesis_table2", "write
 THESIS_N = (1, 2, 3, 4, 6)
 
 #: a run whose final |(f_x, f_y)| is below this (N) ended out of contact (e.g. thrown
-#: off by a force-limit failure): no force ratio is formed with it
+#: off by a force-limit failure): it is left out of the figure
 IN_CONTACT_N = 0.5
+
+#: the final forces are the mean over this window (s) before the outcome: the force
+#: strategy's last moments, before the pose is held
+FINAL_WINDOW_S = 0.2
 
 
 class Table2Error(ValueError):
@@ -114,41 +118,71 @@ def run_table2(
     runner = run or run_alignment
     out_dir = Path(out_dir)
     rows: list[Table2Row] = []
+    unique_ns = list(dict.fromkeys(int(n) for n in ns))
     for c in controllers:
-        for n in ns:
+        for n in unique_ns:
             bag = out_dir / f"{c}_n{n}"
-            runner(
-                c,
-                n=int(n),
-                seed=seed,
-                bag_path=bag,
-                max_time_s=max_time_s,
-                overrides={"sequencer": {"sequence": sequence}},
-            )
-            data = load_run(bag)
-            m = compute_metrics(data)
-            # aligned: the align step's completion, i.e. the first status of the next step
-            aligned = next(
-                (t for t, kv in data.status if kv.get("state") == "settle"),
-                m.outcome_s if m.outcome == "converged" else None,
-            )
-            ref = thesis.get(int(n), {}).get(c)
-            row = Table2Row(
-                n=int(n),
-                controller=c,
-                outcome=m.outcome,
-                final_fx=m.final_fx,
-                final_fy=m.final_fy,
-                peak_force=m.peak_force,
-                aligned_s=aligned,
-                thesis_fx=None if ref is None else ref[0],
-                thesis_fy=None if ref is None else ref[1],
-                bag=bag,
-            )
+            ref = thesis.get(n, {}).get(c)
+            try:
+                runner(
+                    c,
+                    n=n,
+                    seed=seed,
+                    bag_path=bag,
+                    max_time_s=max_time_s,
+                    overrides={"sequencer": {"sequence": sequence}},
+                )
+                data = load_run(bag)
+            except (RuntimeError, ValueError, OSError) as exc:  # one run failing is one row
+                row = Table2Row(n, c, f"error: {exc}", None, None, None, None, None, None, bag)
+            else:
+                m = compute_metrics(data)
+                fx, fy = _forces_before(data, m.outcome_s, window_s=FINAL_WINDOW_S)
+                # aligned: the align step's completion, the first status of the next step
+                aligned = next(
+                    (
+                        t
+                        for t, kv in data.status
+                        if kv.get("state") not in ("", "idle", "hold", "align")
+                    ),
+                    None,
+                )
+                row = Table2Row(
+                    n=n,
+                    controller=c,
+                    outcome=m.outcome,
+                    final_fx=fx,
+                    final_fy=fy,
+                    peak_force=m.peak_force,
+                    aligned_s=aligned if m.outcome == "converged" else None,
+                    thesis_fx=None if ref is None else ref[0],
+                    thesis_fy=None if ref is None else ref[1],
+                    bag=bag,
+                )
             rows.append(row)
             if on_row is not None:
                 on_row(row)
     return rows
+
+
+def _forces_before(data: Any, end_s: float | None, window_s: float) -> tuple[float, float]:
+    """Mean (f_x, f_y) (N) of the sensed wrench over the ``window_s`` s before ``end_s``.
+
+    ``end_s`` is the outcome (the end of the force strategy: the pose is held after
+    it); without an outcome, the end of the recording.
+    """
+    import numpy as np
+
+    w = data.wrench
+    if w is None or not len(w):
+        raise Table2Error(f"{data.path}: no wrench topic to read the final forces from")
+    t = np.asarray(w.t, dtype=np.float64)
+    end = float(t[-1]) if end_s is None else float(end_s)
+    sel = (t >= end - window_s) & (t <= end)
+    if not np.any(sel):
+        sel = t <= end
+    v = np.asarray(w.values, dtype=np.float64)[sel]
+    return float(v[:, 0].mean()), float(v[:, 1].mean())
 
 
 def _f(v: float | None, fmt: str = ".1f") -> str:
@@ -156,7 +190,11 @@ def _f(v: float | None, fmt: str = ".1f") -> str:
 
 
 def table2_markdown(rows: Sequence[Table2Row]) -> str:
-    """The table: one line per (n, controller), simulated beside the thesis' forces."""
+    """The table: one line per (n, controller), simulated beside the thesis' forces.
+
+    Final forces: the mean over the 0.2 s before the outcome (the force strategy's
+    end); of a run that did not converge they are where it stopped.
+    """
     lines = [
         "| n | controller | outcome | aligned at (s) | final f_x (N) | final f_y (N) "
         "| thesis f_x (N) | thesis f_y (N) | peak (N) |",
@@ -175,15 +213,18 @@ def table2_markdown(rows: Sequence[Table2Row]) -> str:
         if (
             nac
             and acc
+            and nac.outcome == acc.outcome == "converged"
             and nac.final_force is not None
-            and acc.final_force is not None
-            and min(nac.final_force, acc.final_force) >= IN_CONTACT_N
+            and acc.final_force
         ):
             ratios.append(f"n = {n}: {nac.final_force / acc.final_force:.3f}")
-    if ratios:
+    if any(r.controller == "nac" for r in rows) and any(
+        r.controller == "accommodation" for r in rows
+    ):
         lines += [
             "",
-            "final |f| NAC / accommodation (runs that ended in contact): " + "; ".join(ratios),
+            "final |f| NAC / accommodation, where both converged: "
+            + ("; ".join(ratios) if ratios else "no n"),
         ]
     if any(r.n == 6 for r in rows):
         lines += [

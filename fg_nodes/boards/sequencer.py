@@ -102,6 +102,7 @@ STRATEGY_PARAMETERS = (
 )
 _DETECTOR_PARAMETERS = (
     "completion_force",
+    "fixel_friction",
     "completion_speed",
     "completion_hold",
     "timeout",

@@ -89,11 +89,15 @@ def _table2(args: argparse.Namespace) -> int:
     out = args.out
     if out is None:
         out = bags_dir() / time.strftime("table2_%Y%m%dT%H%M%SZ", time.gmtime())
-    total = len(args.n) * len(args.controllers)
+    total = len(set(args.n)) * len(args.controllers)
     done = [0]
+
+    finished: list[Table2Row] = []
 
     def on_row(row: Table2Row) -> None:
         done[0] += 1
+        finished.append(row)
+        write_table2(finished, out)  # the table so far survives an interrupted run
         force = "—" if row.final_force is None else f"{row.final_force:.2f} N"
         print(f"[{done[0]}/{total}] {row.controller} n={row.n}: {row.outcome}, final |f| {force}")
         sys.stdout.flush()
@@ -110,6 +114,9 @@ def _table2(args: argparse.Namespace) -> int:
     except (Table2Error, ValueError, FileNotFoundError) as exc:
         print(f"fg experiment: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("fg experiment: interrupted; the finished runs' bags are kept", file=sys.stderr)
+        return 130
     print(table2_markdown(rows), end="")
     for path in write_table2(rows, out):
         print(f"wrote {path}")
@@ -180,7 +187,10 @@ def _summary(bag: Path, plots: bool) -> RunMetrics:
     )
     print(f"first contact:     {f(m.first_contact_s, 's')}")
     converged = m.outcome_s if m.outcome == "converged" else None
-    print(f"converged at:      {f(converged, 's')}" + ("" if converged else " (not converged)"))
+    print(
+        f"converged at:      {f(converged, 's')}"
+        + ("" if converged is not None else " (not converged)")
+    )
     print(f"forces settled at: {f(m.converged_s, 's')}")
     print(f"final f_x, f_y:    {f(m.final_fx, 'N')}, {f(m.final_fy, 'N')}")
     print(f"final m_z:         {f(m.final_mz, 'N·m')}")

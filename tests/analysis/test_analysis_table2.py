@@ -31,20 +31,25 @@ def test_malformed_reference_is_named(tmp_path: Path) -> None:
         thesis_table2(bad)
 
 
-def _row(n: int, controller: str, fx: float, fy: float) -> Table2Row:
-    return Table2Row(n, controller, "converged", fx, fy, 10.0, 5.0, None, None, Path("x"))
+def _row(n: int, controller: str, fx: float, fy: float, outcome: str = "converged") -> Table2Row:
+    return Table2Row(n, controller, outcome, fx, fy, 10.0, 5.0, None, None, Path("x"))
 
 
-def test_ratio_only_for_runs_that_ended_in_contact() -> None:
+def test_ratio_only_where_both_converged() -> None:
     text = table2_markdown(
         [
             _row(2, "nac", 3.0, -4.0),
             _row(2, "accommodation", 6.0, -8.0),
-            _row(4, "nac", 3.0, -4.0),
-            _row(4, "accommodation", 0.01, 0.0),  # thrown off the block
+            _row(3, "nac", 3.0, -4.0),
+            _row(3, "accommodation", 6.0, -8.0, outcome="failed"),  # jammed: no equilibrium
         ]
     )
-    assert "n = 2: 0.500" in text and "n = 4" not in text.split("accommodation (runs")[1]
+    ratios = text.split("where both converged: ")[1]
+    assert ratios.startswith("n = 2: 0.500") and "n = 3" not in ratios
+    only_failed = table2_markdown(
+        [_row(3, "nac", 3.0, -4.0), _row(3, "accommodation", 6.0, -8.0, "failed")]
+    )
+    assert "where both converged: no n" in only_failed
 
 
 @pytest.mark.slow
@@ -53,8 +58,15 @@ def test_rows_come_from_the_runs_bags(tmp_path: Path) -> None:
     rows = run_table2(tmp_path, ns=[1], controllers=["nac"], max_time_s=3.0, on_row=seen.append)
     assert rows == seen and len(rows) == 1
     (r,) = rows
-    m = compute_metrics(load_run(tmp_path / "nac_n1"))
-    assert (r.final_fx, r.final_fy, r.outcome) == (m.final_fx, m.final_fy, m.outcome)
+    data = load_run(tmp_path / "nac_n1")
+    m = compute_metrics(data)
+    assert r.outcome == m.outcome
+    # the final forces are the wrench's mean over the 0.2 s before the outcome (or the end)
+    end = m.outcome_s if m.outcome_s is not None else float(data.wrench.t[-1])
+    sel = (data.wrench.t >= end - 0.2) & (data.wrench.t <= end)
+    assert (r.final_fx, r.final_fy) == pytest.approx(
+        (float(data.wrench.values[sel, 0].mean()), float(data.wrench.values[sel, 1].mean()))
+    )
     assert (r.thesis_fx, r.thesis_fy) == (1.7, -3.0)
     files = write_table2(rows, tmp_path / "out")
     assert [f.name for f in files] == ["table2.md", "table2.csv", "table2.png"]
