@@ -31,11 +31,13 @@ from fg_msgs_py.std_msgs.msg import Float64MultiArray
 from fg_msgs_py.views import View, ViewError
 from fg_nodes.runtime import Clock, ClockType, time_msg
 from fg_nodes.runtime.lockstep import LockStep, TickCallback, TickInput
+from fg_nodes.runtime.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 __all__ = [
     "DIAGNOSTICS_TOPIC",
     "ERROR",
     "OK",
+    "QOS_DIAGNOSTICS",
     "WARN",
     "Diagnostics",
     "PeerWatch",
@@ -46,6 +48,13 @@ __all__ = [
 ]
 
 DIAGNOSTICS_TOPIC = "/diagnostics"
+
+#: ``/diagnostics`` publishers: reliable, transient local, last 100 reports, so a node
+#: that joins late (the recorder in another process, a monitor) still gets the reports
+#: made before it came up; volatile subscribers (rqt, ros2 topic echo) match it too
+QOS_DIAGNOSTICS = QoSProfile(
+    depth=100, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
+)
 OK = 0
 WARN = 1
 ERROR = 2
@@ -130,14 +139,10 @@ class Diagnostics:
 
     def __init__(self, node: Any, hardware_id: str = "") -> None:
         """Create the ``/diagnostics`` publisher for ``node``."""
-        from fg_nodes.runtime import qos_profile_system_default
-
         self._node = node
         self._name = node.get_name()
         self._hw = hardware_id or self._name
-        self._pub = node.create_publisher(
-            DiagnosticArray, DIAGNOSTICS_TOPIC, qos_profile_system_default
-        )
+        self._pub = node.create_publisher(DiagnosticArray, DIAGNOSTICS_TOPIC, QOS_DIAGNOSTICS)
         self._last: tuple[int, str] | None = None
         self.history: list[tuple[int, str]] = []
 

@@ -46,6 +46,7 @@ from typing import Any
 
 from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from fg_msgs_py.std_srvs.srv import Trigger
+from fg_nodes.boards._common import QOS_DIAGNOSTICS
 from fg_nodes.runtime import (
     Clock,
     ClockType,
@@ -159,7 +160,7 @@ class Host(Node):
         self._push_on_start = bool(p["push_on_start"])
         self._accepted: dict[str, Any] = {}  # last value the sequencer accepted, per parameter
         self._reverting = False
-        self._diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", _STATUS_QOS)
+        self._diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", QOS_DIAGNOSTICS)
         self._diag_state: tuple[int, str] = (OK, "")
         self._seq_state: tuple[str, ...] | None = None
         self._board_states: dict[str, tuple[int, str]] = {}
