@@ -241,6 +241,7 @@ def _run_processes(
     from fg_nodes.runtime.processes import ProcessGroup
     from fg_nodes.runtime.qos import qos_profile_lockstep
 
+    plant_spec = next(s for s in graph.nodes if (s.name or s.executable) == "plant")
     final = {"tick": -1, "tick_ns": 0}
     latest: dict[str, Any] = {"status": None, "t": 0, "wall": time.monotonic()}
     ctx = create_context([], backend="dds")
@@ -282,7 +283,21 @@ def _run_processes(
         ex = SingleThreadedExecutor(context=ctx)
         ex.add_node(monitor)
         logs = bag_path.parent / f"{bag_path.name}_logs"
-        group = ProcessGroup(graph.nodes, log_dir=logs)
+        # the boards first, the plant (which owns time and ticks at once) when they are up:
+        # a board's watchdog then never sees the others' start-up as a stall
+        boards = [s for s in graph.nodes if s is not plant_spec]
+        group = ProcessGroup(boards, log_dir=logs)
+        wanted = {s.name or s.executable for s in boards}
+
+        def up() -> bool:
+            names = {n for n, _ns in monitor.get_node_names_and_namespaces()}
+            return wanted <= names
+
+        if not ex.spin_until(up, timeout_sec=stall_timeout_s):
+            raise ExperimentError(
+                f"the boards did not all come up within {stall_timeout_s:g} s; logs in {logs}"
+            )
+        group.start(plant_spec)
         try:
             (_, period), *_ = plant_params.get_sync(["tick_period"], timeout_sec=stall_timeout_s)
         except Exception as exc:

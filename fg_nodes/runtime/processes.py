@@ -86,23 +86,31 @@ class ProcessGroup:
         self._last = set(last)
         self.procs: list[tuple[NodeSpec, subprocess.Popen[bytes]]] = []
         self._logs: list[IO[bytes]] = []
+        self._log_dir = None if log_dir is None else Path(log_dir)
+        self._env = dict(popen.pop("env", None) or os.environ)
+        self._env[PARENT_PID_ENV] = str(os.getpid())  # a node ends when this process dies
+        self._popen = popen
         try:
-            if log_dir is not None:
-                Path(log_dir).mkdir(parents=True, exist_ok=True)
-            env = dict(popen.pop("env", None) or os.environ)
-            env[PARENT_PID_ENV] = str(os.getpid())  # a node ends when this process dies
+            if self._log_dir is not None:
+                self._log_dir.mkdir(parents=True, exist_ok=True)
             for spec in specs:
-                # its own session: a terminal's Ctrl-C reaches this process only, which then
-                # stops the nodes in order (the recorder last)
-                kw = {"start_new_session": True, **popen, "env": env}
-                if log_dir is not None:
-                    log = open(Path(log_dir) / f"{spec.name or spec.executable}.log", "wb")  # noqa: SIM115
-                    self._logs.append(log)
-                    kw.update(stdout=log, stderr=subprocess.STDOUT)
-                self.procs.append((spec, subprocess.Popen(node_command(spec), **kw)))
+                self.start(spec)
         except BaseException:
             self.stop()
             raise
+
+    def start(self, spec: NodeSpec) -> subprocess.Popen[bytes]:
+        """Start one more node process (stopped with the others)."""
+        # its own session: a terminal's Ctrl-C reaches this process only, which then
+        # stops the nodes in order (the recorder last)
+        kw: dict[str, Any] = {"start_new_session": True, **self._popen, "env": self._env}
+        if self._log_dir is not None:
+            log = open(self._log_dir / f"{spec.name or spec.executable}.log", "wb")  # noqa: SIM115
+            self._logs.append(log)
+            kw.update(stdout=log, stderr=subprocess.STDOUT)
+        proc = subprocess.Popen(node_command(spec), **kw)
+        self.procs.append((spec, proc))
+        return proc
 
     def by_name(self, name: str) -> subprocess.Popen[bytes]:
         """The process running the node named ``name`` (KeyError if none)."""
