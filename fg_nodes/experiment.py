@@ -66,6 +66,74 @@ class ExperimentResult:
     timed_out: bool
 
 
+class _RunWatch:
+    """What a runner follows of the running graph (the monitor node's subscriptions).
+
+    It keeps the latest ``/sequencer/status`` and sim time, reports progress, and at
+    the first outcome hands ``end_run`` the tick ``settle_s`` later at which the run
+    should end (unless ``stop_after_s`` fixed the end already). ``tick_ns`` (ns) may
+    be set once the plant's period is known; before that no end is asked for.
+    """
+
+    def __init__(
+        self,
+        end_run: Callable[[int], None],
+        *,
+        settle_s: float,
+        stop_after_s: float | None,
+        progress: Callable[[float, SequencerStatus | None], None] | None,
+        tick_ns: int = 0,
+    ) -> None:
+        self.status: SequencerStatus | None = None
+        self.t_ns = 0
+        #: steady-clock time (s) of the last ``/clock`` message
+        self.wall = time.monotonic()
+        self.tick_ns = tick_ns
+        self._end_run = end_run
+        self._settle_s = settle_s
+        self._stop_after_s = stop_after_s
+        self._progress = progress
+
+    def subscribe(self, node: Any) -> None:
+        """Create the monitor's subscriptions on ``node``."""
+        from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray
+        from fg_msgs_py.rosgraph_msgs.msg import Clock
+        from fg_nodes.runtime.qos import qos_profile_lockstep
+
+        node.create_subscription(
+            DiagnosticArray, "/sequencer/status", self.on_status, qos_profile_lockstep
+        )
+        node.create_subscription(Clock, "/clock", self.on_clock, qos_profile_lockstep)
+
+    def on_status(self, msg: Any) -> None:
+        st = SequencerStatus.from_msg(msg)
+        if st is None:
+            return
+        first_outcome = st.outcome and (self.status is None or not self.status.outcome)
+        self.status = st
+        if first_outcome and self._stop_after_s is None and self.tick_ns > 0:
+            self._end_run(
+                st.stamp_ns // self.tick_ns + int(round(self._settle_s * 1e9 / self.tick_ns))
+            )
+
+    def on_clock(self, msg: Any) -> None:
+        self.t_ns = stamp_ns(msg.clock)
+        self.wall = time.monotonic()
+        if self._progress is not None:
+            self._progress(self.t_ns / 1e9, self.status)
+
+    def result(self, bag_path: Path, wall_time_s: float) -> ExperimentResult:
+        """The run's result as seen by the watch."""
+        st = self.status
+        return ExperimentResult(
+            bag_path=bag_path,
+            status=st,
+            sim_time_s=self.t_ns / 1e9,
+            wall_time_s=wall_time_s,
+            timed_out=st is None or st.outcome == "",
+        )
+
+
 class ProgressBar:
     """A one-line text progress bar on a terminal (plain lines when not a TTY)."""
 
@@ -132,15 +200,12 @@ def run_alignment(
     last tick the processes run on for ``drain_s`` s of wall time, so the last
     tick's messages reach the recorder before the graph is stopped.
     """
-    from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray
-    from fg_msgs_py.rosgraph_msgs.msg import Clock
     from fg_nodes.paths import bags_dir
     from fg_nodes.runtime.compose import build_nodes
     from fg_nodes.runtime.context import create_context
     from fg_nodes.runtime.executors import SingleThreadedExecutor
     from fg_nodes.runtime.node import Node
     from fg_nodes.runtime.parameters import Parameter
-    from fg_nodes.runtime.qos import qos_profile_lockstep
 
     if bag_path is None:
         stamp = time.strftime("%Y%m%dT%H%M%SZ", time.gmtime())
@@ -170,7 +235,6 @@ def run_alignment(
         )
     kwargs = {"shuffle_seed": shuffle_seed} if shuffle_seed is not None else {}
     ctx = create_context([], backend="inproc", **kwargs)
-    latest: dict[str, Any] = {"status": None, "t": 0}
     try:
         nodes = build_nodes(graph.nodes, ctx)
         monitor = Node("_experiment_monitor", context=ctx, start_parameter_services=False)
@@ -179,29 +243,19 @@ def run_alignment(
         recorder = next(n for n in nodes if n.get_name() == "recorder")
         tick_ns = int(round(float(plant.get_parameter("tick_period").value) * 1e9))
 
-        def on_status(msg: Any) -> None:
-            st = SequencerStatus.from_msg(msg)
-            if st is None:
-                return
-            first_outcome = st.outcome and (
-                latest["status"] is None or not latest["status"].outcome
-            )
-            latest["status"] = st
-            if first_outcome and stop_after_s is None:
-                end = st.stamp_ns // tick_ns + int(round(settle_s * 1e9 / tick_ns))
-                end = min(end, int(plant.get_parameter("max_ticks").value))
-                plant.set_parameters([Parameter("max_ticks", value=end)])
-                recorder.set_parameters([Parameter("end_time", value=end * tick_ns / 1e9)])
+        def end_run(end: int) -> None:
+            end = min(end, int(plant.get_parameter("max_ticks").value))
+            plant.set_parameters([Parameter("max_ticks", value=end)])
+            recorder.set_parameters([Parameter("end_time", value=end * tick_ns / 1e9)])
 
-        def on_clock(msg: Any) -> None:
-            latest["t"] = stamp_ns(msg.clock)
-            if progress is not None:
-                progress(latest["t"] / 1e9, latest["status"])
-
-        monitor.create_subscription(
-            DiagnosticArray, "/sequencer/status", on_status, qos_profile_lockstep
+        watch = _RunWatch(
+            end_run,
+            settle_s=settle_s,
+            stop_after_s=stop_after_s,
+            progress=progress,
+            tick_ns=tick_ns,
         )
-        monitor.create_subscription(Clock, "/clock", on_clock, qos_profile_lockstep)
+        watch.subscribe(monitor)
         ex = SingleThreadedExecutor(context=ctx)
         for node in [*nodes, monitor]:
             ex.add_node(node)
@@ -210,14 +264,7 @@ def run_alignment(
         wall = time.monotonic() - t0
     finally:
         ctx.shutdown()
-    st = latest["status"]
-    return ExperimentResult(
-        bag_path=Path(bag_path),
-        status=st,
-        sim_time_s=latest["t"] / 1e9,
-        wall_time_s=wall,
-        timed_out=st is None or st.outcome == "",
-    )
+    return watch.result(Path(bag_path), wall)
 
 
 def _run_processes(
@@ -231,19 +278,15 @@ def _run_processes(
     drain_s: float,
 ) -> ExperimentResult:
     """``run_alignment`` with one dds process per node, watched from a monitor node here."""
-    from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray
-    from fg_msgs_py.rosgraph_msgs.msg import Clock
     from fg_nodes.runtime.context import create_context
     from fg_nodes.runtime.executors import SingleThreadedExecutor
     from fg_nodes.runtime.node import Node
     from fg_nodes.runtime.param_client import ParameterClient
     from fg_nodes.runtime.parameters import Parameter
     from fg_nodes.runtime.processes import ProcessGroup
-    from fg_nodes.runtime.qos import qos_profile_lockstep
 
-    plant_spec = next(s for s in graph.nodes if (s.name or s.executable) == "plant")
-    final = {"tick": -1, "tick_ns": 0}
-    latest: dict[str, Any] = {"status": None, "t": 0, "wall": time.monotonic()}
+    plant_spec = next(s for s in graph.nodes if s.node_name == "plant")
+    final_tick = [-1]  # the tick the run ends at, once the plant's period is known
     ctx = create_context([], backend="dds")
     group: ProcessGroup | None = None
     t0 = time.monotonic()
@@ -253,33 +296,15 @@ def _run_processes(
         recorder_params = ParameterClient(monitor, "/recorder")
         pending: list[Any] = []
 
-        def on_status(msg: Any) -> None:
-            st = SequencerStatus.from_msg(msg)
-            if st is None:
-                return
-            first_outcome = st.outcome and (
-                latest["status"] is None or not latest["status"].outcome
-            )
-            latest["status"] = st
-            tick_ns = final["tick_ns"]
-            if first_outcome and stop_after_s is None and tick_ns > 0:
-                end = st.stamp_ns // tick_ns + int(round(settle_s * 1e9 / tick_ns))
-                if end < final["tick"]:
-                    final["tick"] = end
-                    pending.append(plant_params.set_parameters([Parameter("max_ticks", value=end)]))
-                    end_time = Parameter("end_time", value=end * tick_ns / 1e9)
-                    pending.append(recorder_params.set_parameters([end_time]))
+        def end_run(end: int) -> None:
+            if end < final_tick[0]:
+                final_tick[0] = end
+                pending.append(plant_params.set_parameters([Parameter("max_ticks", value=end)]))
+                end_time = Parameter("end_time", value=end * watch.tick_ns / 1e9)
+                pending.append(recorder_params.set_parameters([end_time]))
 
-        def on_clock(msg: Any) -> None:
-            latest["t"] = stamp_ns(msg.clock)
-            latest["wall"] = time.monotonic()
-            if progress is not None:
-                progress(latest["t"] / 1e9, latest["status"])
-
-        monitor.create_subscription(
-            DiagnosticArray, "/sequencer/status", on_status, qos_profile_lockstep
-        )
-        monitor.create_subscription(Clock, "/clock", on_clock, qos_profile_lockstep)
+        watch = _RunWatch(end_run, settle_s=settle_s, stop_after_s=stop_after_s, progress=progress)
+        watch.subscribe(monitor)
         ex = SingleThreadedExecutor(context=ctx)
         ex.add_node(monitor)
         logs = bag_path.parent / f"{bag_path.name}_logs"
@@ -287,7 +312,7 @@ def _run_processes(
         # a board's watchdog then never sees the others' start-up as a stall
         boards = [s for s in graph.nodes if s is not plant_spec]
         group = ProcessGroup(boards, log_dir=logs)
-        wanted = {s.name or s.executable for s in boards}
+        wanted = {s.node_name for s in boards}
 
         def up() -> bool:
             names = {n for n, _ns in monitor.get_node_names_and_namespaces()}
@@ -302,25 +327,23 @@ def _run_processes(
             (_, period), *_ = plant_params.get_sync(["tick_period"], timeout_sec=stall_timeout_s)
         except Exception as exc:
             raise ExperimentError(f"the plant did not come up: {exc}; logs in {logs}") from exc
-        final["tick_ns"] = int(round(float(period) * 1e9))
-        final["tick"] = int(round(limit_s / float(period)))
-        latest["wall"] = time.monotonic()
-        while latest["t"] < final["tick"] * final["tick_ns"]:
+        final_tick[0] = int(round(limit_s / float(period)))
+        watch.tick_ns = int(round(float(period) * 1e9))
+        watch.wall = time.monotonic()
+        while watch.t_ns < final_tick[0] * watch.tick_ns:
             ex.spin_once(timeout_sec=0.05)
             if not group.all_running():
                 gone = ", ".join(f"{n} (exit status {c})" for n, c in group.exited())
                 raise ExperimentError(
                     f"a node process ended before the run did: {gone}; logs in {logs}"
                 )
-            if time.monotonic() - latest["wall"] > stall_timeout_s:
+            if time.monotonic() - watch.wall > stall_timeout_s:
                 raise ExperimentError(
                     f"no simulated time for {stall_timeout_s:g} s of wall time at "
-                    f"t = {latest['t'] / 1e9:.3f} s; see the nodes' /diagnostics"
+                    f"t = {watch.t_ns / 1e9:.3f} s; see the nodes' /diagnostics"
                 )
         # the boards' outputs of the last tick follow the plant's: let them reach the recorder
-        quiet_until = time.monotonic() + drain_s
-        while time.monotonic() < quiet_until:
-            ex.spin_once(timeout_sec=0.05)
+        ex.spin_until(lambda: False, timeout_sec=drain_s)
         if not ex.spin_until(lambda: all(f.done() for f in pending), timeout_sec=10.0):
             raise ExperimentError("the plant or the recorder did not answer setting the run's end")
         for fut in pending:
@@ -332,11 +355,4 @@ def _run_processes(
         if group is not None:
             group.stop()  # the recorder last: it drains what it received and closes the bag
         ctx.shutdown()
-    st = latest["status"]
-    return ExperimentResult(
-        bag_path=bag_path,
-        status=st,
-        sim_time_s=latest["t"] / 1e9,
-        wall_time_s=wall,
-        timed_out=st is None or st.outcome == "",
-    )
+    return watch.result(bag_path, wall)

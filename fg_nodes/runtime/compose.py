@@ -34,6 +34,11 @@ class NodeSpec:
     remappings: Sequence[tuple[str, str]] = ()
     arguments: Sequence[str] = ()
 
+    @property
+    def node_name(self) -> str:
+        """The node's name: ``name``, else the executable's."""
+        return self.name or self.executable
+
     def ros_args(self) -> list[str]:
         """This spec as a ``--ros-args`` command line."""
         from fg_nodes.runtime.parameters import format_value

@@ -105,7 +105,7 @@ class ProcessGroup:
         # stops the nodes in order (the recorder last)
         kw: dict[str, Any] = {"start_new_session": True, **self._popen, "env": self._env}
         if self._log_dir is not None:
-            log = open(self._log_dir / f"{spec.name or spec.executable}.log", "wb")  # noqa: SIM115
+            log = open(self._log_dir / f"{spec.node_name}.log", "wb")  # noqa: SIM115
             self._logs.append(log)
             kw.update(stdout=log, stderr=subprocess.STDOUT)
         proc = subprocess.Popen(node_command(spec), **kw)
@@ -115,17 +115,13 @@ class ProcessGroup:
     def by_name(self, name: str) -> subprocess.Popen[bytes]:
         """The process running the node named ``name`` (KeyError if none)."""
         for spec, p in self.procs:
-            if (spec.name or spec.executable) == name:
+            if spec.node_name == name:
                 return p
         raise KeyError(f"no process for node {name!r}")
 
     def exited(self) -> list[tuple[str, int]]:
         """(node name, exit status) of the processes that have ended."""
-        return [
-            (spec.name or spec.executable, p.returncode)
-            for spec, p in self.procs
-            if p.poll() is not None
-        ]
+        return [(spec.node_name, p.returncode) for spec, p in self.procs if p.poll() is not None]
 
     def all_running(self) -> bool:
         """True while no process has ended."""
@@ -133,9 +129,7 @@ class ProcessGroup:
 
     def stop(self) -> list[int]:
         """SIGINT every process still running, ``last`` ones after the others; their statuses."""
-        ordered = sorted(
-            self.procs, key=lambda item: (item[0].name or item[0].executable) in self._last
-        )
+        ordered = sorted(self.procs, key=lambda item: item[0].node_name in self._last)
         for _spec, p in ordered:
             if p.poll() is None:
                 p.send_signal(signal.SIGINT)
