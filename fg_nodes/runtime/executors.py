@@ -59,27 +59,17 @@ class SingleThreadedExecutor:
         """Nodes of this executor."""
         return list(self._nodes)
 
-    def _due_timer(self) -> Timer | None:
+    def _due_timer(self, *, wall_only: bool = False) -> Timer | None:
+        """The most overdue due timer (``wall_only``: of those not on sim time), or None."""
         best: Timer | None = None
         best_t = 0
         for node in self._nodes:
             for t in node.timers:
+                if wall_only and t.clock.ros_time_is_active:
+                    continue
                 left = t.time_until_next_call()
                 if left is not None and left <= 0 and (best is None or left < best_t):
                     best, best_t = t, left
-        return best
-
-    def _due_wall_timer(self) -> Timer | None:
-        """The most overdue wall-clock timer (None if none is due)."""
-        best: Timer | None = None
-        best_left = 0
-        for node in self._nodes:
-            for t in node.timers:
-                if t.clock.ros_time_is_active:
-                    continue
-                left = t.time_until_next_call()
-                if left is not None and left <= 0 and (best is None or left < best_left):
-                    best, best_left = t, left
         return best
 
     def _take_work(self, ctx: Context, nodes: set[Node]) -> Callable[[], None] | None:
@@ -87,7 +77,7 @@ class SingleThreadedExecutor:
         self._items_since_wall_check += 1
         if self._items_since_wall_check >= self.WALL_TIMER_CHECK_EVERY:
             self._items_since_wall_check = 0
-            timer = self._due_wall_timer()
+            timer = self._due_timer(wall_only=True)
             if timer is not None:
                 return timer._fire
         return ctx.take(nodes)

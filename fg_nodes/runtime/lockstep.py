@@ -189,25 +189,29 @@ class LockStep:
         self._latest[name] = None
         if self.mode != "lockstep":
             return
-        if self._released >= set(self._buffers):
-            if not free_run or self._pace_timer is not None or self._stopped:
-                self._stopped = self._stopped or not free_run
-                return
+        if self._released < set(self._buffers):
+            self._try_fire()
+        elif not free_run:
+            self._stopped = True  # nothing left to tick on
+        elif self._pace_timer is None and not self._stopped:
             from fg_nodes.runtime import Clock, ClockType
 
             period_s = self.period * self.base_period_ns / 1e9 / self._real_time_factor
             self._pace_timer = self._node.create_timer(
                 period_s, self._paced_tick, clock=Clock(clock_type=ClockType.STEADY_TIME)
             )
-            return
-        self._try_fire()
+
+    def _advance(self) -> int:
+        """Take the next tick to fire: its number k; counts it."""
+        k = self._next
+        self._next = k + self.period
+        self.ticks_fired += 1
+        return k
 
     def _paced_tick(self) -> None:
         if not self._started or self._stopped or self._firing:
             return
-        k = self._next
-        self._next = k + self.period
-        self.ticks_fired += 1
+        k = self._advance()
         self._firing = True
         try:
             self._on_tick(k, self.tick_time_ns(k), {i.name: None for i in self._inputs})
@@ -264,9 +268,8 @@ class LockStep:
                 inputs = self._ready(k)
                 if inputs is None:
                     break
-                self._next = k + self.period
+                self._advance()
                 self._prune()
-                self.ticks_fired += 1
                 self._on_tick(k, self.tick_time_ns(k), inputs)
         finally:
             self._firing = False
@@ -283,7 +286,5 @@ class LockStep:
     def _wall_tick(self) -> None:
         if not self._started or self._stopped:
             return
-        k = self._next
-        self._next = k + self.period
-        self.ticks_fired += 1
+        k = self._advance()
         self._on_tick(k, self._node.get_clock().now().nanoseconds, dict(self._latest))
