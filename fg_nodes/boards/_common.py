@@ -31,6 +31,7 @@ from fg_msgs_py.std_msgs.msg import Float64MultiArray
 from fg_msgs_py.views import View, ViewError
 from fg_nodes.runtime import Clock, ClockType, time_msg
 from fg_nodes.runtime.lockstep import LockStep, TickCallback, TickInput
+from fg_nodes.runtime.names import fully_qualified_node_name
 from fg_nodes.runtime.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 __all__ = [
@@ -222,12 +223,6 @@ class StallWatchdog:
             )
 
 
-def fq_node_name(name: str, namespace: str) -> str:
-    """``/namespace/name`` from a node's name and namespace."""
-    ns = namespace.rstrip("/")
-    return f"{ns}/{name}"
-
-
 class PeerWatch:
     """Steady-clock watch of the graph for the nodes a board needs (``peers``: full names).
 
@@ -264,15 +259,35 @@ class PeerWatch:
         self._clock = Clock(clock_type=ClockType.STEADY_TIME)
         self.seen: set[str] = set()
         self.lost: list[str] = []
-        #: steady-clock time (ns) at which each loss was detected
-        self.lost_at_ns: dict[str, int] = {}
         self.timer = (
             node.create_timer(float(period), self.check, clock=self._clock) if self.peers else None
         )
 
+    @classmethod
+    def for_board(
+        cls,
+        node: Any,
+        values: Mapping[str, Any],
+        diagnostics: Diagnostics,
+        lockstep: LockStep,
+        on_lost: Callable[[str], None] = lambda peer: None,
+    ) -> PeerWatch:
+        """The watch of a lock-step board from its ``peer_nodes`` and ``peer_poll_period``
+        parameters; losses are stamped with the tick the board waits for (ns)."""
+        return cls(
+            node,
+            list(values["peer_nodes"]),
+            diagnostics,
+            on_lost,
+            float(values["peer_poll_period"]),
+            stamp=lambda: lockstep.tick_time_ns(lockstep.next_tick),
+        )
+
     def check(self) -> None:
         """Poll the graph once; report and hand over each newly lost peer."""
-        present = {fq_node_name(n, ns) for n, ns in self._node.get_node_names_and_namespaces()}
+        present = {
+            fully_qualified_node_name(ns, n) for n, ns in self._node.get_node_names_and_namespaces()
+        }
         for peer in self.peers:
             if peer in present:
                 if peer in self.lost and peer not in self.seen:
@@ -285,7 +300,6 @@ class PeerWatch:
                 if peer in self.lost:
                     continue
                 self.lost.append(peer)
-                self.lost_at_ns[peer] = self._clock.now().nanoseconds
                 reason = f"node {peer} left the graph"
                 self._node.get_logger().error(reason)
                 self._diag.report(ERROR, reason, self._stamp(), missing=" ".join(self.lost))

@@ -124,14 +124,7 @@ class Jr3Board(Node):
             self._tick,
         )
         # a lost producer (plant, servo board) is reported; the board has no actuator
-        self.peers = PeerWatch(
-            self,
-            list(values["peer_nodes"]),
-            self.diagnostics,
-            lambda peer: None,
-            float(values["peer_poll_period"]),
-            stamp=lambda: self.sync.tick_time_ns(self.sync.next_tick),
-        )
+        self.peers = PeerWatch.for_board(self, values, self.diagnostics, self.sync)
 
     # ------------------------------------------------------------------ parameters
     def _check_params(self, params: list[Any]) -> SetParametersResult:

@@ -324,13 +324,8 @@ class PlantNode(Node):
             lambda: f"/servo/motor_torques of tick {self.sync.next_tick - 1}",
         )
         self.peer_fault = ""
-        self.peers = PeerWatch(
-            self,
-            list(values["peer_nodes"]),
-            self.diagnostics,
-            self._on_peer_lost,
-            float(values["peer_poll_period"]),
-            stamp=lambda: self.sync.tick_time_ns(self.sync.next_tick),
+        self.peers = PeerWatch.for_board(
+            self, values, self.diagnostics, self.sync, self._on_peer_lost
         )
         self.sync.start()
 

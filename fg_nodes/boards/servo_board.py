@@ -141,13 +141,8 @@ class ServoBoard(Node):
             float(values["stall_timeout"]),
             lambda: f"{names} for tick {self.sync.next_tick}",
         )
-        self.peers = PeerWatch(
-            self,
-            list(values["peer_nodes"]),
-            self.diagnostics,
-            self._on_peer_lost,
-            float(values["peer_poll_period"]),
-            stamp=lambda: self.sync.tick_time_ns(self.sync.next_tick),
+        self.peers = PeerWatch.for_board(
+            self, values, self.diagnostics, self.sync, self._on_peer_lost
         )
         self.sync.start()
 

@@ -6,10 +6,7 @@ import argparse
 from typing import Any
 
 from fg_nodes.cli._graph import add_backend_option, cli_node
-
-
-def _fqn(name: str, ns: str) -> str:
-    return f"/{name}" if ns == "/" else f"{ns}/{name}"
+from fg_nodes.runtime.names import fully_qualified_node_name
 
 
 def main(argv: list[str]) -> int:
@@ -25,9 +22,8 @@ def main(argv: list[str]) -> int:
     with cli_node("node", args.backend) as node:
         node.context.wait_until(lambda: len(node.get_node_names_and_namespaces()) > 1, args.wait)
         me = node.get_fully_qualified_name()
-        nodes = sorted(
-            _fqn(n, ns) for n, ns in node.get_node_names_and_namespaces() if _fqn(n, ns) != me
-        )
+        graph = [fully_qualified_node_name(ns, n) for n, ns in node.get_node_names_and_namespaces()]
+        nodes = sorted(n for n in graph if n != me)
         if args.cmd == "list":
             for n in nodes:
                 print(n)
