@@ -62,6 +62,7 @@ from fg_nodes.core.sequence import (
     SequenceError,
     SequenceMachine,
     StrategyCheck,
+    check_fixel_friction,
     fixel_force_lower_bounds,
     fixel_tangent_matrix,
     fixel_wrench_matrix,
@@ -193,13 +194,8 @@ class Sequencer(Node):
             autostart=False,
         )
         self.peer_fault = ""
-        self.peers = PeerWatch(
-            self,
-            list(values["peer_nodes"]),
-            self.diagnostics,
-            self._on_peer_lost,
-            float(values["peer_poll_period"]),
-            stamp=lambda: self.sync.tick_time_ns(self.sync.next_tick),
+        self.peers = PeerWatch.for_board(
+            self, values, self.diagnostics, self.sync, self._on_peer_lost
         )
         self.sync.start()
 
@@ -232,8 +228,9 @@ class Sequencer(Node):
         if controller not in ("nac", "accommodation"):
             raise SequenceError(f"controller must be 'nac' or 'accommodation', got {controller!r}")
         W = fixel_wrench_matrix(values["fixel_positions"], values["fixel_normals"])
-        T = fixel_tangent_matrix(values["fixel_positions"], values["fixel_normals"])
-        fixel_force_lower_bounds(W, T, np.zeros(3), float(values["fixel_friction"]))
+        check_fixel_friction(
+            values["fixel_positions"], values["fixel_normals"], float(values["fixel_friction"])
+        )
         v0 = np.asarray(values["nominal_twist"], dtype=np.float64) * int(
             values["nominal_twist_multiple"]
         )
@@ -294,9 +291,11 @@ class Sequencer(Node):
         values.update({p.name: p.value for p in params})
         try:
             if "fixel_friction" in names and not names & set(STRATEGY_PARAMETERS):
-                W = fixel_wrench_matrix(values["fixel_positions"], values["fixel_normals"])
-                T = fixel_tangent_matrix(values["fixel_positions"], values["fixel_normals"])
-                fixel_force_lower_bounds(W, T, np.zeros(3), float(values["fixel_friction"]))
+                check_fixel_friction(
+                    values["fixel_positions"],
+                    values["fixel_normals"],
+                    float(values["fixel_friction"]),
+                )
             if names & set(STRATEGY_PARAMETERS):
                 if (
                     self.machine.phase is Phase.RUNNING

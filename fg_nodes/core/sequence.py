@@ -63,6 +63,7 @@ __all__ = [
     "StrategyCheck",
     "StrategyRejectedError",
     "TickResult",
+    "check_fixel_friction",
     "fixel_force_lower_bounds",
     "fixel_tangent_matrix",
     "fixel_wrench_matrix",
@@ -156,6 +157,14 @@ def fixel_tangent_matrix(
     """
     N = np.asarray(normals, dtype=np.float64).reshape(-1, 2)
     return fixel_wrench_matrix(positions, np.column_stack([-N[:, 1], N[:, 0]]), fixture_yaw)
+
+
+def check_fixel_friction(positions: ArrayLike, normals: ArrayLike, friction: float) -> None:
+    """SequenceError unless ``friction`` (μ) suits the fixel layout for
+    :func:`fixel_force_lower_bounds` (finite, ≥ 0, and too small for friction alone to
+    explain a wrench; the bound does not depend on the fixture's yaw)."""
+    W = fixel_wrench_matrix(positions, normals)
+    fixel_force_lower_bounds(W, fixel_tangent_matrix(positions, normals), np.zeros(3), friction)
 
 
 def fixel_force_lower_bounds(
