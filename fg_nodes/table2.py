@@ -105,7 +105,7 @@ def run_table2(
     strategy reach its equilibrium). ``on_row`` is called after each run
     (progress). ``run`` replaces ``run_alignment`` (same signature).
     """
-    from fg_nodes.analysis import compute_metrics, load_run
+    from fg_nodes.analysis import MetricSettings, compute_metrics, load_run
     from fg_nodes.experiment import run_alignment
 
     for c in controllers:
@@ -136,8 +136,9 @@ def run_table2(
             except (RuntimeError, ValueError, OSError) as exc:  # one run failing is one row
                 row = Table2Row(n, c, f"error: {exc}", None, None, None, None, None, None, bag)
             else:
-                m = compute_metrics(data)
-                fx, fy = _forces_before(data, m.outcome_s, window_s=FINAL_WINDOW_S)
+                m = compute_metrics(
+                    data, MetricSettings(final_window=FINAL_WINDOW_S, final_before_outcome=True)
+                )
                 # aligned: the align step's completion, the first status of the next step
                 aligned = next(
                     (
@@ -151,8 +152,8 @@ def run_table2(
                     n=n,
                     controller=c,
                     outcome=m.outcome,
-                    final_fx=fx,
-                    final_fy=fy,
+                    final_fx=m.final_fx,
+                    final_fy=m.final_fy,
                     peak_force=m.peak_force,
                     aligned_s=aligned if m.outcome == "converged" else None,
                     thesis_fx=None if ref is None else ref[0],
@@ -163,26 +164,6 @@ def run_table2(
             if on_row is not None:
                 on_row(row)
     return rows
-
-
-def _forces_before(data: Any, end_s: float | None, window_s: float) -> tuple[float, float]:
-    """Mean (f_x, f_y) (N) of the sensed wrench over the ``window_s`` s before ``end_s``.
-
-    ``end_s`` is the outcome (the end of the force strategy: the pose is held after
-    it); without an outcome, the end of the recording.
-    """
-    import numpy as np
-
-    w = data.wrench
-    if w is None or not len(w):
-        raise Table2Error(f"{data.path}: no wrench topic to read the final forces from")
-    t = np.asarray(w.t, dtype=np.float64)
-    end = float(t[-1]) if end_s is None else float(end_s)
-    sel = (t >= end - window_s) & (t <= end)
-    if not np.any(sel):
-        sel = t <= end
-    v = np.asarray(w.values, dtype=np.float64)[sel]
-    return float(v[:, 0].mean()), float(v[:, 1].mean())
 
 
 def _f(v: float | None, fmt: str = ".1f") -> str:

@@ -6,7 +6,8 @@ Definitions (times in s of the run's log time, forces in N, moments in N·m):
   ``contact_threshold`` (contact topic), or else the planar endpoint force
   |(f_x, f_y)| does (wrench topic);
 - ``final_fx``, ``final_fy``, ``final_mz``: the mean endpoint force over the last
-  ``final_window`` s;
+  ``final_window`` s (with ``final_before_outcome``: the ``final_window`` s before
+  the outcome, i.e. the controller's end, leaving out the pose hold after it);
 - ``converged_s``: the earliest time from which every later sample of f_x, f_y
   and m_z stays within its tolerance of the final value (tolerance
   max(``abs_tol``, ``rel_tol``·|final|) per component), searched from first
@@ -50,6 +51,7 @@ class MetricSettings:
     chatter_window: float = 0.01
     min_losses: int = 3
     chatter_tail: float = 1.0
+    final_before_outcome: bool = False
 
     def __post_init__(self) -> None:
         for name in (
@@ -175,10 +177,23 @@ def compute_metrics(data: RunData, settings: MetricSettings | None = None) -> Ru
             losses = int(lost.size)
             loss_times = ct[lost]
 
+    outcome, reason, outcome_s = "", "", None
+    for t, kv in data.status:
+        value = kv.get("outcome", "")
+        if value and value != outcome:
+            outcome, reason, outcome_s = value, kv.get("reason", ""), t
+    if not outcome and data.status:
+        outcome = data.status[-1][1].get("state", "")
+        outcome_s = data.status[-1][0] if outcome else None
+
     final = converged = peak = peak_mz = rms = None
     if data.wrench is not None and len(data.wrench):
         wt, wv = data.wrench.t, data.wrench.values
         window = wt >= wt[-1] - s.final_window
+        if s.final_before_outcome and outcome_s is not None:
+            before = wt <= outcome_s
+            near = before & (wt >= outcome_s - s.final_window)
+            window = near if np.any(near) else before if np.any(before) else window
         final = wv[window].mean(axis=0)
         tol = np.maximum(np.asarray(s.abs_tol, dtype=float), s.rel_tol * np.abs(final))
         start = first_contact if first_contact is not None else float(wt[0])
@@ -193,15 +208,6 @@ def compute_metrics(data: RunData, settings: MetricSettings | None = None) -> Ru
                 dt = float(np.median(np.diff(wt[sel]))) or 1.0
                 n = max(1, int(round(s.chatter_window / dt)))
                 rms = float(np.sqrt(np.mean((x - moving_average(x, n)) ** 2)))
-
-    outcome, reason, outcome_s = "", "", None
-    for t, kv in data.status:
-        value = kv.get("outcome", "")
-        if value and value != outcome:
-            outcome, reason, outcome_s = value, kv.get("reason", ""), t
-    if not outcome and data.status:
-        outcome = data.status[-1][1].get("state", "")
-        outcome_s = data.status[-1][0] if outcome else None
 
     # the run's end is its outcome (the settle time after it, whose length the runner
     # chooses, is left out); a sequence failed for chatter is chattering

@@ -90,16 +90,16 @@ def _table2(args: argparse.Namespace) -> int:
     if out is None:
         out = bags_dir() / time.strftime("table2_%Y%m%dT%H%M%SZ", time.gmtime())
     total = len(set(args.n)) * len(args.controllers)
-    done = [0]
-
     finished: list[Table2Row] = []
 
     def on_row(row: Table2Row) -> None:
-        done[0] += 1
         finished.append(row)
         write_table2(finished, out)  # the table so far survives an interrupted run
         force = "—" if row.final_force is None else f"{row.final_force:.2f} N"
-        print(f"[{done[0]}/{total}] {row.controller} n={row.n}: {row.outcome}, final |f| {force}")
+        print(
+            f"[{len(finished)}/{total}] {row.controller} n={row.n}: {row.outcome},"
+            f" final |f| {force}"
+        )
         sys.stdout.flush()
 
     try:
