@@ -193,12 +193,6 @@ def compensation_response(
     return complex(k / (1.0 - (1.0 - k) * np.exp(-1j * w * T)))
 
 
-def _additive_product(
-    A: NDArray[np.float64], J: NDArray[np.float64], b_des: float | ArrayLike, nac_space: str
-) -> NDArray[np.float64]:
-    return torque_feedback_gain(A, J, "nac", b_des=b_des, nac_space=nac_space)
-
-
 def _per_joint(
     value: float | ArrayLike, what: str, *, allow_zero: bool = False
 ) -> NDArray[np.float64]:
@@ -269,7 +263,7 @@ def nac_torque_feedback(
         if admittance == "designed"
         else 0.0j
     )
-    G = _additive_product(Aa, Jj, b_des, nac_space)
+    G = torque_feedback_gain(Aa, Jj, "nac", b_des=b_des, nac_space=nac_space)
     T = float(period)
     integ = T / (1.0 - np.exp(-1j * w * T))
     eye = np.eye(3)
@@ -396,7 +390,7 @@ def designed_nac_gain(
     """
     Aa = _mat(A, (3, 3), "accommodation matrix A")
     Jj = _mat(J, (3, 3), "Jacobian J")
-    G = _additive_product(Aa, Jj, b_des, nac_space)
+    G = torque_feedback_gain(Aa, Jj, "nac", b_des=b_des, nac_space=nac_space)
     if mode_frequency is None:
         wp = (drive if drive is not None else _plant_drive()).pinned_frequency
     else:
