@@ -8,13 +8,18 @@ system commands on PATH.
 """
 
 import os
+import re
 import runpy
 from pathlib import Path
 
-from setuptools import setup
+from setuptools import find_packages, setup
 from setuptools.dist import Distribution
 
 HERE = Path(__file__).resolve().parent
+# pyproject.toml says the same; colcon's --symlink-install runs this file without it
+PACKAGES = find_packages(where=str(HERE), include=["fg_nodes*", "fg_msgs_py*"])
+NAME = "fg_nodes"
+VERSION = re.search(r"<version>([^<]+)</version>", (HERE / "package.xml").read_text()).group(1)
 SCRIPTS = ["fg = fg_nodes.cli:entry", "fg-nodes = fg_nodes.cli:entry"]
 
 
@@ -60,9 +65,18 @@ class _ColconDistribution(Distribution):
 if _colcon_build():
     executables = runpy.run_path(str(HERE / "fg_nodes" / "executables.py"))["console_scripts"]()
     setup(
+        name=NAME,
+        version=VERSION,
+        packages=PACKAGES,
         entry_points={"console_scripts": SCRIPTS + executables},
         data_files=_data_files(),
         distclass=_ColconDistribution,
     )
 else:
-    setup(entry_points={"console_scripts": SCRIPTS}, data_files=_config_files())
+    setup(
+        name=NAME,
+        version=VERSION,
+        packages=PACKAGES,
+        entry_points={"console_scripts": SCRIPTS},
+        data_files=_config_files(),
+    )

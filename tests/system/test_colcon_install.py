@@ -1,4 +1,8 @@
-"""colcon builds the package (ament_python) into the install tree that ``ros2 run`` expects."""
+"""colcon builds the package (ament_python) into the install tree that ``ros2 run`` expects.
+
+Both ways a ROS user builds: ``colcon build`` (copies) and ``colcon build
+--symlink-install`` (a develop install whose package is the source tree).
+"""
 
 from __future__ import annotations
 
@@ -6,6 +10,7 @@ import os
 import shutil
 import subprocess
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
@@ -26,12 +31,23 @@ def _repo_files() -> list[Path]:
     ]
 
 
-@pytest.fixture(scope="module")
-def install_tree(tmp_path_factory: pytest.TempPathFactory) -> Path:
+@dataclass
+class Build:
+    """A colcon workspace after the build: its install tree and where Python finds fg_nodes."""
+
+    mode: str
+    install: Path
+    pythonpath: Path
+    egg_info: Path
+
+
+@pytest.fixture(scope="module", params=["copy", "symlink"])
+def build(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory) -> Build:
     colcon = shutil.which("colcon")
     if colcon is None:
         pytest.skip("colcon is not installed (pip install colcon-core colcon-ros)")
-    ws = tmp_path_factory.mktemp("ws")
+    mode = str(request.param)
+    ws = tmp_path_factory.mktemp(f"ws_{mode}")
     src = ws / "src" / "fg_nodes"
     for f in _repo_files():
         if f.is_file():
@@ -39,8 +55,9 @@ def install_tree(tmp_path_factory: pytest.TempPathFactory) -> Path:
             dst.parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(f, dst)
     env = {k: v for k, v in os.environ.items() if not k.startswith("PYTEST")}
+    extra = ["--symlink-install"] if mode == "symlink" else []
     res = subprocess.run(
-        [colcon, "build", "--base-paths", "src"],
+        [colcon, "build", "--base-paths", "src", *extra],
         cwd=ws,
         capture_output=True,
         text=True,
@@ -48,13 +65,19 @@ def install_tree(tmp_path_factory: pytest.TempPathFactory) -> Path:
         timeout=600,
     )
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
-    return ws / "install" / "fg_nodes"
+    install = ws / "install" / "fg_nodes"
+    site = next((install / "lib").glob("python3*/site-packages"))
+    if mode == "symlink":
+        # colcon's pythonpath hook puts the build directory (the develop install) on the path
+        develop = ws / "build" / "fg_nodes"
+        assert (site / "fg-nodes.egg-link").read_text().split()[0] == str(develop)
+        return Build(mode, install, develop, develop / "fg_nodes.egg-info")
+    return Build(mode, install, site, next(site.glob("fg_nodes*.egg-info")))
 
 
-def test_every_node_executable_is_in_lib(install_tree: Path) -> None:
-    lib = install_tree / "lib" / "fg_nodes"
-    site = next((install_tree / "lib").glob("python3*/site-packages"))
-    entry_points = next(site.glob("fg_nodes*.egg-info/entry_points.txt")).read_text()
+def test_every_node_executable_is_in_lib(build: Build) -> None:
+    lib = build.install / "lib" / "fg_nodes"
+    entry_points = (build.egg_info / "entry_points.txt").read_text()
     for name, (entry, _cls) in EXECUTABLES.items():
         exe = lib / name
         assert exe.is_file(), f"{name} missing from {lib}"
@@ -62,12 +85,13 @@ def test_every_node_executable_is_in_lib(install_tree: Path) -> None:
         assert f"'console_scripts', '{name}'" in exe.read_text()
         assert f"{name} = {entry}" in entry_points
     # and an installed script really starts from the install tree
-    env = dict(os.environ, PYTHONPATH=str(site))
+    env = dict(os.environ, PYTHONPATH=str(build.pythonpath))
     res = subprocess.run([str(lib / "fg"), "--help"], capture_output=True, text=True, env=env)
     assert res.returncode == 0 and "usage: fg" in res.stdout, res.stderr
 
 
-def test_launch_files_configs_and_ament_index(install_tree: Path) -> None:
+def test_launch_files_configs_and_ament_index(build: Build) -> None:
+    install_tree = build.install
     share = install_tree / "share" / "fg_nodes"
     launch_src = sorted(p.name for p in (REPO / "fg_nodes" / "launch").glob("*.launch.py"))
     assert launch_src
@@ -81,14 +105,16 @@ def test_launch_files_configs_and_ament_index(install_tree: Path) -> None:
     ).is_file()
 
 
-def test_installed_package_runs_from_the_install_tree(install_tree: Path) -> None:
-    site = next((install_tree / "lib").glob("python3*/site-packages"))
-    env = dict(os.environ, PYTHONPATH=str(site))
+def test_installed_package_runs_from_the_install_tree(build: Build) -> None:
+    env = dict(os.environ, PYTHONPATH=str(build.pythonpath))
     code = "import fg_nodes, fg_nodes.paths as p; print(fg_nodes.__file__); print(p.configs_dir())"
     res = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=install_tree
+        [sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=build.install
     )
     assert res.returncode == 0, res.stderr
     pkg_file, configs = res.stdout.split()
-    assert pkg_file.startswith(str(site))
-    assert Path(configs) == install_tree / "share" / "fg_nodes" / "configs"
+    assert pkg_file.startswith(str(build.pythonpath))
+    if build.mode == "copy":
+        assert Path(configs) == build.install / "share" / "fg_nodes" / "configs"
+    else:  # the develop install finds the configs beside its package, as a checkout does
+        assert (Path(configs) / "schema" / "plant.yaml").is_file()
