@@ -43,9 +43,11 @@ __all__ = [
     "MessageValueError",
     "SerializationError",
     "UnknownTypeError",
+    "canonical_cdr",
     "dds_type_name",
     "deserialize",
     "deserialize_service_payload",
+    "find_type",
     "get_type",
     "msgdef",
     "ros_type_name",
@@ -106,8 +108,26 @@ def get_type(ros_type: str) -> type:
     return getattr(importlib.import_module(module), cls)
 
 
+def find_type(ros_type: str) -> type | None:
+    """:func:`get_type`, or None where the active backend lacks the type's interface package.
+
+    Under rosidl a ROS installation may not carry every package fg_msgs_py knows
+    (the rclpy wheels of the package index have no ``tf2_msgs``); the pure-Python
+    classes always exist. An unknown type name still raises UnknownTypeError.
+    """
+    try:
+        return get_type(ros_type)
+    except ImportError:
+        return None
+
+
 def serialize(msg: Any) -> bytes:
     """Return the CDR bytes (encapsulation header ``00 01 00 00`` + XCDR1 LE body) of ``msg``.
+
+    The bytes are canonical on every backend: alignment padding is zero. A rosidl
+    message is serialized by rclpy (whose CDR leaves padding bytes as it finds them
+    in its buffer) and then re-encoded here, so a bag records the same bytes under
+    rclpy as under the pure-Python backends.
 
     Raises :class:`MessageTypeError`/:class:`MessageValueError` naming the type and field when a
     field holds an invalid value, :class:`SerializationError` otherwise.
@@ -118,7 +138,7 @@ def serialize(msg: Any) -> bytes:
         if hasattr(cls, "get_fields_and_field_types") and rosidl_enabled():
             from rclpy.serialization import serialize_message
 
-            return bytes(serialize_message(msg))
+            return canonical_cdr(bytes(serialize_message(msg)), msg)
         raise SerializationError(f"{cls.__name__} is not a ROS message class")
     b = bytearray(CDR_LE_HEADER)
     try:
@@ -127,6 +147,21 @@ def serialize(msg: Any) -> bytes:
         msg._fg_validate()
         raise SerializationError(f"cannot serialize {cls.__ros_type__}: {exc}") from exc
     return bytes(b)
+
+
+def canonical_cdr(data: bytes, msg_or_type: Any) -> bytes:
+    """``data`` (CDR of a message of ``msg_or_type``) with zero alignment padding.
+
+    Decoded and re-encoded by the generated pure-Python code of the type; ``data``
+    comes back unchanged if fg_msgs_py does not know the type or cannot decode it.
+    """
+    try:
+        name = msg_or_type if isinstance(msg_or_type, str) else ros_type_name(msg_or_type)
+        module, cls_name = _registry().TYPES[normalize_type_name(name)]
+        pure = getattr(importlib.import_module(module), cls_name)
+        return serialize(deserialize(data, pure))
+    except Exception:
+        return data
 
 
 def deserialize(data: bytes | bytearray | memoryview, cls_or_type_name: type | str) -> Any:

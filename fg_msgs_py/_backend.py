@@ -1,8 +1,11 @@
 """Backend selection: real rosidl classes under ROS 2 (rclpy), else fg_msgs_py's own classes.
 
 :func:`rosidl_enabled` is true iff the environment variable ``FG_BACKEND`` is ``rclpy``, or it is
-unset/empty/``auto`` and ``import rclpy`` succeeds. Any other value (``dds``, ``inproc``, …)
-selects the pure-Python classes. The generated public modules (``fg_msgs_py.<pkg>.msg`` and
+unset/empty/``auto`` in a sourced ROS 2 environment (``AMENT_PREFIX_PATH`` set) where
+``import rclpy`` succeeds. Any other value (``dds``, ``inproc``, …) selects the pure-Python
+classes, and so does ``auto`` beside an rclpy installed from the package index into a plain
+virtual environment: there the rclpy backend is chosen explicitly (``FG_BACKEND=rclpy``).
+The generated public modules (``fg_msgs_py.<pkg>.msg`` and
 ``.srv``, and the package ``__init__`` re-exports) resolve each name through :func:`resolve`.
 """
 
@@ -43,7 +46,7 @@ def rosidl_enabled() -> bool:
         return True
     if backend not in ("", "auto"):
         return False
-    return _rclpy_available()
+    return bool(os.environ.get("AMENT_PREFIX_PATH", "").strip()) and _rclpy_available()
 
 
 def resolve(pkg: str, iface: str, name: str, names: list[str]) -> Any:

@@ -182,6 +182,8 @@ def run_alignment(
     processes: bool = False,
     stall_timeout_s: float = 30.0,
     drain_s: float = 1.0,
+    backend: str | None = None,
+    backends: dict[str, str] | None = None,
 ) -> ExperimentResult:
     """Run the force-guided alignment with ``controller`` (``nac`` | ``accommodation``).
 
@@ -199,6 +201,12 @@ def run_alignment(
     (the processes are stopped and the bag keeps what was recorded). After the
     last tick the processes run on for ``drain_s`` s of wall time, so the last
     tick's messages reach the recorder before the graph is stopped.
+
+    ``backend``: in one process ``inproc`` (the default) or ``rclpy`` (the real
+    rclpy, every node an rclpy node of one context); with ``processes`` ``dds``
+    (the default) or ``rclpy``, and ``backends`` may put single nodes on the
+    other one (node name -> backend: a mixed graph; the watching node here runs
+    on ``backend``).
     """
     from fg_nodes.paths import bags_dir
     from fg_nodes.runtime.compose import build_nodes
@@ -223,6 +231,8 @@ def run_alignment(
         overrides=overrides,
     )
     if processes:
+        if (backend or "dds") not in ("dds", "rclpy"):
+            raise ValueError(f"a run in processes uses dds or rclpy, not {backend!r}")
         return _run_processes(
             graph,
             Path(bag_path),
@@ -232,9 +242,18 @@ def run_alignment(
             progress,
             stall_timeout_s,
             drain_s,
+            backend or "dds",
+            backends or {},
+        )
+    if backends:
+        raise ValueError("backends (a mixed graph) needs processes=True")
+    backend = backend or "inproc"
+    if backend not in ("inproc", "rclpy"):
+        raise ValueError(
+            f"an in-process run uses inproc or rclpy, not {backend!r} (dds: with --processes)"
         )
     kwargs = {"shuffle_seed": shuffle_seed} if shuffle_seed is not None else {}
-    ctx = create_context([], backend="inproc", **kwargs)
+    ctx = create_context([], backend=backend, **kwargs)
     try:
         nodes = build_nodes(graph.nodes, ctx)
         monitor = Node("_experiment_monitor", context=ctx, start_parameter_services=False)
@@ -276,8 +295,10 @@ def _run_processes(
     progress: Callable[[float, SequencerStatus | None], None] | None,
     stall_timeout_s: float,
     drain_s: float,
+    backend: str,
+    backends: dict[str, str],
 ) -> ExperimentResult:
-    """``run_alignment`` with one dds process per node, watched from a monitor node here."""
+    """``run_alignment`` with one process per node, watched from a monitor node here."""
     from fg_nodes.runtime.context import create_context
     from fg_nodes.runtime.executors import SingleThreadedExecutor
     from fg_nodes.runtime.node import Node
@@ -287,7 +308,7 @@ def _run_processes(
 
     plant_spec = next(s for s in graph.nodes if s.node_name == "plant")
     final_tick = [-1]  # the tick the run ends at, once the plant's period is known
-    ctx = create_context([], backend="dds")
+    ctx = create_context([], backend=backend)
     group: ProcessGroup | None = None
     t0 = time.monotonic()
     try:
@@ -311,7 +332,7 @@ def _run_processes(
         # the boards first, the plant (which owns time and ticks at once) when they are up:
         # a board's watchdog then never sees the others' start-up as a stall
         boards = [s for s in graph.nodes if s is not plant_spec]
-        group = ProcessGroup(boards, log_dir=logs)
+        group = ProcessGroup(boards, log_dir=logs, backend=backend, backends=backends)
         wanted = {s.node_name for s in boards}
 
         def up() -> bool:

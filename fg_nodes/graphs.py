@@ -97,7 +97,13 @@ GRAPHS: dict[str, Callable[[Mapping[str, str]], Graph]] = {
 
 
 def launch_actions(graph: Graph) -> list[Any]:
-    """The graph as ``launch_ros.actions.Node`` actions (for the Jazzy launch files)."""
+    """The graph as ``launch_ros.actions.Node`` actions (for the Jazzy launch files).
+
+    A node process that ends shuts the whole launch down with a reason naming
+    it (``on_exit``: ``launch.actions.Shutdown``), as the boards of one VME rack
+    cannot run without each other; its exit status and the reason are logged.
+    """
+    from launch.actions import Shutdown
     from launch_ros.actions import Node as LaunchNode
 
     return [
@@ -109,6 +115,8 @@ def launch_actions(graph: Graph) -> list[Any]:
             parameters=[p if isinstance(p, dict) else str(p) for p in spec.parameters],
             remappings=list(spec.remappings),
             arguments=list(spec.arguments),
+            output="screen",
+            on_exit=[Shutdown(reason=f"node {spec.node_name} ({spec.executable}) exited")],
         )
         for spec in graph.nodes
     ]

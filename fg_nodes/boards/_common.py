@@ -177,7 +177,10 @@ class StallWatchdog:
     """Steady-clock watchdog: reports when ``lockstep`` fired no tick for ``timeout`` s.
 
     ``waiting_for()`` names what the board waits for (used in the message). A stall
-    is reported at ERROR once; the next tick clears it with an OK report.
+    is reported at ERROR once; the next tick clears it with an OK report. Before the
+    board's first tick the graph is still starting (processes import, discover each
+    other, the plant comes last): a wait then is logged, not reported on
+    ``/diagnostics``, so what is recorded does not depend on how long start-up took.
     """
 
     def __init__(
@@ -197,6 +200,8 @@ class StallWatchdog:
         self._last_count = lockstep.ticks_fired
         self._last_change = self._clock.now().nanoseconds
         self.stalled = False
+        self._logger = node.get_logger()
+        self._waiting_logged = False
         self.timer = node.create_timer(max(timeout / 4.0, 1e-3), self.check, clock=self._clock)
 
     def check(self) -> None:
@@ -210,6 +215,14 @@ class StallWatchdog:
                 self.stalled = False
                 self._diag.report(
                     OK, "ticking again", self._lockstep.tick_time_ns(self._lockstep.next_tick)
+                )
+            return
+        if count == 0:  # start-up: no tick yet
+            if not self._waiting_logged and now - self._last_change >= self._timeout_ns:
+                self._waiting_logged = True
+                self._logger.warning(
+                    f"no first tick after {(now - self._last_change) / 1e9:.1f} s, waiting"
+                    f" for {self._waiting_for()}"
                 )
             return
         if not self.stalled and now - self._last_change >= self._timeout_ns:

@@ -44,11 +44,11 @@ from typing import Any
 
 import yaml
 
+import fg_msgs_py
 from fg_msgs_py.geometry_msgs.msg import TransformStamped, WrenchStamped
 from fg_msgs_py.rosgraph_msgs.msg import Clock as ClockMsg
 from fg_msgs_py.sensor_msgs.msg import JointState
 from fg_msgs_py.std_msgs.msg import Float64MultiArray, String
-from fg_msgs_py.tf2_msgs.msg import TFMessage
 from fg_msgs_py.views import FixelForces, Jr3Raw, MotorTorques
 from fg_nodes.boards._common import (
     ERROR,
@@ -296,7 +296,12 @@ class PlantNode(Node):
         self._pub_true = self.create_publisher(JointState, "/plant/true_joint_states", q)
         self._pub_wrench = self.create_publisher(WrenchStamped, "/plant/true_wrench", q)
         self._pub_contact = self.create_publisher(Float64MultiArray, "/plant/contact_forces", q)
-        self._pub_tf = self.create_publisher(TFMessage, "/tf", q)
+        tf_type = fg_msgs_py.find_type("tf2_msgs/msg/TFMessage")
+        self._pub_tf = None if tf_type is None else self.create_publisher(tf_type, "/tf", q)
+        if self._pub_tf is None:
+            self.get_logger().warning(
+                "tf2_msgs is not installed beside this rclpy: /tf is not published"
+            )
         self._pub_desc = self.create_publisher(String, "/robot_description", qos_profile_latched)
         self._pub_desc.publish(String(data=Path(self.plant.arm.urdf_path).read_text()))
         self.diagnostics = Diagnostics(self)
@@ -421,6 +426,8 @@ class PlantNode(Node):
             ("fixture", gt.fixture_pose),
             ("block", plant.params.block_pose),
         )
+        if self._pub_tf is None:
+            return
         transforms = []
         for child, (x, y, th) in poses:
             tf = TransformStamped()
@@ -433,7 +440,7 @@ class PlantNode(Node):
             r = tf.transform.rotation
             r.x, r.y, r.z, r.w = qx, qy, qz, qw
             transforms.append(tf)
-        self._pub_tf.publish(TFMessage(transforms=transforms))
+        self._pub_tf.publish(self._pub_tf.msg_type(transforms=transforms))
 
 
 def main(args: list[str] | None = None) -> int:

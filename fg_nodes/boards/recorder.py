@@ -55,6 +55,7 @@ periodic flush (``fg bag reindex`` repairs the bag).
 from __future__ import annotations
 
 import contextlib
+import functools
 import heapq
 import signal
 import time
@@ -215,14 +216,17 @@ class Recorder(Node):
         self._graph_cue = self.create_subscription(
             fg_msgs_py.get_type("rcl_interfaces/msg/ParameterEvent"),
             "/parameter_events",
-            lambda _m: self.discover(),
+            self._on_graph_cue,
             qos_profile_parameter_events,
         )
         self.discover()
         self._wall = Clock(clock_type=ClockType.STEADY_TIME)
         self._discovery_timer = self.create_timer(
-            float(p["discovery_period"]), self.discover, clock=self._wall
+            float(p["discovery_period"]), self._on_graph_cue, clock=self._wall
         )
+
+    def _on_graph_cue(self, _msg: Any = None) -> None:
+        self.discover()
 
     # -- parameters -------------------------------------------------------------------------
     def _on_params(self, params: list[Any]) -> None:
@@ -287,7 +291,7 @@ class Recorder(Node):
             state = TopicState(topic, type_name, [bag_qos_dict(q) for q in offered])
             self.topics[topic] = state
             state.subscription = self.create_subscription(
-                cls, topic, lambda m, s=state: self._on_message(s, m), subscription_qos(offered)
+                cls, topic, functools.partial(self._on_message, state), subscription_qos(offered)
             )
             added += 1
             self.get_logger().debug(f"recording {topic} [{type_name}]")
@@ -443,12 +447,10 @@ class Recorder(Node):
         """Run the deliveries already queued for this node (at most ``max_s`` s); how many ran.
 
         At shutdown the other nodes' last messages may have arrived but not been
-        written yet; draining puts them in the bag before it closes. No-op under rclpy
-        (its executor owns the queue).
+        written yet; draining puts them in the bag before it closes (every backend's
+        context has the queue: ``Context.take``).
         """
-        take = getattr(self.context, "take", None)
-        if take is None:
-            return 0
+        take = self.context.take
         end = time.monotonic() + max_s
         count = 0
         while time.monotonic() < end:

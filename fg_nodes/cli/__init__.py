@@ -44,6 +44,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if verb not in VERBS:
         print(f"fg: unknown verb {verb!r}\n\n{_usage()}", file=sys.stderr)
         return 2
+    _select_message_classes(rest)
     module_name = VERBS[verb][0]
     try:
         module = importlib.import_module(module_name)
@@ -54,6 +55,26 @@ def main(argv: Sequence[str] | None = None) -> int:
         raise
     status: int = module.main(rest)
     return status
+
+
+def _select_message_classes(args: Sequence[str]) -> None:
+    """Set ``FG_BACKEND`` from a ``--backend`` option before any message class is imported.
+
+    fg_msgs_py hands out the rosidl classes under ``FG_BACKEND=rclpy`` and its own
+    classes otherwise; a verb's context and its messages then always agree.
+    Arguments after ``--ros-args`` belong to a node and are not looked at.
+    """
+    import os
+
+    for i, a in enumerate(args):
+        if a in ("--ros-args", "--"):
+            return
+        if a == "--backend" and i + 1 < len(args):
+            os.environ["FG_BACKEND"] = args[i + 1]
+            return
+        if a.startswith("--backend="):
+            os.environ["FG_BACKEND"] = a.split("=", 1)[1]
+            return
 
 
 def entry() -> int:

@@ -9,23 +9,69 @@ from contextlib import contextmanager
 from typing import Any
 
 
-def add_backend_option(parser: argparse.ArgumentParser) -> None:
-    """``--backend`` (default ``$FG_BACKEND``, else dds where available, else inproc)."""
+def add_backend_option(parser: argparse.ArgumentParser, *, sub: bool = False) -> None:
+    """``--backend`` (default ``$FG_BACKEND``, else dds where available, else inproc).
+
+    ``sub``: the same option on a subcommand's parser (``fg node list --backend
+    rclpy``, as well as ``fg node --backend rclpy list``).
+    """
     parser.add_argument(
         "--backend",
-        default=None,
-        help="middleware backend (inproc, dds); default $FG_BACKEND, else dds where available",
+        default=argparse.SUPPRESS if sub else None,
+        help=(
+            "middleware backend (inproc, dds, rclpy); default $FG_BACKEND, else rclpy in a"
+            " sourced ROS 2 environment, else dds"
+        ),
     )
 
 
 def default_backend() -> str:
-    """The backend a stand-alone CLI process uses."""
+    """The backend a stand-alone CLI process uses to reach other processes.
+
+    ``$FG_BACKEND`` if set; else rclpy in a sourced ROS 2 environment (where
+    fg_msgs_py hands out rosidl classes), else dds where cyclonedds imports.
+    """
+    from fg_msgs_py import rosidl_enabled
     from fg_nodes.runtime.context import available_backends
 
-    env = os.environ.get("FG_BACKEND", "")
-    if env and env not in ("auto", "rclpy"):
+    env = os.environ.get("FG_BACKEND", "").strip().lower()
+    if env and env != "auto":
         return env
+    if rosidl_enabled():
+        return "rclpy"
     return "dds" if "dds" in available_backends() else "inproc"
+
+
+def add_backend_to_subcommands(subparsers: Any) -> None:
+    """Let every subcommand of ``subparsers`` take ``--backend`` after its name too."""
+    for parser in subparsers.choices.values():
+        add_backend_option(parser, sub=True)
+
+
+#: how long the graph must stay unchanged before a listing verb prints it (s)
+GRAPH_QUIET_S = 1.5
+
+
+def settled_graph(node: Any, query: Any, timeout: float, quiet_s: float = GRAPH_QUIET_S) -> Any:
+    """``query()`` once discovery has settled: unchanged for ``quiet_s`` s, or ``timeout`` s.
+
+    Peers are discovered one by one (on rclpy a node is known only once its
+    participant's ``ros_discovery_info`` arrives), so the first answer that is
+    not empty may still miss some; an empty graph is waited for up to ``timeout``.
+    """
+    import time
+
+    end = time.monotonic() + timeout
+    last = query()
+    since = time.monotonic()
+    while time.monotonic() < end:
+        node.context.wait_until(lambda: False, 0.1)
+        now = query()
+        if now != last:
+            last, since = now, time.monotonic()
+        elif last and time.monotonic() - since >= quiet_s:
+            break
+    return last
 
 
 @contextmanager

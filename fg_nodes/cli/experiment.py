@@ -5,7 +5,8 @@ process (inproc, lock-step: the result depends only on the configuration and
 the seed), writes the bag under ``bags/``, prints a summary and writes the
 thesis-style figures next to the bag. With ``--processes`` each node runs as
 its own process on the dds backend (domain ``ROS_DOMAIN_ID``, loopback only),
-as ``ros2 launch`` would start them; the bag holds the same messages, and
+as ``ros2 launch`` would start them (``--backend rclpy``: on the real rclpy);
+the bag holds the same messages, and
 each node's log is in ``<bag>_logs/``. Two such runs at once need two
 different ``ROS_DOMAIN_ID`` values (the nodes find each other by name).
 
@@ -18,6 +19,7 @@ beside the thesis' (``configs/thesis/table2.yaml``), with ``table2.md``,
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -49,7 +51,16 @@ def _parser() -> argparse.ArgumentParser:
     a.add_argument(
         "--processes",
         action="store_true",
-        help="one dds process per node (as ros2 launch) on ROS_DOMAIN_ID; same bag as inproc",
+        help="one process per node (as ros2 launch) on ROS_DOMAIN_ID; same bag as inproc",
+    )
+    a.add_argument(
+        "--backend",
+        choices=("inproc", "rclpy", "dds"),
+        default=None,
+        help=(
+            "in one process inproc (default) or rclpy; with --processes dds (default) or"
+            " rclpy, the real rclpy (pip install -e '.[rclpy]')"
+        ),
     )
     t = sub.add_parser(
         "table2", help="the thesis' Table II: final forces against the nominal-velocity multiple"
@@ -127,7 +138,19 @@ def main(argv: list[str]) -> int:
     """Run ``fg experiment``; returns 0 when the alignment converged (table2: when it ran)."""
     args = _parser().parse_args(argv)
     if args.name == "table2":
+        os.environ["FG_BACKEND"] = "inproc"  # its runs are in-process, on inproc
         return _table2(args)
+    allowed = ("dds", "rclpy") if args.processes else ("inproc", "rclpy")
+    env = os.environ.get("FG_BACKEND", "").strip().lower()
+    backend = args.backend or (env if env in allowed else allowed[0])
+    if backend not in allowed:
+        how = "with --processes" if args.processes else "in one process"
+        print(
+            f"fg experiment: {how} the backend is {' or '.join(allowed)}, not {backend}",
+            file=sys.stderr,
+        )
+        return 2
+    os.environ["FG_BACKEND"] = backend  # this process's messages follow its backend
     from fg_nodes.experiment import ExperimentError, ProgressBar, run_alignment
 
     bar = None if args.quiet else ProgressBar(args.max_time)
@@ -149,6 +172,7 @@ def main(argv: list[str]) -> int:
                 max_time_s=args.max_time,
                 progress=progress,
                 processes=args.processes,
+                backend=backend,
             )
     except (ValueError, FileNotFoundError, ExperimentError) as exc:
         print(f"fg experiment: {exc}", file=sys.stderr)

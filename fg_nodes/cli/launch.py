@@ -24,11 +24,15 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument("graph", help="graph name (or <name>.launch.py)")
     p.add_argument("launch_args", nargs="*", metavar="name:=value", help="launch arguments")
-    p.add_argument("--backend", default="inproc", help="middleware backend (default inproc)")
+    p.add_argument(
+        "--backend",
+        default=None,
+        help="in one process inproc (default) or rclpy; with --processes dds (default) or rclpy",
+    )
     p.add_argument(
         "--processes",
         action="store_true",
-        help="one process per node on the dds backend (as ros2 launch does); Ctrl-C stops all",
+        help="one process per node (as ros2 launch does); Ctrl-C stops all",
     )
     p.add_argument("--duration", type=float, default=None, help="stop after this many wall seconds")
     p.add_argument("--until-idle", action="store_true", help="stop when nothing is left to run")
@@ -49,8 +53,8 @@ def parse_launch_args(items: list[str]) -> dict[str, str]:
     return out
 
 
-def run_processes(specs: list[NodeSpec], duration: float | None) -> int:
-    """Start each spec as ``python -m fg_nodes run <exe> --backend dds ...``; stop them together.
+def run_processes(specs: list[NodeSpec], duration: float | None, backend: str = "dds") -> int:
+    """Start each spec as ``python -m fg_nodes run <exe> --backend <backend> ...``; stop together.
 
     On Ctrl-C or SIGTERM (or after ``duration`` seconds, or when any process
     exits) every process gets SIGINT, the recorder last so it still records the
@@ -62,7 +66,7 @@ def run_processes(specs: list[NodeSpec], duration: float | None) -> int:
     group: ProcessGroup | None = None
     with sigterm_as_interrupt():
         try:
-            group = ProcessGroup(specs)
+            group = ProcessGroup(specs, backend=backend)
             end = None if duration is None else time.monotonic() + duration
             while group.all_running():
                 if end is not None and time.monotonic() >= end:
@@ -85,13 +89,17 @@ def main(argv: list[str]) -> int:
         print(f"fg launch: {exc.args[0] if exc.args else exc}", file=sys.stderr)
         return 2
     if args.processes:
-        return run_processes(graph.nodes, args.duration)
+        backend = args.backend or "dds"
+        if backend not in ("dds", "rclpy"):
+            print(f"fg launch: --processes runs on dds or rclpy, not {backend!r}", file=sys.stderr)
+            return 2
+        return run_processes(graph.nodes, args.duration, backend)
     from fg_nodes.runtime.compose import build_nodes
     from fg_nodes.runtime.context import create_context
     from fg_nodes.runtime.executors import SingleThreadedExecutor
 
     kwargs = {"shuffle_seed": args.shuffle_seed} if args.shuffle_seed is not None else {}
-    ctx = create_context([], backend=args.backend, **kwargs)
+    ctx = create_context([], backend=args.backend or "inproc", **kwargs)
     executor = SingleThreadedExecutor(context=ctx)
     try:
         for node in build_nodes(graph.nodes, ctx):

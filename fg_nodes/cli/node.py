@@ -5,7 +5,12 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from fg_nodes.cli._graph import add_backend_option, cli_node
+from fg_nodes.cli._graph import (
+    add_backend_option,
+    add_backend_to_subcommands,
+    cli_node,
+    settled_graph,
+)
 from fg_nodes.runtime.names import fully_qualified_node_name
 
 
@@ -13,17 +18,25 @@ def main(argv: list[str]) -> int:
     """Run ``fg node``; returns the exit status."""
     p = argparse.ArgumentParser(prog="fg node", description="Nodes of the graph.")
     add_backend_option(p)
-    p.add_argument("--wait", type=float, default=1.0, help="seconds to wait for discovery")
+    p.add_argument(
+        "--wait", type=float, default=5.0, help="longest wait for discovery to settle [s]"
+    )
     sub = p.add_subparsers(dest="cmd", required=True)
     sub.add_parser("list", help="every node")
     s = sub.add_parser("info", help="a node's publishers, subscribers and services")
     s.add_argument("node")
+    add_backend_to_subcommands(sub)
     args = p.parse_args(argv)
     with cli_node("node", args.backend) as node:
-        node.context.wait_until(lambda: len(node.get_node_names_and_namespaces()) > 1, args.wait)
         me = node.get_fully_qualified_name()
-        graph = [fully_qualified_node_name(ns, n) for n, ns in node.get_node_names_and_namespaces()]
-        nodes = sorted(n for n in graph if n != me)
+
+        def others() -> list[str]:
+            names = node.get_node_names_and_namespaces()
+            return sorted(
+                n for n in (fully_qualified_node_name(ns, x) for x, ns in names) if n != me
+            )
+
+        nodes = settled_graph(node, others, args.wait)
         if args.cmd == "list":
             for n in nodes:
                 print(n)

@@ -15,7 +15,7 @@ from typing import Any
 
 import yaml
 
-from fg_nodes.cli._graph import add_backend_option, cli_node
+from fg_nodes.cli._graph import add_backend_option, add_backend_to_subcommands, cli_node
 from fg_nodes.runtime.param_client import ParameterClient, ParameterServiceError
 from fg_nodes.runtime.parameters import (
     TYPE_NAMES,
@@ -66,6 +66,7 @@ def _parser() -> argparse.ArgumentParser:
     s = sub.add_parser("load", help="set parameters from a params YAML file")
     s.add_argument("node")
     s.add_argument("file")
+    add_backend_to_subcommands(sub)
     return p
 
 
@@ -83,7 +84,10 @@ def main(argv: list[str]) -> int:
 def _client(node: Any, target: str, timeout: float) -> ParameterClient:
     client = ParameterClient(node, target)
     if not client.wait_for_services(timeout):
+        reason = client.unreachable_reason()
         client.destroy()
+        if reason:
+            raise ParameterServiceError(f"Node {client.target} cannot be reached: {reason}")
         raise ParameterServiceError(f"Node not found: {client.target}")
     return client
 

@@ -7,14 +7,19 @@ import sys
 import time
 from typing import Any
 
-from fg_nodes.cli._graph import add_backend_option, cli_node
+from fg_nodes.cli._graph import (
+    add_backend_option,
+    add_backend_to_subcommands,
+    cli_node,
+    settled_graph,
+)
 
 
 def main(argv: list[str]) -> int:
     """Run ``fg topic``; returns the exit status."""
     p = argparse.ArgumentParser(prog="fg topic", description="Topics of the graph.")
     add_backend_option(p)
-    p.add_argument("--wait", type=float, default=1.0, help="seconds to wait for discovery")
+    p.add_argument("--wait", type=float, default=5.0, help="longest wait for discovery [s]")
     sub = p.add_subparsers(dest="cmd", required=True)
     s = sub.add_parser("list", help="every topic")
     s.add_argument("-t", "--show-types", action="store_true")
@@ -26,10 +31,16 @@ def main(argv: list[str]) -> int:
     s = sub.add_parser("hz", help="message rate of a topic")
     s.add_argument("topic")
     s.add_argument("--window", type=float, default=2.0, help="measurement time in seconds")
+    add_backend_to_subcommands(sub)
     args = p.parse_args(argv)
     with cli_node("topic", args.backend) as node:
-        node.context.wait_until(lambda: bool(node.get_topic_names_and_types()), args.wait)
-        topics = dict(node.get_topic_names_and_types())
+        if args.cmd == "list":
+            topics = dict(settled_graph(node, node.get_topic_names_and_types, args.wait))
+        else:
+            node.context.wait_until(
+                lambda: args.topic in dict(node.get_topic_names_and_types()), args.wait
+            )
+            topics = dict(node.get_topic_names_and_types())
         if args.cmd == "list":
             for name in sorted(topics):
                 print(f"{name} [{', '.join(topics[name])}]" if args.show_types else name)

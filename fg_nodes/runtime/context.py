@@ -53,6 +53,10 @@ class Context(ABC):
 
             set_default_level(self.ros_args.default_log_level)
 
+    def describe(self) -> str:
+        """One line for logs: the backend and the middleware under it."""
+        return f"{self.backend_name} backend"
+
     # -- lifecycle ----------------------------------------------------------------
     def ok(self) -> bool:
         """True until shut down."""
@@ -134,6 +138,15 @@ class Context(ABC):
             if self._queue or not self._ok:
                 return
             self._cv.wait(timeout_s)
+
+    def settle(self) -> bool:
+        """Wait briefly for work still in transit inside the middleware; True if some arrived.
+
+        An executor asks before it calls the graph idle. In-process delivery is
+        immediate (nothing in transit); a backend whose messages pass through a DDS
+        participant first, even between nodes of one process, waits a moment.
+        """
+        return False
 
     def wait_until(self, predicate: Callable[[], bool], timeout_sec: float | None) -> bool:
         """Run this context's work until ``predicate()`` is true or the timeout passes."""
@@ -222,6 +235,35 @@ class Context(ABC):
         return []
 
 
+class QueuedSubscription:
+    """A subscription's undelivered messages, run one by one through the context's queue.
+
+    KEEP_LAST keeps at most ``depth`` messages (the oldest is dropped, as DDS does);
+    KEEP_ALL keeps every one. Single-threaded: deliveries come from the executor's
+    thread (the inproc bus, rclpy's callbacks inside the executor's wait).
+    """
+
+    def __init__(self, ctx: Context, node: Node, sub: Subscription) -> None:
+        from fg_nodes.runtime.qos import HistoryPolicy
+
+        self.ctx, self.node, self.sub = ctx, node, sub
+        qos = sub.qos_profile
+        depth = None if qos.history == HistoryPolicy.KEEP_ALL else qos.depth
+        self.pending: deque[Any] = deque(maxlen=depth)
+        self.alive = True
+
+    def deliver(self, msg: Any) -> None:
+        """Queue ``msg``; one work item runs it unless it only replaced the oldest."""
+        dropped = self.pending.maxlen is not None and len(self.pending) == self.pending.maxlen
+        self.pending.append(msg)
+        if not dropped:
+            self.ctx.post(self.node, self, self._run)
+
+    def _run(self) -> None:
+        if self.alive and self.pending:
+            self.sub.callback(self.pending.popleft())
+
+
 def _names_types(pairs: list[tuple[str, Any]]) -> list[tuple[str, list[str]]]:
     out: dict[str, set[str]] = {}
     for name, t in pairs:
@@ -252,18 +294,35 @@ def _load_builtin_backends() -> None:
     if "dds" not in _BACKENDS:
         with contextlib.suppress(ImportError):
             importlib.import_module("fg_nodes.runtime.dds")
+    if "rclpy" not in _BACKENDS:
+        # registers itself; rclpy is imported only when a context is created
+        importlib.import_module("fg_nodes.runtime.rclpy_backend")
+
+
+def resolve_backend_name(backend: str | None) -> str:
+    """The backend ``create_context(backend=backend)`` uses.
+
+    ``backend``, else ``$FG_BACKEND``; ``auto`` or nothing means ``rclpy`` where
+    fg_msgs_py hands out rosidl classes (a sourced ROS 2 environment, see
+    ``fg_msgs_py.rosidl_enabled``) and ``inproc`` elsewhere, so a context never
+    meets message classes of another backend.
+    """
+    import os
+
+    from fg_msgs_py import rosidl_enabled
+
+    name = (backend or os.environ.get("FG_BACKEND", "")).strip().lower()
+    if name in ("", "auto"):
+        return "rclpy" if rosidl_enabled() else "inproc"
+    return name
 
 
 def create_context(
     args: Sequence[str] | None = None, *, backend: str | None = None, **kwargs: Any
 ) -> Context:
-    """Create a context of the named backend (default: ``$FG_BACKEND`` or ``inproc``)."""
-    import os
-
+    """Create a context of the named backend (default: see :func:`resolve_backend_name`)."""
     _load_builtin_backends()
-    name = backend or os.environ.get("FG_BACKEND", "") or "inproc"
-    if name in ("auto", "rclpy"):
-        name = "inproc"
+    name = resolve_backend_name(backend)
     if name not in _BACKENDS:
         raise ValueError(
             f"unknown runtime backend {name!r}; available: {', '.join(sorted(_BACKENDS))}"

@@ -414,6 +414,17 @@ def endpoint_user_data(ep: Any) -> dict[str, str]:
     return parse_user_data(getattr(ud, "data", None))
 
 
+#: the RTPS vendor id of eProsima Fast DDS (the first two bytes of its GUID prefixes)
+FASTDDS_VENDOR = b"\x01\x0f"
+
+
+def endpoint_vendor(ep: Any) -> bytes:
+    """The RTPS vendor id of a discovered endpoint's participant (b"" if unknown)."""
+    key = getattr(ep, "participant_key", None)
+    raw = getattr(key, "bytes", b"")
+    return bytes(raw[:2])
+
+
 def csid_to_string(csid: bytes) -> str:
     """A client/service id as rmw_cyclonedds prints it into user data.
 
@@ -675,6 +686,7 @@ def _matched(lookup: Callable[[int], Any], handle: int) -> Any:
 class _Srv:
     def __init__(self, ctx: DdsContext, node: Node, srv: Service) -> None:
         self.ctx, self.node, self.srv = ctx, node, srv
+        self.warned_foreign = False
         rq, rr = _service_topics(srv.srv_name)
         qos = qos_profile_services_default
         self.service_id = csid_to_string(ctx._next_csid())
@@ -695,6 +707,8 @@ class _Srv:
             )
             return
         writer_handle = info.publication_handle
+        if self._from_fastdds(writer_handle):
+            return
 
         def handle() -> None:
             client_id = self._client_id(writer_handle)
@@ -707,6 +721,23 @@ class _Srv:
             self.replies.write(fg_msgs_py.serialize_service_payload(response, guid, seq))
 
         self.ctx.post(self.node, self, handle)
+
+    def _from_fastdds(self, publication_handle: int) -> bool:
+        """True (logged once) if the request comes from a Fast DDS participant's client.
+
+        rmw_fastrtps sends the request without the ``{guid, seq}`` prefix and expects
+        the reply's identity in the RTPS inline QoS: no reply of this server reaches it.
+        """
+        ep = _matched(self.requests.reader.get_matched_publication_data, publication_handle)
+        if ep is None or endpoint_vendor(ep) != FASTDDS_VENDOR:
+            return False
+        if not self.warned_foreign:
+            self.warned_foreign = True
+            self.node.get_logger().error(
+                f"service {self.srv.srv_name}: a request from a Fast DDS participant"
+                " (rmw_fastrtps) is not answered: ROS 2 services do not cross DDS vendors"
+            )
+        return True
 
     def _client_id(self, publication_handle: int) -> str | None:
         """The ``clientid`` user data of the request writer (None: unknown or not given)."""
@@ -758,6 +789,7 @@ class _Cli:
         qos = qos_profile_services_default
         self._pending: dict[int, Future] = {}
         self._lock = threading.Lock()
+        self.foreign_server = False
         self.client_id = csid_to_string(ctx._next_csid())
         ud = f"clientid={self.client_id};".encode()
         self.requests = _Writer(ctx, rq, cli.srv_type.Request, qos, service=True, user_data=ud)
@@ -796,10 +828,21 @@ class _Cli:
         """rmw_cyclonedds' test: a matched request reader and reply writer of one server.
 
         The pair is recognised by equal ``serviceid`` user data; servers that
-        announce none count if both kinds of endpoint are matched at all.
+        announce none count if both kinds of endpoint are matched at all. A server
+        of a Fast DDS participant (rmw_fastrtps) never counts: it carries the
+        request identity outside the payload, so it cannot answer this client
+        (:attr:`foreign_server` says one was seen).
         """
-        readers = self.requests.writer.get_matched_subscriptions()
-        writers = self.replies.reader.get_matched_publications()
+        readers = [
+            h
+            for h in self.requests.writer.get_matched_subscriptions()
+            if not self._foreign(_matched(self.requests.writer.get_matched_subscription_data, h))
+        ]
+        writers = [
+            h
+            for h in self.replies.reader.get_matched_publications()
+            if not self._foreign(_matched(self.replies.reader.get_matched_publication_data, h))
+        ]
         ids = set()
         for h in readers:
             ep = _matched(self.requests.writer.get_matched_subscription_data, h)
@@ -813,6 +856,22 @@ class _Cli:
             if ep is not None and endpoint_user_data(ep).get("serviceid") in ids:
                 return True
         return False
+
+    def _foreign(self, ep: Any) -> bool:
+        if ep is not None and endpoint_vendor(ep) == FASTDDS_VENDOR:
+            self.foreign_server = True
+            return True
+        return False
+
+    def unreachable_reason(self) -> str | None:
+        """Why no server is usable although one is in the graph (None if no such reason)."""
+        if self.foreign_server and not self.service_is_ready():
+            return (
+                f"{self.cli.srv_name} is served by a Fast DDS participant (rmw_fastrtps):"
+                " ROS 2 services do not cross DDS vendors; call it from an rclpy client"
+                " (--backend rclpy)"
+            )
+        return None
 
     def destroy(self) -> None:
         self.ctx._remove_entity(self.node, self.requests.guid)
@@ -940,6 +999,10 @@ class DdsContext(Context):
         )
         self._closed = False
         self._publish_graph()
+
+    def describe(self) -> str:
+        """The backend and the domain, for logs."""
+        return f"dds backend (Cyclone DDS, domain {self.domain_id})"
 
     # -- lifecycle ---------------------------------------------------------------------
     def shutdown(self) -> None:

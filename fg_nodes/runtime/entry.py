@@ -31,6 +31,7 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> i
     node = None
     try:
         node = factory()
+        node.get_logger().info(f"running on the {node.context.describe()}")
         runtime.spin(node)
     except KeyboardInterrupt:
         pass

@@ -130,6 +130,8 @@ class SingleThreadedExecutor:
             if fn is None:
                 timer = self._due_timer()
                 if timer is None:
+                    if ctx.settle():
+                        continue
                     break
                 timer._fire()
             else:

@@ -16,8 +16,8 @@ from collections import deque
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
-from fg_nodes.runtime.context import Context, register_backend
-from fg_nodes.runtime.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, compatible
+from fg_nodes.runtime.context import Context, QueuedSubscription, register_backend
+from fg_nodes.runtime.qos import DurabilityPolicy, QoSProfile, compatible
 
 if TYPE_CHECKING:
     from fg_nodes.runtime.node import Client, Future, Node, Service, Subscription
@@ -54,23 +54,8 @@ class _Pub:
             pubs.remove(self)
 
 
-class _Sub:
-    def __init__(self, ctx: InprocContext, node: Node, sub: Subscription) -> None:
-        self.ctx, self.node, self.sub = ctx, node, sub
-        qos = sub.qos_profile
-        depth = None if qos.history == HistoryPolicy.KEEP_ALL else qos.depth
-        self.pending: deque[Any] = deque(maxlen=depth)
-        self.alive = True
-
-    def deliver(self, msg: Any) -> None:
-        dropped = self.pending.maxlen is not None and len(self.pending) == self.pending.maxlen
-        self.pending.append(msg)
-        if not dropped:
-            self.ctx.post(self.node, self, self._run)
-
-    def _run(self) -> None:
-        if self.alive and self.pending:
-            self.sub.callback(self.pending.popleft())
+class _Sub(QueuedSubscription):
+    ctx: InprocContext
 
     def publisher_count(self) -> int:
         return sum(

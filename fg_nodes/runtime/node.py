@@ -1,7 +1,6 @@
 """``Node``: the rclpy subset that the boards are written against, over any transport.
 
-This class is used by the ``inproc`` and ``dds`` backends; under the ``rclpy``
-backend ``fg_nodes.runtime.Node`` is ``rclpy.node.Node`` itself. The transport
+This class is the node of every backend (``inproc``, ``dds``, ``rclpy``). The transport
 (delivery of messages, service calls, the graph) is the node's context; all
 the ROS semantics (names and remapping, parameters and their services,
 ``/parameter_events``, sim time from ``/clock``, loggers) live here, once.

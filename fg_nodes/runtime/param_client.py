@@ -84,8 +84,20 @@ class ParameterClient:
             raise ParameterServiceError(f"{self.target}: no reply within {timeout_sec} s")
         return future.result()
 
+    def unreachable_reason(self) -> str | None:
+        """Why the target's services are in the graph but cannot answer this client, if known."""
+        for c in self._clients.values():
+            why = getattr(c._handle, "unreachable_reason", None)
+            reason = why() if callable(why) else None
+            if reason:
+                return str(reason)
+        return None
+
     def _ensure(self, timeout_sec: float) -> None:
         if not self.wait_for_services(timeout_sec):
+            reason = self.unreachable_reason()
+            if reason:
+                raise ParameterServiceError(f"node {self.target}: {reason}")
             raise ParameterServiceError(
                 f"node {self.target} not found (its parameter services did not appear within"
                 f" {timeout_sec} s)"

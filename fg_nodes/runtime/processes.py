@@ -1,7 +1,8 @@
-"""A graph of node specs run as one process per node on the dds backend (as ``ros2 launch``).
+"""A graph of node specs run as one process per node (as ``ros2 launch``).
 
 Each :class:`~fg_nodes.runtime.compose.NodeSpec` becomes
-``python -m fg_nodes run <executable> --backend dds --ros-args ...``. The group
+``python -m fg_nodes run <executable> --backend <dds|rclpy> --ros-args ...``; a
+mixed graph names the backend of each node. The group
 stops together: every process gets SIGINT (the ones named ``last``, e.g. the
 recorder, after the others so they still record the others' last messages)
 and is killed if it has not ended within ``grace_s``.
@@ -14,14 +15,14 @@ import os
 import signal
 import subprocess
 import sys
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import IO, Any
 
 from fg_nodes.runtime.compose import NodeSpec
 from fg_nodes.runtime.entry import PARENT_PID_ENV
 
-__all__ = ["ProcessGroup", "node_command", "sigterm_as_interrupt"]
+__all__ = ["PROCESS_BACKENDS", "ProcessGroup", "node_command", "sigterm_as_interrupt"]
 
 #: exit statuses of a node that ended because it was asked to (SIGINT / SIGTERM)
 _CLEAN_EXITS = (0, -signal.SIGINT, -signal.SIGTERM, 130, 143)
@@ -47,8 +48,16 @@ def sigterm_as_interrupt() -> Iterator[None]:
         signal.signal(signal.SIGTERM, old)
 
 
-def node_command(spec: NodeSpec) -> list[str]:
-    """The command line that runs ``spec`` alone on the dds backend."""
+#: the backends a node process can run on (the inproc backend reaches no other process)
+PROCESS_BACKENDS = ("dds", "rclpy")
+
+
+def node_command(spec: NodeSpec, backend: str = "dds") -> list[str]:
+    """The command line that runs ``spec`` alone on ``backend`` (dds or rclpy)."""
+    if backend not in PROCESS_BACKENDS:
+        raise ValueError(
+            f"a node process runs on {' or '.join(PROCESS_BACKENDS)}, not {backend!r}"
+        )
     return [
         sys.executable,
         "-m",
@@ -56,7 +65,7 @@ def node_command(spec: NodeSpec) -> list[str]:
         "run",
         spec.executable,
         "--backend",
-        "dds",
+        backend,
         *spec.ros_args(),
     ]
 
@@ -71,9 +80,14 @@ class ProcessGroup:
         last: Iterable[str] = ("recorder",),
         grace_s: float = 10.0,
         log_dir: str | Path | None = None,
+        backend: str = "dds",
+        backends: Mapping[str, str] | None = None,
         **popen: Any,
     ) -> None:
         """Start one process per spec; ``popen`` goes to ``subprocess.Popen`` (env, ...).
+
+        ``backend``: what each node runs on (dds or rclpy); ``backends`` names
+        another for some nodes (node name -> backend): a mixed graph.
 
         Each node runs in its own session (a Ctrl-C in the terminal reaches only this
         process, which stops the nodes in order) and ends by itself if this process
@@ -83,6 +97,13 @@ class ProcessGroup:
         (default: inherited from this process).
         """
         self.grace_s = float(grace_s)
+        self.backend = backend
+        self.backends = dict(backends or {})
+        for b in (backend, *self.backends.values()):
+            if b not in PROCESS_BACKENDS:
+                raise ValueError(
+                    f"a node process runs on {' or '.join(PROCESS_BACKENDS)}, not {b!r}"
+                )
         self._last = set(last)
         self.procs: list[tuple[NodeSpec, subprocess.Popen[bytes]]] = []
         self._logs: list[IO[bytes]] = []
@@ -108,7 +129,8 @@ class ProcessGroup:
             log = open(self._log_dir / f"{spec.node_name}.log", "wb")  # noqa: SIM115
             self._logs.append(log)
             kw.update(stdout=log, stderr=subprocess.STDOUT)
-        proc = subprocess.Popen(node_command(spec), **kw)
+        backend = self.backends.get(spec.node_name, self.backend)
+        proc = subprocess.Popen(node_command(spec, backend), **kw)
         self.procs.append((spec, proc))
         return proc
 

@@ -15,8 +15,9 @@ from fg_msgs_py import _backend
 
 @pytest.fixture
 def clean_backend(monkeypatch: pytest.MonkeyPatch) -> Iterator[pytest.MonkeyPatch]:
-    """No FG_BACKEND, no rclpy probe result cached; restored afterwards."""
+    """No FG_BACKEND, a sourced ROS 2 environment, no rclpy probe result cached; restored."""
     monkeypatch.delenv("FG_BACKEND", raising=False)
+    monkeypatch.setenv("AMENT_PREFIX_PATH", "/opt/ros/jazzy")
     _backend.reset_cache()
     yield monkeypatch
     _backend.reset_cache()
@@ -73,15 +74,29 @@ def test_pure_backend_without_rclpy(clean_backend: pytest.MonkeyPatch) -> None:
 
 
 @pytest.mark.parametrize(
-    ("env", "expected"),
-    [(None, True), ("auto", True), ("", True), ("rclpy", True), ("dds", False), ("inproc", False)],
+    ("env", "ament", "expected"),
+    [
+        (None, "/opt/ros/jazzy", True),
+        ("auto", "/opt/ros/jazzy", True),
+        ("", "/opt/ros/jazzy", True),
+        (None, None, False),
+        ("auto", "", False),
+        ("rclpy", None, True),
+        ("dds", "/opt/ros/jazzy", False),
+        ("inproc", "/opt/ros/jazzy", False),
+    ],
 )
 def test_selection_rule_with_rclpy_importable(
-    clean_backend: pytest.MonkeyPatch, env: str | None, expected: bool
+    clean_backend: pytest.MonkeyPatch, env: str | None, ament: str | None, expected: bool
 ) -> None:
+    """auto means rosidl only in a sourced ROS 2 environment; an explicit backend decides."""
     _install_fake_ros(clean_backend)
     if env is not None:
         clean_backend.setenv("FG_BACKEND", env)
+    if ament is None:
+        clean_backend.delenv("AMENT_PREFIX_PATH", raising=False)
+    else:
+        clean_backend.setenv("AMENT_PREFIX_PATH", ament)
     assert fg_msgs_py.rosidl_enabled() is expected
 
 

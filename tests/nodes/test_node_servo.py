@@ -285,3 +285,16 @@ def test_wallclock_stale_command_times_out() -> None:
     assert level == 2 and "11 ticks old" in msg
     assert stamp_ns(rig.states[-1].header.stamp) == 16 * T_NS
     rig.close()
+
+
+def test_start_up_wait_is_logged_not_reported_then_a_stall_is() -> None:
+    """Waiting for the first tick is start-up (not on /diagnostics); a later wait is a stall."""
+    rig = Rig("stall_timeout:=0.05", "command_input:=false")
+    rig.ex.spin_until(lambda: False, timeout_sec=0.3)  # no plant yet: > 4 watchdog periods
+    assert not rig.board.watchdog.stalled
+    assert not any("stalled" in m for _, m in rig.levels())
+    rig.tick(Q0)
+    assert rig.ex.spin_until(
+        lambda: any(level == 2 and "stalled" in m for level, m in rig.levels()), timeout_sec=5.0
+    )
+    rig.close()

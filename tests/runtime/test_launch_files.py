@@ -51,6 +51,7 @@ def fake_launch(monkeypatch: pytest.MonkeyPatch) -> dict[str, str]:
     mods["launch"].LaunchDescription = lambda entities: list(entities)  # type: ignore[attr-defined]
     mods["launch.actions"].DeclareLaunchArgument = DeclareLaunchArgument  # type: ignore[attr-defined]
     mods["launch.actions"].OpaqueFunction = _Recorded  # type: ignore[attr-defined]
+    mods["launch.actions"].Shutdown = _Recorded  # type: ignore[attr-defined]
     mods["launch.substitutions"].LaunchConfiguration = LaunchConfiguration  # type: ignore[attr-defined]
     mods["launch_ros.actions"].Node = _Recorded  # type: ignore[attr-defined]
     for name, mod in mods.items():
@@ -81,6 +82,9 @@ def test_alignment_launch_matches_fg_launch(fake_launch: dict[str, str], control
         assert action.kwargs["package"] == "fg_nodes"
         expected = [p if isinstance(p, dict) else str(p) for p in spec.parameters]
         assert action.kwargs["parameters"] == expected
+        # one board that ends stops the launch, saying which
+        (shutdown,) = action.kwargs["on_exit"]
+        assert spec.node_name in shutdown.kwargs["reason"]
     seq = next(n for n in nodes if n.kwargs["executable"] == "sequencer")
     assert {"controller": controller, "nominal_twist_multiple": 2} == seq.kwargs["parameters"][-1]
 

@@ -73,7 +73,8 @@ def ctx(domain: int) -> Iterator[dds.DdsContext]:
 
 
 class Proc:
-    """A ``python -m fg_nodes ...`` subprocess that is always cleaned up."""
+    """A ``python -m fg_nodes ...`` subprocess that is always cleaned up; its output is read
+    as it comes (``wait_for``), so a test waits for what it needs, not a fixed time."""
 
     def __init__(self, *args: str) -> None:
         env = dict(os.environ)
@@ -86,6 +87,29 @@ class Proc:
             stderr=subprocess.STDOUT,
             text=True,
         )
+        self._lines: list[str] = []
+        self._reader = threading.Thread(target=self._read, daemon=True)
+        self._reader.start()
+
+    def _read(self) -> None:
+        assert self.p.stdout is not None
+        for line in self.p.stdout:
+            self._lines.append(line)
+
+    def output(self) -> str:
+        """What the process printed so far."""
+        return "".join(self._lines)
+
+    def wait_for(self, text: str, count: int = 1, timeout: float = 60.0) -> bool:
+        """Wait until ``text`` appears in ``count`` lines (or the process ended, or the timeout)."""
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            if sum(text in line for line in list(self._lines)) >= count:
+                return True
+            if self.p.poll() is not None and not self._reader.is_alive():
+                break
+            time.sleep(0.05)
+        return sum(text in line for line in list(self._lines)) >= count
 
     def stop(self) -> str:
         if self.p.poll() is None:
@@ -95,8 +119,8 @@ class Proc:
             except subprocess.TimeoutExpired:
                 self.p.kill()
                 self.p.wait(5)
-        out = self.p.stdout.read() if self.p.stdout else ""
-        return out
+        self._reader.join(timeout=5)
+        return self.output()
 
 
 @pytest.fixture
@@ -352,7 +376,7 @@ def test_sequence_numbers_are_process_wide() -> None:
 def test_talker_and_listener_processes(domain: int, procs: list[Proc]) -> None:
     procs.append(Proc("run", "talker", "--backend", "dds", "--ros-args", "-p", "period:=0.05"))
     procs.append(Proc("run", "listener", "--backend", "dds"))
-    time.sleep(2.5)
+    assert procs[1].wait_for("I heard", count=5, timeout=60), procs[1].output()
     out = procs[1].stop()
     procs[0].stop()
     heard = [line for line in out.splitlines() if "I heard" in line]

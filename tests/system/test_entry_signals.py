@@ -6,6 +6,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 
 import pytest
@@ -31,8 +32,23 @@ def test_node_process_exits_cleanly(sig: signal.Signals) -> None:
         stderr=subprocess.PIPE,
         env=env,
     )
-    time.sleep(2.0)
+    # wait for the node's start-up line, however long the imports take on a busy machine
+    seen: list[bytes] = []
+
+    def read() -> None:
+        assert proc.stderr is not None
+        for line in proc.stderr:
+            seen.append(line)
+
+    reader = threading.Thread(target=read, daemon=True)
+    reader.start()
+    deadline = time.monotonic() + 120
+    while not any(b"running on the inproc backend" in x for x in seen):
+        assert time.monotonic() < deadline and proc.poll() is None, b"".join(seen)[-2000:]
+        time.sleep(0.05)
     proc.send_signal(sig)
-    _out, err = proc.communicate(timeout=20)
+    proc.wait(timeout=20)
+    reader.join(timeout=10)
+    err = b"".join(seen)
     assert proc.returncode == 0, err.decode()[-2000:]
     assert b"Traceback" not in err

@@ -7,6 +7,7 @@ import signal
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -50,6 +51,20 @@ def _children(pid: int) -> list[int]:
     return out
 
 
+def _lines(stream: Any) -> list[bytes]:
+    """The lines of ``stream`` as they come (read on a thread, so nothing blocks)."""
+    import threading
+
+    out: list[bytes] = []
+
+    def read() -> None:
+        for line in stream:
+            out.append(line)
+
+    threading.Thread(target=read, daemon=True).start()
+    return out
+
+
 def _alive(pid: int) -> bool:
     try:
         os.kill(pid, 0)
@@ -72,7 +87,7 @@ def test_no_node_process_outlives_its_runner(sig: signal.Signals) -> None:
         [sys.executable, "-m", "fg_nodes", "launch", "talker_listener", "--processes"],
         env=env,
         stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,  # the nodes' logs too: they inherit it
     )
     try:
         deadline = time.monotonic() + 30
@@ -81,7 +96,12 @@ def test_no_node_process_outlives_its_runner(sig: signal.Signals) -> None:
             time.sleep(0.2)
             kids = _children(runner.pid)
         assert len(kids) == 2
-        time.sleep(2.0)  # the nodes are up
+        # both nodes are up once each has logged its start-up line
+        seen = _lines(runner.stderr)
+        deadline = time.monotonic() + 120
+        while sum(b"running on the dds backend" in x for x in seen) < 2:
+            assert time.monotonic() < deadline, b"".join(seen)[-2000:]
+            time.sleep(0.1)
         runner.send_signal(sig)
         runner.wait(timeout=30)
         deadline = time.monotonic() + 15

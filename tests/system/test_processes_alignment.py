@@ -18,7 +18,6 @@ import signal
 import subprocess
 import sys
 import time
-from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
@@ -31,7 +30,7 @@ from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray
 from fg_msgs_py.rcl_interfaces.msg import ParameterEvent
 from fg_msgs_py.std_msgs.msg import Float64MultiArray
 from fg_msgs_py.views import MotorTorques
-from fg_nodes.bag import BagReader
+from fg_nodes.analysis.compare import compare_runs, messages_by_topic
 from fg_nodes.experiment import SequencerStatus, run_alignment
 from fg_nodes.graphs import alignment
 from fg_nodes.runtime.context import create_context
@@ -55,23 +54,6 @@ def domain(monkeypatch: pytest.MonkeyPatch) -> int:
     return d
 
 
-def _topics(bag: Path) -> dict[str, list[tuple[int, bytes]]]:
-    out: dict[str, list[tuple[int, bytes]]] = defaultdict(list)
-    for m in BagReader(bag):
-        out[m[0]].append((m[2], bytes(m[3])))
-    return out
-
-
-def _board_diagnostics(msgs: list[tuple[int, bytes]]) -> list[tuple[int, bytes]]:
-    """The tick-stamped board statuses: the host's come from its wall-clock start-up."""
-    out = []
-    for t, data in msgs:
-        arr = fg_msgs_py.deserialize(data, "diagnostic_msgs/msg/DiagnosticArray")
-        if all(st.name != "host" for st in arr.status):
-            out.append((t, data))
-    return out
-
-
 def test_whole_experiment_in_processes_records_what_inproc_records(
     domain: int, tmp_path: Path
 ) -> None:
@@ -84,17 +66,9 @@ def test_whole_experiment_in_processes_records_what_inproc_records(
         f"\nprocesses: {dds.sim_time_s:.3f} s simulated in {dds.wall_time_s:.1f} s wall;"
         f" inproc {ref.wall_time_s:.1f} s"
     )
-    got, want = _topics(dds.bag_path), _topics(ref.bag_path)
-    assert sorted(got) == sorted(want)
-    assert len(want["/joint_states"]) == round(ref.sim_time_s * 1000) + 1
-    for topic in want:
-        if topic == "/robot_description":
-            # latched and unstamped: logged at the sim time the recorder received it
-            assert [b for _, b in got[topic]] == [b for _, b in want[topic]]
-        elif topic == "/diagnostics":
-            assert _board_diagnostics(got[topic]) == _board_diagnostics(want[topic])
-        else:
-            assert got[topic] == want[topic], topic
+    assert compare_runs(dds.bag_path, ref.bag_path) == []
+    joint_states = messages_by_topic(ref.bag_path)["/joint_states"]
+    assert len(joint_states) == round(ref.sim_time_s * 1000) + 1
 
 
 def _fg(*args: str) -> subprocess.CompletedProcess[str]:
@@ -181,7 +155,7 @@ def test_tune_then_kill_the_sequencer_process(domain: int, tmp_path: Path) -> No
         group.stop()
         ctx.shutdown()
     # the bag holds the run before and after the kill
-    topics = _topics(bag)
+    topics = messages_by_topic(bag)
     torques = [
         MotorTorques.from_msg(fg_msgs_py.deserialize(b, "std_msgs/msg/Float64MultiArray"))
         for _, b in topics["/servo/motor_torques"]
