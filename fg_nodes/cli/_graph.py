@@ -42,10 +42,13 @@ def default_backend() -> str:
     return "dds" if "dds" in available_backends() else "inproc"
 
 
-def add_backend_to_subcommands(subparsers: Any) -> None:
-    """Let every subcommand of ``subparsers`` take ``--backend`` after its name too."""
+def add_backend_to_subcommands(subparsers: Any, *, wait_help: str | None = None) -> None:
+    """Let every subcommand of ``subparsers`` take ``--backend`` (and ``--wait``, given its
+    help) after its name too, as ``ros2 node list --spin-time`` does."""
     for parser in subparsers.choices.values():
         add_backend_option(parser, sub=True)
+        if wait_help is not None:
+            parser.add_argument("--wait", type=float, default=argparse.SUPPRESS, help=wait_help)
 
 
 #: how long the graph must stay unchanged before a listing verb prints it (s)

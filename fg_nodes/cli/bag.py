@@ -7,6 +7,8 @@
 - ``fg bag play <bag> [--rate R] [--topics T ...] [--backend B]`` republishes a bag's
   messages on their topics in log-time order, publishing ``/clock`` from the
   bag's time (``--rate 0``: as fast as possible).
+- ``fg bag compare <bag> <reference> [--absent T ...]`` says whether a bag holds the
+  reference's messages byte for byte at the same log times (another backend's run).
 - ``fg bag report <bag> [<bag> ...] [--out DIR]`` prints the runs' metrics and
   writes ``summary.md``, ``summary.csv`` (one column/line per run) and PNG
   figures (default ``<bag>/report``; for several bags ``./report/<bag name>/``).
@@ -108,8 +110,10 @@ def _cmd_reindex(args: argparse.Namespace) -> int:
 def _cmd_play(args: argparse.Namespace) -> int:
     from fg_nodes import runtime
     from fg_nodes.analysis.play import BagPlayer
+    from fg_nodes.cli._graph import default_backend
 
-    runtime.init(args=[], backend=args.backend)
+    # other processes (fg topic echo, a recorder, a ROS peer) must be able to hear it
+    runtime.init(args=[], backend=args.backend or default_backend())
     player = None
     try:
         player = BagPlayer(
@@ -126,6 +130,18 @@ def _cmd_play(args: argparse.Namespace) -> int:
             player.destroy_node()
         if runtime.ok():
             runtime.shutdown()
+    return 0
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from fg_nodes.analysis.compare import compare_runs
+
+    differences = compare_runs(args.bag, args.reference, absent=args.absent or ())
+    if differences:
+        for line in differences:
+            print(line)
+        return 1
+    print(f"{args.bag} records what {args.reference} records")
     return 0
 
 
@@ -191,9 +207,32 @@ def build_parser() -> argparse.ArgumentParser:
         help="log-time seconds per wall second (default 1; 0 = as fast as possible)",
     )
     play.add_argument("--topics", nargs="+", metavar="TOPIC", help="only these topics")
-    play.add_argument("--backend", default=None, help="runtime backend (default: $FG_BACKEND)")
+    play.add_argument(
+        "--backend",
+        default=None,
+        help=(
+            "runtime backend (default: $FG_BACKEND, else rclpy in a sourced ROS 2"
+            " environment, else dds: what other processes hear)"
+        ),
+    )
     play.add_argument("--no-clock", action="store_true", help="do not publish /clock")
     play.set_defaults(func=_cmd_play)
+    cmp_ = sub.add_parser(
+        "compare",
+        help="does a bag hold the messages of a reference bag (byte for byte, same log times)?",
+        description=(
+            "Compare two recordings of one run topic by topic: a run on another backend,"
+            " machine or version against a reference. /robot_description is compared by"
+            " bytes, /diagnostics without the host's wall-clock statuses. Exit 1 on a"
+            " difference."
+        ),
+    )
+    cmp_.add_argument("bag", help="bag directory")
+    cmp_.add_argument("reference", help="the reference bag directory")
+    cmp_.add_argument(
+        "--absent", nargs="+", metavar="TOPIC", help="topics of the reference the bag may lack"
+    )
+    cmp_.set_defaults(func=_cmd_compare)
     rep = sub.add_parser(
         "report",
         help="print a run's metrics and write summary.md, summary.csv and PNG figures",

@@ -30,6 +30,19 @@ if TYPE_CHECKING:
     from fg_nodes.analysis import RunMetrics
 
 
+def _positive_seconds(text: str) -> float:
+    """``--max-time``: a finite number of seconds > 0 (argparse turns the error into one line)."""
+    import math
+
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of seconds") from None
+    if not math.isfinite(value) or value <= 0:
+        raise argparse.ArgumentTypeError(f"must be a finite time > 0 s, got {text}")
+    return value
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="fg experiment", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="name", required=True)
@@ -44,7 +57,9 @@ def _parser() -> argparse.ArgumentParser:
         help="nominal-twist multiple (thesis section 5.6)",
     )
     a.add_argument("--seed", type=int, default=0, help="plant noise seed")
-    a.add_argument("--max-time", type=float, default=20.0, help="simulated-time limit [s]")
+    a.add_argument(
+        "--max-time", type=_positive_seconds, default=20.0, help="simulated-time limit [s]"
+    )
     a.add_argument("--bag", type=Path, default=None, help="bag directory (default bags/<name>)")
     a.add_argument("--no-plots", action="store_true", help="skip the figures")
     a.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -78,7 +93,12 @@ def _parser() -> argparse.ArgumentParser:
         "--controllers", nargs="+", choices=CONTROLLERS, default=list(CONTROLLERS), metavar="C"
     )
     t.add_argument("--seed", type=int, default=0, help="plant noise seed")
-    t.add_argument("--max-time", type=float, default=20.0, help="simulated-time limit per run [s]")
+    t.add_argument(
+        "--max-time",
+        type=_positive_seconds,
+        default=20.0,
+        help="simulated-time limit per run [s]",
+    )
     t.add_argument(
         "--out", type=Path, default=None, help="output directory (default bags/table2_<time>)"
     )

@@ -25,7 +25,7 @@ def main(argv: list[str]) -> int:
     sub.add_parser("list", help="every node")
     s = sub.add_parser("info", help="a node's publishers, subscribers and services")
     s.add_argument("node")
-    add_backend_to_subcommands(sub)
+    add_backend_to_subcommands(sub, wait_help="longest wait for discovery to settle [s]")
     args = p.parse_args(argv)
     with cli_node("node", args.backend) as node:
         me = node.get_fully_qualified_name()

@@ -31,7 +31,7 @@ def main(argv: list[str]) -> int:
     s = sub.add_parser("hz", help="message rate of a topic")
     s.add_argument("topic")
     s.add_argument("--window", type=float, default=2.0, help="measurement time in seconds")
-    add_backend_to_subcommands(sub)
+    add_backend_to_subcommands(sub, wait_help="longest wait for discovery [s]")
     args = p.parse_args(argv)
     with cli_node("topic", args.backend) as node:
         if args.cmd == "list":

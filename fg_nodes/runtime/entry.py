@@ -5,15 +5,21 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from typing import Any
 
+from fg_nodes.runtime.parameters import ParameterError
+
 
 def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> int:
     """Init the runtime with ``args``, build the node, spin until Ctrl-C or shutdown, clean up.
 
-    Returns the process exit status. Works the same under every backend.
+    Returns the process exit status (2: the node could not start; the reason is
+    printed as one line, its traceback with ``FG_DEBUG=1``). Works the same under
+    every backend.
     SIGTERM is handled like Ctrl-C, so the node leaves the graph (and a
     recorder closes its bag) on either.
     """
+    import os
     import signal
+    import sys
     import threading
 
     from fg_nodes import runtime
@@ -21,16 +27,28 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> i
     def _terminate(signum: int, frame: object) -> None:
         raise KeyboardInterrupt  # SIGTERM ends the node as Ctrl-C does: cleanly
 
-    if (
-        threading.current_thread() is threading.main_thread()
-        and signal.getsignal(signal.SIGTERM) is signal.SIG_DFL
-    ):
-        signal.signal(signal.SIGTERM, _terminate)  # unless the node installed its own
+    if threading.current_thread() is threading.main_thread():
+        if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:
+            signal.signal(signal.SIGTERM, _terminate)  # unless the node installed its own
+        if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+            # a shell starts background jobs with SIGINT ignored; a node still stops on
+            # Ctrl-C / kill -INT (as an rclpy node does), and its runner's watch works
+            signal.signal(signal.SIGINT, signal.default_int_handler)
     _watch_parent()
-    runtime.init(args=list(args) if args is not None else None)
     node = None
     try:
+        runtime.init(args=list(args) if args is not None else None)
         node = factory()
+    except STARTUP_ERRORS as exc:
+        # a bad parameters file, value, name or backend: one line naming it, no traceback
+        # (FG_DEBUG=1 shows it)
+        if os.environ.get(DEBUG_ENV, "").strip() not in ("", "0"):
+            raise
+        print(f"[FATAL] {exc}", file=sys.stderr)
+        if runtime.ok():
+            runtime.shutdown()
+        return 2
+    try:
         node.get_logger().info(f"running on the {node.context.describe()}")
         runtime.spin(node)
     except KeyboardInterrupt:
@@ -42,6 +60,18 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> i
             runtime.shutdown()
     return 0
 
+
+#: set to 1 to see the traceback of a start-up error instead of its one line
+DEBUG_ENV = "FG_DEBUG"
+
+#: what a node's start-up raises for bad input (parameters, names, files, backends)
+STARTUP_ERRORS: tuple[type[BaseException], ...] = (
+    ParameterError,
+    ValueError,
+    LookupError,
+    OSError,
+    RuntimeError,
+)
 
 #: set by the process that started this node (``fg launch --processes``): its pid
 PARENT_PID_ENV = "FG_PARENT_PID"

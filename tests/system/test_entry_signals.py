@@ -52,3 +52,73 @@ def test_node_process_exits_cleanly(sig: signal.Signals) -> None:
     err = b"".join(seen)
     assert proc.returncode == 0, err.decode()[-2000:]
     assert b"Traceback" not in err
+
+
+def test_a_node_started_with_sigint_ignored_still_stops_on_it() -> None:
+    """A shell starts background jobs with SIGINT ignored; ``kill -INT`` must still stop a node."""
+    env = dict(os.environ, FG_BACKEND="inproc")
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "fg_nodes", "run", "--backend", "inproc", "talker"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        env=env,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN),
+    )
+    seen: list[bytes] = []
+
+    def read() -> None:
+        assert proc.stderr is not None
+        for line in proc.stderr:
+            seen.append(line)
+
+    threading.Thread(target=read, daemon=True).start()
+    deadline = time.monotonic() + 120
+    while not any(b"running on the inproc backend" in x for x in seen):
+        assert time.monotonic() < deadline and proc.poll() is None, b"".join(seen)[-2000:]
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    try:
+        assert proc.wait(timeout=20) == 0, b"".join(seen)[-2000:]
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+
+
+_RUN_SEQUENCER = [sys.executable, "-m", "fg_nodes", "run", "--backend", "inproc", "sequencer"]
+_RUN_SEQUENCER.append("--ros-args")
+
+
+@pytest.mark.parametrize(
+    ("args", "says"),
+    [
+        (["--params-file", "/no/such/params.yaml"], "parameters file /no/such/params.yaml"),
+        (["-p", "b_des:=abc"], "sequencer: b_des:"),
+        (["-r", "__node:=bad-name"], "bad-name"),
+    ],
+)
+def test_a_node_that_cannot_start_says_why_in_one_line(args: list[str], says: str) -> None:
+    env = dict(os.environ, FG_BACKEND="inproc")
+    env.pop("FG_DEBUG", None)
+    res = subprocess.run(
+        [*_RUN_SEQUENCER, *args],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
+    assert res.returncode == 2, res.stderr[-2000:]
+    assert "Traceback" not in res.stderr, res.stderr[-2000:]
+    fatal = [line for line in res.stderr.splitlines() if line.startswith("[FATAL]")]
+    assert len(fatal) == 1 and says in fatal[0], res.stderr[-2000:]
+
+
+@pytest.mark.parametrize("value", ["-1", "0", "nan", "soon"])
+def test_experiment_refuses_a_time_limit_that_is_not_positive(value: str) -> None:
+    res = subprocess.run(
+        [sys.executable, "-m", "fg_nodes", "experiment", "alignment", "--max-time", value],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert res.returncode == 2
+    assert "--max-time" in res.stderr and "Traceback" not in res.stderr, res.stderr
