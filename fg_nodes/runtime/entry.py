@@ -34,6 +34,10 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> i
             # a shell starts background jobs with SIGINT ignored; a node still stops on
             # Ctrl-C / kill -INT (as an rclpy node does), and its runner's watch works
             signal.signal(signal.SIGINT, signal.default_int_handler)
+    argv = list(args) if args is not None else sys.argv[1:]
+    if help_requested(argv):
+        print(node_usage(factory))
+        return 0
     _watch_parent()
     node = None
     try:
@@ -59,6 +63,56 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> i
         if runtime.ok():
             runtime.shutdown()
     return 0
+
+
+def help_requested(args: Sequence[str]) -> bool:
+    """True if ``-h``/``--help`` comes before ``--ros-args`` (after it, the words are ROS's)."""
+    for a in args:
+        if a in ("--ros-args", "--"):
+            return False
+        if a in ("-h", "--help"):
+            return True
+    return False
+
+
+def node_usage(factory: Callable[[], Any]) -> str:
+    """What ``<node> --help`` prints: usage, the node's description, its schema's parameters."""
+    import inspect
+
+    from fg_nodes.executables import EXECUTABLES
+
+    target = f"{getattr(factory, '__module__', '')}:{getattr(factory, '__qualname__', '')}"
+    name = next((n for n, (_e, cls) in EXECUTABLES.items() if cls == target), "node")
+    module = inspect.getmodule(factory)
+    doc = inspect.cleandoc(module.__doc__ or "") if module is not None else ""
+    lines = [
+        f"usage: ros2 run fg_nodes {name} [--ros-args -p name:=value --params-file FILE"
+        " -r __ns:=/ns -r __node:=name --log-level LEVEL]",
+        f"       python -m fg_nodes run {name} [--backend inproc|dds|rclpy] [--ros-args ...]",
+        "",
+        doc.split("\n\n")[0] if doc else "",
+    ]
+    try:
+        from fg_nodes.runtime.schema import board_schema
+
+        schema = board_schema(name)
+    except (OSError, LookupError, ValueError, ParameterError):
+        return "\n".join(lines)
+    lines += ["", f"parameters (configs/schema/{name}.yaml):"]
+    for spec in schema.params.values():
+        rng = ""
+        if spec.min is not None or spec.max is not None:
+            lo = "-inf" if spec.min is None else f"{spec.min:g}"
+            hi = "inf" if spec.max is None else f"{spec.max:g}"
+            rng = f" in [{lo}, {hi}]"
+        if spec.choices:
+            rng = f" one of {', '.join(spec.choices)}"
+        units = f" [{spec.units}]" if spec.units else ""
+        ro = " (read-only)" if spec.read_only else ""
+        lines.append(f"  {spec.name} ({spec.type.name.lower()}{ro}) = {spec.default!r}{units}{rng}")
+        if spec.description:
+            lines.append(f"      {spec.description}")
+    return "\n".join(lines)
 
 
 #: set to 1 to see the traceback of a start-up error instead of its one line

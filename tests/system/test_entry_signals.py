@@ -122,3 +122,19 @@ def test_experiment_refuses_a_time_limit_that_is_not_positive(value: str) -> Non
     )
     assert res.returncode == 2
     assert "--max-time" in res.stderr and "Traceback" not in res.stderr, res.stderr
+
+
+@pytest.mark.parametrize("board", ["plant", "servo_board", "jr3_board", "sequencer", "host"])
+def test_node_help_lists_its_parameters_and_exits(board: str) -> None:
+    from fg_nodes.runtime.schema import board_schema
+
+    res = subprocess.run(
+        [sys.executable, "-m", "fg_nodes", "run", board, "--help"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert f"ros2 run fg_nodes {board}" in res.stdout
+    for name in board_schema(board).params:
+        assert f"  {name} (" in res.stdout, name
