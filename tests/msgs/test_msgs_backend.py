@@ -134,9 +134,12 @@ def test_the_rclpy_probe_is_cached(clean_backend: pytest.MonkeyPatch) -> None:
     attempts = []
 
     class Finder:
+        """rclpy is absent (whether or not this environment has it)."""
+
         def find_spec(self, name: str, *args: Any) -> None:
             if name == "rclpy":
                 attempts.append(name)
+                raise ModuleNotFoundError("No module named 'rclpy'", name="rclpy")
             return None
 
     clean_backend.setattr(sys, "meta_path", [Finder(), *sys.meta_path])

@@ -22,11 +22,13 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any
 
+import pytest
 import yaml
 
 BOARDS = ("plant", "servo_board", "jr3_board", "sequencer", "host", "recorder")
 
 
+@pytest.mark.slow
 def test_every_board_answers_rclpys_parameter_client(
     tier: ModuleType,
     rclpy_env: dict[str, str],
