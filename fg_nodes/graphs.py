@@ -96,6 +96,31 @@ GRAPHS: dict[str, Callable[[Mapping[str, str]], Graph]] = {
 }
 
 
+#: the launch arguments each graph reads
+GRAPH_ARGS: dict[str, tuple[str, ...]] = {
+    "alignment": ("controller", "n", "seed", "bag_path", "max_time"),
+    "talker_listener": ("message",),
+    "toy_lockstep": ("ticks",),
+}
+
+
+def unknown_launch_args(name: str, args: Mapping[str, str]) -> list[str]:
+    """One warning per launch argument graph ``name`` does not read, with the closest known."""
+    import difflib
+
+    known = GRAPH_ARGS.get(name.removesuffix(".launch.py"), ())
+    out = []
+    for arg in args:
+        if arg in known:
+            continue
+        close = difflib.get_close_matches(arg, known, n=1)
+        hint = f" (did you mean {close[0]}?)" if close else ""
+        out.append(
+            f"launch argument {arg!r} is not one of {name}'s ({', '.join(known)}): ignored{hint}"
+        )
+    return out
+
+
 def launch_actions(graph: Graph) -> list[Any]:
     """The graph as ``launch_ros.actions.Node`` actions (for the Jazzy launch files).
 

@@ -12,7 +12,7 @@ import argparse
 import sys
 import time
 
-from fg_nodes.graphs import GRAPHS, get_graph
+from fg_nodes.graphs import GRAPHS, get_graph, unknown_launch_args
 from fg_nodes.runtime.compose import NodeSpec
 
 
@@ -84,10 +84,13 @@ def main(argv: list[str]) -> int:
     """Run ``fg launch``; returns the exit status."""
     args = _parser().parse_intermixed_args(argv)
     try:
-        graph = get_graph(args.graph, parse_launch_args(args.launch_args))
+        launch_args = parse_launch_args(args.launch_args)
+        graph = get_graph(args.graph, launch_args)
     except (KeyError, ValueError) as exc:
         print(f"fg launch: {exc.args[0] if exc.args else exc}", file=sys.stderr)
         return 2
+    for warning in unknown_launch_args(args.graph, launch_args):
+        print(f"fg launch: warning: {warning}", file=sys.stderr)
     if args.processes:
         backend = args.backend or "dds"
         if backend not in ("dds", "rclpy"):

@@ -93,3 +93,11 @@ def test_talker_listener_launch(fake_launch: dict[str, str]) -> None:
     nodes = _launch(LAUNCH_DIR / "talker_listener.launch.py", fake_launch, {"message": "hi"})
     assert [n.kwargs["executable"] for n in nodes] == ["talker", "listener"]
     assert nodes[0].kwargs["parameters"] == [{"message": "hi"}]
+
+
+def test_an_unknown_launch_argument_is_named_with_the_closest_known() -> None:
+    from fg_nodes.graphs import unknown_launch_args
+
+    (warning,) = unknown_launch_args("alignment", {"contoller": "nac", "n": "2"})
+    assert "'contoller'" in warning and "did you mean controller" in warning
+    assert unknown_launch_args("alignment.launch.py", {"controller": "nac", "seed": "1"}) == []
