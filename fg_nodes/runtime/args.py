@@ -91,6 +91,23 @@ class RosArgs:
                 out[name] = value
         return out
 
+    def addressed_parameters(self, node_name: str, node_fqn: str) -> dict[str, str]:
+        """Parameter names given to this node by name (not through a ``*`` / ``**`` key).
+
+        Maps each name to where it was given (``file [key]`` or ``-p``): a name the node
+        then never declares is a typo worth a warning, as a wildcard section's are not.
+        """
+        out: dict[str, str] = {}
+        for f in self.params_files:
+            for key, vals in load_params_file(f).items():
+                if "*" not in key and node_key_matches(key, node_fqn):
+                    for name in vals:
+                        out[name] = f"{f} [{key}]"
+        for node, name, _value in self.params:
+            if node is None or node in (node_name, node_fqn):
+                out[name] = "-p"
+        return out
+
 
 _LEVELS = ("debug", "info", "warn", "error", "fatal", "unset")
 

@@ -113,5 +113,8 @@ def build_nodes(specs: Sequence[NodeSpec], context: Any) -> list[Any]:
     nodes = []
     for spec in specs:
         cls = node_class(spec.executable)
-        nodes.append(cls(context=context, cli_args=spec.ros_args()))
+        node = cls(context=context, cli_args=spec.ros_args())
+        for warning in node.undeclared_overrides():
+            node.get_logger().warning(warning)
+        nodes.append(node)
     return nodes

@@ -54,6 +54,8 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> i
         return 2
     try:
         node.get_logger().info(f"running on the {node.context.describe()}")
+        for warning in node.undeclared_overrides():
+            node.get_logger().warning(warning)
         runtime.spin(node)
     except KeyboardInterrupt:
         pass

@@ -336,6 +336,7 @@ class Node:
         for p in parameter_overrides or []:
             overrides[p.name] = p.value
         self._overrides: dict[str, Any] = overrides
+        self._addressed = ros_args.addressed_parameters(self._name, self._fqn)
         self._clock = Clock(ClockType.ROS_TIME)
         self._clock_sub: Subscription | None = None
         self._destroyed = False
@@ -654,6 +655,27 @@ class Node:
             raise InvalidParameterValueException(f"parameter {name!r} is read-only")
         del self._params[name]
         self._publish_event(deleted=[d.param])
+
+    def undeclared_overrides(self) -> list[str]:
+        """A warning for each parameter given to this node by name that it did not declare.
+
+        Call once the node is built. The closest declared name is suggested.
+        """
+        import difflib
+
+        if self._allow_undeclared:
+            return []
+        declared = list(self._params)
+        out = []
+        for name, where in sorted(self._addressed.items()):
+            if name in self._params:
+                continue
+            close = difflib.get_close_matches(name, declared, n=1)
+            hint = f" (did you mean {close[0]}?)" if close else ""
+            out.append(
+                f"parameter {name!r} ({where}) is not a parameter of {self._fqn}: ignored{hint}"
+            )
+        return out
 
     def has_parameter(self, name: str) -> bool:
         """True if ``name`` is declared."""

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Iterator
+from pathlib import Path
 
 import pytest
 
@@ -303,3 +304,25 @@ def test_empty_arrays_take_the_declared_array_type(ctx: Context) -> None:
     assert n.get_parameter("topics").type_ == Parameter.Type.STRING_ARRAY
     assert not n.set_parameters([Parameter("topics", value=[1.0])])[0].successful
     assert n.get_parameter("gains").value == [1.0]
+
+
+def test_a_parameter_given_by_name_but_never_declared_is_named(tmp_path: Path) -> None:
+    """A typo in a node's own section or ``-p`` is warned about; a ``/**`` section is not."""
+    from fg_nodes.runtime.context import create_context
+    from fg_nodes.runtime.node import Node
+
+    f = tmp_path / "p.yaml"
+    f.write_text(
+        "/**:\n  ros__parameters:\n    shared_elsewhere: 1\n"
+        "probe:\n  ros__parameters:\n    gian: 2.0\n    gain: 1.0\n"
+    )
+    ctx = create_context([])
+    args = ["--ros-args", "--params-file", str(f), "-p", "x:=1"]
+    node = Node("probe", context=ctx, cli_args=args)
+    node.declare_parameter("gain", 0.5)
+    warnings = node.undeclared_overrides()
+    assert len(warnings) == 2, warnings
+    gian = [w for w in warnings if "'gian'" in w]
+    assert gian and "did you mean gain" in gian[0] and "p.yaml [probe]" in gian[0]
+    assert any("'x' (-p)" in w for w in warnings)
+    ctx.shutdown()
