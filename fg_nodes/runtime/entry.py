@@ -41,8 +41,12 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> i
     _watch_parent()
     node = None
     try:
-        runtime.init(args=list(args) if args is not None else None)
+        runtime.init(args=argv)  # None (a console script): the process's own arguments
         node = factory()
+    except KeyboardInterrupt:  # stopped while starting: leave the graph as cleanly as later
+        if runtime.ok():
+            runtime.shutdown()
+        return 0
     except STARTUP_ERRORS as exc:
         # a bad parameters file, value, name or backend: one line naming it, no traceback
         # (FG_DEBUG=1 shows it)

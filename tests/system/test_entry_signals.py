@@ -138,3 +138,22 @@ def test_node_help_lists_its_parameters_and_exits(board: str) -> None:
     assert f"ros2 run fg_nodes {board}" in res.stdout
     for name in board_schema(board).params:
         assert f"  {name} (" in res.stdout, name
+
+
+def test_a_console_script_node_reads_the_process_arguments(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """``ros2 run fg_nodes <node> --ros-args ...`` calls ``main()``: the ROS args are sys.argv's."""
+    from fg_nodes import runtime
+    from fg_nodes.examples.talker import main
+
+    seen: list[object] = []
+
+    def init(*, args: object = None, **kwargs: object) -> None:
+        seen.append(args)
+        raise KeyboardInterrupt  # stop before a context exists
+
+    monkeypatch.setattr(runtime, "init", init)
+    monkeypatch.setattr(sys, "argv", ["talker", "--ros-args", "-p", "message:=zz"])
+    assert main() == 0
+    assert seen == [["--ros-args", "-p", "message:=zz"]]
