@@ -287,7 +287,7 @@ class _Entities:
 
 
 class Node:
-    """A ROS 2 node with the rclpy API subset of DESIGN.md §4."""
+    """A ROS 2 node with the rclpy API subset the boards are written against."""
 
     def __init__(
         self,
