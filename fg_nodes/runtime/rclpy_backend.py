@@ -340,15 +340,28 @@ class RclpyContext(Context):
             return
         super().shutdown()
         self._restore_signals()
+        with contextlib.suppress(Exception):
+            self._executor.shutdown(timeout_sec=0.0)  # releases the nodes it waited on
         for rnode in list(self._rnodes.values()):
             with contextlib.suppress(Exception):
-                self._executor.remove_node(rnode)
                 rnode.destroy_node()
         self._rnodes.clear()
-        with contextlib.suppress(Exception):
-            self._executor.shutdown(timeout_sec=0.0)
         if self._rcl.ok():
             self._rcl.shutdown()
+
+    def _release_wait(self) -> None:
+        """Let go of the entities rclpy's executor holds between two ``spin_once`` calls.
+
+        Its ready-callback generator stays suspended with every node's handle in
+        use; ``rclpy.node.Node.destroy_node`` waits until no handle is in use, so a
+        node destroyed then would wait forever. Closing the generator releases them
+        (the executor makes a new one at its next wait).
+        """
+        pending = getattr(self._executor, "_cb_iter", None)
+        if pending is not None:
+            self._executor._cb_iter = None
+            with contextlib.suppress(Exception):
+                pending.close()
 
     def register_node(self, node: Node) -> None:
         """Add a node: an rclpy node of the same name and namespace carries its entities."""
@@ -376,6 +389,7 @@ class RclpyContext(Context):
         rnode = self._rnodes.pop(id(node), None)
         if rnode is not None and self._rcl.ok():
             self._executor.remove_node(rnode)
+            self._release_wait()
             rnode.destroy_node()
 
     def rclpy_node(self, node: Node) -> Any:

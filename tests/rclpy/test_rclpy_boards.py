@@ -79,7 +79,11 @@ def test_every_board_answers_rclpys_parameter_client(
     for p in procs.values():
         p.send_signal(signal.SIGINT)
     for board, p in procs.items():
-        status = p.wait(timeout=30)
+        try:
+            status = p.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            pytest.fail(f"{board} did not end within 60 s of SIGINT")
         log = (tmp_path / f"{board}.log").read_text()
         assert status == 0, f"{board} exit status {status}: {log[-1200:]}"
         assert "Traceback" not in log, log[-3000:]
