@@ -106,19 +106,15 @@ GRAPH_ARGS: dict[str, tuple[str, ...]] = {
 
 def unknown_launch_args(name: str, args: Mapping[str, str]) -> list[str]:
     """One warning per launch argument graph ``name`` does not read, with the closest known."""
-    import difflib
+    from fg_nodes.runtime.names import did_you_mean
 
     known = GRAPH_ARGS.get(name.removesuffix(".launch.py"), ())
-    out = []
-    for arg in args:
-        if arg in known:
-            continue
-        close = difflib.get_close_matches(arg, known, n=1)
-        hint = f" (did you mean {close[0]}?)" if close else ""
-        out.append(
-            f"launch argument {arg!r} is not one of {name}'s ({', '.join(known)}): ignored{hint}"
-        )
-    return out
+    return [
+        f"launch argument {arg!r} is not one of {name}'s ({', '.join(known)}): ignored"
+        + did_you_mean(arg, known)
+        for arg in args
+        if arg not in known
+    ]
 
 
 def launch_actions(graph: Graph) -> list[Any]:

@@ -661,21 +661,14 @@ class Node:
 
         Call once the node is built. The closest declared name is suggested.
         """
-        import difflib
-
         if self._allow_undeclared:
             return []
-        declared = list(self._params)
-        out = []
-        for name, where in sorted(self._addressed.items()):
-            if name in self._params:
-                continue
-            close = difflib.get_close_matches(name, declared, n=1)
-            hint = f" (did you mean {close[0]}?)" if close else ""
-            out.append(
-                f"parameter {name!r} ({where}) is not a parameter of {self._fqn}: ignored{hint}"
-            )
-        return out
+        return [
+            f"parameter {name!r} ({where}) is not a parameter of {self._fqn}: ignored"
+            + names.did_you_mean(name, self._params)
+            for name, where in sorted(self._addressed.items())
+            if name not in self._params
+        ]
 
     def has_parameter(self, name: str) -> bool:
         """True if ``name`` is declared."""

@@ -171,10 +171,9 @@ def from_rclpy_qos(q: Any) -> QoSProfile:
 
 def check_rosidl_type(kind: str, name: str, cls: Any) -> None:
     """Raise TypeError unless ``cls`` is a rosidl message or service class (rclpy has no other)."""
-    if hasattr(type(cls), "__import_type_support__") or hasattr(cls, "Request"):
-        target = cls.Request if hasattr(cls, "Request") else cls
-        if hasattr(type(target), "__import_type_support__"):
-            return
+    target = getattr(cls, "Request", cls)  # a service: its request class
+    if hasattr(type(target), "__import_type_support__"):
+        return
     raise TypeError(
         f"{kind} {name}: {getattr(cls, '__module__', '?')}.{getattr(cls, '__name__', cls)} is not"
         " a rosidl class; under the rclpy backend the message classes are the rosidl ones:"
@@ -204,11 +203,12 @@ class _Pub:
 
 
 class _Sub(QueuedSubscription):
+    ctx: RclpyContext
+
     def __init__(self, ctx: RclpyContext, node: Node, sub: Subscription) -> None:
         check_rosidl_type("subscription on", sub.topic_name, sub.msg_type)
         super().__init__(ctx, node, sub)
         self.rnode = ctx.rclpy_node(node)
-        self.rctx = ctx
         self.rsub = self.rnode.create_subscription(
             sub.msg_type, sub.topic_name, self.deliver, to_rclpy_qos(sub.qos_profile)
         )
@@ -218,7 +218,7 @@ class _Sub(QueuedSubscription):
 
     def destroy(self) -> None:
         self.alive = False
-        if self.rctx.rcl_ok():
+        if self.ctx.rcl_ok():
             self.rnode.destroy_subscription(self.rsub)
 
 

@@ -121,7 +121,6 @@ def test_killing_the_graph_leaves_a_readable_bag(tmp_path: Path) -> None:
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and _flushed(bag) <= 100:
         time.sleep(0.2)
-    time.sleep(0.5)
     proc.send_signal(signal.SIGKILL)
     proc.wait(timeout=30)
     assert (bag / "metadata.yaml").is_file()
