@@ -10,7 +10,7 @@ Mapping onto ``std_msgs/Float64MultiArray`` (schema ``fg/<Name>/<version>``):
 - ``layout.dim`` holds one ``MultiArrayDimension(label=<field name>, size=n, stride=n)`` per
   field, in declaration order (``n = 1`` for scalar fields);
 - the first dim's label carries the schema: ``"fg/<Name>/<version>:<field>"``, e.g.
-  ``"fg/ServoCommand/1:stamp_ns"``; a receiver checks the schema name, version, every label and
+  ``"fg/ServoCommand/2:stamp_ns"``; a receiver checks the schema name, version, every label and
   size before decoding (:meth:`View.from_msg` raises :class:`ViewError` naming the mismatch);
 - ``layout.data_offset = 0``; ``data`` is the concatenation of the fields as float64.
 
@@ -25,7 +25,8 @@ Concrete views (units SI):
 view           fields (``data`` layout, 64-bit floats)
 ============== ======================================================================
 ServoCommand   ``stamp_ns`` (1), ``mode`` (3, :class:`ServoMode` code per joint q1, q2, q4),
-               ``q_des`` (3, rad), ``qd_des`` (3, rad/s), ``tau_ff`` (3, N·m) — 13 values
+               ``q_des`` (3, rad), ``qd_des`` (3, rad/s), ``tau_ff`` (3, N·m), ``kv`` (3,
+               N·m·s/rad, the velocity-loop gain of ``VELOCITY`` mode) — 16 values
 Jr3Raw         ``stamp_ns`` (1), ``channels`` (6, raw JR3 A/D counts, Fx Fy Fz Mx My Mz
                order of the sensor's channels) — 7 values
 MotorTorques   ``stamp_ns`` (1), ``tau`` (3, N·m, joints q1, q2, q4) — 4 values
@@ -337,11 +338,13 @@ Vec3 = Annotated[tuple[float, ...], Size(3)]
 
 
 @dataclass(frozen=True)
-class ServoCommand(View, schema="ServoCommand", version=1):
+class ServoCommand(View, schema="ServoCommand", version=2):
     """Sequencer → servo board command for joints (q1, q2, q4).
 
     ``mode``: :class:`ServoMode` code per joint; ``q_des`` rad; ``qd_des`` rad/s; ``tau_ff``
-    feed-forward torque N·m; ``stamp_ns`` integer nanoseconds.
+    feed-forward torque N·m; ``kv``: velocity-loop gain N·m·s/rad of a joint in ``VELOCITY``
+    mode, τ = kv (qd_des − ω̂) + tau_ff (the sequencer owns it: G_v of eq. 24, K_v of eq. 66;
+    ignored in the other modes); ``stamp_ns`` integer nanoseconds.
     """
 
     stamp_ns: int
@@ -349,6 +352,7 @@ class ServoCommand(View, schema="ServoCommand", version=1):
     q_des: Vec3
     qd_des: Vec3
     tau_ff: Vec3
+    kv: Vec3 = (0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
         """Validate the fields and that every mode is a :class:`ServoMode` code."""

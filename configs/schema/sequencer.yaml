@@ -94,8 +94,11 @@ sequencer:
     type: double_array
     length: 3
     min: 0.0
+    scalar: true
     units: N·m·s/rad
-    description: accommodation velocity gain G_v per joint (q1, q2, q4)
+    description: >-
+      accommodation velocity gain G_v per joint (q1, q2, q4) of eq. 24, sent with every command as the
+      servo board's velocity-loop gain; one double gives every joint the thesis' single G_v
     default: [126.0, 126.0, 6.0]
   b_des:
     type: double_array
@@ -112,8 +115,11 @@ sequencer:
     type: double_array
     length: 3
     min: 0.0
+    scalar: true
     units: N·m·s/rad
-    description: NAC inner velocity gain K_v per joint (the servo board's velocity_gain under NAC)
+    description: >-
+      NAC inner velocity gain K_v per joint of eq. 66, sent with every command as the servo board's
+      velocity-loop gain; one double gives every joint the same
     default: [126.0, 126.0, 6.0]
   k_des:
     type: double_array
@@ -139,13 +145,6 @@ sequencer:
     max: 10.0
     units: s
     description: with nac_admittance designed, low-pass time constant of the B_des^-1 f_e compensation (0 = none; an impact then meets the additive law's compliance)
-  torque_limit:
-    type: double_array
-    length: 3
-    min: 0.0
-    units: N·m
-    description: motor torque limits used by NAC's anti-windup (the plant's limits)
-    default: [150.0, 60.0, 8.0]
   max_stable_gain:
     type: double
     default: 1.8

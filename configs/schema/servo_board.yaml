@@ -1,8 +1,9 @@
 # Parameter schema of the servo board (VME board 1): encoder read, velocity
 # observer, PD / PID / velocity / direct-torque joint loops, torque limits.
 # Joint vectors are ordered (q1, q2, q4).  Defaults hold the arm of the thesis
-# alignment experiment (section 5): the host pushes the experiment's g_v or k_v
-# into velocity_gain when a controller is selected.
+# alignment experiment (section 5). The velocity-loop gain of VELOCITY mode is
+# not a parameter here: every /sequencer/command carries it (the sequencer's
+# g_v or k_v), so the gain that acts is the one the sequencer's check accepted.
 servo_board:
   tick_period:
     type: double
@@ -125,16 +126,6 @@ servo_board:
     units: N·m
     description: bound on the PID integral torque per joint
     min: 1.0e-6
-    length: 3
-  velocity_gain:
-    type: double_array
-    default: [126.0, 126.0, 0.5]
-    units: N·m·s/rad
-    description: >-
-      velocity-loop gain G_v per joint for VELOCITY mode, tau = G_v (qd_des - omega) + tau_ff;
-      the host sets g_v (accommodation) or k_v (NAC)
-    min: 0.0
-    max: 100000.0
     length: 3
   torque_limit:
     type: double_array

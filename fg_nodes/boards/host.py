@@ -1,30 +1,26 @@
 """``host`` (the Sun host): the experiment's configuration, pushed to the boards.
 
-The host declares the experiment parameters under the sequencer's names
-(``controller``, ``accommodation_matrix``, ``nominal_twist``,
-``nominal_twist_multiple``, ``g_v``, ``k_v``, ``b_des``, ``k_des``; see
-``configs/schema/host.yaml`` — where ``configs/schema/sequencer.yaml``
-declares one of them, its type, default and range are used). A change set on
-the host is checked against that schema and then pushed, asynchronously,
-through the boards' parameter services (:class:`ParameterClient`):
+The host holds the experiment: the sequencer parameters ``controller``,
+``accommodation_matrix``, ``nominal_twist``, ``nominal_twist_multiple``,
+``g_v``, ``k_v``, ``b_des`` and ``k_des``, declared with the sequencer's own
+specs (type, default, range and units from ``configs/schema/sequencer.yaml``;
+``configs/schema/host.yaml`` holds only the host's own parameters). A change set
+on the host is checked against those specs and then pushed, asynchronously,
+through the sequencer's parameter services (:class:`ParameterClient`). The
+sequencer owns these quantities: it validates the whole set with its strategy
+and stability check, and the velocity-loop gain that acts on the joints is its
+``g_v`` (accommodation) or ``k_v`` (NAC), sent with every servo command; the
+host pushes nothing to the servo board.
 
-- every changed experiment parameter goes to the sequencer under its own name;
-- the servo board's ``velocity_gain`` becomes ``g_v`` under accommodation and
-  ``k_v`` under NAC, whenever ``controller`` or the selected gain changes
-  (a scalar gain is given to every joint).
-
-The servo board's gain is sent only after the sequencer accepted its own
-parameters, so a gain the sequencer refuses (its force-feedback stability
-check) never reaches the joint loops. With ``push_on_start`` the whole
-configuration is pushed to each board once its parameter services appear
-(at construction for boards already up). Nothing blocks inside a callback:
-requests return futures whose callbacks record the outcome. A board's
-rejection (or a board that is absent or does not answer within
-``reply_timeout`` s) therefore cannot fail the host's own set; it is reported
-asynchronously: logged as an error, published on ``/diagnostics`` (status
-``host``, level ERROR, naming the board, the parameter and its reason) and
-appended to :attr:`Host.pushes`; a parameter the sequencer refused returns on
-the host to the value the sequencer last accepted.
+With ``push_on_start`` the whole configuration is pushed to the sequencer once
+its parameter services appear (at construction if it is already up). Nothing
+blocks inside a callback: requests return futures whose callbacks record the
+outcome. The sequencer's rejection (or a sequencer that is absent or does not
+answer within ``reply_timeout`` s) therefore cannot fail the host's own set; it
+is reported asynchronously: logged as an error, published on ``/diagnostics``
+(status ``host``, level ERROR, naming the board, the parameter and its reason)
+and appended to :attr:`Host.pushes`; a parameter the sequencer refused returns
+on the host to the value the sequencer last accepted.
 
 Services (``std_srvs/Trigger``): ``~/start``, ``~/step``, ``~/abort`` forward
 to the sequencer's services of those names, ``~/calibrate`` to the JR3
@@ -87,28 +83,18 @@ OK, WARN, ERROR = 0, 1, 2
 
 
 def host_schema() -> Schema:
-    """The host's schema, with the sequencer's specs for the mirrored experiment parameters."""
+    """The host's own schema plus the sequencer's specs of the experiment parameters."""
     own = board_schema("host")
-    try:
-        seq = board_schema("sequencer")
-    except (SchemaError, OSError):
-        return own
-    params = dict(own.params)
-    for name in EXPERIMENT_PARAMETERS:
-        if name in seq.params:
-            params[name] = seq.params[name]
+    seq = board_schema("sequencer")
+    clash = sorted(set(own.params) & set(EXPERIMENT_PARAMETERS))
+    if clash:
+        raise SchemaError(
+            f"configs/schema/host.yaml redeclares the sequencer's {', '.join(clash)}:"
+            " the host takes their specs from configs/schema/sequencer.yaml"
+        )
+    params = {n: seq.params[n] for n in EXPERIMENT_PARAMETERS}
+    params.update(own.params)
     return Schema("host", params)
-
-
-def velocity_gain_for(controller: str, g_v: Any, k_v: Any) -> list[float]:
-    """The servo board's ``velocity_gain`` (N·m·s/rad, per joint) for a controller choice.
-
-    ``g_v`` under accommodation, ``k_v`` under NAC; a scalar is given to all three joints.
-    """
-    gain = g_v if controller == "accommodation" else k_v
-    if isinstance(gain, list | tuple):
-        return [float(v) for v in gain]
-    return [float(gain)] * 3
 
 
 @dataclass
@@ -155,7 +141,6 @@ class Host(Node):
         self.status_log: list[str] = []
         self._boards = {
             "sequencer": _Board(ParameterClient(self, str(p["sequencer_node"]))),
-            "servo_board": _Board(ParameterClient(self, str(p["servo_node"]))),
         }
         self._push_on_start = bool(p["push_on_start"])
         self._accepted: dict[str, Any] = {}  # last value the sequencer accepted, per parameter
@@ -188,18 +173,8 @@ class Host(Node):
 
     def _board_sets(self, changed: dict[str, Any]) -> dict[str, dict[str, Any]]:
         """What to set on each board for host parameters ``changed`` (name -> new value)."""
-        cfg = self.experiment_config()
-        out: dict[str, dict[str, Any]] = {"sequencer": {}, "servo_board": {}}
-        for name, value in changed.items():
-            if name in EXPERIMENT_PARAMETERS:
-                out["sequencer"][name] = value
-        ctrl = str(cfg.get("controller", "nac"))
-        selected = "g_v" if ctrl == "accommodation" else "k_v"
-        if "controller" in changed or selected in changed:
-            out["servo_board"]["velocity_gain"] = velocity_gain_for(
-                ctrl, cfg.get("g_v", 0.0), cfg.get("k_v", 0.0)
-            )
-        return {b: s for b, s in out.items() if s}
+        seq = {n: v for n, v in changed.items() if n in EXPERIMENT_PARAMETERS}
+        return {"sequencer": seq} if seq else {}
 
     def push(
         self,
@@ -230,33 +205,12 @@ class Host(Node):
         return results
 
     def _dispatch(self, sets: dict[str, dict[str, Any]]) -> None:
-        """Push ``sets`` (board -> values); the servo gain goes once the sequencer took its own.
-
-        A velocity gain the sequencer refuses (e.g. beyond its force-feedback
-        limit) never reaches the servo board.
-        """
-        seq, servo = sets.get("sequencer"), sets.get("servo_board")
-        if seq and servo and self._boards["sequencer"].client.services_ready():
-
-            def after(results: list[PushResult], values: dict[str, Any] = servo) -> None:
-                refused = [r.name for r in results if not r.successful]
-                if not refused:
-                    self.push("servo_board", values)
-                    return
-                for name, value in values.items():
-                    r = PushResult(self._boards["servo_board"].client.target, name, value)
-                    self.pushes.append(r)
-                    self._finish_push(
-                        r, False, f"not sent: the sequencer refused {', '.join(refused)}"
-                    )
-
-            self.push("sequencer", seq, after)
-            return
+        """Push ``sets`` (board -> values)."""
         for board, values in sets.items():
             self.push(board, values)
 
     def push_all(self) -> None:
-        """Push the whole experiment configuration to the sequencer and the servo board."""
+        """Push the whole experiment configuration to the sequencer."""
         for board in self._boards.values():
             board.pushed_once = True
         self._dispatch(self._board_sets(self.experiment_config()))

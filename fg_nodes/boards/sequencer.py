@@ -6,8 +6,13 @@ fixture origin, N and N·m). Outputs, stamped t_k:
 
 * ``/sequencer/command`` (``ServoCommand``): ``PD`` hold of the pose a hold/done
   step was entered at; in the align step ``VELOCITY`` mode with
-  accommodation q̇_des = J⁻¹(n v0 + A f_e), τ_ff = 0, or NAC q̇_des = ω_des,
-  τ_ff = τ_imp = Jᵀ B_des (v_cmd − J ω) (docs/graph.md, Control modes);
+  accommodation q̇_des = J⁻¹(n v0 + A f_e), τ_ff = 0, kv = ``g_v`` (eq. 24), or NAC
+  q̇_des = ω_des, τ_ff = τ_imp = Jᵀ B_des (v_cmd − J ω), kv = ``k_v`` (eq. 66)
+  (docs/graph.md, Control modes). The velocity-loop gain is the sequencer's: it
+  travels in every command and the servo board applies τ = kv (q̇_des − ω̂) + τ_ff,
+  clipped at its own ``torque_limit``; NAC's anti-windup follows the torque the
+  servo board reports having applied (``/joint_states`` effort), so both act on the
+  gain and the limit that the motors see;
 * ``/sequencer/fixel_forces`` (``FixelForces``): W⁻¹ f_e, N (completion uses, with
   ``fixel_friction`` > 0, the smallest forces that explain f_e with that friction:
   :func:`fg_nodes.core.sequence.fixel_force_lower_bounds`);
@@ -25,8 +30,10 @@ left the graph`` (status published at once), the board stops waiting for that
 node's input and commands zero torque (``OFF`` on every joint) from then on.
 
 Services (std_srvs/Trigger): ``~/start``, ``~/step`` (advance to the next step),
-``~/abort``. The force strategy and gains are validated at start-up and on every
-set (:func:`fg_nodes.core.sequence.validate_strategy`, naming the failing test).
+``~/abort``. The parameters are :class:`fg_nodes.params.sequencer.SequencerParams`: a set is
+validated whole (the model's rules, then the strategy and stability check at the
+arm's current configuration, naming the failing test) and applied whole, or refused
+with nothing changed.
 The state machine, the detectors and the fixel forces are in
 ``fg_nodes.core.sequence``; the control laws in ``fg_nodes.core.control``.
 """
@@ -40,7 +47,6 @@ import numpy as np
 
 from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from fg_msgs_py.geometry_msgs.msg import WrenchStamped
-from fg_msgs_py.rcl_interfaces.msg import SetParametersResult
 from fg_msgs_py.sensor_msgs.msg import JointState
 from fg_msgs_py.std_msgs.msg import Float64MultiArray
 from fg_msgs_py.std_srvs.srv import Trigger
@@ -48,11 +54,9 @@ from fg_msgs_py.views import FixelForces, ServoCommand, ServoMode
 from fg_nodes.boards._common import ERROR, OK, Diagnostics, PeerWatch, make_lockstep
 from fg_nodes.core.control import (
     AccommodationController,
-    AccommodationParams,
     ControlError,
     NACController,
     NACParams,
-    params_from_sequencer,
 )
 from fg_nodes.core.kinematics import ArmModel
 from fg_nodes.core.sequence import (
@@ -62,57 +66,33 @@ from fg_nodes.core.sequence import (
     SequenceError,
     SequenceMachine,
     StrategyCheck,
-    check_fixel_friction,
     fixel_force_lower_bounds,
     fixel_tangent_matrix,
-    fixel_wrench_matrix,
     load_sequence,
     resolve_fixel_forces,
-    single_b_des,
-    validate_strategy,
 )
+from fg_nodes.params import ParamsError, declare_params
+from fg_nodes.params.sequencer import LIVE_GAINS, STRATEGY_PARAMETERS, SequencerParams
 from fg_nodes.runtime import Node, qos_profile_lockstep, time_msg
 from fg_nodes.runtime.entry import run_node
 from fg_nodes.runtime.lockstep import TickInput
-from fg_nodes.runtime.schema import board_schema, declare_schema
 
-__all__ = ["STRATEGY_PARAMETERS", "Sequencer", "SequencerError", "main", "task_gains"]
+__all__ = ["Sequencer", "SequencerError", "main"]
 
-#: parameters whose change re-runs the strategy validation
-#: strategy parameters that may change during an align step (tuning live, as on the
-#: thesis' host): the controller keeps its state and uses the new gains from the next tick
-LIVE_GAINS = frozenset({"g_v", "b_des", "k_v", "k_des"})
-
-STRATEGY_PARAMETERS = (
-    "controller",
-    "accommodation_matrix",
-    "nominal_twist",
-    "nominal_twist_multiple",
-    "g_v",
-    "b_des",
-    "k_v",
-    "k_des",
-    "nac_space",
-    "nac_admittance",
-    "nac_compensation_time_constant",
-    "max_stable_gain",
-    "allow_unstable_gains",
-    "fixel_positions",
-    "fixel_normals",
-    "torque_limit",
-)
-_DETECTOR_PARAMETERS = (
-    "completion_force",
-    "fixel_friction",
-    "completion_speed",
-    "completion_hold",
-    "timeout",
-    "force_limit",
-    "chatter_window",
-    "chatter_rate",
-    "chatter_amplitude",
-    "chatter_hold",
-    "sequence",
+#: parameters of the state machine and its detectors (not changeable while running)
+_DETECTOR_PARAMETERS = frozenset(
+    {
+        "completion_force",
+        "completion_speed",
+        "completion_hold",
+        "timeout",
+        "force_limit",
+        "chatter_window",
+        "chatter_rate",
+        "chatter_amplitude",
+        "chatter_hold",
+        "sequence",
+    }
 )
 
 
@@ -120,16 +100,7 @@ _DETECTOR_PARAMETERS = (
 _INPUT_PRODUCERS = {"joints": "servo_board", "wrench": "jr3_board"}
 
 #: the command sent once a peer is lost: zero torque (mode OFF) on every joint
-_ZERO_TORQUE = (ServoMode.OFF, np.zeros(3), np.zeros(3), np.zeros(3))
-
-
-def task_gains(values: Mapping[str, Any]) -> dict[str, Any]:
-    """``values`` with a single-number ``b_des`` expanded by :func:`single_b_des`."""
-    out = dict(values)
-    b = out.get("b_des")
-    if b is not None and not isinstance(b, list | tuple | np.ndarray):
-        out["b_des"] = single_b_des(float(b), out["fixel_positions"])
-    return out
+_ZERO_TORQUE = (ServoMode.OFF, np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3))
 
 
 class SequencerError(ValueError):
@@ -150,25 +121,25 @@ class Sequencer(Node):
 
     def _build(self) -> None:
         """Declare the parameters, validate them, create the entities and start ticking."""
-        self._schema = board_schema("sequencer")
-        self._values = declare_schema(self, self._schema)
-        values = self._values()
         self.arm = ArmModel.from_urdf()
-        self._dt = float(values["tick_period"]) * int(values["period_ticks"])
         self._q_last: np.ndarray | None = None
         try:
-            self.check: StrategyCheck = self._validate(values)
-            self.machine = self._build_machine(values)
-        except (SequenceError, ControlError) as exc:
-            raise SequencerError(f"sequencer: {exc}") from exc
-        self.add_on_set_parameters_callback(self._check_params)
-        self.add_post_set_parameters_callback(self._retune)
+            self._current = declare_params(
+                self, SequencerParams, check=self._check_params, apply=self._apply_params
+            )
+            p = self._current()
+            self.check: StrategyCheck = p.strategy_check(self._jacobian(p))
+            self.machine = self._build_machine(p)
+        except (ParamsError, SequenceError, ControlError) as exc:
+            raise SequencerError(f"sequencer: {str(exc).removeprefix('sequencer: ')}") from exc
+        values = p.values()
+        self._dt = p.period
         self._q_hold: np.ndarray | None = None
         self._ctrl: AccommodationController | NACController | None = None
         self._t_ns = 0
         self._last_status: tuple[str, str, str] | None = None
         self._last_status_ns = -(10**18)
-        self._start_requested = bool(values["autostart"])
+        self._start_requested = p.autostart
         self.fixel_forces = np.zeros(3)
         self._pub_cmd = self.create_publisher(
             Float64MultiArray, "/sequencer/command", qos_profile_lockstep
@@ -208,7 +179,7 @@ class Sequencer(Node):
         self._ctrl = None
         # the loss is noticed after the last tick ran: it belongs to the next one
         t_ns = self.sync.tick_time_ns(self.sync.next_tick)
-        self._publish_status(t_ns, str(self._values()["controller"]), 0.0)
+        self._publish_status(t_ns, self.params.controller, 0.0)
         # stop waiting for what the lost node produced: its input by the board's name, or
         # any input whose topic has no publisher left (renamed or namespaced boards)
         base = peer.rsplit("/", 1)[-1]
@@ -217,115 +188,56 @@ class Sequencer(Node):
                 self.sync.release(inp.name)
 
     # ------------------------------------------------------------------ parameters
-    def _jacobian(self, values: Mapping[str, Any]) -> np.ndarray:
-        q = self._q_last if self._q_last is not None else np.asarray(values["joint_configuration"])
+    @property
+    def params(self) -> SequencerParams:
+        """The parameters in force (typed; every set is validated and applied whole)."""
+        return self._current()
+
+    def _jacobian(self, p: SequencerParams) -> np.ndarray:
+        q = self._q_last if self._q_last is not None else np.asarray(p.joint_configuration)
         return np.asarray(self.arm.jacobian(q), dtype=np.float64)
 
-    def _validate(self, values: Mapping[str, Any]) -> StrategyCheck:
-        """Strategy and gains: test 1, test 3, the stability limit; the controller builds."""
-        values = task_gains(values)
-        controller = str(values["controller"])
-        if controller not in ("nac", "accommodation"):
-            raise SequenceError(f"controller must be 'nac' or 'accommodation', got {controller!r}")
-        W = fixel_wrench_matrix(values["fixel_positions"], values["fixel_normals"])
-        check_fixel_friction(
-            values["fixel_positions"], values["fixel_normals"], float(values["fixel_friction"])
-        )
-        v0 = np.asarray(values["nominal_twist"], dtype=np.float64) * int(
-            values["nominal_twist_multiple"]
-        )
-        check = validate_strategy(
-            np.asarray(values["accommodation_matrix"], dtype=np.float64),
-            v0,
-            W,
-            self._jacobian(values),
-            controller,
-            g_v=values["g_v"] if controller == "accommodation" else None,
-            b_des=values["b_des"] if controller == "nac" else None,
-            max_stable_gain=float(values["max_stable_gain"]),
-            allow_unstable_gains=bool(values["allow_unstable_gains"]),
-            nac_space=str(values["nac_space"]),
-            nac_admittance=str(values["nac_admittance"]),
-            compensation_time_constant=float(values["nac_compensation_time_constant"]),
-            period=self._dt,
-        )
-        self._controller_params(values)
-        return check
-
-    def _controller_params(self, values: Mapping[str, Any]) -> AccommodationParams | NACParams:
-        values = task_gains(values)
-        return params_from_sequencer(
-            {k: values[k] for k in STRATEGY_PARAMETERS if k in values},
-            n=3,
-            torque_limit=values["torque_limit"],
-        )
-
-    def _build_machine(self, values: Mapping[str, Any]) -> SequenceMachine:
+    def _build_machine(self, p: SequencerParams) -> SequenceMachine:
         return SequenceMachine(
-            spec=load_sequence(str(values["sequence"])),
+            spec=load_sequence(p.sequence),
             completion=CompletionDetector(
-                float(values["completion_force"]),
-                float(values["completion_speed"]),
-                float(values["completion_hold"]),
+                p.completion_force, p.completion_speed, p.completion_hold
             ),
             chatter=ChatterDetector(
-                float(values["chatter_window"]),
-                float(values["chatter_rate"]),
-                float(values["chatter_amplitude"]),
-                self._dt,
-                float(values["chatter_hold"]),
+                p.chatter_window, p.chatter_rate, p.chatter_amplitude, p.period, p.chatter_hold
             ),
-            timeout=float(values["timeout"]),
-            force_limit=float(values["force_limit"]),
+            timeout=p.timeout,
+            force_limit=p.force_limit,
         )
 
-    def _check_params(self, params: list[Any]) -> SetParametersResult:
-        """Validate a set together with the current values; reject naming the test."""
-        for p in params:
-            spec = self._schema.params.get(p.name)
-            reason = spec.check(p.value) if spec is not None else ""
-            if reason:
-                return SetParametersResult(successful=False, reason=reason)
-        names = {p.name for p in params}
-        values = dict(self._values())
-        values.update({p.name: p.value for p in params})
+    def _check_params(self, p: SequencerParams, names: frozenset[str]) -> str:
+        """The rules on the board's state; the strategy check at the current configuration."""
+        running = self.machine.phase is Phase.RUNNING
+        live = running and self._ctrl is not None
+        if names & STRATEGY_PARAMETERS and live and not names <= LIVE_GAINS:
+            return (
+                "the force strategy cannot change during an align step; abort"
+                f" first (gains {', '.join(sorted(LIVE_GAINS))} can)"
+            )
+        if names & _DETECTOR_PARAMETERS and running:
+            return "sequence and detector settings cannot change while running"
         try:
-            if "fixel_friction" in names and not names & set(STRATEGY_PARAMETERS):
-                check_fixel_friction(
-                    values["fixel_positions"],
-                    values["fixel_normals"],
-                    float(values["fixel_friction"]),
-                )
-            if names & set(STRATEGY_PARAMETERS):
-                if (
-                    self.machine.phase is Phase.RUNNING
-                    and self._ctrl is not None
-                    and not names <= LIVE_GAINS
-                ):
-                    return SetParametersResult(
-                        successful=False,
-                        reason="the force strategy cannot change during an align step; abort"
-                        f" first (gains {', '.join(sorted(LIVE_GAINS))} can)",
-                    )
-                self.check = self._validate(values)
-            if names & set(_DETECTOR_PARAMETERS):
-                if self.machine.phase is Phase.RUNNING:
-                    return SetParametersResult(
-                        successful=False,
-                        reason="sequence and detector settings cannot change while running",
-                    )
-                self.machine = self._build_machine(values)
+            if names & STRATEGY_PARAMETERS:
+                p.strategy_check(self._jacobian(p))
+            if names & _DETECTOR_PARAMETERS:
+                self._build_machine(p)
         except (SequenceError, ControlError) as exc:
-            return SetParametersResult(successful=False, reason=str(exc))
-        except (ValueError, TypeError) as exc:  # a value the numerics cannot take
-            names_list = ", ".join(sorted(names))
-            return SetParametersResult(successful=False, reason=f"{names_list}: {exc}")
-        return SetParametersResult(successful=True, reason="")
+            return str(exc)
+        return ""
 
-    def _retune(self, params: list[Any]) -> None:
-        """Gains set during an align step take effect at the next tick; the state is kept."""
-        if self._ctrl is not None and {p.name for p in params} & LIVE_GAINS:
-            self._ctrl.params = self._controller_params(self._values())
+    def _apply_params(self, p: SequencerParams, names: frozenset[str]) -> None:
+        """An accepted set: new check, machine or gains (live gains from the next tick)."""
+        if names & STRATEGY_PARAMETERS:
+            self.check = p.strategy_check(self._jacobian(p))
+        if names & _DETECTOR_PARAMETERS:
+            self.machine = self._build_machine(p)
+        if self._ctrl is not None and names & LIVE_GAINS:
+            self._ctrl.params = p.controller_params()
 
     # ------------------------------------------------------------------ services
     def _on_start(self, request: Any, response: Any) -> Any:
@@ -334,7 +246,7 @@ class Sequencer(Node):
             response.message = f"the sequence is already {self.machine.phase.value}"
             return response
         if self.machine.phase is not Phase.IDLE:
-            self.machine = self._build_machine(self._values())
+            self.machine = self._build_machine(self.params)
         self._start_requested = True
         response.success = True
         response.message = f"sequence {self.machine.spec.name} starts at the next tick"
@@ -372,7 +284,7 @@ class Sequencer(Node):
         if st is not None and st.kind == "align" and self.machine.phase is Phase.RUNNING:
             if self._ctrl is not None:
                 return  # align after align: the same controller runs on, state and all
-            params = self._controller_params(self._values())
+            params = self.params.controller_params()
             self._ctrl = (
                 NACController(params)
                 if isinstance(params, NACParams)
@@ -388,8 +300,7 @@ class Sequencer(Node):
         js, wr = inputs["joints"], inputs["wrench"]
         if self.peer_fault:
             self._publish_command(t_ns, _ZERO_TORQUE)
-            values = self._values()
-            self._publish_status(t_ns, str(values["controller"]), float(values["status_period"]))
+            self._publish_status(t_ns, self.params.controller, self.params.status_period)
             return
         if js is None or wr is None or len(js.position) < 3 or len(js.velocity) < 3:
             self.diagnostics.report(ERROR, "missing /joint_states or /jr3/wrench", t_ns)
@@ -405,17 +316,17 @@ class Sequencer(Node):
         self._q_last = q
         if self._q_hold is None:
             self._q_hold = q.copy()
-        values = self._values()
+        p = self.params
         J = np.asarray(self.arm.jacobian(q), dtype=np.float64)
         yaw = float(self.arm.fixture_pose(q)[2])
-        W = fixel_wrench_matrix(values["fixel_positions"], values["fixel_normals"], yaw)
+        W = p.wrench_matrix(yaw)
         self.fixel_forces = resolve_fixel_forces(W, f_e)
         speed = float(np.hypot(*(J @ w)[:2]))
         completion_forces = self.fixel_forces
-        mu = float(values["fixel_friction"])
-        if mu > 0.0 and np.all(self.fixel_forces >= float(values["completion_force"])):
+        mu = p.fixel_friction
+        if mu > 0.0 and np.all(self.fixel_forces >= p.completion_force):
             # only candidates: the friction-aware bound never exceeds W⁻¹ f_e
-            T = fixel_tangent_matrix(values["fixel_positions"], values["fixel_normals"], yaw)
+            T = fixel_tangent_matrix(p.fixel_positions, p.fixel_normals, yaw)
             completion_forces = fixel_force_lower_bounds(W, T, f_e, mu)
         if self._start_requested and self.machine.phase is not Phase.RUNNING:
             self._start_requested = False
@@ -429,25 +340,26 @@ class Sequencer(Node):
             H = self.arm.inertia(q)
             if ctrl.omega_des is None:
                 ctrl.reset(omega=w)
-            ctrl.step(self._dt, q, w, f_e, J, H)
+            effort = js.effort[:3] if len(js.effort) >= 3 else None
+            ctrl.step(self._dt, q, w, f_e, J, H, tau_applied=effort)
             wd = ctrl.omega_des
             assert wd is not None
-            cmd = (ServoMode.VELOCITY, q, wd, ctrl.state.tau_imp)
+            cmd = (ServoMode.VELOCITY, q, wd, ctrl.state.tau_imp, ctrl.params.k_v)
         elif isinstance(ctrl, AccommodationController):
             ctrl.step(self._dt, q, w, f_e, J)
-            cmd = (ServoMode.VELOCITY, q, ctrl.omega_cmd, np.zeros(3))
+            cmd = (ServoMode.VELOCITY, q, ctrl.omega_cmd, np.zeros(3), ctrl.params.g_v)
         self._publish_command(t_ns, cmd)
         self._pub_ff.publish(
             FixelForces(stamp_ns=t_ns, forces=tuple(float(x) for x in self.fixel_forces)).to_msg()
         )
-        self._publish_status(t_ns, str(values["controller"]), float(values["status_period"]))
+        self._publish_status(t_ns, p.controller, p.status_period)
 
-    def _hold_command(self) -> tuple[ServoMode, Any, Any, Any]:
+    def _hold_command(self) -> tuple[ServoMode, Any, Any, Any, Any]:
         q = self._q_hold if self._q_hold is not None else np.zeros(3)
-        return (ServoMode.PD, q, np.zeros(3), np.zeros(3))
+        return (ServoMode.PD, q, np.zeros(3), np.zeros(3), np.zeros(3))
 
-    def _publish_command(self, t_ns: int, cmd: tuple[ServoMode, Any, Any, Any]) -> None:
-        mode, q_des, qd_des, tau_ff = cmd
+    def _publish_command(self, t_ns: int, cmd: tuple[ServoMode, Any, Any, Any, Any]) -> None:
+        mode, q_des, qd_des, tau_ff, kv = cmd
         self._pub_cmd.publish(
             ServoCommand(
                 stamp_ns=t_ns,
@@ -455,6 +367,7 @@ class Sequencer(Node):
                 q_des=tuple(float(x) for x in q_des),
                 qd_des=tuple(float(x) for x in qd_des),
                 tau_ff=tuple(float(x) for x in tau_ff),
+                kv=tuple(float(x) for x in kv),
             ).to_msg()
         )
 

@@ -28,8 +28,10 @@ wait for the sequencer's command), reports ERROR ``node <name> left the graph``
 and logs it (docs/graph.md, Node loss).
 
 Gains, limits, observer settings, ``initial_mode`` and ``command_timeout_ticks``
-may be changed while running (the host pushes ``velocity_gain``); the timing
-parameters and ``encoder_offset`` are read-only.
+may be changed while running; the timing parameters and ``encoder_offset`` are
+read-only. The velocity-loop gain of ``VELOCITY`` mode is not the board's: each
+command carries it (``ServoCommand.kv``, the sequencer's ``g_v`` or ``k_v``), so the
+gain that acts is the one the sequencer's stability check accepted.
 """
 
 from __future__ import annotations
@@ -70,7 +72,6 @@ _GAIN_NAMES = (
     "pid_ki",
     "pid_kd",
     "pid_integral_limit",
-    "velocity_gain",
     "torque_limit",
     "observer_inertia",
     "observer_bandwidth",
@@ -191,7 +192,9 @@ class ServoBoard(Node):
         if isinstance(cmd, str):
             self._fault(t_ns, cmd, q)
             return
-        out = self.servo.control(self._dt, q, omega, cmd.mode, cmd.q_des, cmd.qd_des, cmd.tau_ff)
+        out = self.servo.control(
+            self._dt, q, omega, cmd.mode, cmd.q_des, cmd.qd_des, cmd.tau_ff, cmd.kv
+        )
         if any(out.saturated):
             clipped = [n for n, s in zip(JOINT_NAMES, out.saturated, strict=True) if s]
             self.diagnostics.report(WARN, f"torque limit on {' '.join(clipped)}", t_ns)
@@ -224,12 +227,14 @@ class ServoBoard(Node):
             cmd: ServoCommand = ServoCommand.from_msg(msg)
         except ViewError as exc:
             return f"malformed /sequencer/command: {exc}"
-        values = (*cmd.q_des, *cmd.qd_des, *cmd.tau_ff)
+        values = (*cmd.q_des, *cmd.qd_des, *cmd.tau_ff, *cmd.kv)
         if not all(math.isfinite(x) for x in values):
             return (
                 f"non-finite /sequencer/command: q_des {list(cmd.q_des)}, "
-                f"qd_des {list(cmd.qd_des)}, tau_ff {list(cmd.tau_ff)}"
+                f"qd_des {list(cmd.qd_des)}, tau_ff {list(cmd.tau_ff)}, kv {list(cmd.kv)}"
             )
+        if any(x < 0.0 for x in cmd.kv):
+            return f"negative velocity-loop gain in /sequencer/command: kv {list(cmd.kv)}"
         if self._wallclock:
             age = (t_ns - cmd.stamp_ns) / self._period_ns
             limit = int(self._values["command_timeout_ticks"])

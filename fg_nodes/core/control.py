@@ -660,6 +660,8 @@ class NACState:
     tau_imp: FloatArray = field(default_factory=lambda: np.zeros(0))
     omega_dot_des: FloatArray = field(default_factory=lambda: np.zeros(0))
     compensation: FloatArray | None = None
+    #: the inner velocity gain K_v of the last step's command (None before the first step)
+    k_v_sent: FloatArray | None = None
 
 
 def _wrap_pose_error(err: FloatArray, m: int) -> FloatArray:
@@ -717,13 +719,18 @@ class NACController(_Saturating):
         J: ArrayLike,
         H: ArrayLike,
         x: ArrayLike | None = None,
+        tau_applied: ArrayLike | None = None,
     ) -> FloatArray:
         """Return motor torques (N·m) for one servo period ``dt`` (s).
 
         q: joint angles (rad); omega: observed joint velocities (rad/s); f_e: sensed
         wrench on the robot (N, N·m); J: task Jacobian d(x, y, θ)/dq; H: joint-space
         inertia (kg·m²) of the frictionless arm; x: current pose (m, m, rad), needed
-        only for a Cartesian stiffness.
+        only for a Cartesian stiffness; tau_applied: the torque (N·m) the joint servo
+        actually applied for the previous step's command at this ``omega``, when the
+        servo, not this controller, clips at the motor limits: where it differs from
+        τ_imp + K_v (ω_des − ω), ω_des is first back-calculated to the velocity whose
+        command equals it (the anti-windup of the module docstring, on the limit that acts).
         """
         dt = _check_dt(dt)
         p = self.params
@@ -736,6 +743,8 @@ class NACController(_Saturating):
         Hm = _as_matrix(H, n, n, "H")
         if st.omega_des is None:
             st.omega_des = w.copy()
+        elif tau_applied is not None and st.k_v_sent is not None:
+            self._back_calculate(w, _state_vector(tau_applied, n, "tau_applied"))
 
         st.v_cmd = p.nominal_twist + p.accommodation_matrix @ fe  # (59)
         designed = p.admittance == "designed"
@@ -786,7 +795,22 @@ class NACController(_Saturating):
             wd = np.where(sat, w + (out - tau_imp) / np.where(sat, p.k_v, 1.0), wd)
             wd = np.clip(wd, -p.omega_des_limit, p.omega_des_limit)
         st.omega_des = wd
+        st.k_v_sent = p.k_v.copy()
         return out
+
+    def _back_calculate(self, w: FloatArray, applied: FloatArray) -> None:
+        """Move ω_des of the joints the servo clipped so their command equals ``applied``."""
+        st, p = self.state, self.params
+        assert st.omega_des is not None and st.k_v_sent is not None
+        kv = st.k_v_sent
+        commanded = st.tau_imp + kv * (st.omega_des - w)
+        clipped = (np.abs(commanded - applied) > 1e-9 * np.maximum(1.0, np.abs(commanded))) & (
+            kv > 0.0
+        )
+        if np.any(clipped):
+            back = w + (applied - st.tau_imp) / np.where(clipped, kv, 1.0)
+            wd = np.where(clipped, back, st.omega_des)
+            st.omega_des = np.clip(wd, -p.omega_des_limit, p.omega_des_limit)
 
 
 # ----------------------------------------------------------------------------- parameter sets

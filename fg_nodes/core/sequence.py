@@ -47,7 +47,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from fg_nodes.core.accommodation import check_eigenvalues
 from fg_nodes.core.fixels import check_nominal_twist
-from fg_nodes.core.stability import StabilityError, stability_report
+from fg_nodes.core.stability import StabilityError, StabilityReport, stability_report
 
 FloatArray = NDArray[np.float64]
 
@@ -63,6 +63,7 @@ __all__ = [
     "StrategyCheck",
     "StrategyRejectedError",
     "TickResult",
+    "check_design_tests",
     "check_fixel_friction",
     "fixel_force_lower_bounds",
     "fixel_tangent_matrix",
@@ -216,7 +217,7 @@ class StrategyCheck:
     t1: Wᵀ v0 per fixel (m/s per N); eig_min: min Re eig(A) ((m/s)/N);
     g_tau_diag: diagonal of the torque-feedback gain (dimensionless); max_scale:
     largest factor on A keeping every stability limit; stable: the stability
-    report passed.
+    report passed; report: the whole stability report.
     """
 
     t1: tuple[float, ...]
@@ -224,6 +225,35 @@ class StrategyCheck:
     g_tau_diag: tuple[float, ...]
     max_scale: float
     stable: bool
+    report: StabilityReport | None = field(default=None, compare=False)
+
+
+def check_design_tests(
+    A: ArrayLike, v0: ArrayLike, W: ArrayLike
+) -> tuple[tuple[float, ...], float]:
+    """Appendix A's test 1 (Wᵀ v0 ≥ 0 at some fixel) and test 3 (A positive definite).
+
+    A: accommodation matrix (9 values or 3×3, (m/s)/N); v0: the nominal twist actually
+    commanded; W: unit fixel wrenches (3×3, SI). Returns (Wᵀ v0 per fixel, min Re eig(A));
+    raises :class:`StrategyRejectedError` naming the failing test. Neither test depends
+    on the arm's configuration.
+    """
+    Am = np.asarray(A, dtype=np.float64)
+    if Am.size != 9 or not np.all(np.isfinite(Am)):
+        raise SequenceError(f"accommodation_matrix: expected 9 finite values, got {Am.size}")
+    Am = Am.reshape(3, 3)
+    if np.asarray(v0, dtype=np.float64).size != 3:
+        raise SequenceError(f"nominal_twist: expected 3 values, got {np.asarray(v0).size}")
+    t1 = check_nominal_twist(W, v0)
+    if not t1.passed:
+        bad = ", ".join(f"fixel {k + 1}: wᵀv0 = {t1.values[k]:.4g}" for k in t1.failing())
+        raise StrategyRejectedError("test 1 (v0 contrary to every fixel, Wᵀ v0 < 0)", bad)
+    eig = check_eigenvalues(Am)
+    if not eig.positive_definite:
+        raise StrategyRejectedError(
+            "test 3 (eig(A) > 0, A positive definite)", f"min Re eig(A) = {eig.min_real:.4g}"
+        )
+    return t1.values, float(eig.min_real)
 
 
 def validate_strategy(
@@ -253,27 +283,15 @@ def validate_strategy(
     ``compensation_time_constant`` (s) at the servo ``period`` (s)); a failing
     stability limit is tolerated when ``allow_unstable_gains``.
     """
-    Am = np.asarray(A, dtype=np.float64)
-    if Am.size != 9 or not np.all(np.isfinite(Am)):
-        raise SequenceError(f"accommodation_matrix: expected 9 finite values, got {Am.size}")
-    Am = Am.reshape(3, 3)
-    for name, vec in (("nominal_twist", v0), ("g_v", g_v), ("b_des", b_des)):
+    t1, eig_min = check_design_tests(A, v0, W)
+    for name, vec in (("g_v", g_v), ("b_des", b_des)):
         if vec is not None and np.asarray(vec, dtype=np.float64).size != 3:
             raise SequenceError(f"{name}: expected 3 values, got {np.asarray(vec).size}")
-    t1 = check_nominal_twist(W, v0)
-    if not t1.passed:
-        bad = ", ".join(f"fixel {k + 1}: wᵀv0 = {t1.values[k]:.4g}" for k in t1.failing())
-        raise StrategyRejectedError("test 1 (v0 contrary to every fixel, Wᵀ v0 < 0)", bad)
-    eig = check_eigenvalues(Am)
-    if not eig.positive_definite:
-        raise StrategyRejectedError(
-            "test 3 (eig(A) > 0, A positive definite)", f"min Re eig(A) = {eig.min_real:.4g}"
-        )
     if controller not in ("accommodation", "nac"):
         raise SequenceError(f"controller must be 'nac' or 'accommodation', got {controller!r}")
     try:
         rep = stability_report(
-            Am,
+            np.asarray(A, dtype=np.float64).reshape(3, 3),
             J,
             max_stable_gain,
             controller,
@@ -287,11 +305,12 @@ def validate_strategy(
     except StabilityError as exc:
         raise StrategyRejectedError("force-feedback stability limit", str(exc)) from exc
     result = StrategyCheck(
-        t1=t1.values,
-        eig_min=float(eig.min_real),
+        t1=t1,
+        eig_min=eig_min,
         g_tau_diag=tuple(float(x) for x in np.diag(rep.G_tau)),
         max_scale=float(rep.max_scale()),
         stable=rep.passed,
+        report=rep,
     )
     if not rep.passed and not allow_unstable_gains:
         fails = "; ".join(

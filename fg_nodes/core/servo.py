@@ -8,7 +8,8 @@ at the previous tick, then the loop each joint's :class:`ServoMode` selects:
 - ``TORQUE``: τ = τ_ff;
 - ``PD``: τ = K_p (q_des − q) + K_d (q̇_des − ω̂) + τ_ff;
 - ``PID``: the PD law plus K_i ∫(q_des − q) dt with anti-windup;
-- ``VELOCITY``: τ = G_v (q̇_des − ω̂) + τ_ff,
+- ``VELOCITY``: τ = k_v (q̇_des − ω̂) + τ_ff, with the gain k_v the command carries
+  (the force-strategy law that sends the command owns it: G_v of eq. 24, K_v of eq. 66),
 
 each clipped at the per-joint torque limit. The laws themselves are the
 controllers of :mod:`fg_nodes.core.control`; this module only selects among
@@ -31,8 +32,7 @@ from fg_nodes.core.control import (
     PDParams,
     PIDController,
     PIDParams,
-    VelocityLoopController,
-    VelocityLoopParams,
+    saturate,
 )
 from fg_nodes.core.observer import ObserverParams, VelocityObserver
 
@@ -66,7 +66,7 @@ class ServoGains:
     """Gains of the three joint servos (per joint, ordered q1, q2, q4).
 
     pd_kp N·m/rad, pd_kd N·m·s/rad; pid_kp N·m/rad, pid_ki N·m/(rad·s),
-    pid_kd N·m·s/rad, pid_integral_limit N·m; velocity_gain G_v N·m·s/rad;
+    pid_kd N·m·s/rad, pid_integral_limit N·m;
     torque_limit N·m (> 0); observer_inertia kg·m² (> 0, the rigid inertia the
     observer assumes: motor plus link); observer_bandwidth rad/s (> 0).
     """
@@ -77,7 +77,6 @@ class ServoGains:
     pid_ki: FloatArray
     pid_kd: FloatArray
     pid_integral_limit: FloatArray
-    velocity_gain: FloatArray
     torque_limit: FloatArray
     observer_inertia: FloatArray
     observer_bandwidth: FloatArray
@@ -92,7 +91,6 @@ class ServoGains:
         pid_ki: ArrayLike,
         pid_kd: ArrayLike,
         pid_integral_limit: ArrayLike,
-        velocity_gain: ArrayLike,
         torque_limit: ArrayLike,
         observer_inertia: ArrayLike,
         observer_bandwidth: ArrayLike,
@@ -105,7 +103,6 @@ class ServoGains:
             pid_ki=_vec3(pid_ki, "pid_ki"),
             pid_kd=_vec3(pid_kd, "pid_kd"),
             pid_integral_limit=_vec3(pid_integral_limit, "pid_integral_limit", positive=True),
-            velocity_gain=_vec3(velocity_gain, "velocity_gain"),
             torque_limit=_vec3(torque_limit, "torque_limit", positive=True),
             observer_inertia=_vec3(observer_inertia, "observer_inertia", positive=True),
             observer_bandwidth=_vec3(observer_bandwidth, "observer_bandwidth", positive=True),
@@ -152,9 +149,6 @@ class JointServo:
         integral = self._pid.integral_torque.copy()
         self._pid = PIDController(_pid_params(gains))
         self._pid.reset(np.clip(integral, -gains.pid_integral_limit, gains.pid_integral_limit))
-        self._vel = VelocityLoopController(
-            VelocityLoopParams.create(3, gains.velocity_gain, gains.torque_limit)
-        )
         if not (
             np.array_equal(old.observer_inertia, gains.observer_inertia)
             and np.array_equal(old.observer_bandwidth, gains.observer_bandwidth)
@@ -197,11 +191,13 @@ class JointServo:
         q_des: ArrayLike,
         qd_des: ArrayLike,
         tau_ff: ArrayLike,
+        kv: ArrayLike = (0.0, 0.0, 0.0),
     ) -> ServoOutput:
         """Torques (N·m) for angles ``q`` (rad) and velocities ``omega`` (rad/s) this tick.
 
         ``modes``: a :class:`ServoMode` per joint; ``q_des`` rad, ``qd_des`` rad/s,
-        ``tau_ff`` N·m are the command's references; ``dt`` (s) is the servo period.
+        ``tau_ff`` N·m and the velocity-loop gain ``kv`` (N·m·s/rad, ``VELOCITY`` joints)
+        are the command's; ``dt`` (s) is the servo period.
         """
         m = [ServoMode(int(x)) for x in modes]
         if len(m) != 3:
@@ -224,9 +220,10 @@ class JointServo:
             integral[~is_pid] = 0.0
             self._pid.integral_torque = integral
         if ServoMode.VELOCITY in m:
-            t = self._vel.step(dt, omega, qd, ff)
+            gain = _vec3(kv, "kv")
+            t, s = saturate(gain * (qd - np.asarray(omega, dtype=np.float64)) + ff, lim)
             sel = np.array([x == ServoMode.VELOCITY for x in m])
-            tau[sel], sat[sel] = t[sel], self._vel.saturated[sel]
+            tau[sel], sat[sel] = t[sel], s[sel]
         sel = np.array([x == ServoMode.TORQUE for x in m])
         if sel.any():
             tau[sel] = np.clip(ff[sel], -lim[sel], lim[sel])

@@ -37,6 +37,7 @@ def _cmd(**kw: object) -> ServoCommand:
         "q_des": (0.1, -0.2, 0.3),
         "qd_des": (0.0, 0.0, 0.0),
         "tau_ff": (1.0, 2.0, 3.0),
+        "kv": (126.0, 126.0, 6.0),
     }
     base.update(kw)
     return ServoCommand(**base)  # type: ignore[arg-type]
@@ -47,16 +48,19 @@ def test_servo_command_layout() -> None:
     assert isinstance(msg, Float64MultiArray)
     dims = [(d.label, d.size, d.stride) for d in msg.layout.dim]
     assert dims == [
-        ("fg/ServoCommand/1:stamp_ns", 1, 1),
+        ("fg/ServoCommand/2:stamp_ns", 1, 1),
         ("mode", 3, 3),
         ("q_des", 3, 3),
         ("qd_des", 3, 3),
         ("tau_ff", 3, 3),
+        ("kv", 3, 3),
     ]
     assert msg.layout.data_offset == 0
-    assert msg.data == [1e6, 2.0, 2.0, 1.0, 0.1, -0.2, 0.3, 0.0, 0.0, 0.0, 1.0, 2.0, 3.0]
+    assert msg.data == [
+        1e6, 2.0, 2.0, 1.0, 0.1, -0.2, 0.3, 0.0, 0.0, 0.0, 1.0, 2.0, 3.0, 126.0, 126.0, 6.0,
+    ]  # fmt: skip
     assert ServoCommand.field_sizes() == {
-        "stamp_ns": 1, "mode": 3, "q_des": 3, "qd_des": 3, "tau_ff": 3,
+        "stamp_ns": 1, "mode": 3, "q_des": 3, "qd_des": 3, "tau_ff": 3, "kv": 3,
     }  # fmt: skip
 
 
@@ -64,12 +68,14 @@ def test_servo_command_layout() -> None:
 @given(
     stamp=stamps,
     modes=st.lists(st.sampled_from(list(ServoMode)), min_size=3, max_size=3),
-    vals=st.lists(finite, min_size=9, max_size=9),
+    vals=st.lists(finite, min_size=12, max_size=12),
 )
 def test_servo_command_roundtrips_exactly_over_cdr(
     stamp: int, modes: list[ServoMode], vals: list[float]
 ) -> None:
-    cmd = ServoCommand(stamp, tuple(modes), tuple(vals[:3]), tuple(vals[3:6]), tuple(vals[6:]))
+    cmd = ServoCommand(
+        stamp, tuple(modes), tuple(vals[:3]), tuple(vals[3:6]), tuple(vals[6:9]), tuple(vals[9:])
+    )
     back = ServoCommand.from_msg(deserialize(serialize(cmd.to_msg()), Float64MultiArray))
     assert back == cmd
     assert back.stamp_ns == stamp and type(back.stamp_ns) is int
@@ -95,7 +101,7 @@ def test_other_views_roundtrip_and_registry() -> None:
         6.0,
     )
     assert set(view_types()) >= {
-        "fg/ServoCommand/1", "fg/Jr3Raw/1", "fg/MotorTorques/1", "fg/FixelForces/1",
+        "fg/ServoCommand/2", "fg/Jr3Raw/1", "fg/MotorTorques/1", "fg/FixelForces/1",
     }  # fmt: skip
     with pytest.raises(FrozenInstanceError):
         views[1].tau = (0.0, 0.0, 0.0)  # type: ignore[misc]
@@ -124,7 +130,7 @@ def _mutated(mutate: str) -> Float64MultiArray:
     elif mutate == "stride":
         dims[4].stride = 1
     elif mutate == "schema":
-        dims[0].label = "fg/ServoCommand/2:stamp_ns"
+        dims[0].label = "fg/ServoCommand/1:stamp_ns"
     elif mutate == "ndims":
         dims.append(MultiArrayDimension(label="extra", size=1, stride=1))
     elif mutate == "offset":
@@ -144,10 +150,10 @@ def _mutated(mutate: str) -> Float64MultiArray:
         ("label", r"dim 2 label 'q_dez', expected 'q_des'"),
         ("size", r"dim 3 \(qd_des\) size/stride 4/3"),
         ("stride", r"dim 4 \(tau_ff\) size/stride 3/1"),
-        ("schema", r"schema 'fg/ServoCommand/2'.*expected 'fg/ServoCommand/1'"),
-        ("ndims", r"layout has 6 dims, schema has 5"),
+        ("schema", r"schema 'fg/ServoCommand/1'.*expected 'fg/ServoCommand/2'"),
+        ("ndims", r"layout has 7 dims, schema has 6"),
         ("offset", r"data_offset is 1"),
-        ("data", r"data has 12 values, schema has 13"),
+        ("data", r"data has 15 values, schema has 16"),
         ("int", r"stamp_ns: 0.5 is not an integer"),
         ("mode", r"unknown ServoMode"),
     ],

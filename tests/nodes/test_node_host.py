@@ -9,9 +9,10 @@ import pytest
 from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from fg_msgs_py.rcl_interfaces.msg import SetParametersResult
 from fg_msgs_py.std_srvs.srv import Trigger
-from fg_nodes.boards.host import Host, velocity_gain_for
+from fg_nodes.boards.host import Host, host_schema
 from fg_nodes.runtime import Node, Parameter, QoSProfile, SingleThreadedExecutor
 from fg_nodes.runtime.context import Context, create_context
+from fg_nodes.runtime.schema import board_schema
 
 
 class FakeSequencer(Node):
@@ -47,11 +48,11 @@ class FakeSequencer(Node):
 
 
 class FakeServo(Node):
-    """Declares ``velocity_gain`` (double[3])."""
+    """A servo board: the host must not push anything to it."""
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__("servo_board", **kwargs)
-        self.declare_parameter("velocity_gain", [0.0, 0.0, 0.0])
+        self.declare_parameter("torque_limit", [150.0, 60.0, 8.0])
 
 
 def graph(*nodes: type[Node], host_args: list[str] | None = None) -> tuple[Context, Any, dict]:
@@ -69,33 +70,35 @@ def settle(ex: SingleThreadedExecutor, pred: Any) -> None:
     assert ex.spin_until(pred, timeout_sec=5.0)
 
 
-def test_velocity_gain_selection() -> None:
-    assert velocity_gain_for("accommodation", [1.0, 2.0, 3.0], [4.0, 5.0, 6.0]) == [1.0, 2.0, 3.0]
-    assert velocity_gain_for("nac", [1.0, 2.0, 3.0], [4.0, 5.0, 6.0]) == [4.0, 5.0, 6.0]
-    assert velocity_gain_for("nac", 1.0, 7.5) == [7.5, 7.5, 7.5]
+def test_experiment_parameters_are_the_sequencers() -> None:
+    """One owner: the host declares the experiment with the sequencer's own specs."""
+    host, seq = host_schema(), board_schema("sequencer")
+    for name in ("controller", "accommodation_matrix", "g_v", "k_v", "b_des", "k_des"):
+        assert host.params[name] == seq.params[name]
+    assert "velocity_gain" not in host.params and "servo_node" not in host.params
 
 
 def test_push_on_start_and_controller_switch() -> None:
     ctx, ex, n = graph(FakeSequencer, FakeServo, host_args=["-p", "k_v:=[100.0, 100.0, 0.4]"])
-    seq, servo, host = n["FakeSequencer"], n["FakeServo"], n["host"]
+    seq, host = n["FakeSequencer"], n["host"]
     settle(ex, lambda: bool(host.pushes) and all(p.successful is not None for p in host.pushes))
     cfg = host.experiment_config()
     assert all(p.successful for p in host.pushes)
+    assert {p.board for p in host.pushes} == {"/sequencer"}  # nothing goes to the servo board
     for name, value in cfg.items():
         assert seq.get_parameter(name).value == value
-    assert cfg["k_v"] == [100.0, 100.0, 0.4] and cfg["g_v"] != cfg["k_v"]
-    assert servo.get_parameter("velocity_gain").value == cfg["k_v"]  # default controller: NAC
+    assert cfg["k_v"] == [100.0, 100.0, 0.4]
 
     res = host.set_parameters([Parameter("controller", value="accommodation")])
     assert res[0].successful
-    settle(ex, lambda: servo.get_parameter("velocity_gain").value == cfg["g_v"])
     settle(ex, lambda: seq.get_parameter("controller").value == "accommodation")
+    assert {p.board for p in host.pushes} == {"/sequencer"}
     ctx.shutdown()
 
 
 def test_board_rejection_is_reported() -> None:
-    ctx, ex, n = graph(FakeSequencer, FakeServo, host_args=["-p", "controller:=accommodation"])
-    seq, servo, host = n["FakeSequencer"], n["FakeServo"], n["host"]
+    ctx, ex, n = graph(FakeSequencer, host_args=["-p", "controller:=accommodation"])
+    seq, host = n["FakeSequencer"], n["host"]
     seen: list[DiagnosticStatus] = []
     probe = Node("probe", context=ctx)
     probe.create_subscription(
@@ -104,28 +107,20 @@ def test_board_rejection_is_reported() -> None:
     ex.add_node(probe)
     settle(ex, lambda: bool(host.pushes) and all(p.successful is not None for p in host.pushes))
     before = seq.get_parameter("g_v").value
-    gain = servo.get_parameter("velocity_gain").value
-    assert gain == before == host.get_parameter("g_v").value  # accommodation: G_v = g_v
+    assert before == host.get_parameter("g_v").value
 
     assert host.set_parameters([Parameter("g_v", value=[300.0, 300.0, 0.5])])[0].successful
-    settle(ex, lambda: host.pushes[-1].board == "/servo_board")
-    refused, skipped = host.pushes[-2:]
+    settle(ex, lambda: host.pushes[-1].successful is not None)
+    refused = host.pushes[-1]
     assert refused.board == "/sequencer" and refused.name == "g_v"
     assert refused.successful is False and "above 200" in refused.reason
     assert seq.get_parameter("g_v").value == before
-    # the gain the sequencer refused never reaches the joint loops
-    assert skipped.name == "velocity_gain" and skipped.successful is False
-    assert "sequencer refused g_v" in skipped.reason
-    assert servo.get_parameter("velocity_gain").value == gain
-    # and the host's own value returns to what the sequencer accepted
+    # the host's own value returns to what the sequencer accepted
     assert host.get_parameter("g_v").value == before
     ex.spin_until_idle()
     errors = [s for s in seen if s.name == "host" and int(s.level) == 2]
-    assert [e.message for e in errors[-2:]] == [
-        "/sequencer: g_v not set: g_v above 200 N·m·s/rad",
-        "/servo_board: velocity_gain not set: not sent: the sequencer refused g_v",
-    ]
-    assert errors[-2].values[0].key == "g_v"
+    assert errors[-1].message == "/sequencer: g_v not set: g_v above 200 N·m·s/rad"
+    assert errors[-1].values[0].key == "g_v"
     # the host schema itself refuses bad values synchronously, naming the parameter
     bad = host.set_parameters([Parameter("nominal_twist_multiple", value=9)])[0]
     assert not bad.successful and "nominal_twist_multiple" in bad.reason
@@ -133,14 +128,14 @@ def test_board_rejection_is_reported() -> None:
 
 
 def test_absent_board_reported() -> None:
-    ctx, ex, n = graph(FakeSequencer)  # no servo board
+    ctx, ex, n = graph()  # no sequencer
     host = n["host"]
 
     host.set_parameters([Parameter("controller", value="accommodation")])
-    settle(ex, lambda: any(p.board == "/servo_board" for p in host.pushes))
-    servo_push = [p for p in host.pushes if p.board == "/servo_board"]
-    assert servo_push and servo_push[0].successful is False
-    assert "not available" in servo_push[0].reason
+    settle(ex, lambda: any(p.board == "/sequencer" for p in host.pushes))
+    push = [p for p in host.pushes if p.board == "/sequencer"]
+    assert push and push[0].successful is False
+    assert "not available" in push[0].reason
     ctx.shutdown()
 
 

@@ -28,16 +28,16 @@ def test_host_with_real_boards(tmp_path: Path) -> None:
     assert all(p.successful for p in host.pushes), [p for p in host.pushes if not p.successful]
     g_v = host.get_parameter("g_v").value
     assert seq.get_parameter("g_v").value == g_v
-    assert servo.get_parameter("velocity_gain").value == g_v  # accommodation: G_v = g_v
+    assert not servo.has_parameter("velocity_gain")  # the sequencer owns the gain
+    assert {p.board for p in host.pushes} == {"/sequencer"}
 
     # far beyond the force-feedback limit: the sequencer's stability check refuses it
     assert host.set_parameters([Parameter("g_v", value=[5000.0, 5000.0, 300.0])])[0].successful
-    assert ex.spin_until(lambda: host.pushes[-1].board == "/servo_board", 5.0)
-    refused, skipped = host.pushes[-2:]
+    assert ex.spin_until(lambda: host.pushes[-1].successful is not None, 5.0)
+    refused = host.pushes[-1]
     assert refused.name == "g_v" and refused.successful is False
     assert "stability" in refused.reason
-    assert skipped.successful is False
-    assert servo.get_parameter("velocity_gain").value == g_v
+    assert seq.get_parameter("g_v").value == g_v
     assert host.get_parameter("g_v").value == g_v
 
     for srv, target in (("calibrate", "/jr3_board/calibrate"), ("abort", "/sequencer/abort")):

@@ -76,7 +76,7 @@ class Rig:
         t = time_msg(self.k * DT_NS)
         js = JointState(name=["j1", "j2", "j4"], position=[float(x) for x in q])
         js.velocity = [float(x) for x in (np.zeros(3) if w is None else w)]
-        js.effort = [0.0, 0.0, 0.0]
+        # no effort: a servo that reports no applied torque (NAC then does no back-calculation)
         js.header.stamp = t
         wr = WrenchStamped()
         wr.header.stamp = t
@@ -243,6 +243,8 @@ def test_nac_commands_the_model_velocity_and_impedance_torque(
     np.testing.assert_allclose(c.tau_ff, J.T @ (B * v0), rtol=1e-9)
     wd = np.array(c.qd_des)
     assert np.dot(wd, np.linalg.solve(ARM.inertia(Q0), J.T @ (B * v0))) > 0
+    # the velocity-loop gain that acts is the sequencer's k_v, sent with the command
+    assert list(c.kv) == r.seq.get_parameter("k_v").value
 
 
 @pytest.mark.parametrize(

@@ -24,15 +24,17 @@ T_NS = 1_000_000
 SCHEMA = board_schema("servo_board").defaults()
 KP = np.array(SCHEMA["pd_kp"])
 KD = np.array(SCHEMA["pd_kd"])
-GV = np.array(SCHEMA["velocity_gain"])
+GV = np.array([126.0, 126.0, 6.0])  # the velocity-loop gain the commands below carry
 LIMIT = np.array(SCHEMA["torque_limit"])
 Q0 = [-0.35, 1.75, -1.4]
 ZERO = (0.0, 0.0, 0.0)
 
 
-def command(mode: ServoMode, q_des: Any = ZERO, qd_des: Any = ZERO, tau_ff: Any = ZERO) -> tuple:
-    """(modes, q_des, qd_des, tau_ff) with the same mode on every joint."""
-    return ((mode,) * 3, tuple(q_des), tuple(qd_des), tuple(tau_ff))
+def command(
+    mode: ServoMode, q_des: Any = ZERO, qd_des: Any = ZERO, tau_ff: Any = ZERO, kv: Any = GV
+) -> tuple:
+    """(modes, q_des, qd_des, tau_ff, kv) with the same mode on every joint."""
+    return ((mode,) * 3, tuple(q_des), tuple(qd_des), tuple(tau_ff), tuple(float(x) for x in kv))
 
 
 class Rig:
@@ -75,8 +77,10 @@ class Rig:
         self.enc_pub.publish(msg)
 
     def send(self, cmd: tuple, t_ns: int) -> None:
-        modes, q_des, qd_des, tau_ff = cmd
-        self.cmd_pub.publish(ServoCommand(t_ns, modes, q_des, qd_des, tau_ff).to_msg())
+        modes, q_des, qd_des, tau_ff, *kv = cmd
+        self.cmd_pub.publish(
+            ServoCommand(t_ns, modes, q_des, qd_des, tau_ff, *[tuple(k) for k in kv]).to_msg()
+        )
 
     def tick(self, q: Any, cmd: tuple | None = None) -> np.ndarray:
         """Run one tick with encoder angles ``q`` and ``cmd`` as the command of t_{k−1}."""
@@ -160,7 +164,7 @@ def test_pd_and_velocity_laws_on_a_resting_reading() -> None:
     assert np.allclose(tau, GV * (qd - omega) + [0.0, 0.5, 0.0], rtol=1e-12)
     # mixed modes: one loop per joint
     modes = (ServoMode.TORQUE, ServoMode.OFF, ServoMode.VELOCITY)
-    tau = rig.tick(Q0, (modes, ZERO, (0.0, 0.0, 1.0), (2.0, 2.0, 0.0)))
+    tau = rig.tick(Q0, (modes, ZERO, (0.0, 0.0, 1.0), (2.0, 2.0, 0.0), tuple(GV)))
     omega = np.array(rig.states[-1].velocity)
     assert np.allclose(tau, [2.0, 0.0, GV[2] * (1.0 - omega[2])], rtol=1e-12)
     state = rig.states[-1]
@@ -195,7 +199,7 @@ def test_bad_input_gives_zero_torque_and_an_error(bad: str) -> None:
     elif bad == "command":
         tau = rig.tick(Q0, command(ServoMode.TORQUE, tau_ff=(1.0, math.inf, 0.5)))
     else:  # an unknown mode code on joint 2
-        rig.cmd_pub.publish(view_msg(ServoCommand, (rig.k - 1) * T_NS, [1, 9, 1, *[0.0] * 9]))
+        rig.cmd_pub.publish(view_msg(ServoCommand, (rig.k - 1) * T_NS, [1, 9, 1, *[0.0] * 12]))
         tau = rig.tick(Q0)
     assert tau.tolist() == [0.0, 0.0, 0.0]
     assert list(rig.states[-1].effort) == [0.0, 0.0, 0.0]
@@ -222,16 +226,19 @@ def test_observer_velocity_of_a_ramp() -> None:
     rig.close()
 
 
-def test_velocity_gain_pushed_at_run_time() -> None:
+def test_velocity_gain_comes_with_each_command() -> None:
     rig = Rig()
     rig.tick(Q0)
-    res = rig.board.set_parameters_atomically([Parameter("velocity_gain", value=[10.0, 20.0, 0.1])])
-    assert res.successful, res.reason
-    tau = rig.tick(Q0, command(ServoMode.VELOCITY, qd_des=(1.0, 1.0, 1.0)))
+    tau = rig.tick(Q0, command(ServoMode.VELOCITY, qd_des=(1.0, 1.0, 1.0), kv=(10.0, 20.0, 0.1)))
     assert np.allclose(tau, [10.0, 20.0, 0.1])
-    for value, reason in (([1.0, -2.0, 0.1], "velocity_gain"), ([1.0, 2.0], "velocity_gain")):
-        res = rig.board.set_parameters_atomically([Parameter("velocity_gain", value=value)])
-        assert not res.successful and reason in res.reason
+    tau = rig.tick(Q0, command(ServoMode.VELOCITY, qd_des=(1.0, 1.0, 1.0), kv=(1.0, 2.0, 3.0)))
+    omega = np.array(rig.states[-1].velocity)
+    assert np.allclose(tau, [1.0, 2.0, 3.0] * (1.0 - omega), rtol=1e-12)
+    # the board has no gain of its own to set
+    assert not rig.board.has_parameter("velocity_gain")
+    tau = rig.tick(Q0, command(ServoMode.VELOCITY, qd_des=(1.0, 1.0, 1.0), kv=(1.0, -2.0, 3.0)))
+    assert tau.tolist() == [0.0, 0.0, 0.0]
+    assert "negative velocity-loop gain" in rig.levels()[-1][1]
     res = rig.board.set_parameters_atomically([Parameter("tick_period", value=0.002)])
     assert not res.successful and "read-only" in res.reason
     rig.close()
@@ -242,7 +249,7 @@ def test_velocity_gain_pushed_at_run_time() -> None:
     [
         ("torque_limit:=[0.0, 1.0, 1.0]", "torque_limit"),
         ("observer_bandwidth:=[100.0, .nan, 100.0]", "observer_bandwidth"),
-        ("velocity_gain:=[1.0, 2.0]", "velocity_gain"),
+        ("pd_kp:=[1.0, 2.0]", "pd_kp"),
         ("initial_mode:=float", "initial_mode"),
         ("timing:=sometimes", "timing"),
     ],

@@ -45,7 +45,9 @@ class Commander(Node):
 
     def tick(self, k: int, t_ns: int, inputs: Mapping[str, Any]) -> None:
         cmd = self.script(k, np.array(inputs["js"].position))
-        self.pub.publish(ServoCommand(t_ns, cmd.mode, cmd.q_des, cmd.qd_des, cmd.tau_ff).to_msg())
+        self.pub.publish(
+            ServoCommand(t_ns, cmd.mode, cmd.q_des, cmd.qd_des, cmd.tau_ff, cmd.kv).to_msg()
+        )
 
 
 class Log(Node):
@@ -100,8 +102,10 @@ def pd(q_des: np.ndarray) -> ServoCommand:
     return ServoCommand(0, (ServoMode.PD,) * 3, tuple(q_des), (0.0,) * 3, (0.0,) * 3)
 
 
-def velocity(qd: np.ndarray) -> ServoCommand:
-    return ServoCommand(0, (ServoMode.VELOCITY,) * 3, (0.0,) * 3, tuple(qd), (0.0,) * 3)
+def velocity(qd: np.ndarray, kv: np.ndarray) -> ServoCommand:
+    return ServoCommand(
+        0, (ServoMode.VELOCITY,) * 3, (0.0,) * 3, tuple(qd), (0.0,) * 3, tuple(kv.tolist())
+    )
 
 
 STEP = np.array([0.02, -0.03, 0.1])
@@ -124,7 +128,7 @@ def test_pd_holds_a_setpoint_against_the_plant() -> None:
 def test_velocity_mode_tracks_a_speed_and_the_observer_follows() -> None:
     gains = np.array([1000.0, 500.0, 5.0])
     qd = np.array([0.1, -0.15, 0.4])
-    log, _ = run_loop(lambda k, q: velocity(qd), 400, servo=[f"velocity_gain:={gains.tolist()}"])
+    log, _ = run_loop(lambda k, q: velocity(qd, gains), 400)
     true_v = np.array([m.velocity for m in log.truth[300:400]])
     obs_v = np.array([m.velocity for m in log.states[300:400]])
     # steady state of a P velocity loop against Coulomb and viscous motor friction
@@ -142,7 +146,7 @@ def test_velocity_mode_tracks_a_speed_and_the_observer_follows() -> None:
 def _hold_then_velocity(k: int, q: np.ndarray) -> ServoCommand:
     if k < 200:
         return pd(Q0 + STEP)
-    return velocity(np.array([0.1, -0.1, 0.3]))
+    return velocity(np.array([0.1, -0.1, 0.3]), np.array([126.0, 126.0, 6.0]))
 
 
 def test_closed_loop_is_identical_under_every_callback_order() -> None:

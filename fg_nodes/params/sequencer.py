@@ -1,0 +1,166 @@
+"""The sequencer's parameter model: the force strategy, its gains and the one strategy check.
+
+:class:`SequencerParams` is what the sequencer node, the host, ``fg stability`` and the
+experiment tools read sequencer parameters through. Its :meth:`~SequencerParams.validate`
+holds every rule that does not depend on the arm's configuration: the fixel layout is
+deterministic and suits ``fixel_friction``, Appendix A's test 1 (v0 against the
+fixels) and test 3 (A positive definite) pass, and the force-strategy controller can
+be built. :meth:`~SequencerParams.strategy_check` adds the configuration-dependent
+force-feedback stability limit at a Jacobian: the node runs it at the arm's current
+configuration (``joint_configuration`` before the first ``/joint_states``), ``fg
+stability`` at ``joint_configuration`` (or a given J). Both call the same function
+(:func:`fg_nodes.core.sequence.validate_strategy`) with the same values, so they give
+the same verdict.
+
+Units: SI throughout (m, rad, s, N, N·m); joint vectors over (q1, q2, q4), task vectors
+over (x, y, θz) in base_link.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from fg_nodes.core.control import AccommodationParams, NACParams, params_from_sequencer
+from fg_nodes.core.sequence import (
+    StrategyCheck,
+    check_design_tests,
+    check_fixel_friction,
+    fixel_wrench_matrix,
+    single_b_des,
+    validate_strategy,
+)
+from fg_nodes.params._fields import SequencerFields
+
+__all__ = ["LIVE_GAINS", "STRATEGY_PARAMETERS", "SequencerParams"]
+
+#: parameters that define the force strategy and its gains
+STRATEGY_PARAMETERS = frozenset(
+    {
+        "controller",
+        "accommodation_matrix",
+        "nominal_twist",
+        "nominal_twist_multiple",
+        "g_v",
+        "b_des",
+        "k_v",
+        "k_des",
+        "nac_space",
+        "nac_admittance",
+        "nac_compensation_time_constant",
+        "max_stable_gain",
+        "allow_unstable_gains",
+        "fixel_positions",
+        "fixel_normals",
+    }
+)
+
+#: strategy parameters that may change during an align step (tuning live, as on the
+#: thesis' host): the controller keeps its state and uses the new gains from the next tick
+LIVE_GAINS = frozenset({"g_v", "b_des", "k_v", "k_des"})
+
+
+def _joint_gain(value: float | tuple[float, ...]) -> NDArray[np.float64]:
+    if isinstance(value, float):
+        return np.full(3, value)
+    return np.asarray(value, dtype=np.float64)
+
+
+@dataclass(frozen=True)
+class SequencerParams(SequencerFields):
+    """The sequencer's parameters, typed and validated (see the module docstring)."""
+
+    @property
+    def period(self) -> float:
+        """The board's control period T = tick_period × period_ticks, s."""
+        return self.tick_period * self.period_ticks
+
+    @property
+    def A(self) -> NDArray[np.float64]:
+        """The accommodation matrix, 3×3, (m/s)/N, (m/s)/(N·m), (rad/s)/N, (rad/s)/(N·m)."""
+        return np.asarray(self.accommodation_matrix, dtype=np.float64).reshape(3, 3)
+
+    @property
+    def v0(self) -> NDArray[np.float64]:
+        """The nominal twist actually commanded, n·v0 (m/s, m/s, rad/s)."""
+        return np.asarray(self.nominal_twist, dtype=np.float64) * self.nominal_twist_multiple
+
+    @property
+    def b_des_task(self) -> NDArray[np.float64]:
+        """B_des per task axis; a single b is the thesis' (b, b, b l²)."""
+        if isinstance(self.b_des, float):
+            return np.asarray(single_b_des(self.b_des, self.fixel_positions), dtype=np.float64)
+        return np.asarray(self.b_des, dtype=np.float64)
+
+    @property
+    def g_v_joint(self) -> NDArray[np.float64]:
+        """Accommodation's velocity gain G_v per joint, N·m·s/rad."""
+        return _joint_gain(self.g_v)
+
+    @property
+    def k_v_joint(self) -> NDArray[np.float64]:
+        """NAC's inner velocity gain K_v per joint, N·m·s/rad."""
+        return _joint_gain(self.k_v)
+
+    @property
+    def velocity_gain(self) -> NDArray[np.float64]:
+        """The velocity-loop gain the servo board applies: G_v or K_v, as the controller."""
+        return self.g_v_joint if self.controller == "accommodation" else self.k_v_joint
+
+    def wrench_matrix(self, fixture_yaw: float = 0.0) -> NDArray[np.float64]:
+        """W, the unit fixel wrenches in base axes about the fixture origin."""
+        return fixel_wrench_matrix(self.fixel_positions, self.fixel_normals, fixture_yaw)
+
+    def validate(self) -> None:
+        """The configuration-independent rules (module docstring); raise naming the test."""
+        check_fixel_friction(self.fixel_positions, self.fixel_normals, self.fixel_friction)
+        check_design_tests(self.A, self.v0, self.wrench_matrix())
+        self.controller_params()
+
+    def controller_params(self) -> AccommodationParams | NACParams:
+        """The force-strategy controller's parameters (no torque limit: the servo clips)."""
+        return params_from_sequencer(
+            {
+                "controller": self.controller,
+                "accommodation_matrix": list(self.accommodation_matrix),
+                "nominal_twist": list(self.nominal_twist),
+                "nominal_twist_multiple": self.nominal_twist_multiple,
+                "g_v": self.g_v_joint,
+                "b_des": self.b_des_task,
+                "k_v": self.k_v_joint,
+                "k_des": list(self.k_des),
+                "nac_space": self.nac_space,
+                "nac_admittance": self.nac_admittance,
+                "nac_compensation_time_constant": self.nac_compensation_time_constant,
+            },
+            n=3,
+        )
+
+    def strategy_check(
+        self, J: ArrayLike, *, allow_unstable_gains: bool | None = None
+    ) -> StrategyCheck:
+        """Test 1, test 3 and the force-feedback stability limit at Jacobian ``J``.
+
+        Raises :class:`fg_nodes.core.sequence.StrategyRejectedError` naming the failing
+        test; an exceeded limit is tolerated with ``allow_unstable_gains`` (default the
+        parameter's value).
+        """
+        allow = self.allow_unstable_gains if allow_unstable_gains is None else allow_unstable_gains
+        nac = self.controller == "nac"
+        return validate_strategy(
+            self.A,
+            self.v0,
+            self.wrench_matrix(),
+            J,
+            self.controller,
+            g_v=None if nac else self.g_v_joint,
+            b_des=self.b_des_task if nac else None,
+            max_stable_gain=self.max_stable_gain,
+            allow_unstable_gains=allow,
+            nac_space=self.nac_space,
+            nac_admittance=self.nac_admittance,
+            compensation_time_constant=self.nac_compensation_time_constant,
+            period=self.period,
+        )
