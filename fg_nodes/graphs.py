@@ -34,9 +34,6 @@ def toy_lockstep(args: Mapping[str, str]) -> Graph:
     )
 
 
-CONTROLLERS = ("nac", "accommodation")
-
-
 def alignment(
     args: Mapping[str, str], overrides: Mapping[str, Mapping[str, Any]] | None = None
 ) -> Graph:
@@ -49,14 +46,17 @@ def alignment(
     ``configs/experiments/alignment_<controller>.yaml``; ``overrides`` adds
     ``{node_name: {param: value}}`` last.
     """
+    from fg_nodes.params.sequencer import check_experiment
     from fg_nodes.paths import config_path
 
     controller = args.get("controller", "nac")
-    if controller not in CONTROLLERS:
-        raise ValueError(f"controller must be one of {', '.join(CONTROLLERS)}, got {controller!r}")
-    n = int(args.get("n", "1"))
-    if not 1 <= n <= 6:
-        raise ValueError(f"n must be in 1..6, got {n}")
+    try:
+        n = int(args.get("n", "1"))
+    except ValueError as exc:
+        raise ValueError(f"n must be an integer, got {args['n']!r}") from exc
+    reason = check_experiment(controller, n)
+    if reason:
+        raise ValueError(reason)
     files: list[str | Path | dict[str, Any]] = [
         config_path("experiments/alignment.yaml"),
         config_path(f"experiments/alignment_{controller}.yaml"),

@@ -22,7 +22,7 @@ from typing import Any
 
 import yaml
 
-from fg_nodes.graphs import CONTROLLERS
+from fg_nodes.params.sequencer import CONTROLLERS, check_experiment
 
 __all__ = ["Table2Row", "run_table2", "table2_markdown", "thesis_table2", "write_table2"]
 
@@ -109,11 +109,10 @@ def run_table2(
     from fg_nodes.experiment import run_alignment
 
     for c in controllers:
-        if c not in CONTROLLERS:
-            raise Table2Error(f"controller must be one of {', '.join(CONTROLLERS)}, got {c!r}")
-    for n in ns:
-        if not 1 <= int(n) <= 6:
-            raise Table2Error(f"n must be in 1..6, got {n}")
+        for n in ns:
+            reason = check_experiment(c, n)
+            if reason:
+                raise Table2Error(reason)
     thesis = thesis_table2()
     runner = run or run_alignment
     out_dir = Path(out_dir)

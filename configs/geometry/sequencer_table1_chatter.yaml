@@ -11,5 +11,5 @@
     nominal_twist_multiple: 1
     g_v: 125.0
     max_stable_gain: 1.8
-    joint_configuration: [0, 1.57079633, 0]
+    joint_configuration: [0.0, 1.57079633, 0.0]
     allow_unstable_gains: false

@@ -28,7 +28,6 @@ from typing import Any
 import numpy as np
 
 from fg_msgs_py.geometry_msgs.msg import WrenchStamped
-from fg_msgs_py.rcl_interfaces.msg import SetParametersResult
 from fg_msgs_py.sensor_msgs.msg import JointState
 from fg_msgs_py.std_msgs.msg import Float64MultiArray
 from fg_msgs_py.std_srvs.srv import Trigger
@@ -42,39 +41,15 @@ from fg_nodes.boards._common import (
     make_lockstep,
     view_stamp,
 )
-from fg_nodes.core.jr3 import CHANNELS, Jr3Error, Jr3Params, Jr3Processor, wrench_sensor_to_base
+from fg_nodes.core.jr3 import CHANNELS, Jr3Error, Jr3Processor, wrench_sensor_to_base
 from fg_nodes.core.kinematics import ArmModel
+from fg_nodes.params import ParamsError, declare_params
+from fg_nodes.params.jr3_board import PROCESSOR_PARAMETERS, Jr3BoardParams
 from fg_nodes.runtime import Node, qos_profile_lockstep, time_msg
 from fg_nodes.runtime.entry import run_node
 from fg_nodes.runtime.lockstep import TickInput
-from fg_nodes.runtime.schema import board_schema, declare_schema
 
 __all__ = ["Jr3Board", "main"]
-
-#: parameters that rebuild the processor (and restart the filters) when set
-_PROCESSOR_PARAMS = (
-    "decoupling_matrix",
-    "full_scale",
-    "full_scale_counts",
-    "filter_cutoff_hz",
-    "filter_stages",
-    "filter_stage",
-    "tare_samples",
-)
-
-
-def _params_from_values(values: Mapping[str, Any]) -> Jr3Params:
-    """Jr3Params from the board's parameter values (raises Jr3Error naming the problem)."""
-    return Jr3Params.create(
-        list(values["decoupling_matrix"]),
-        list(values["full_scale"]),
-        full_scale_counts=int(values["full_scale_counts"]),
-        filter_cutoff_hz=float(values["filter_cutoff_hz"]),
-        filter_stages=int(values["filter_stages"]),
-        filter_stage=int(values["filter_stage"]),
-        tare_samples=int(values["tare_samples"]),
-    )
-
 
 class Jr3Board(Node):
     """The JR3 board node (``jr3_board``); see the module docstring for topics and units."""
@@ -90,22 +65,20 @@ class Jr3Board(Node):
 
     def _build(self) -> None:
         """Declare the parameters, validate them, create the entities and start ticking."""
-        self._values = declare_schema(self, board_schema("jr3_board"))
-        values = self._values()
         try:
-            params = _params_from_values(values)
-        except Jr3Error as exc:
-            raise Jr3Error(f"jr3_board: {exc}") from exc
-        self.processor = Jr3Processor(params)
-        self._dt = float(values["tick_period"]) * int(values["period_ticks"])
+            self._current = declare_params(self, Jr3BoardParams, apply=self._apply_params)
+        except ParamsError as exc:
+            raise Jr3Error(str(exc)) from exc
+        p = self._current()
+        values = p.values()
+        self.processor = Jr3Processor(p.processor_params())
+        self._dt = p.period
         self.arm = ArmModel.from_urdf()
-        self._adc_limit = int(values["adc_limit"])
         #: raw samples of the tare in progress (None: no tare running)
-        self._tare_buf: list[np.ndarray] | None = [] if bool(values["tare_on_start"]) else None
+        self._tare_buf: list[np.ndarray] | None = [] if p.tare_on_start else None
         self._initial_tare = self._tare_buf is not None
         self.tares_completed = 0
         self.last_saturated: tuple[bool, ...] = (False,) * 6
-        self.add_on_set_parameters_callback(self._check_params)
         self._pub_sensor = self.create_publisher(
             WrenchStamped, "/jr3/wrench_sensor", qos_profile_lockstep
         )
@@ -127,23 +100,17 @@ class Jr3Board(Node):
         self.peers = PeerWatch.for_board(self, values, self.diagnostics, self.sync)
 
     # ------------------------------------------------------------------ parameters
-    def _check_params(self, params: list[Any]) -> SetParametersResult:
-        """Cross-check processor parameters together; accepted sets rebuild the processor."""
-        changed = {p.name: p.value for p in params if p.name in _PROCESSOR_PARAMS}
-        if "adc_limit" in {p.name for p in params}:
-            self._adc_limit = int(next(p.value for p in params if p.name == "adc_limit"))
-        if not changed:
-            return SetParametersResult(successful=True, reason="")
-        values = dict(self._values())
-        values.update(changed)
-        try:
-            new = _params_from_values(values)
-        except Jr3Error as exc:
-            return SetParametersResult(successful=False, reason=str(exc))
-        bias = self.processor.bias.copy()
-        self.processor = Jr3Processor(new)
-        self.processor.bias = bias
-        return SetParametersResult(successful=True, reason="")
+    @property
+    def params(self) -> Jr3BoardParams:
+        """The parameters in force (every set is validated and applied whole)."""
+        return self._current()
+
+    def _apply_params(self, p: Jr3BoardParams, names: frozenset[str]) -> None:
+        """An accepted set: a new processor (the bias kept) if its settings changed."""
+        if names & PROCESSOR_PARAMETERS:
+            bias = self.processor.bias.copy()
+            self.processor = Jr3Processor(p.processor_params())
+            self.processor.bias = bias
 
     # ------------------------------------------------------------------ service
     def _on_calibrate(self, request: Any, response: Any) -> Any:
@@ -195,7 +162,7 @@ class Jr3Board(Node):
             return
         self._update_tare(raw, t_ns)
         reading = self.processor.step(self._dt, raw)
-        at_adc = np.abs(raw) >= self._adc_limit
+        at_adc = np.abs(raw) >= self.params.adc_limit
         sat = tuple(bool(a or b) for a, b in zip(reading.saturated, at_adc, strict=True))
         self.last_saturated = sat
         if any(at_adc):

@@ -65,13 +65,13 @@ from fg_nodes.core.plant import (
     Plant,
     PlantConfigError,
     PlantParams,
-    plant_params_from_mapping,
 )
 from fg_nodes.core.plant.params import _ARRAY_LEN, _NON_NEGATIVE, _POSITIVE
+from fg_nodes.params import ParamsError, declare_params
+from fg_nodes.params.plant import PlantNodeParams
 from fg_nodes.runtime import Node, qos_profile_latched, qos_profile_lockstep, time_msg
 from fg_nodes.runtime.entry import run_node
 from fg_nodes.runtime.lockstep import TickInput
-from fg_nodes.runtime.schema import board_schema, declare_schema
 
 __all__ = [
     "JOINT_NAMES",
@@ -186,13 +186,6 @@ def _ros_default(name: str, value: Any) -> Any:
     return list(value) if isinstance(value, tuple) else value
 
 
-def _plant_value(name: str, value: Any) -> Any:
-    """ROS parameter value -> PlantParams value (push_hold < 0 -> inf)."""
-    if name == "push_hold" and float(value) < 0.0:
-        return math.inf
-    return value
-
-
 def plant_schema_document() -> dict[str, dict[str, dict[str, Any]]]:
     """The plant's parameter schema as a mapping (what ``configs/schema/plant.yaml`` holds).
 
@@ -247,17 +240,6 @@ def _quat_z(theta: float) -> tuple[float, float, float, float]:
     return (0.0, 0.0, math.sin(0.5 * theta), math.cos(0.5 * theta))
 
 
-def plant_params_from_ros(values: Mapping[str, Any]) -> PlantParams:
-    """Validated PlantParams from ROS parameter values (node parameters are ignored).
-
-    Raises :class:`~fg_nodes.core.plant.PlantConfigError` naming the parameter.
-    """
-    fields = {f.name for f in dataclasses.fields(PlantParams)}
-    return plant_params_from_mapping(
-        {k: _plant_value(k, v) for k, v in values.items() if k in fields}
-    )
-
-
 class PlantNode(Node):
     """The ``plant`` board: steps the simulated plant once per tick (T = servo_period s).
 
@@ -268,24 +250,16 @@ class PlantNode(Node):
     def __init__(self, **kwargs: Any) -> None:
         """Declare the parameters, build the plant (raising PlantNodeError on bad ones)."""
         super().__init__("plant", **kwargs)
-        self._schema = board_schema("plant")
-        values = declare_schema(
-            self, self._schema, check=self._check_params, apply=self._apply_params
-        )()
         try:
-            params = plant_params_from_ros(values)
+            self._current = declare_params(self, PlantNodeParams, apply=self._apply_params)
+            params = self._current().physical()
             self.plant = Plant(params)
-        except PlantConfigError as exc:
+        except (ParamsError, PlantConfigError) as exc:
             raise PlantNodeError(str(exc)) from exc
-        if abs(float(values["tick_period"]) - params.servo_period) > 1e-12:
-            raise PlantNodeError(
-                f"plant parameter 'tick_period': {values['tick_period']} s must equal "
-                f"servo_period {params.servo_period} s"
-            )
-        self._values = dict(values)
+        values = self._current().values()
         self._dt = params.servo_period
         self._period_ns = int(round(params.servo_period * 1e9))
-        self._max_ticks = int(values["max_ticks"])
+        self._max_ticks = self._current().max_ticks
         self.done = False
         self._torques = (0.0, 0.0, 0.0)
 
@@ -325,7 +299,7 @@ class PlantNode(Node):
             self,
             self.sync,
             self.diagnostics,
-            float(values["stall_timeout"]),
+            self._current().stall_timeout,
             lambda: f"/servo/motor_torques of tick {self.sync.next_tick - 1}",
         )
         self.peer_fault = ""
@@ -342,19 +316,14 @@ class PlantNode(Node):
 
     # ------------------------------------------------------------ parameters
     # (the schema refuses each bad value; physical constants are read-only while running)
-    def _check_params(self, merged: dict[str, Any]) -> str:
-        try:
-            plant_params_from_ros(merged)
-        except PlantConfigError as exc:
-            return str(exc)
-        return ""
+    @property
+    def params(self) -> PlantNodeParams:
+        """The parameters in force (every set is validated and applied whole)."""
+        return self._current()
 
-    def _apply_params(self, values: dict[str, Any]) -> None:
-        if not hasattr(self, "plant"):
-            return  # declaration, before the plant exists
-        self._values = values
-        self._max_ticks = int(values["max_ticks"])
-        self.plant.set_external_push(ExternalPush.from_params(plant_params_from_ros(values)))
+    def _apply_params(self, p: PlantNodeParams, names: frozenset[str]) -> None:
+        self._max_ticks = p.max_ticks
+        self.plant.set_external_push(ExternalPush.from_params(p.physical()))
 
     # ------------------------------------------------------------------ tick
     def _tick(self, k: int, t_ns: int, inputs: Mapping[str, Any]) -> None:

@@ -59,6 +59,7 @@ import functools
 import heapq
 import signal
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import FrameType
@@ -68,6 +69,8 @@ import fg_msgs_py
 from fg_msgs_py.views import ViewError, decode_view
 from fg_nodes.bag import BagError, BagWriter
 from fg_nodes.boards._common import ERROR, WARN, Diagnostics
+from fg_nodes.params import declare_params
+from fg_nodes.params.recorder import RecorderParams
 from fg_nodes.runtime import (
     Clock,
     ClockType,
@@ -81,7 +84,6 @@ from fg_nodes.runtime import (
 )
 from fg_nodes.runtime.entry import run_node
 from fg_nodes.runtime.qos import bag_qos_dict
-from fg_nodes.runtime.schema import board_schema, declare_schema
 
 _SERIALIZE_ERRORS = (
     fg_msgs_py.SerializationError,
@@ -178,19 +180,18 @@ class Recorder(Node):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__("recorder", **kwargs)
-        self._values = declare_schema(self, board_schema("recorder"))
-        p = self._values()
-        self._include = self._topic_set(p["topics"])
-        self._exclude = self._topic_set(p["exclude"])
-        self._decimation = int(p["decimation"])
-        self._window_ns = int(round(float(p["reorder_window"]) * 1e9))
-        self._end_ns = _end_ns(p["end_time"])
-        self._discovery_every = int(p["discovery_every"])
-        self._stamp_base = p["time_base"] == "stamp"
-        self.add_post_set_parameters_callback(self._on_params)
-        compression = str(p["storage_compression"])
-        path = Path(str(p["bag_path"])) if p["bag_path"] else default_bag_path(p["experiment"])
-        if not p["bag_path"]:
+        self._current = declare_params(self, RecorderParams, apply=self._apply_params)
+        p = self._current()
+        self._include = self._topic_set(p.topics)
+        self._exclude = self._topic_set(p.exclude)
+        self._decimation = p.decimation
+        self._window_ns = int(round(p.reorder_window * 1e9))
+        self._end_ns = _end_ns(p.end_time)
+        self._discovery_every = p.discovery_every
+        self._stamp_base = p.time_base == "stamp"
+        compression = p.storage_compression
+        path = Path(p.bag_path) if p.bag_path else default_bag_path(p.experiment)
+        if not p.bag_path:
             path.parent.mkdir(parents=True, exist_ok=True)
         self.stats = RecorderStats()
         self.diagnostics = Diagnostics(self)
@@ -204,8 +205,8 @@ class Recorder(Node):
             self._writer: BagWriter | None = BagWriter(
                 path,
                 compression=None if compression == "none" else compression,
-                flush_period_s=float(p["flush_period"]),
-                custom_data={"experiment": str(p["experiment"]), "recorder": "fg_nodes"},
+                flush_period_s=p.flush_period,
+                custom_data={"experiment": p.experiment, "recorder": "fg_nodes"},
             )
         except (BagError, OSError) as exc:
             super().destroy_node()
@@ -222,35 +223,29 @@ class Recorder(Node):
         self.discover()
         self._wall = Clock(clock_type=ClockType.STEADY_TIME)
         self._discovery_timer = self.create_timer(
-            float(p["discovery_period"]), self._on_graph_cue, clock=self._wall
+            p.discovery_period, self._on_graph_cue, clock=self._wall
         )
 
     def _on_graph_cue(self, _msg: Any = None) -> None:
         self.discover()
 
     # -- parameters -------------------------------------------------------------------------
-    def _on_params(self, params: list[Any]) -> None:
-        for prm in params:
-            if prm.name == "decimation":
-                self._decimation = int(prm.value)
-            elif prm.name == "reorder_window":
-                self._window_ns = int(round(float(prm.value) * 1e9))
-            elif prm.name == "end_time":
-                self._end_ns = _end_ns(prm.value)
-                end = self._end_ns
-                if end is not None:
-                    kept = [item for item in self._buffer if item[0] <= end]
-                    self.stats.after_end += len(self._buffer) - len(kept)
-                    heapq.heapify(kept)
-                    self._buffer = kept
-            elif prm.name == "discovery_every":
-                self._discovery_every = int(prm.value)
-            elif prm.name == "topics":
-                self._include = self._topic_set(prm.value)
-            elif prm.name == "exclude":
-                self._exclude = self._topic_set(prm.value)
+    def _apply_params(self, p: RecorderParams, names: frozenset[str]) -> None:
+        self._decimation = p.decimation
+        self._window_ns = int(round(p.reorder_window * 1e9))
+        self._discovery_every = p.discovery_every
+        self._include = self._topic_set(p.topics)
+        self._exclude = self._topic_set(p.exclude)
+        if "end_time" in names:
+            self._end_ns = _end_ns(p.end_time)
+            end = self._end_ns
+            if end is not None:
+                kept = [item for item in self._buffer if item[0] <= end]
+                self.stats.after_end += len(self._buffer) - len(kept)
+                heapq.heapify(kept)
+                self._buffer = kept
 
-    def _topic_set(self, names: list[str]) -> set[str]:
+    def _topic_set(self, names: Sequence[str]) -> set[str]:
         return {self.resolve_topic_name(t) for t in names if t.strip()}
 
     # -- discovery --------------------------------------------------------------------------

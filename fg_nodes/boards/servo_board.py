@@ -54,39 +54,23 @@ from fg_nodes.boards._common import (
     view_msg,
     view_stamp,
 )
-from fg_nodes.core.servo import JointServo, ServoError, ServoGains
+from fg_nodes.core.servo import JointServo
+from fg_nodes.params import ParamsError, declare_params
+from fg_nodes.params.servo_board import ServoBoardParams
 from fg_nodes.runtime import Node, qos_profile_lockstep, stamp_ns, time_msg
 from fg_nodes.runtime.entry import run_node
 from fg_nodes.runtime.lockstep import TickInput
-from fg_nodes.runtime.schema import board_schema, declare_schema
 
 __all__ = ["JOINT_NAMES", "ServoBoard", "ServoBoardError", "hold_command", "main"]
 
 #: joint names of the servoed joints (q1, q2, q4)
 JOINT_NAMES = ["j1", "j2", "j4"]
 
-_GAIN_NAMES = (
-    "pd_kp",
-    "pd_kd",
-    "pid_kp",
-    "pid_ki",
-    "pid_kd",
-    "pid_integral_limit",
-    "torque_limit",
-    "observer_inertia",
-    "observer_bandwidth",
-)
-
-
 _ZERO_COMMAND = ServoCommand(0, (ServoMode.OFF,) * 3, (0.0,) * 3, (0.0,) * 3, (0.0,) * 3)
 
 
 class ServoBoardError(ValueError):
     """The servo board cannot start with its parameters (names the parameter)."""
-
-
-def _gains(values: Mapping[str, Any]) -> ServoGains:
-    return ServoGains.create(**{n: list(values[n]) for n in _GAIN_NAMES})
 
 
 class ServoBoard(Node):
@@ -99,19 +83,17 @@ class ServoBoard(Node):
     def __init__(self, **kwargs: Any) -> None:
         """Declare the parameters and inputs; raises ServoBoardError for bad gains."""
         super().__init__("servo_board", **kwargs)
-        self._schema = board_schema("servo_board")
-        values = declare_schema(
-            self, self._schema, check=self._check_params, apply=self._apply_params
-        )()
         try:
-            self.servo = JointServo(_gains(values))
-        except ServoError as exc:
-            raise ServoBoardError(f"servo_board: {exc}") from exc
-        self._values = dict(values)
-        self._dt = float(values["tick_period"]) * int(values["period_ticks"])
-        self._period_ns = int(round(float(values["tick_period"]) * 1e9))
-        self._offset = [float(x) for x in values["encoder_offset"]]
-        self._wallclock = values["timing"] == "wallclock"
+            self._current = declare_params(self, ServoBoardParams, apply=self._apply_params)
+        except ParamsError as exc:
+            raise ServoBoardError(str(exc)) from exc
+        p = self._current()
+        values = p.values()
+        self.servo = JointServo(p.gains())
+        self._dt = p.period
+        self._period_ns = int(round(p.tick_period * 1e9))
+        self._offset = list(p.encoder_offset)
+        self._wallclock = p.timing == "wallclock"
         self._hold: ServoCommand | None = None
         self._skipped = 0
         #: why the board commands zero torque for good ("" while its peers are present)
@@ -123,7 +105,7 @@ class ServoBoard(Node):
         self._pub_js = self.create_publisher(JointState, "/joint_states", qos_profile_lockstep)
         self.diagnostics = Diagnostics(self)
         inputs = [TickInput("encoders", "/plant/encoders", JointState, lag=0)]
-        if values["command_input"]:
+        if p.command_input:
             inputs.append(
                 TickInput(
                     "command",
@@ -139,7 +121,7 @@ class ServoBoard(Node):
             self,
             self.sync,
             self.diagnostics,
-            float(values["stall_timeout"]),
+            p.stall_timeout,
             lambda: f"{names} for tick {self.sync.next_tick}",
         )
         self.peers = PeerWatch.for_board(
@@ -155,18 +137,13 @@ class ServoBoard(Node):
             self.sync.release("command")
 
     # ------------------------------------------------------------ parameters
-    def _check_params(self, merged: dict[str, Any]) -> str:
-        try:
-            _gains(merged)
-        except ServoError as exc:
-            return str(exc)
-        return ""
+    @property
+    def params(self) -> ServoBoardParams:
+        """The parameters in force (every set is validated and applied whole)."""
+        return self._current()
 
-    def _apply_params(self, values: dict[str, Any]) -> None:
-        if not hasattr(self, "servo"):
-            return  # declaration, before the servo exists
-        self.servo.set_gains(_gains(values))
-        self._values = values
+    def _apply_params(self, p: ServoBoardParams, names: frozenset[str]) -> None:
+        self.servo.set_gains(p.gains())
 
     # ------------------------------------------------------------------ tick
     def _tick(self, k: int, t_ns: int, inputs: Mapping[str, Any]) -> None:
@@ -220,7 +197,7 @@ class ServoBoard(Node):
         if msg is None:
             if self._hold is None:
                 self._hold = hold_command(0, q)
-            if self._values["initial_mode"] == "zero":
+            if self.params.initial_mode == "zero":
                 return _ZERO_COMMAND
             return self._hold
         try:
@@ -237,7 +214,7 @@ class ServoBoard(Node):
             return f"negative velocity-loop gain in /sequencer/command: kv {list(cmd.kv)}"
         if self._wallclock:
             age = (t_ns - cmd.stamp_ns) / self._period_ns
-            limit = int(self._values["command_timeout_ticks"])
+            limit = self.params.command_timeout_ticks
             if age > limit:
                 return f"/sequencer/command is {age:.0f} ticks old (timeout {limit})"
         return cmd

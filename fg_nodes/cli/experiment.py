@@ -24,7 +24,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from fg_nodes.graphs import CONTROLLERS
+from fg_nodes.params.sequencer import CONTROLLERS, twist_multiples
 
 if TYPE_CHECKING:
     from fg_nodes.analysis import RunMetrics
@@ -52,8 +52,8 @@ def _parser() -> argparse.ArgumentParser:
         "--n",
         type=int,
         default=1,
-        choices=range(1, 7),
-        metavar="1..6",
+        choices=twist_multiples(),
+        metavar=f"{twist_multiples()[0]}..{twist_multiples()[-1]}",
         help="nominal-twist multiple (thesis section 5.6)",
     )
     a.add_argument("--seed", type=int, default=0, help="plant noise seed")
@@ -85,7 +85,7 @@ def _parser() -> argparse.ArgumentParser:
         type=int,
         nargs="+",
         default=[1, 2, 3, 4, 6],
-        choices=range(1, 7),
+        choices=twist_multiples(),
         metavar="N",
         help="nominal-twist multiples (default the thesis' 1 2 3 4 6)",
     )

@@ -1,17 +1,19 @@
-"""``fg stability PARAMS.yaml``: force-feedback stability limits of a sequencer gain set.
+"""``fg stability PARAMS.yaml``: the sequencer's verdict on a gain set, with its stability limits.
 
-Reads a ROS 2 parameters file (``/**:`` and/or ``<node>:`` with ``ros__parameters``)
-holding the sequencer parameters ``controller``, ``accommodation_matrix``,
-``nominal_twist``, ``nominal_twist_multiple``, ``g_v``, ``b_des``,
-``max_stable_gain`` and ``joint_configuration`` (and, for NAC, ``nac_space``,
-``nac_admittance``, ``nac_compensation_time_constant``, ``tick_period``,
-``period_ticks`` when present); computes J at the configuration with
-``fg_nodes.core.kinematics.ArmModel`` (or takes ``--jacobian``), then prints G_A,
-G_τ (for the designed NAC law its product P, ``docs/stability.md``) and every
-limit with its margin.
+Reads a ROS 2 parameters file the way the sequencer node does (``/**``, ``sequencer``,
+``/ns/sequencer`` sections; later sections win), takes the sequencer's parameters from it
+over the sequencer's defaults (``configs/schema/sequencer.yaml``; anything else in the file
+is ignored and listed) and judges them with the sequencer's own model and check
+(:class:`fg_nodes.params.sequencer.SequencerParams`): the schema, the fixel layout,
+Appendix A's tests 1 and 3, and the force-feedback stability limit at
+``joint_configuration`` (J from ``fg_nodes.core.kinematics.ArmModel``, or ``--jacobian``).
+It prints G_A, G_τ (for the designed NAC law its product P, ``docs/stability.md``), every
+limit with its margin and the verdict the sequencer gives at that configuration.
 
-Exit status: 0 when every limit holds, 1 when one is exceeded ("this gain set
-will chatter"), 2 on bad input.
+Exit status: 0 when every limit holds, 1 when one is exceeded ("this gain set will
+chatter"; the sequencer still accepts it with ``allow_unstable_gains``), 2 when the
+sequencer refuses the set before any limit (a bad value, test 1 or 3) or the file cannot
+be read.
 """
 
 from __future__ import annotations
@@ -20,82 +22,105 @@ import argparse
 import math
 import sys
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
-from fg_nodes.core.stability import StabilityError, StabilityReport, stability_report
+from fg_nodes.core.sequence import SequenceError
+from fg_nodes.core.stability import StabilityError, StabilityReport
+from fg_nodes.params import ParamsError
+from fg_nodes.params.sequencer import SequencerParams
+from fg_nodes.runtime.parameters import ParameterError, load_params_file, node_key_matches
 
-__all__ = ["ParamsFileError", "load_node_parameters", "main"]
+__all__ = ["ParamsFileError", "Verdict", "load_node_parameters", "main", "sequencer_verdict"]
 
 
 class ParamsFileError(ValueError):
-    """The parameters file is missing, unreadable or lacks a required parameter."""
+    """The parameters file is missing, unreadable or has no section for the node."""
 
 
 def load_node_parameters(path: str | Path, node: str = "sequencer") -> dict[str, Any]:
-    """Return the ``ros__parameters`` that apply to ``node`` in a ROS 2 params file.
+    """The parameters a ROS 2 params file gives node ``node`` (``/ns/name``, or a bare name).
 
-    ``/**`` entries apply first, then entries for ``node``, ``/node`` or any
-    ``/<ns>/node`` override them, as ROS 2 does.
+    The file is read as the nodes read it (:func:`fg_nodes.runtime.parameters.load_params_file`);
+    ``/**`` sections apply first, then the node's own. A bare name takes the sections of
+    that node in any namespace.
     """
     p = Path(path)
+    if not p.is_file():
+        raise ParamsFileError(f"cannot read parameters file {p}: no such file")
     try:
-        data = yaml.safe_load(p.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise ParamsFileError(f"cannot read parameters file {p}: {exc.strerror}") from exc
-    except yaml.YAMLError as exc:
-        raise ParamsFileError(f"parameters file {p} is not valid YAML: {exc}") from exc
-    if not isinstance(data, dict):
-        raise ParamsFileError(f"parameters file {p} must be a mapping of node names")
-    bare = node.strip("/").split("/")[-1]
+        doc = load_params_file(p)
+    except ParameterError as exc:
+        raise ParamsFileError(str(exc)) from exc
+    fqn = node if node.startswith("/") else "/" + node
+    bare = not node.startswith("/")
+
+    def applies(key: str) -> bool:
+        if node_key_matches(key, fqn):
+            return True
+        return bare and "*" not in key and key.rstrip("/").rsplit("/", 1)[-1] == node
+
+    keys = sorted((k for k in doc if applies(k)), key=lambda k: k != "/**")
+    if not keys:
+        name = fqn.rsplit("/", 1)[-1]
+        raise ParamsFileError(f"parameters file {p} has no '/**' or '{name}' entry")
     out: dict[str, Any] = {}
-    found = False
-    keys = sorted(data, key=lambda k: 0 if str(k) == "/**" else 1)
     for key in keys:
-        name = str(key)
-        if name != "/**" and name.strip("/").split("/")[-1] != bare:
-            continue
-        entry = data[key]
-        if not isinstance(entry, dict) or not isinstance(entry.get("ros__parameters"), dict):
-            raise ParamsFileError(f"entry {name!r} in {p} has no 'ros__parameters' mapping")
-        out.update(entry["ros__parameters"])
-        found = True
-    if not found:
-        raise ParamsFileError(f"parameters file {p} has no '/**' or '{bare}' entry")
+        out.update(doc[key])
     return out
 
 
-def _floats(params: dict[str, Any], name: str, n: int | None) -> list[float]:
-    if name not in params:
-        raise ParamsFileError(f"parameter {name!r} is missing")
-    val = params[name]
-    seq = val if isinstance(val, list) else [val]
-    try:
-        out = [float(x) for x in seq]
-    except (TypeError, ValueError) as exc:
-        raise ParamsFileError(f"parameter {name!r} must be numbers, got {val!r}") from exc
-    if n is not None and len(out) != n:
-        raise ParamsFileError(f"parameter {name!r} must have {n} values, got {len(out)}")
-    if not all(math.isfinite(x) for x in out):
-        raise ParamsFileError(f"parameter {name!r} must be finite, got {val!r}")
-    return out
+@dataclass(frozen=True)
+class Verdict:
+    """The sequencer's judgement of a parameter set at one Jacobian.
+
+    params: the set as the sequencer reads it; report: its stability limits; refusal: ""
+    when the sequencer accepts the set, else its reason; before_limits: the refusal came
+    from a rule the limits do not enter (a design test, the fixel layout).
+    """
+
+    params: SequencerParams
+    report: StabilityReport
+    refusal: str = ""
+    before_limits: bool = False
+
+    @property
+    def accepted(self) -> bool:
+        """True when the sequencer node would run with this set."""
+        return not self.refusal
 
 
-def _jacobian(params: dict[str, Any], override: list[float] | None) -> tuple[np.ndarray, str]:
-    if override is not None:
-        return np.array(override, dtype=np.float64).reshape(3, 3), "--jacobian"
-    q = _floats(params, "joint_configuration", 3)
+def sequencer_verdict(values: dict[str, Any], J: Any | None = None) -> Verdict:
+    """The sequencer's verdict on ``values`` (its parameters; the rest take their defaults).
+
+    ``J``: the Jacobian (default: the arm model's at ``joint_configuration``). The same
+    model and check as the node's (:class:`SequencerParams`). Raises ParamsError when a
+    value breaks its spec, so that no report can be made.
+    """
     try:
+        params = SequencerParams.from_values(values)
+        early = ""
+    except ParamsError as exc:
+        params = SequencerParams.from_values(values, validate=False)
+        early = str(exc)
+    if J is None:
         from fg_nodes.core.kinematics import ArmModel
-    except ImportError as exc:
-        raise ParamsFileError(
-            "the robot model (fg_nodes.core.kinematics) is not available; pass --jacobian"
-        ) from exc
-    model = ArmModel.from_urdf()
-    return np.asarray(model.jacobian(q), dtype=np.float64), f"ArmModel at q = {q} rad"
+
+        J = ArmModel.from_urdf().jacobian(list(params.joint_configuration))
+    try:
+        rep = params.stability_report(J)
+    except (SequenceError, StabilityError) as exc:
+        raise ParamsError(early or str(exc)) from exc
+    if early:
+        return Verdict(params, rep, early, before_limits=True)
+    try:
+        params.strategy_check(J)
+    except SequenceError as exc:
+        return Verdict(params, rep, str(exc))
+    return Verdict(params, rep)
 
 
 def _print(rep: StabilityReport, src: str) -> None:
@@ -133,14 +158,14 @@ def _parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--nac-space",
-        choices=("cartesian", "joint"),
+        choices=SequencerParams.choices("nac_space"),
         default=None,
         help="NAC form: Cartesian b_des (eq. 60-61) or per-joint b_des (eq. 68);"
         " default the file's nac_space, else cartesian",
     )
     p.add_argument(
         "--nac-admittance",
-        choices=("additive", "designed"),
+        choices=SequencerParams.choices("nac_admittance"),
         default=None,
         help="NAC law: the thesis' additive command or the designed admittance;"
         " default the file's nac_admittance, else additive",
@@ -158,78 +183,63 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str]) -> int:
-    """Run ``fg stability``; 0 if every limit holds, 1 if one is exceeded, 2 on bad input."""
+    """Run ``fg stability``; 0 if every limit holds, 1 if one is exceeded, 2 if refused."""
     args = _parser().parse_args(list(argv))
     try:
-        params = load_node_parameters(args.params, args.node)
-        controller = str(params.get("controller", "accommodation"))
-        if controller not in ("accommodation", "nac"):
-            raise ParamsFileError(
-                f"parameter 'controller' must be 'accommodation' or 'nac', got {controller!r}"
-            )
-        A = _floats(params, "accommodation_matrix", 9)
-        limit = (
-            [args.max_stable_gain]
-            if args.max_stable_gain is not None
-            else _floats(params, "max_stable_gain", None)
-        )
-        g_v = _floats(params, "g_v", 1)[0] if controller == "accommodation" else None
-        b_des = _floats(params, "b_des", None) if controller == "nac" else None
-        if b_des is not None and len(b_des) == 1:  # the thesis' single B_des, as the sequencer
-            from fg_nodes.core.sequence import single_b_des
-            from fg_nodes.runtime.schema import board_schema
-
-            fixels = params.get(
-                "fixel_positions", board_schema("sequencer").params["fixel_positions"].default
-            )
-            b_des = single_b_des(b_des[0], _floats({"f": fixels}, "f", None))
-        J, src = _jacobian(params, args.jacobian)
-        twist_line = None
-        if "nominal_twist" in params:
-            v0 = _floats(params, "nominal_twist", 3)
-            n = params.get("nominal_twist_multiple", 1)
-            if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= 6:
-                raise ParamsFileError(f"parameter 'nominal_twist_multiple' must be 1..6, got {n!r}")
-            twist_line = f"nominal twist: {n} × {v0} (m/s, m/s, rad/s)"
-        space = args.nac_space or str(params.get("nac_space", "cartesian"))
-        law = args.nac_admittance or str(params.get("nac_admittance", "additive"))
-        tau_c = (
-            args.compensation_time_constant
-            if args.compensation_time_constant is not None
-            else _floats(params, "nac_compensation_time_constant", 1)[0]
-            if "nac_compensation_time_constant" in params
-            else 0.0
-        )
-        period = 1e-3
-        if "tick_period" in params:
-            ticks = params.get("period_ticks", 1)
-            if isinstance(ticks, bool) or not isinstance(ticks, int) or ticks < 1:
-                raise ParamsFileError(f"parameter 'period_ticks' must be >= 1, got {ticks!r}")
-            period = _floats(params, "tick_period", 1)[0] * ticks
-        rep = stability_report(
-            A,
-            J,
-            limit if len(limit) > 1 else limit[0],
-            controller,
-            g_v=g_v,
-            b_des=b_des,
-            nac_space=space,
-            nac_admittance=law if controller == "nac" else "additive",
-            compensation_time_constant=tau_c,
-            period=period,
-        )
-    except (ParamsFileError, StabilityError) as exc:
+        found = load_node_parameters(args.params, args.node)
+    except ParamsFileError as exc:
         print(f"fg stability: {exc}", file=sys.stderr)
         return 2
-    if twist_line:
-        print(twist_line)
-    _print(rep, src)
-    print(f"largest factor on A that keeps every limit: {rep.max_scale():.6g}")
+    known = SequencerParams.schema().params
+    values = {k: v for k, v in found.items() if k in known}
+    ignored = sorted(set(found) - set(known))
+    overrides = {
+        "nac_space": args.nac_space,
+        "nac_admittance": args.nac_admittance,
+        "nac_compensation_time_constant": args.compensation_time_constant,
+        "max_stable_gain": args.max_stable_gain,
+    }
+    values.update({k: v for k, v in overrides.items() if v is not None})
+    J = None
+    src = "ArmModel at q = joint_configuration"
+    if args.jacobian is not None:
+        J = np.array(args.jacobian, dtype=np.float64).reshape(3, 3)
+        src = "--jacobian"
+    try:
+        verdict = sequencer_verdict(values, J)
+    except (ParamsError, SequenceError) as exc:
+        print(f"fg stability: {exc}", file=sys.stderr)
+        print(f"verdict: the sequencer refuses this set: {exc}")
+        return 2
+    rep = verdict.report
+    if J is None:
+        src = f"ArmModel at q = {list(verdict.params.joint_configuration)} rad"
+    _report(verdict.params, rep, src, ignored)
+    if verdict.before_limits:
+        print(f"verdict: the sequencer refuses this set: {verdict.refusal}")
+        print(f"fg stability: {verdict.refusal}", file=sys.stderr)
+        return 2
     if rep.passed:
         print("result: every limit holds (stable against a stiff environment)")
-        return 0
-    names = ", ".join(c.name for c in rep.failures())
-    print(f"result: EXCEEDED ({names}): this gain set will chatter")
-    if params.get("allow_unstable_gains") is True:
-        print("note: allow_unstable_gains is true in this file; the sequencer would accept it")
-    return 1
+    else:
+        names = ", ".join(c.name for c in rep.failures())
+        print(f"result: EXCEEDED ({names}): this gain set will chatter")
+    if verdict.refusal:
+        print(f"verdict: the sequencer refuses this set: {verdict.refusal}")
+    elif rep.passed:
+        print("verdict: the sequencer accepts this set")
+    else:
+        print("verdict: the sequencer accepts this set (allow_unstable_gains is true)")
+    return 0 if rep.passed else 1
+
+
+def _report(params: SequencerParams, rep: StabilityReport, src: str, ignored: list[str]) -> None:
+    """Print the set's twist, its stability report and the factor on A."""
+    if ignored:
+        print(f"not sequencer parameters, ignored: {', '.join(ignored)}")
+    print(
+        f"nominal twist: {params.nominal_twist_multiple} × {list(params.nominal_twist)}"
+        " (m/s, m/s, rad/s)"
+    )
+    _print(rep, src)
+    print(f"largest factor on A that keeps every limit: {rep.max_scale():.6g}")

@@ -825,7 +825,7 @@ def params_from_sequencer(
 
     Reads ``controller`` ("nac" | "accommodation"), ``accommodation_matrix``
     (double[9], row-major, (m/s)/N), ``nominal_twist`` (double[3], m/s, rad/s),
-    ``nominal_twist_multiple`` (int 1..6; v0 used = n·v0), and ``g_v``
+    ``nominal_twist_multiple`` (a positive int n; v0 used = n·v0), and ``g_v``
     (N·m·s/rad) for accommodation or ``b_des``, ``k_v`` (N·m·s/rad) and
     ``k_des`` (double[3], default zeros), ``nac_space`` ("cartesian" | "joint",
     default cartesian) and ``nac_admittance`` ("additive" | "designed", default
@@ -843,8 +843,8 @@ def params_from_sequencer(
     multiple = parameters.get("nominal_twist_multiple", 1)
     if isinstance(multiple, bool) or not isinstance(multiple, int | np.integer):
         raise ControlError(f"nominal_twist_multiple must be an integer, got {multiple!r}")
-    if not 1 <= int(multiple) <= 6:
-        raise ControlError(f"nominal_twist_multiple must be in 1..6, got {multiple}")
+    if int(multiple) < 1:
+        raise ControlError(f"nominal_twist_multiple must be a positive integer, got {multiple}")
     v0 = _as_vector(get("nominal_twist"), None, "nominal_twist") * int(multiple)
     m = int(v0.shape[0])
     A = _as_matrix(get("accommodation_matrix"), m, m, "accommodation_matrix")

@@ -251,7 +251,9 @@ def check_design_tests(
     eig = check_eigenvalues(Am)
     if not eig.positive_definite:
         raise StrategyRejectedError(
-            "test 3 (eig(A) > 0, A positive definite)", f"min Re eig(A) = {eig.min_real:.4g}"
+            "test 3 (A positive definite)",
+            f"min eig((A + Aᵀ)/2) = {min(eig.symmetric_eigenvalues):.4g}"
+            f" (min Re eig(A) = {eig.min_real:.4g})",
         )
     return t1.values, float(eig.min_real)
 
@@ -287,8 +289,6 @@ def validate_strategy(
     for name, vec in (("g_v", g_v), ("b_des", b_des)):
         if vec is not None and np.asarray(vec, dtype=np.float64).size != 3:
             raise SequenceError(f"{name}: expected 3 values, got {np.asarray(vec).size}")
-    if controller not in ("accommodation", "nac"):
-        raise SequenceError(f"controller must be 'nac' or 'accommodation', got {controller!r}")
     try:
         rep = stability_report(
             np.asarray(A, dtype=np.float64).reshape(3, 3),

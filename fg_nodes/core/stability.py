@@ -39,7 +39,7 @@ from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -61,7 +61,6 @@ __all__ = [
     "nac_torque_feedback",
     "principal_gains",
     "rotated_gain",
-    "sequencer_stability_report",
     "stability_report",
     "torque_feedback_gain",
     "transformed_accommodation",
@@ -840,58 +839,4 @@ def stability_report(
         diagonal=tuple(diag),
         block=block,
         passivity=passivity,
-    )
-
-
-def sequencer_stability_report(
-    values: Mapping[str, Any],
-    J: ArrayLike,
-    H: ArrayLike | None = None,
-    *,
-    drive: DriveModel | None = None,
-) -> StabilityReport:
-    """The stability report of a sequencer parameter set, honouring every NAC option.
-
-    Reads ``controller``, ``accommodation_matrix`` (9 values, (m/s)/N), ``g_v``,
-    ``b_des``, ``k_v`` (N·m·s/rad), ``nac_space``, ``nac_admittance``,
-    ``nac_compensation_time_constant`` (s), ``max_stable_gain`` and the servo period
-    ``tick_period`` × ``period_ticks`` (s; default 1 ms). J: planar Jacobian at the
-    configuration; H: the controller's joint-space inertia (kg·m²), used with ``drive``
-    for the inner-loop correction of :func:`designed_nac_gain`.
-
-    Raises:
-        StabilityError: on a missing or malformed parameter.
-    """
-
-    def get(name: str, default: Any = None) -> Any:
-        if name in values:
-            return values[name]
-        if default is None:
-            raise StabilityError(f"sequencer parameter {name!r} is missing")
-        return default
-
-    controller = str(get("controller"))
-    if controller not in ("accommodation", "nac"):
-        raise StabilityError(f"controller must be 'accommodation' or 'nac', got {controller!r}")
-    try:
-        period = float(get("tick_period", 1e-3)) * int(get("period_ticks", 1))
-        tau_c = float(get("nac_compensation_time_constant", 0.0))
-        limit = float(get("max_stable_gain"))
-    except (TypeError, ValueError) as exc:
-        raise StabilityError(f"sequencer parameters: {exc}") from exc
-    nac = controller == "nac"
-    return stability_report(
-        get("accommodation_matrix"),
-        J,
-        limit,
-        controller,
-        g_v=None if nac else np.asarray(get("g_v"), dtype=np.float64),
-        b_des=np.asarray(get("b_des"), dtype=np.float64) if nac else None,
-        nac_space=str(get("nac_space", "cartesian")),
-        nac_admittance=str(get("nac_admittance", "additive")) if nac else "additive",
-        compensation_time_constant=tau_c,
-        period=period,
-        k_v=np.asarray(get("k_v"), dtype=np.float64) if nac and drive is not None else None,
-        H=H if drive is not None else None,
-        drive=drive,
     )

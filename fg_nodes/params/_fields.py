@@ -30,7 +30,7 @@ class PlantFields(BoardParams):
     """servo tick T; the plant advances by T per step() [s; read-only]"""
 
     substeps: int
-    """integration substeps per servo tick [1; read-only]"""
+    """integration substeps per servo tick [read-only]"""
 
     urdf: str
     """robot description path; '' = configs/adeptone.urdf [read-only]"""
@@ -43,7 +43,7 @@ class PlantFields(BoardParams):
 
     drive_inertia_ratio: float
     """motor-side / link-side inertia J_m,i / H_ii(q_ref): sets the passive force-feedback
-    limit; fitted to Table I (see docs/plant.md) [1; read-only]
+    limit; fitted to Table I (see docs/plant.md) [read-only]
     """
 
     drive_reference_configuration: tuple[float, ...]
@@ -88,8 +88,8 @@ class PlantFields(BoardParams):
     """
 
     jr3_coupling: tuple[float, ...]
-    """6x6 row-major coupling matrix: raw = C · decoupled counts (the board inverts it) [1;
-    read-only]
+    """6x6 row-major coupling matrix: raw = C · decoupled counts (the board inverts it)
+    [read-only]
     """
 
     jr3_offset: tuple[float, ...]
@@ -123,7 +123,7 @@ class PlantFields(BoardParams):
     """penalty damping of one fixel contact [N·s/m; read-only]"""
 
     contact_friction: float
-    """Coulomb coefficient of a fixel (rolling sheath) [1; read-only]"""
+    """Coulomb coefficient of a fixel (rolling sheath) [read-only]"""
 
     contact_friction_velocity: float
     """slip speed at which fixel friction reaches μ·f_n (regularisation) [m/s; read-only]"""
@@ -147,7 +147,7 @@ class PlantFields(BoardParams):
     """time the push is held at its peak, then released; < 0 = held forever [s]"""
 
     push_direction: tuple[float, ...]
-    """push direction (x, y) in base_link [1]"""
+    """push direction (x, y) in base_link"""
 
     push_point: tuple[float, ...]
     """point of application (x, y) in the fixture frame [m]"""
@@ -156,7 +156,7 @@ class PlantFields(BoardParams):
     """lock-step base tick; must equal servo_period [s; read-only]"""
 
     period_ticks: int
-    """base ticks per plant tick (the plant defines the base tick: 1) [1; read-only]"""
+    """base ticks per plant tick (the plant defines the base tick: 1) [read-only]"""
 
     timing: str
     """lockstep: step when the torques of the previous tick are in; wallclock: step on a wall
@@ -164,7 +164,7 @@ class PlantFields(BoardParams):
     """
 
     real_time_factor: float
-    """sim seconds per wall second (wallclock timing only) [1; read-only]"""
+    """sim seconds per wall second (wallclock timing only) [read-only]"""
 
     max_ticks: int
     """stop after this tick; 0 = run until shut down [ticks]"""
@@ -199,7 +199,7 @@ class ServoBoardFields(BoardParams):
     """lockstep (stamped inputs of tick k) or wallclock (timer, latest inputs) [read-only]"""
 
     real_time_factor: float
-    """sim seconds per wall second in wallclock timing [1; read-only]"""
+    """sim seconds per wall second in wallclock timing [read-only]"""
 
     command_input: bool
     """read /sequencer/command (lag 1); false runs initial_mode forever without a sequencer
@@ -415,7 +415,7 @@ class SequencerFields(BoardParams):
     """friction coefficient assumed at the fixels for completion: each fixel's force is taken
     as the smallest one that, with friction up to this times it at every fixel, explains the
     sensed wrench (0 = the thesis' frictionless W^-1 f_e, eq. 74; friction at one fixel can
-    then read as force at another) [1]
+    then read as force at another)
     """
 
     completion_speed: float

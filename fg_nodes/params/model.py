@@ -24,7 +24,12 @@ from collections.abc import Callable, Mapping
 from typing import Any, ClassVar, TypeVar
 
 from fg_nodes.runtime.names import did_you_mean
-from fg_nodes.runtime.parameters import ParameterError, ParameterType, normalize_value
+from fg_nodes.runtime.parameters import (
+    TYPE_NAMES,
+    ParameterError,
+    ParameterType,
+    normalize_value,
+)
 from fg_nodes.runtime.schema import ParamSpec, Schema, SchemaError, board_schema
 
 __all__ = ["BoardParams", "ParamsError", "declare_params"]
@@ -72,8 +77,13 @@ class BoardParams:
         return _schema(cls.BOARD)
 
     @classmethod
-    def from_values(cls: type[P], values: Mapping[str, Any] | None = None) -> P:
+    def from_values(
+        cls: type[P], values: Mapping[str, Any] | None = None, *, validate: bool = True
+    ) -> P:
         """The model of ``values`` (name → value) over the schema defaults; validated.
+
+        ``validate=False`` skips only the cross-parameter rules (a tool that reports on a
+        set the board refuses); every value is still checked against its spec.
 
         Raises:
             ParamsError: an unknown name, a value its spec refuses, or a broken
@@ -82,17 +92,18 @@ class BoardParams:
         schema = cls.schema()
         merged = schema.defaults()
         for name, value in (values or {}).items():
-            spec = schema.params.get(name)
-            if spec is None:
+            if name not in schema.params:
                 raise ParamsError(
                     f"{cls.BOARD}: unknown parameter {name!r}" + did_you_mean(name, schema.params)
                 )
-            reason = spec.check(value)
+            reason = cls.check_value(name, value)
             if reason:
                 raise ParamsError(f"{cls.BOARD}: {reason}")
-            merged[name] = value
+            merged[name] = normalize_value(value)
         fields = {f.name for f in dataclasses.fields(cls)}
         obj = cls(**{n: _typed(schema.params[n], merged[n]) for n in schema.params if n in fields})
+        if not validate:
+            return obj
         try:
             obj.validate()
         except (ValueError, TypeError) as exc:
@@ -100,6 +111,31 @@ class BoardParams:
                 raise
             raise ParamsError(f"{cls.BOARD}: {exc}") from exc
         return obj
+
+    @classmethod
+    def check_value(cls, name: str, value: Any) -> str:
+        """"" if parameter ``name`` may take ``value`` on its own (type, length, range,
+        choices), else the reason naming it; the cross-parameter rules are not run."""
+        spec = cls.schema().params.get(name)
+        if spec is None:
+            return f"{cls.BOARD} has no parameter {name!r}" + did_you_mean(
+                name, cls.schema().params
+            )
+        value = normalize_value(value)
+        if not spec.scalar and not spec.type.check(value):
+            return f"{name}: expected {TYPE_NAMES[spec.type]}, got {type(value).__name__} {value!r}"
+        return spec.check(value)
+
+    @classmethod
+    def choices(cls, name: str) -> tuple[str, ...]:
+        """The values a string parameter ``name`` may take."""
+        return cls.schema().params[name].choices
+
+    @classmethod
+    def bounds(cls, name: str) -> tuple[float | None, float | None]:
+        """The (min, max) of a numeric parameter ``name`` (None: unbounded)."""
+        spec = cls.schema().params[name]
+        return spec.min, spec.max
 
     def validate(self) -> None:
         """The board's cross-parameter rules; raise :class:`ParamsError` (or ValueError)."""

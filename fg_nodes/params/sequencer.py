@@ -32,9 +32,18 @@ from fg_nodes.core.sequence import (
     single_b_des,
     validate_strategy,
 )
+from fg_nodes.core.stability import StabilityReport
+from fg_nodes.core.stability import stability_report as core_stability_report
 from fg_nodes.params._fields import SequencerFields
 
-__all__ = ["LIVE_GAINS", "STRATEGY_PARAMETERS", "SequencerParams"]
+__all__ = [
+    "CONTROLLERS",
+    "LIVE_GAINS",
+    "STRATEGY_PARAMETERS",
+    "SequencerParams",
+    "check_experiment",
+    "twist_multiples",
+]
 
 #: parameters that define the force strategy and its gains
 STRATEGY_PARAMETERS = frozenset(
@@ -138,6 +147,22 @@ class SequencerParams(SequencerFields):
             n=3,
         )
 
+    def stability_report(self, J: ArrayLike) -> StabilityReport:
+        """The force-feedback stability report of this set at Jacobian ``J`` (no verdict)."""
+        nac = self.controller == "nac"
+        return core_stability_report(
+            self.A,
+            J,
+            self.max_stable_gain,
+            self.controller,
+            g_v=None if nac else self.g_v_joint,
+            b_des=self.b_des_task if nac else None,
+            nac_space=self.nac_space,
+            nac_admittance=self.nac_admittance if nac else "additive",
+            compensation_time_constant=self.nac_compensation_time_constant,
+            period=self.period,
+        )
+
     def strategy_check(
         self, J: ArrayLike, *, allow_unstable_gains: bool | None = None
     ) -> StrategyCheck:
@@ -164,3 +189,20 @@ class SequencerParams(SequencerFields):
             compensation_time_constant=self.nac_compensation_time_constant,
             period=self.period,
         )
+
+
+#: the force-strategy controllers (the choices of the sequencer's ``controller``)
+CONTROLLERS: tuple[str, ...] = SequencerParams.choices("controller")
+
+
+def twist_multiples() -> range:
+    """The nominal-twist multiples n the sequencer takes (``nominal_twist_multiple``)."""
+    lo, hi = SequencerParams.bounds("nominal_twist_multiple")
+    return range(int(lo if lo is not None else 1), int(hi if hi is not None else 1) + 1)
+
+
+def check_experiment(controller: str, n: int) -> str:
+    """"" if the sequencer takes ``controller`` and ``nominal_twist_multiple`` n, else why."""
+    return SequencerParams.check_value("controller", controller) or SequencerParams.check_value(
+        "nominal_twist_multiple", n
+    )

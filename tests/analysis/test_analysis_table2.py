@@ -71,5 +71,5 @@ def test_rows_come_from_the_runs_bags(tmp_path: Path) -> None:
     files = write_table2(rows, tmp_path / "out")
     assert [f.name for f in files] == ["table2.md", "table2.csv", "table2.png"]
     assert "| 1 | nac |" in files[0].read_text()
-    with pytest.raises(Table2Error, match=r"n must be in 1\.\.6"):
+    with pytest.raises(Table2Error, match=r"nominal_twist_multiple: 7 is above the maximum 6"):
         run_table2(tmp_path, ns=[7])

@@ -31,8 +31,11 @@ def test_table_I_example_files(capsys: pytest.CaptureFixture[str]) -> None:
     assert "G_tau[q1,q1]" in out and "EXCEEDED" not in out
     rc, out, _ = _run(capsys, str(config_path("geometry/sequencer_table1_chatter.yaml")))
     assert rc == 1 and "this gain set will chatter" in out
+    # Appendix A's A unscaled: the report still shows how far it is from the limits, but
+    # the sequencer refuses it before them (its symmetric part is not positive definite)
     rc, out, _ = _run(capsys, str(config_path("geometry/sequencer_appendix_a.yaml")))
-    assert rc == 1 and "largest factor on A" in out
+    assert rc == 2 and "largest factor on A" in out
+    assert "verdict: the sequencer refuses this set" in out and "test 3" in out
 
 
 def test_node_layout_jacobian_override_and_nac(
@@ -133,23 +136,21 @@ def test_model_jacobian_used_by_default(capsys: pytest.CaptureFixture[str], tmp_
 @pytest.mark.parametrize(
     ("params", "match"),
     [
-        (
-            {"controller": "accommodation", "g_v": 1.0, "max_stable_gain": 1.0},
-            "accommodation_matrix",
-        ),
-        ({"controller": "pid", "accommodation_matrix": [0.0] * 9}, "controller"),
+        ({"controller": "pid"}, "controller"),
         (
             {"controller": "accommodation", "accommodation_matrix": [1.0] * 8, "g_v": 1.0},
             "9 values",
         ),
         (
             {"controller": "nac", "accommodation_matrix": [0.0] * 9, "max_stable_gain": 1.0},
-            "b_des",
+            "test 3",
         ),
+        ({"controller": "accommodation", "max_stable_gain": 2}, "expected double"),
+        ({"controller": "accommodation", "g_v": [1.0, -1.0, 1.0]}, "g_v[1]"),
         (
             {
                 "controller": "accommodation",
-                "accommodation_matrix": [0.01, 0, 0, 0, 0.01, 0, 0, 0, 0.01],
+                "accommodation_matrix": [0.01, 0.0, 0.0, 0.0, 0.01, 0.0, 0.0, 0.0, 0.01],
                 "g_v": 1.0,
                 "max_stable_gain": 1.0,
                 "nominal_twist": [0.0, 0.0, 0.0],
@@ -163,8 +164,10 @@ def test_bad_parameters(
     capsys: pytest.CaptureFixture[str], tmp_path: Path, params: dict[str, object], match: str
 ) -> None:
     p = _write(tmp_path, "/**", params)
-    rc, _, err = _run(capsys, str(p), "--jacobian", *["1", "0", "0", "0", "1", "0", "0", "0", "1"])
+    eye = ["1", "0", "0", "0", "1", "0", "0", "0", "1"]
+    rc, out, err = _run(capsys, str(p), "--jacobian", *eye)
     assert rc == 2 and match in err
+    assert "verdict: the sequencer refuses this set" in out
 
 
 def test_missing_file(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:

@@ -14,10 +14,11 @@ from fg_nodes.core.stability import (
     compensation_response,
     designed_nac_gain,
     nac_torque_feedback,
-    sequencer_stability_report,
     stability_report,
     torque_feedback_gain,
 )
+from fg_nodes.params import ParamsError
+from fg_nodes.params.sequencer import SequencerParams
 
 J = np.array([[-0.224, -0.37, 0.0], [0.463, 0.064, 0.0], [1.0, 1.0, 1.0]])
 H = np.array([[3.8873, 0.7307, 0.0102], [0.7307, 0.9571, 0.0136], [0.0102, 0.0136, 0.0094]])
@@ -178,9 +179,10 @@ def test_report_for_the_nac_experiment_gain_set() -> None:
         "tick_period": 0.001,
         "period_ticks": 1,
     }
-    rep = sequencer_stability_report(values, J, H)
+    rep = SequencerParams.from_values(values).stability_report(J)
     assert rep.admittance == "designed" and rep.passed, rep.failures()
-    additive = sequencer_stability_report({**values, "nac_admittance": "additive"}, J, H)
+    additive_set = SequencerParams.from_values({**values, "nac_admittance": "additive"})
+    additive = additive_set.stability_report(J)
     assert not additive.passed
     assert [c.name for c in additive.failures()] == ["principal gain K_min (q1q2 block)"]
     # the boundary of the designed check is where its product reaches the limit
@@ -191,7 +193,7 @@ def test_report_for_the_nac_experiment_gain_set() -> None:
     over = stability_report(1.01 * k * A_S10, J, 1.8, "nac", **args)  # type: ignore[arg-type]
     assert not over.passed and max(c.value for c in over.failures()) > 1.8
     # joint-space NAC is checked as joint-space NAC: b_des per joint, G_add = B_j G_A
-    joint = sequencer_stability_report({**values, "nac_space": "joint"}, J, H)
+    joint = SequencerParams.from_values({**values, "nac_space": "joint"}).stability_report(J)
     G_joint = torque_feedback_gain(A_S10, J, "nac", b_des=B_DES, nac_space="joint")
     assert joint.G_tau[0, 1] == pytest.approx(G_joint[0, 1])
 
@@ -217,5 +219,5 @@ def test_bad_designed_input() -> None:
         nac_torque_feedback(A_S10, J, H, B_DES, K_V, 0.0)
     with pytest.raises(StabilityError, match="mode_frequency"):
         designed_nac_gain(A_S10, J, B_DES, mode_frequency=[50.0, -1.0, 50.0])
-    with pytest.raises(StabilityError, match="max_stable_gain"):
-        sequencer_stability_report({"controller": "nac", "accommodation_matrix": [0.0] * 9}, J)
+    with pytest.raises(ParamsError, match="max_stable_gain"):
+        SequencerParams.from_values({"controller": "nac", "max_stable_gain": -1.0})

@@ -124,11 +124,10 @@ def run_plant(rig: Rig, ticks: int, push: ExternalPush | None, seed: int = 7) ->
 
 def test_default_calibration_inverts_the_plant_sensor_model() -> None:
     """Board defaults: D = C⁻¹ and the same full scale, so raw → wrench is the plant's w."""
-    from fg_nodes.boards.jr3_board import _params_from_values
     from fg_nodes.core.jr3 import decouple
-    from fg_nodes.runtime.schema import board_schema
+    from fg_nodes.params.jr3_board import Jr3BoardParams
 
-    p = _params_from_values(board_schema("jr3_board").defaults())
+    p = Jr3BoardParams.from_values().processor_params()
     model = Jr3Model.from_params(load_plant_params())
     rng = np.random.default_rng(3)
     res = model.resolution
@@ -250,6 +249,25 @@ def test_bad_parameters_are_rejected_with_the_reason(rig_factory: Any) -> None:
     assert not res[0].successful and "full_scale" in res[0].reason
     with pytest.raises(SchemaError, match="decoupling_matrix"):
         make_rig(["decoupling_matrix:=[1.0, 2.0]"])
+
+
+def test_a_refused_set_changes_nothing(rig_factory: Any) -> None:
+    """A set is validated whole and applied whole: with one bad value, none of it lands."""
+    rig = rig_factory()
+    before = rig.board.params
+    processor = rig.board.processor
+    res = rig.board.set_parameters_atomically(
+        [Parameter("adc_limit", value=1000), Parameter("filter_stage", value=7)]
+    )
+    assert not res.successful and "filter_stage" in res.reason
+    assert rig.board.params == before and rig.board.params.adc_limit != 1000
+    assert rig.board.get_parameter("adc_limit").value == before.adc_limit
+    assert rig.board.processor is processor
+    res = rig.board.set_parameters_atomically(
+        [Parameter("adc_limit", value=1000), Parameter("filter_stage", value=1)]
+    )
+    assert res.successful, res.reason
+    assert rig.board.params.adc_limit == 1000 and rig.board.processor is not processor
 
 
 def test_deterministic_under_shuffled_callbacks(rig_factory: Any) -> None:

@@ -17,13 +17,9 @@ from fg_msgs_py.sensor_msgs.msg import JointState
 from fg_msgs_py.std_msgs.msg import Float64MultiArray, String
 from fg_msgs_py.tf2_msgs.msg import TFMessage
 from fg_msgs_py.views import FixelForces, Jr3Raw, MotorTorques
-from fg_nodes.boards.plant import (
-    PlantNode,
-    PlantNodeError,
-    plant_params_from_ros,
-    plant_schema_document,
-)
+from fg_nodes.boards.plant import PlantNode, PlantNodeError, plant_schema_document
 from fg_nodes.core.plant import Plant, PlantParams, load_plant_params
+from fg_nodes.params.plant import plant_params_from_ros
 from fg_nodes.paths import config_path
 from fg_nodes.runtime import (
     Parameter,
