@@ -37,12 +37,13 @@ FixelForces    ``stamp_ns`` (1), ``forces`` (3, N, one per fixel contact) — 4 
 from __future__ import annotations
 
 import dataclasses
-import enum
 import math
 import typing
 from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Annotated, Any, ClassVar
+
+from fg_nodes.core.modes import ServoMode
 
 __all__ = [
     "MAX_EXACT_INT",
@@ -322,16 +323,6 @@ def decode_view(msg: Any) -> View:
         raise ViewError(f"unknown view schema {schema!r}; known: {sorted(_REGISTRY)}")
     result: View = cls.from_msg(msg)
     return result
-
-
-class ServoMode(enum.IntEnum):
-    """Servo loop selected per joint on the servo board."""
-
-    OFF = 0
-    TORQUE = 1
-    PD = 2
-    PID = 3
-    VELOCITY = 4
 
 
 Vec3 = Annotated[tuple[float, ...], Size(3)]

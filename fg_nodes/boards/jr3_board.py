@@ -17,7 +17,8 @@ the bias (the arm at rest); during that window the published wrench uses the
 running mean of the samples so far. Service ``~/calibrate`` (std_srvs/Trigger)
 starts a new tare over the next ``tare_samples`` ticks; it replies at once
 (the tare completes later, the reply says when) and the previous bias stays in
-use until the new one is complete. All numerics are in ``fg_nodes.core.jr3``.
+use until the new one is complete. All numerics (processor, tare window, the
+sensor-to-base transform) are in ``fg_nodes.core.jr3`` and ``fg_nodes.core.jr3_station``.
 """
 
 from __future__ import annotations
@@ -41,7 +42,8 @@ from fg_nodes.boards._common import (
     make_lockstep,
     view_stamp,
 )
-from fg_nodes.core.jr3 import CHANNELS, Jr3Error, Jr3Processor, wrench_sensor_to_base
+from fg_nodes.core.jr3 import CHANNELS, Jr3Error, Jr3Processor
+from fg_nodes.core.jr3_station import Jr3Station
 from fg_nodes.core.kinematics import ArmModel
 from fg_nodes.params import ParamsError, declare_params
 from fg_nodes.params.jr3_board import PROCESSOR_PARAMETERS, Jr3BoardParams
@@ -71,13 +73,10 @@ class Jr3Board(Node):
             raise Jr3Error(str(exc)) from exc
         p = self._current()
         values = p.values()
-        self.processor = Jr3Processor(p.processor_params())
+        self.station = Jr3Station(
+            p.processor_params(), ArmModel.from_urdf(), tare_on_start=p.tare_on_start
+        )
         self._dt = p.period
-        self.arm = ArmModel.from_urdf()
-        #: raw samples of the tare in progress (None: no tare running)
-        self._tare_buf: list[np.ndarray] | None = [] if p.tare_on_start else None
-        self._initial_tare = self._tare_buf is not None
-        self.tares_completed = 0
         self.last_saturated: tuple[bool, ...] = (False,) * 6
         self._pub_sensor = self.create_publisher(
             WrenchStamped, "/jr3/wrench_sensor", qos_profile_lockstep
@@ -108,22 +107,28 @@ class Jr3Board(Node):
     def _apply_params(self, p: Jr3BoardParams, names: frozenset[str]) -> None:
         """An accepted set: a new processor (the bias kept) if its settings changed."""
         if names & PROCESSOR_PARAMETERS:
-            bias = self.processor.bias.copy()
-            self.processor = Jr3Processor(p.processor_params())
-            self.processor.bias = bias
+            self.station.reconfigure(p.processor_params())
+
+    @property
+    def processor(self) -> Jr3Processor:
+        """The processor in use (tare bias, decoupling, filters)."""
+        return self.station.processor
+
+    @property
+    def tares_completed(self) -> int:
+        """Tares finished since the board started."""
+        return self.station.tares_completed
 
     # ------------------------------------------------------------------ service
     def _on_calibrate(self, request: Any, response: Any) -> Any:
         """Start a tare over the next ``tare_samples`` ticks; reply before it completes."""
         n = self.processor.params.tare_samples
-        if self._tare_buf is not None:
+        if not self.station.start_tare():
             response.success = False
             response.message = (
-                f"a tare is already in progress ({len(self._tare_buf)} of {n} samples)"
+                f"a tare is already in progress ({self.station.tare_progress} of {n} samples)"
             )
             return response
-        self._tare_buf = []
-        self._initial_tare = False
         response.success = True
         response.message = (
             f"tare started at tick {self.sync.next_tick}: averaging the next {n} samples;"
@@ -134,7 +139,7 @@ class Jr3Board(Node):
     @property
     def taring(self) -> bool:
         """True while a tare window is being collected."""
-        return self._tare_buf is not None
+        return self.station.taring
 
     # ------------------------------------------------------------------ tick
     def _joint_q(self, msg: Any) -> np.ndarray | None:
@@ -160,54 +165,25 @@ class Jr3Board(Node):
         if q is None:
             self.diagnostics.report(ERROR, "missing or non-finite /joint_states position", t_ns)
             return
-        self._update_tare(raw, t_ns)
-        reading = self.processor.step(self._dt, raw)
-        at_adc = np.abs(raw) >= self.params.adc_limit
-        sat = tuple(bool(a or b) for a, b in zip(reading.saturated, at_adc, strict=True))
-        self.last_saturated = sat
-        if any(at_adc):
-            names = [c for c, s in zip(CHANNELS, at_adc, strict=True) if s]
+        out = self.station.step(self._dt, raw, q, self.params.adc_limit)
+        if out.tare_error:
+            self.diagnostics.report(ERROR, f"tare failed: {out.tare_error}", t_ns)
+        if out.tare_completed:
+            n = self.processor.params.tare_samples
+            self.get_logger().info(f"tare complete over {n} samples at t = {t_ns / 1e9:.3f} s")
+        self.last_saturated = out.saturated
+        if any(out.at_adc):
+            names = [c for c, s in zip(CHANNELS, out.at_adc, strict=True) if s]
             self.diagnostics.report(ERROR, f"A/D saturated on {', '.join(names)}", t_ns)
-        elif any(sat):
-            names = [c for c, s in zip(CHANNELS, sat, strict=True) if s]
+        elif any(out.saturated):
+            names = [c for c, s in zip(CHANNELS, out.saturated, strict=True) if s]
             self.diagnostics.report(WARN, f"beyond full scale on {', '.join(names)}", t_ns)
-        elif self.taring:
+        elif out.taring:
             self.diagnostics.report(OK, "taring", t_ns)
         else:
             self.diagnostics.report(OK, "ok", t_ns)
-        w_s = reading.wrench
-        jr3 = self.arm.frame_placement(q, "jr3")
-        fixture = self.arm.frame_placement(q, "fixture")
-        yaw = float(self.arm.sensor_pose(q)[2])
-        w_b = wrench_sensor_to_base(
-            w_s, yaw, np.asarray(jr3.translation), np.asarray(fixture.translation)
-        )
-        self._pub_sensor.publish(_wrench_msg(w_s, t_ns, "jr3"))
-        self._pub_base.publish(_wrench_msg(w_b, t_ns, "base_link"))
-
-    def _update_tare(self, raw: np.ndarray, t_ns: int) -> None:
-        buf = self._tare_buf
-        if buf is None:
-            return
-        buf.append(raw.copy())
-        n = self.processor.params.tare_samples
-        done = len(buf) >= n
-        if not (done or self._initial_tare):
-            return
-        try:
-            self.processor.tare(np.asarray(buf))
-        except Jr3Error as exc:
-            self._tare_buf = None
-            self.diagnostics.report(ERROR, f"tare failed: {exc}", t_ns)
-            return
-        if done:
-            self._tare_buf = None
-            self._initial_tare = False
-            self.tares_completed += 1
-            self.get_logger().info(f"tare complete over {n} samples at t = {t_ns / 1e9:.3f} s")
-        else:
-            # provisional bias while the start-up window fills: keep the filters running
-            self.processor.filters.reset(None)
+        self._pub_sensor.publish(_wrench_msg(out.reading.wrench, t_ns, "jr3"))
+        self._pub_base.publish(_wrench_msg(out.wrench_base, t_ns, "base_link"))
 
 
 def _wrench_msg(w: np.ndarray, t_ns: int, frame: str) -> WrenchStamped:

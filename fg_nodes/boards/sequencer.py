@@ -50,13 +50,12 @@ from fg_msgs_py.geometry_msgs.msg import WrenchStamped
 from fg_msgs_py.sensor_msgs.msg import JointState
 from fg_msgs_py.std_msgs.msg import Float64MultiArray
 from fg_msgs_py.std_srvs.srv import Trigger
-from fg_msgs_py.views import FixelForces, ServoCommand, ServoMode
+from fg_msgs_py.views import FixelForces, ServoCommand
 from fg_nodes.boards._common import ERROR, OK, Diagnostics, PeerWatch, make_lockstep
 from fg_nodes.core.control import (
     AccommodationController,
     ControlError,
     NACController,
-    NACParams,
 )
 from fg_nodes.core.kinematics import ArmModel
 from fg_nodes.core.sequence import (
@@ -66,11 +65,9 @@ from fg_nodes.core.sequence import (
     SequenceError,
     SequenceMachine,
     StrategyCheck,
-    fixel_force_lower_bounds,
-    fixel_tangent_matrix,
     load_sequence,
-    resolve_fixel_forces,
 )
+from fg_nodes.core.sequencer import JointReference, SequencerCore
 from fg_nodes.params import ParamsError, declare_params
 from fg_nodes.params.sequencer import LIVE_GAINS, STRATEGY_PARAMETERS, SequencerParams
 from fg_nodes.runtime import Node, qos_profile_lockstep, time_msg
@@ -99,10 +96,6 @@ _DETECTOR_PARAMETERS = frozenset(
 #: which node of the alignment graph produces each lock-step input
 _INPUT_PRODUCERS = {"joints": "servo_board", "wrench": "jr3_board"}
 
-#: the command sent once a peer is lost: zero torque (mode OFF) on every joint
-_ZERO_TORQUE = (ServoMode.OFF, np.zeros(3), np.zeros(3), np.zeros(3), np.zeros(3))
-
-
 class SequencerError(ValueError):
     """The sequencer cannot start with its parameters (the message names the test or value)."""
 
@@ -122,25 +115,22 @@ class Sequencer(Node):
     def _build(self) -> None:
         """Declare the parameters, validate them, create the entities and start ticking."""
         self.arm = ArmModel.from_urdf()
-        self._q_last: np.ndarray | None = None
+        self.core: SequencerCore | None = None
         try:
             self._current = declare_params(
                 self, SequencerParams, check=self._check_params, apply=self._apply_params
             )
             p = self._current()
             self.check: StrategyCheck = p.strategy_check(self._jacobian(p))
-            self.machine = self._build_machine(p)
+            self.core = SequencerCore(
+                self.arm, self._build_machine(p), p.settings(), start_requested=p.autostart
+            )
         except (ParamsError, SequenceError, ControlError) as exc:
             raise SequencerError(f"sequencer: {str(exc).removeprefix('sequencer: ')}") from exc
         values = p.values()
-        self._dt = p.period
-        self._q_hold: np.ndarray | None = None
-        self._ctrl: AccommodationController | NACController | None = None
         self._t_ns = 0
         self._last_status: tuple[str, str, str] | None = None
         self._last_status_ns = -(10**18)
-        self._start_requested = p.autostart
-        self.fixel_forces = np.zeros(3)
         self._pub_cmd = self.create_publisher(
             Float64MultiArray, "/sequencer/command", qos_profile_lockstep
         )
@@ -175,8 +165,7 @@ class Sequencer(Node):
         reason = f"node {peer} left the graph"
         if not self.peer_fault:
             self.peer_fault = reason
-        self.machine.fail(reason)
-        self._ctrl = None
+        self._core.fail(reason)
         # the loss is noticed after the last tick ran: it belongs to the next one
         t_ns = self.sync.tick_time_ns(self.sync.next_tick)
         self._publish_status(t_ns, self.params.controller, 0.0)
@@ -193,9 +182,29 @@ class Sequencer(Node):
         """The parameters in force (typed; every set is validated and applied whole)."""
         return self._current()
 
+    @property
+    def _core(self) -> SequencerCore:
+        assert self.core is not None
+        return self.core
+
+    @property
+    def machine(self) -> SequenceMachine:
+        """The step machine (state, step, outcome)."""
+        return self._core.machine
+
+    @property
+    def fixel_forces(self) -> np.ndarray:
+        """The fixel forces W⁻¹ f_e of the last tick, N."""
+        return self._core.fixel_forces
+
+    @property
+    def _ctrl(self) -> AccommodationController | NACController | None:
+        return None if self.core is None else self.core.controller
+
     def _jacobian(self, p: SequencerParams) -> np.ndarray:
-        q = self._q_last if self._q_last is not None else np.asarray(p.joint_configuration)
-        return np.asarray(self.arm.jacobian(q), dtype=np.float64)
+        """J at the arm's last measured configuration (``joint_configuration`` before one)."""
+        q = None if self.core is None else self.core.q_last
+        return self.arm.jacobian(p.joint_configuration if q is None else q)
 
     def _build_machine(self, p: SequencerParams) -> SequenceMachine:
         return SequenceMachine(
@@ -235,72 +244,53 @@ class Sequencer(Node):
         if names & STRATEGY_PARAMETERS:
             self.check = p.strategy_check(self._jacobian(p))
         if names & _DETECTOR_PARAMETERS:
-            self.machine = self._build_machine(p)
-        if self._ctrl is not None and names & LIVE_GAINS:
-            self._ctrl.params = p.controller_params()
+            self._core.machine = self._build_machine(p)
+        self._core.retune(p.settings())
 
     # ------------------------------------------------------------------ services
     def _on_start(self, request: Any, response: Any) -> Any:
-        if self.machine.phase is Phase.RUNNING or self._start_requested:
+        core = self._core
+        if core.machine.phase is Phase.RUNNING or core.start_requested:
             response.success = False
-            response.message = f"the sequence is already {self.machine.phase.value}"
+            response.message = f"the sequence is already {core.machine.phase.value}"
             return response
-        if self.machine.phase is not Phase.IDLE:
-            self.machine = self._build_machine(self.params)
-        self._start_requested = True
+        if core.machine.phase is not Phase.IDLE:
+            core.machine = self._build_machine(self.params)
+        core.start_requested = True
         response.success = True
         response.message = f"sequence {self.machine.spec.name} starts at the next tick"
         return response
 
     def _on_step(self, request: Any, response: Any) -> Any:
         try:
-            name = self.machine.step(self._t_ns / 1e9)
+            name = self._core.advance(self._t_ns / 1e9)
         except SequenceError as exc:
             response.success = False
             response.message = str(exc)
             return response
-        self._enter_step()
         response.success = True
         response.message = f"stepped to {name}"
         return response
 
     def _on_abort(self, request: Any, response: Any) -> Any:
         try:
-            self.machine.abort("aborted by request")
+            self._core.abort("aborted by request")
         except SequenceError as exc:
             response.success = False
             response.message = str(exc)
             return response
-        self._ctrl = None
-        self._q_hold = self._q_last
         response.success = True
         response.message = "aborted; holding the current pose"
         return response
 
     # ------------------------------------------------------------------ tick
-    def _enter_step(self) -> None:
-        """Set up the step just entered: hold pose or a fresh force-strategy controller."""
-        st = self.machine.current
-        if st is not None and st.kind == "align" and self.machine.phase is Phase.RUNNING:
-            if self._ctrl is not None:
-                return  # align after align: the same controller runs on, state and all
-            params = self.params.controller_params()
-            self._ctrl = (
-                NACController(params)
-                if isinstance(params, NACParams)
-                else AccommodationController(params)
-            )
-        else:
-            self._ctrl = None
-            self._q_hold = self._q_last
-
     def _tick(self, k: int, t_ns: int, inputs: Mapping[str, Any]) -> None:
         self._t_ns = t_ns
-        t = t_ns / 1e9
         js, wr = inputs["joints"], inputs["wrench"]
+        p = self.params
         if self.peer_fault:
-            self._publish_command(t_ns, _ZERO_TORQUE)
-            self._publish_status(t_ns, self.params.controller, self.params.status_period)
+            self._publish_command(t_ns, JointReference.zero_torque())
+            self._publish_status(t_ns, p.controller, p.status_period)
             return
         if js is None or wr is None or len(js.position) < 3 or len(js.velocity) < 3:
             self.diagnostics.report(ERROR, "missing /joint_states or /jr3/wrench", t_ns)
@@ -310,64 +300,26 @@ class Sequencer(Node):
         f_e = np.array([wr.wrench.force.x, wr.wrench.force.y, wr.wrench.torque.z])
         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(w)) and np.all(np.isfinite(f_e))):
             self.diagnostics.report(ERROR, "non-finite joint state or wrench; holding", t_ns)
-            self._publish_command(t_ns, self._hold_command())
+            self._publish_command(t_ns, self._core.hold_reference())
             return
         self.diagnostics.report(OK, "ok", t_ns)
-        self._q_last = q
-        if self._q_hold is None:
-            self._q_hold = q.copy()
-        p = self.params
-        J = np.asarray(self.arm.jacobian(q), dtype=np.float64)
-        yaw = float(self.arm.fixture_pose(q)[2])
-        W = p.wrench_matrix(yaw)
-        self.fixel_forces = resolve_fixel_forces(W, f_e)
-        speed = float(np.hypot(*(J @ w)[:2]))
-        completion_forces = self.fixel_forces
-        mu = p.fixel_friction
-        if mu > 0.0 and np.all(self.fixel_forces >= p.completion_force):
-            # only candidates: the friction-aware bound never exceeds W⁻¹ f_e
-            T = fixel_tangent_matrix(p.fixel_positions, p.fixel_normals, yaw)
-            completion_forces = fixel_force_lower_bounds(W, T, f_e, mu)
-        if self._start_requested and self.machine.phase is not Phase.RUNNING:
-            self._start_requested = False
-            self.machine.start(t)
-        res = self.machine.update(t, self._dt, f_e, completion_forces, speed)
-        if res.entered or (res.phase is not Phase.RUNNING and self._ctrl is not None):
-            self._enter_step()
-        cmd = self._hold_command()
-        ctrl = self._ctrl
-        if isinstance(ctrl, NACController):
-            H = self.arm.inertia(q)
-            if ctrl.omega_des is None:
-                ctrl.reset(omega=w)
-            effort = js.effort[:3] if len(js.effort) >= 3 else None
-            ctrl.step(self._dt, q, w, f_e, J, H, tau_applied=effort)
-            wd = ctrl.omega_des
-            assert wd is not None
-            cmd = (ServoMode.VELOCITY, q, wd, ctrl.state.tau_imp, ctrl.params.k_v)
-        elif isinstance(ctrl, AccommodationController):
-            ctrl.step(self._dt, q, w, f_e, J)
-            cmd = (ServoMode.VELOCITY, q, ctrl.omega_cmd, np.zeros(3), ctrl.params.g_v)
-        self._publish_command(t_ns, cmd)
+        effort = js.effort[:3] if len(js.effort) >= 3 else None
+        out = self._core.tick(t_ns / 1e9, q, w, f_e, effort)
+        self._publish_command(t_ns, out.reference)
         self._pub_ff.publish(
-            FixelForces(stamp_ns=t_ns, forces=tuple(float(x) for x in self.fixel_forces)).to_msg()
+            FixelForces(stamp_ns=t_ns, forces=tuple(float(x) for x in out.fixel_forces)).to_msg()
         )
         self._publish_status(t_ns, p.controller, p.status_period)
 
-    def _hold_command(self) -> tuple[ServoMode, Any, Any, Any, Any]:
-        q = self._q_hold if self._q_hold is not None else np.zeros(3)
-        return (ServoMode.PD, q, np.zeros(3), np.zeros(3), np.zeros(3))
-
-    def _publish_command(self, t_ns: int, cmd: tuple[ServoMode, Any, Any, Any, Any]) -> None:
-        mode, q_des, qd_des, tau_ff, kv = cmd
+    def _publish_command(self, t_ns: int, ref: JointReference) -> None:
         self._pub_cmd.publish(
             ServoCommand(
                 stamp_ns=t_ns,
-                mode=(int(mode),) * 3,
-                q_des=tuple(float(x) for x in q_des),
-                qd_des=tuple(float(x) for x in qd_des),
-                tau_ff=tuple(float(x) for x in tau_ff),
-                kv=tuple(float(x) for x in kv),
+                mode=ref.mode,
+                q_des=ref.q_des,
+                qd_des=ref.qd_des,
+                tau_ff=ref.tau_ff,
+                kv=ref.kv,
             ).to_msg()
         )
 

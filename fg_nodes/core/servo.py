@@ -26,7 +26,6 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fg_msgs_py.views import ServoMode
 from fg_nodes.core.control import (
     PDController,
     PDParams,
@@ -34,6 +33,7 @@ from fg_nodes.core.control import (
     PIDParams,
     saturate,
 )
+from fg_nodes.core.modes import ServoMode
 from fg_nodes.core.observer import ObserverParams, VelocityObserver
 
 FloatArray = NDArray[np.float64]

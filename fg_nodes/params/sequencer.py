@@ -32,6 +32,7 @@ from fg_nodes.core.sequence import (
     single_b_des,
     validate_strategy,
 )
+from fg_nodes.core.sequencer import SequencerSettings
 from fg_nodes.core.stability import StabilityReport
 from fg_nodes.core.stability import stability_report as core_stability_report
 from fg_nodes.params._fields import SequencerFields
@@ -145,6 +146,17 @@ class SequencerParams(SequencerFields):
                 "nac_compensation_time_constant": self.nac_compensation_time_constant,
             },
             n=3,
+        )
+
+    def settings(self) -> SequencerSettings:
+        """What the core tick needs: the controller, the fixels, completion, the period."""
+        return SequencerSettings(
+            strategy=self.controller_params(),
+            fixel_positions=self.fixel_positions,
+            fixel_normals=self.fixel_normals,
+            fixel_friction=self.fixel_friction,
+            completion_force=self.completion_force,
+            period=self.period,
         )
 
     def stability_report(self, J: ArrayLike) -> StabilityReport:

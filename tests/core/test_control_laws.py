@@ -323,7 +323,7 @@ def test_params_from_sequencer_parameters() -> None:
     with pytest.raises(ControlError, match="controller"):
         params_from_sequencer({**base, "controller": "pid"})
     with pytest.raises(ControlError, match="nominal_twist_multiple"):
-        params_from_sequencer({**base, "controller": "nac", "nominal_twist_multiple": 7})
+        params_from_sequencer({**base, "controller": "nac", "nominal_twist_multiple": 0})
     with pytest.raises(ControlError, match="b_des"):
         params_from_sequencer(
             {k: v for k, v in base.items() if k != "b_des"} | {"controller": "nac"}

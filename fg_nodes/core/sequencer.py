@@ -1,0 +1,230 @@
+"""The sequencer's tick as pure numerics: measured q, ω and wrench in, servo references out.
+
+:class:`SequencerCore` is everything VME board 3 computes once per control period T,
+without middleware: the fixel forces f = W⁻¹ f_e (eq. 73–74; with ``fixel_friction`` > 0
+the smallest forces that explain f_e for completion), the fixture speed, the step
+machine (:class:`fg_nodes.core.sequence.SequenceMachine`) and, in an align step, the force
+strategy's control law, computed once here:
+
+- accommodation (eq. 11, 24): q̇_des = J⁻¹ (n v0 + A f_e), τ_ff = 0, k_v = G_v;
+- NAC (eq. 59–66): q̇_des = ω_des, τ_ff = τ_imp, k_v = K_v.
+
+The result is a :class:`JointReference` per joint (mode, q_des, q̇_des, τ_ff, k_v) that the
+servo board applies as τ = k_v (q̇_des − ω̂) + τ_ff at its own rate and clips at its own
+limit; NAC's anti-windup follows the torque it reports having applied (the ``effort`` of
+:meth:`SequencerCore.tick`). Outside an align step the reference is a PD hold of the pose
+the step was entered at; after a lost peer it is zero torque.
+
+Units: rad, rad/s, N, N·m, s; joints (q1, q2, q4); task axes (x, y, θz) in base_link.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from fg_nodes.core.control import (
+    AccommodationController,
+    AccommodationParams,
+    NACController,
+    NACParams,
+)
+from fg_nodes.core.kinematics import ArmModel
+from fg_nodes.core.modes import ServoMode
+from fg_nodes.core.sequence import (
+    Phase,
+    SequenceMachine,
+    TickResult,
+    fixel_force_lower_bounds,
+    fixel_tangent_matrix,
+    fixel_wrench_matrix,
+    resolve_fixel_forces,
+)
+
+FloatArray = NDArray[np.float64]
+
+__all__ = ["JointReference", "SequencerCore", "SequencerSettings", "SequencerTick"]
+
+_ZERO = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class JointReference:
+    """What the servo board is told for joints (q1, q2, q4): a mode and its references.
+
+    mode: one :class:`ServoMode` per joint; q_des rad; qd_des rad/s; tau_ff N·m; kv: the
+    velocity-loop gain of ``VELOCITY`` mode, N·m·s/rad.
+    """
+
+    mode: tuple[ServoMode, ServoMode, ServoMode]
+    q_des: tuple[float, float, float]
+    qd_des: tuple[float, float, float] = _ZERO
+    tau_ff: tuple[float, float, float] = _ZERO
+    kv: tuple[float, float, float] = _ZERO
+
+    @staticmethod
+    def _vec(x: ArrayLike) -> tuple[float, float, float]:
+        a = np.asarray(x, dtype=np.float64).reshape(3)
+        return (float(a[0]), float(a[1]), float(a[2]))
+
+    @classmethod
+    def hold(cls, q: ArrayLike) -> JointReference:
+        """A PD hold of joint angles ``q``."""
+        return cls((ServoMode.PD,) * 3, cls._vec(q))
+
+    @classmethod
+    def zero_torque(cls) -> JointReference:
+        """Zero torque on every joint (mode OFF)."""
+        return cls((ServoMode.OFF,) * 3, _ZERO)
+
+    @classmethod
+    def velocity(
+        cls, q: ArrayLike, qd: ArrayLike, tau_ff: ArrayLike, kv: ArrayLike
+    ) -> JointReference:
+        """The velocity loop τ = kv (qd − ω̂) + tau_ff on every joint."""
+        v = cls._vec
+        return cls((ServoMode.VELOCITY,) * 3, v(q), v(qd), v(tau_ff), v(kv))
+
+
+@dataclass(frozen=True)
+class SequencerSettings:
+    """What the tick needs besides the step machine.
+
+    strategy: the align step's controller parameters; fixel_positions, fixel_normals: the
+    fixels in the fixture frame (m, and the direction of each contact force on the robot);
+    fixel_friction: μ assumed for completion (0: W⁻¹ f_e); completion_force: N; period: T, s.
+    """
+
+    strategy: AccommodationParams | NACParams
+    fixel_positions: tuple[float, ...]
+    fixel_normals: tuple[float, ...]
+    fixel_friction: float
+    completion_force: float
+    period: float
+
+
+@dataclass(frozen=True)
+class SequencerTick:
+    """One tick's outputs: the servo reference, the fixel forces (N) and the machine's result."""
+
+    reference: JointReference
+    fixel_forces: FloatArray
+    result: TickResult
+
+
+@dataclass
+class SequencerCore:
+    """The sequencer's state and tick (module docstring)."""
+
+    arm: ArmModel
+    machine: SequenceMachine
+    settings: SequencerSettings
+    start_requested: bool = False
+    q_last: FloatArray | None = None
+    q_hold: FloatArray | None = None
+    controller: AccommodationController | NACController | None = None
+    fixel_forces: FloatArray = field(default_factory=lambda: np.zeros(3))
+
+    def jacobian(self, q: ArrayLike | None = None) -> FloatArray:
+        """The planar Jacobian d(x, y, θz)/dq at ``q`` (default: the last measured q)."""
+        if q is None:
+            q = self.q_last
+        return np.asarray(self.arm.jacobian(np.asarray(q, dtype=np.float64)), dtype=np.float64)
+
+    def retune(self, settings: SequencerSettings) -> None:
+        """New settings; a running controller keeps its state and takes the new gains."""
+        self.settings = settings
+        ctrl, p = self.controller, settings.strategy
+        if ctrl is None:
+            return
+        if isinstance(p, NACParams) != isinstance(ctrl, NACController):
+            raise ValueError("the controller cannot change during an align step")
+        ctrl.params = p
+
+    def hold_reference(self) -> JointReference:
+        """The PD hold of the pose the current step was entered at."""
+        return JointReference.hold(self.q_hold if self.q_hold is not None else np.zeros(3))
+
+    def abort(self, reason: str) -> None:
+        """Stop the sequence and hold the current pose."""
+        self.machine.abort(reason)
+        self.controller = None
+        self.q_hold = self.q_last
+
+    def fail(self, reason: str) -> None:
+        """Fail the sequence (a lost peer); the controller stops."""
+        self.machine.fail(reason)
+        self.controller = None
+
+    def advance(self, t: float) -> str:
+        """Move to the next step by hand; returns its name."""
+        name = self.machine.step(t)
+        self._enter_step()
+        return name
+
+    def _enter_step(self) -> None:
+        st = self.machine.current
+        if st is not None and st.kind == "align" and self.machine.phase is Phase.RUNNING:
+            if self.controller is not None:
+                return  # align after align: the same controller runs on, state and all
+            p = self.settings.strategy
+            self.controller = (
+                NACController(p) if isinstance(p, NACParams) else AccommodationController(p)
+            )
+        else:
+            self.controller = None
+            self.q_hold = self.q_last
+
+    def tick(
+        self,
+        t: float,
+        q: ArrayLike,
+        omega: ArrayLike,
+        f_e: ArrayLike,
+        effort: ArrayLike | None = None,
+    ) -> SequencerTick:
+        """One control period at time ``t`` (s) on finite measurements.
+
+        q: joint angles (rad); omega: observed joint velocities (rad/s); f_e: the wrench on
+        the robot (f_x, f_y, m_z) about the fixture origin in base_link (N, N·m); effort:
+        the torque (N·m) the servo board applied at this sample, when it reports one.
+        """
+        s = self.settings
+        qv = np.asarray(q, dtype=np.float64)
+        w = np.asarray(omega, dtype=np.float64)
+        fe = np.asarray(f_e, dtype=np.float64)
+        self.q_last = qv
+        if self.q_hold is None:
+            self.q_hold = qv.copy()
+        J = self.jacobian(qv)
+        yaw = float(self.arm.fixture_pose(qv)[2])
+        W = fixel_wrench_matrix(s.fixel_positions, s.fixel_normals, yaw)
+        self.fixel_forces = resolve_fixel_forces(W, fe)
+        speed = float(np.hypot(*(J @ w)[:2]))
+        completion_forces = self.fixel_forces
+        if s.fixel_friction > 0.0 and np.all(self.fixel_forces >= s.completion_force):
+            # only candidates: the friction-aware bound never exceeds W⁻¹ f_e
+            T = fixel_tangent_matrix(s.fixel_positions, s.fixel_normals, yaw)
+            completion_forces = fixel_force_lower_bounds(W, T, fe, s.fixel_friction)
+        if self.start_requested and self.machine.phase is not Phase.RUNNING:
+            self.start_requested = False
+            self.machine.start(t)
+        res = self.machine.update(t, s.period, fe, completion_forces, speed)
+        if res.entered or (res.phase is not Phase.RUNNING and self.controller is not None):
+            self._enter_step()
+        ref = self.hold_reference()
+        ctrl = self.controller
+        if isinstance(ctrl, NACController):
+            if ctrl.omega_des is None:
+                ctrl.reset(omega=w)
+            H = self.arm.inertia(qv)
+            ctrl.step(s.period, qv, w, fe, J, H, tau_applied=effort)
+            wd = ctrl.omega_des
+            assert wd is not None
+            ref = JointReference.velocity(qv, wd, ctrl.state.tau_imp, ctrl.params.k_v)
+        elif isinstance(ctrl, AccommodationController):
+            ctrl.step(s.period, qv, w, fe, J)
+            ref = JointReference.velocity(qv, ctrl.omega_cmd, _ZERO, ctrl.params.g_v)
+        return SequencerTick(ref, self.fixel_forces.copy(), res)
