@@ -13,11 +13,12 @@ import time
 
 import numpy as np
 
-from fg_nodes.core.plant import Plant, PlantParams
+from fg_nodes.core.plant import PlantParams
+from fg_nodes.loaders import build_plant
 
 
 def _contact_params(base: PlantParams) -> tuple[PlantParams, np.ndarray]:
-    probe = Plant(base.replace(block_pose=(5.0, 5.0, 0.0)))
+    probe = build_plant(base.replace(block_pose=(5.0, 5.0, 0.0)))
     x, y, th = probe.ground_truth().fixture_pose
     r = base.fixel_radius
     c, s = math.cos(th), math.sin(th)
@@ -30,7 +31,7 @@ def _contact_params(base: PlantParams) -> tuple[PlantParams, np.ndarray]:
 
 def bench(params: PlantParams, tau: np.ndarray, seconds: float) -> tuple[float, float]:
     """Return (servo ticks per wall second, substeps per wall second)."""
-    plant = Plant(params)
+    plant = build_plant(params)
     n = round(seconds / params.servo_period)
     t0 = time.perf_counter()
     for _ in range(n):

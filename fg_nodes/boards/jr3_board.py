@@ -44,7 +44,7 @@ from fg_nodes.boards._common import (
 )
 from fg_nodes.core.jr3 import CHANNELS, Jr3Error, Jr3Processor
 from fg_nodes.core.jr3_station import Jr3Station
-from fg_nodes.core.kinematics import ArmModel
+from fg_nodes.loaders import load_arm
 from fg_nodes.params import ParamsError, declare_params
 from fg_nodes.params.jr3_board import PROCESSOR_PARAMETERS, Jr3BoardParams
 from fg_nodes.runtime import Node, qos_profile_lockstep, time_msg
@@ -74,7 +74,7 @@ class Jr3Board(Node):
         p = self._current()
         values = p.values()
         self.station = Jr3Station(
-            p.processor_params(), ArmModel.from_urdf(), tare_on_start=p.tare_on_start
+            p.processor_params(), load_arm(), tare_on_start=p.tare_on_start
         )
         self._dt = p.period
         self.last_saturated: tuple[bool, ...] = (False,) * 6

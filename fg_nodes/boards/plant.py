@@ -62,11 +62,11 @@ from fg_nodes.boards._common import (
 )
 from fg_nodes.core.plant import (
     ExternalPush,
-    Plant,
     PlantConfigError,
     PlantParams,
 )
 from fg_nodes.core.plant.params import _ARRAY_LEN, _NON_NEGATIVE, _POSITIVE
+from fg_nodes.loaders import build_plant
 from fg_nodes.params import ParamsError, declare_params
 from fg_nodes.params.plant import PlantNodeParams
 from fg_nodes.runtime import Node, qos_profile_latched, qos_profile_lockstep, time_msg
@@ -253,7 +253,7 @@ class PlantNode(Node):
         try:
             self._current = declare_params(self, PlantNodeParams, apply=self._apply_params)
             params = self._current().physical()
-            self.plant = Plant(params)
+            self.plant = build_plant(params)
         except (ParamsError, PlantConfigError) as exc:
             raise PlantNodeError(str(exc)) from exc
         values = self._current().values()
@@ -277,7 +277,7 @@ class PlantNode(Node):
                 "tf2_msgs is not installed beside this rclpy: /tf is not published"
             )
         self._pub_desc = self.create_publisher(String, "/robot_description", qos_profile_latched)
-        self._pub_desc.publish(String(data=Path(self.plant.arm.urdf_path).read_text()))
+        self._pub_desc.publish(String(data=self.plant.arm.urdf_xml))
         self.diagnostics = Diagnostics(self)
         self._mt_stamp = view_stamp(MotorTorques)
         self.sync = make_lockstep(

@@ -57,7 +57,6 @@ from fg_nodes.core.control import (
     ControlError,
     NACController,
 )
-from fg_nodes.core.kinematics import ArmModel
 from fg_nodes.core.sequence import (
     ChatterDetector,
     CompletionDetector,
@@ -65,9 +64,9 @@ from fg_nodes.core.sequence import (
     SequenceError,
     SequenceMachine,
     StrategyCheck,
-    load_sequence,
 )
 from fg_nodes.core.sequencer import JointReference, SequencerCore
+from fg_nodes.loaders import load_arm, load_sequence
 from fg_nodes.params import ParamsError, declare_params
 from fg_nodes.params.sequencer import LIVE_GAINS, STRATEGY_PARAMETERS, SequencerParams
 from fg_nodes.runtime import Node, qos_profile_lockstep, time_msg
@@ -114,7 +113,7 @@ class Sequencer(Node):
 
     def _build(self) -> None:
         """Declare the parameters, validate them, create the entities and start ticking."""
-        self.arm = ArmModel.from_urdf()
+        self.arm = load_arm()
         self.core: SequencerCore | None = None
         try:
             self._current = declare_params(

@@ -31,10 +31,10 @@ from fg_nodes.core.fixels import (
     FixelError,
     FixelGeometry,
     NonDeterministicGeometryError,
-    load_geometry,
     tangent_wrench,
     wrench_rank,
 )
+from fg_nodes.loaders import load_geometry
 
 __all__ = ["main"]
 

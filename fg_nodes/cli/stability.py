@@ -107,9 +107,9 @@ def sequencer_verdict(values: dict[str, Any], J: Any | None = None) -> Verdict:
         params = SequencerParams.from_values(values, validate=False)
         early = str(exc)
     if J is None:
-        from fg_nodes.core.kinematics import ArmModel
+        from fg_nodes.loaders import load_arm
 
-        J = ArmModel.from_urdf().jacobian(list(params.joint_configuration))
+        J = load_arm().jacobian(list(params.joint_configuration))
     try:
         rep = params.stability_report(J)
     except (SequenceError, StabilityError) as exc:

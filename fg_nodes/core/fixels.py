@@ -33,11 +33,9 @@ import enum
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
@@ -52,7 +50,6 @@ __all__ = [
     "check_nominal_twist",
     "classify_twist",
     "is_deterministic",
-    "load_geometry",
     "nominal_twist_basis",
     "tangent_wrench",
     "unit_wrench",
@@ -280,7 +277,7 @@ class FixelGeometry:
     nominal_twist: tuple[float, float, float] | None = None
     alpha: tuple[float, ...] | None = None
     description: str = ""
-    source: Path | None = field(default=None, compare=False)
+    source: str | None = field(default=None, compare=False)
 
     def __post_init__(self) -> None:
         for what, val in (
@@ -314,7 +311,12 @@ class FixelGeometry:
         return is_deterministic(self.W)
 
 
-def _fixel_from_yaml(item: Any, k: int) -> Fixel:
+def _stem(source: str) -> str:
+    """``configs/geometry/thesis.yaml`` → ``thesis``."""
+    return source.replace("\\", "/").rsplit("/", 1)[-1].rsplit(".", 1)[0]
+
+
+def _fixel_from_mapping(item: Any, k: int) -> Fixel:
     if not isinstance(item, dict) or "position" not in item or "normal" not in item:
         raise GeometryFileError(f"fixel {k + 1} must be a mapping with 'position' and 'normal'")
     try:
@@ -323,15 +325,15 @@ def _fixel_from_yaml(item: Any, k: int) -> Fixel:
         raise GeometryFileError(f"fixel {k + 1}: {exc}") from exc
 
 
-def geometry_from_dict(data: Any, source: Path | None = None) -> FixelGeometry:
-    """Build a FixelGeometry from the parsed YAML mapping (see ``configs/geometry/thesis.yaml``)."""
+def geometry_from_dict(data: Any, source: str | None = None) -> FixelGeometry:
+    """Build a FixelGeometry from a parsed geometry mapping (``fg_nodes.loaders.load_geometry``)."""
     where = f" in {source}" if source else ""
     if not isinstance(data, dict):
         raise GeometryFileError(f"geometry must be a YAML mapping{where}")
     fixels_raw = data.get("fixels")
     if not isinstance(fixels_raw, list) or not fixels_raw:
         raise GeometryFileError(f"geometry needs a non-empty 'fixels' list{where}")
-    fixels = tuple(_fixel_from_yaml(item, k) for k, item in enumerate(fixels_raw))
+    fixels = tuple(_fixel_from_mapping(item, k) for k, item in enumerate(fixels_raw))
     try:
         spacing = float(data.get("spacing", 1.0))
         scaling = data.get("scaling", {}) or {}
@@ -342,7 +344,7 @@ def geometry_from_dict(data: Any, source: Path | None = None) -> FixelGeometry:
         v0 = data.get("nominal_twist")
         alpha = data.get("alpha")
         return FixelGeometry(
-            name=str(data.get("name", source.stem if source else "geometry")),
+            name=str(data.get("name", _stem(source) if source else "geometry")),
             fixels=fixels,
             spacing=spacing,
             moment_scale=moment_scale,
@@ -356,22 +358,3 @@ def geometry_from_dict(data: Any, source: Path | None = None) -> FixelGeometry:
         raise
     except (FixelError, TypeError, ValueError, ZeroDivisionError) as exc:
         raise GeometryFileError(f"bad geometry{where}: {exc}") from exc
-
-
-def load_geometry(path: str | Path | None = None) -> FixelGeometry:
-    """Load a geometry YAML file; default ``configs/geometry/thesis.yaml`` (Appendix A)."""
-    if path is None:
-        from fg_nodes.paths import config_path
-
-        p = config_path("geometry/thesis.yaml")
-    else:
-        p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise GeometryFileError(f"cannot read geometry file {p}: {exc.strerror}") from exc
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise GeometryFileError(f"geometry file {p} is not valid YAML: {exc}") from exc
-    return geometry_from_dict(data, p)

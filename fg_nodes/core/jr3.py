@@ -35,7 +35,6 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -198,26 +197,6 @@ class Jr3Params:
         D = kwargs.pop("decoupling_matrix")
         fs = kwargs.pop("full_scale")
         return cls.create(D, fs, **kwargs)
-
-    @classmethod
-    def from_yaml(cls, path: str | Path | None = None, node: str = "jr3_board") -> Jr3Params:
-        """Load ``<node>: ros__parameters:`` from a YAML file (default ``configs/jr3.yaml``)."""
-        import yaml
-
-        if path is None:
-            from fg_nodes.paths import config_path
-
-            path = config_path("jr3.yaml")
-        try:
-            with open(path, encoding="utf-8") as fh:
-                doc = yaml.safe_load(fh)
-        except (OSError, yaml.YAMLError) as exc:
-            raise Jr3Error(f"cannot read JR3 parameters from {path}") from exc
-        try:
-            params = doc[node]["ros__parameters"]
-        except (KeyError, TypeError) as exc:
-            raise Jr3Error(f"{path} has no '{node}: ros__parameters:' section") from exc
-        return cls.from_ros_parameters(params)
 
     @property
     def scale(self) -> FloatArray:

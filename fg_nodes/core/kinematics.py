@@ -16,14 +16,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
-
-from fg_nodes.paths import config_path
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -66,12 +63,14 @@ def planar_pose_from_se3(m: Any) -> FloatArray:
 class ArmModel:
     """Immutable AdeptOne model for the planar task (joints 1, 2, 4 active, joint 3 locked).
 
-    Build it with :meth:`from_urdf`.  Attributes:
+    Build it with :meth:`from_xml` (``fg_nodes.loaders.load_arm`` reads a URDF file).
+    Attributes:
 
     * ``model`` — the reduced pinocchio model (nq = nv = 3, joint order 1, 2, 4).
     * ``full_model`` — the four-joint pinocchio model read from the URDF.
     * ``joint3_position`` — the locked quill position in m.
-    * ``urdf_path`` — the file the model was read from.
+    * ``urdf_xml`` — the robot description (URDF text) the model was built from.
+    * ``source`` — where that text came from (a file name, for messages).
 
     Do not mutate the pinocchio models; the class gives no way to.
     """
@@ -83,22 +82,27 @@ class ArmModel:
         "full_model",
         "joint3_position",
         "model",
-        "urdf_path",
+        "source",
+        "urdf_xml",
     )
 
     full_model: Any
     model: Any
     joint3_position: float
-    urdf_path: Path
+    source: str
+    urdf_xml: str
     _data: Any
     _fixture_id: int
     _sensor_id: int
 
-    def __init__(self, full_model: Any, joint3_position: float, urdf_path: Path) -> None:
+    def __init__(
+        self, full_model: Any, joint3_position: float, urdf_xml: str, source: str = "<urdf>"
+    ) -> None:
         """Wrap ``full_model`` (pinocchio Model, joints 1–4); lock joint 3 at ``joint3_position`` m.
 
-        Prefer :meth:`from_urdf`.
+        Prefer :meth:`from_xml`.
         """
+        urdf_path = source
         names = list(full_model.names)
         for j in (*ACTIVE_JOINTS, LOCKED_JOINT):
             if j not in names:
@@ -126,7 +130,8 @@ class ArmModel:
         object.__setattr__(self, "full_model", full_model)
         object.__setattr__(self, "model", reduced)
         object.__setattr__(self, "joint3_position", float(joint3_position))
-        object.__setattr__(self, "urdf_path", urdf_path)
+        object.__setattr__(self, "urdf_xml", urdf_xml)
+        object.__setattr__(self, "source", source)
         object.__setattr__(self, "_data", reduced.createData())
         object.__setattr__(self, "_fixture_id", reduced.getFrameId(FIXTURE_FRAME))
         object.__setattr__(self, "_sensor_id", reduced.getFrameId(SENSOR_FRAME))
@@ -137,23 +142,22 @@ class ArmModel:
 
     def __repr__(self) -> str:
         """Short description naming the URDF and the locked joint 3 position (m)."""
-        return f"ArmModel(urdf={str(self.urdf_path)!r}, joint3_position={self.joint3_position})"
+        return f"ArmModel(urdf={self.source!r}, joint3_position={self.joint3_position})"
 
     @classmethod
-    def from_urdf(cls, path: str | Path | None = None, joint3_position: float = 0.0) -> ArmModel:
-        """Read the arm from a URDF (default ``configs/adeptone.urdf``).
+    def from_xml(
+        cls, urdf_xml: str, source: str = "<urdf>", joint3_position: float = 0.0
+    ) -> ArmModel:
+        """Build the arm from URDF text; ``source`` names it in messages.
 
         ``joint3_position`` is the locked quill position in m (within the joint 3 limits).
-        Raises :class:`KinematicsError` naming the file if it cannot be parsed.
+        Raises :class:`KinematicsError` naming the source if it cannot be parsed.
         """
-        p = config_path("adeptone.urdf") if path is None else Path(path)
-        if not p.is_file():
-            raise KinematicsError(f"robot description {p} does not exist")
         try:
-            full = pin.buildModelFromUrdf(str(p))
+            full = pin.buildModelFromXML(urdf_xml)
         except Exception as exc:  # pinocchio raises plain RuntimeError/ValueError
-            raise KinematicsError(f"cannot parse robot description {p}: {exc}") from exc
-        return cls(full, joint3_position, p)
+            raise KinematicsError(f"cannot parse robot description {source}: {exc}") from exc
+        return cls(full, joint3_position, urdf_xml, source)
 
     # ------------------------------------------------------------------ frames
     def frame_id(self, frame: str) -> int:

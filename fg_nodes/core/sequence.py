@@ -39,7 +39,6 @@ import itertools
 import math
 from collections import deque
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -47,7 +46,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from fg_nodes.core.accommodation import check_eigenvalues
 from fg_nodes.core.fixels import check_nominal_twist
-from fg_nodes.core.stability import StabilityError, StabilityReport, stability_report
+from fg_nodes.core.stability import DriveModel, StabilityError, StabilityReport, stability_report
 
 FloatArray = NDArray[np.float64]
 
@@ -68,7 +67,6 @@ __all__ = [
     "fixel_force_lower_bounds",
     "fixel_tangent_matrix",
     "fixel_wrench_matrix",
-    "load_sequence",
     "resolve_fixel_forces",
     "sequence_from_dict",
     "single_b_des",
@@ -273,6 +271,7 @@ def validate_strategy(
     nac_admittance: str = "additive",
     compensation_time_constant: float = 0.0,
     period: float = 1e-3,
+    drive: DriveModel | None = None,
 ) -> StrategyCheck:
     """Run test 1, test 3 and the force-feedback limit; raise :class:`StrategyRejectedError`.
 
@@ -282,8 +281,9 @@ def validate_strategy(
     ``g_v``, N·m·s/rad per joint) or "nac" (uses ``b_des``, Cartesian or per joint
     as ``nac_space``; ``nac_admittance`` "designed" is checked with
     ``fg_nodes.core.stability.designed_nac_gain`` for the low-pass time constant
-    ``compensation_time_constant`` (s) at the servo ``period`` (s)); a failing
-    stability limit is tolerated when ``allow_unstable_gains``.
+    ``compensation_time_constant`` (s) at the servo ``period`` (s) and the pinned-mode
+    frequency of ``drive``); a failing stability limit is tolerated when
+    ``allow_unstable_gains``.
     """
     t1, eig_min = check_design_tests(A, v0, W)
     for name, vec in (("g_v", g_v), ("b_des", b_des)):
@@ -301,6 +301,7 @@ def validate_strategy(
             nac_admittance=nac_admittance,
             compensation_time_constant=compensation_time_constant,
             period=period,
+            drive=drive,
         )
     except StabilityError as exc:
         raise StrategyRejectedError("force-feedback stability limit", str(exc)) from exc
@@ -480,27 +481,6 @@ def sequence_from_dict(data: Any, source: str = "sequence") -> SequenceSpec:
     if steps[-1].kind != "done":
         raise SequenceError(f"{source}: the last step must be of kind 'done'")
     return SequenceSpec(str(data.get("name", source)), tuple(steps))
-
-
-def load_sequence(name_or_path: str | Path) -> SequenceSpec:
-    """Load ``configs/sequences/<name>.yaml`` (a bare name) or a YAML file path."""
-    import yaml
-
-    text = str(name_or_path)
-    if text.endswith((".yaml", ".yml")) or "/" in text:
-        path = Path(text)
-    else:
-        from fg_nodes.paths import config_path
-
-        try:
-            path = config_path(f"sequences/{text}.yaml")
-        except FileNotFoundError as exc:
-            raise SequenceError(f"no sequence named {text!r}: {exc}") from exc
-    try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except (OSError, yaml.YAMLError) as exc:
-        raise SequenceError(f"cannot read sequence {path}: {exc}") from exc
-    return sequence_from_dict(data, str(path))
 
 
 class Phase(enum.Enum):

@@ -37,7 +37,6 @@ Checks provided:
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -303,24 +302,15 @@ class DriveModel:
         return np.asarray(self.damping) / np.asarray(self.stiffness)
 
     @classmethod
-    def from_plant_params(cls, params: Any = None) -> DriveModel:
-        """The plant's drives: ``PlantParams`` (default ``configs/plant.yaml``).
+    def from_plant_params(cls, params: Any, arm: Any) -> DriveModel:
+        """The drives of a plant of ``PlantParams`` ``params`` on robot model ``arm``.
 
         J_m,i = drive_inertia_ratio · H_ii(q_ref) from the robot model, as the plant builds it.
         """
-        from fg_nodes.core.kinematics import ArmModel
-        from fg_nodes.core.plant import load_plant_params
-
-        p = load_plant_params() if params is None else params
-        arm = ArmModel.from_urdf(p.urdf or None, joint3_position=p.joint3_position)
+        p = params
         Jm = p.drive_inertia_ratio * np.diag(arm.inertia(p.drive_reference_configuration))
         as3 = lambda v: (float(v[0]), float(v[1]), float(v[2]))  # noqa: E731
         return cls(as3(p.drive_stiffness), as3(p.drive_damping), as3(Jm))
-
-
-@functools.lru_cache(maxsize=1)
-def _plant_drive() -> DriveModel:
-    return DriveModel.from_plant_params()
 
 
 def designed_nac_gain(
@@ -381,8 +371,8 @@ def designed_nac_gain(
         A, J, b_des, nac_space: as :func:`torque_feedback_gain`.
         compensation_time_constant: τ_c, s (0 = unfiltered).
         period: servo period T, s.
-        mode_frequency: ω_p per joint or one value, rad/s; default the plant's
-            drives (``DriveModel.from_plant_params()``) or ``drive``'s.
+        mode_frequency: ω_p per joint or one value, rad/s; default ``drive``'s
+            pinned frequency (one of the two is needed).
         k_v: inner velocity gain per joint, N·m·s/rad (correction only).
         H: joint-space inertia the controller uses, kg·m² (correction only).
         drive: drive model; with k_v and H it switches the inner-loop correction on.
@@ -391,7 +381,12 @@ def designed_nac_gain(
     Jj = _mat(J, (3, 3), "Jacobian J")
     G = torque_feedback_gain(Aa, Jj, "nac", b_des=b_des, nac_space=nac_space)
     if mode_frequency is None:
-        wp = (drive if drive is not None else _plant_drive()).pinned_frequency
+        if drive is None:
+            raise StabilityError(
+                "the designed law's check needs the drives' pinned-mode frequency:"
+                " give mode_frequency or drive (fg_nodes.loaders.plant_drive())"
+            )
+        wp = drive.pinned_frequency
     else:
         wp = _per_joint(mode_frequency, "mode_frequency")
     ell = np.array(

@@ -33,7 +33,7 @@ from fg_nodes.core.sequence import (
     validate_strategy,
 )
 from fg_nodes.core.sequencer import SequencerSettings
-from fg_nodes.core.stability import StabilityReport
+from fg_nodes.core.stability import DriveModel, StabilityReport
 from fg_nodes.core.stability import stability_report as core_stability_report
 from fg_nodes.params._fields import SequencerFields
 
@@ -173,7 +173,16 @@ class SequencerParams(SequencerFields):
             nac_admittance=self.nac_admittance if nac else "additive",
             compensation_time_constant=self.nac_compensation_time_constant,
             period=self.period,
+            drive=self._drive(),
         )
+
+    def _drive(self) -> DriveModel | None:
+        """The plant's drives, for the designed NAC law's check (None otherwise)."""
+        if self.controller == "nac" and self.nac_admittance == "designed":
+            from fg_nodes.loaders import plant_drive
+
+            return plant_drive()
+        return None
 
     def strategy_check(
         self, J: ArrayLike, *, allow_unstable_gains: bool | None = None
@@ -200,6 +209,7 @@ class SequencerParams(SequencerFields):
             nac_admittance=self.nac_admittance,
             compensation_time_constant=self.nac_compensation_time_constant,
             period=self.period,
+            drive=self._drive(),
         )
 
 

@@ -11,7 +11,7 @@ import yaml
 
 from fg_nodes.cli import design as design_cli
 from fg_nodes.core.accommodation import design_geometry
-from fg_nodes.core.fixels import load_geometry
+from fg_nodes.loaders import load_geometry
 from fg_nodes.paths import config_path
 
 

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from fg_nodes.core.accommodation import design, design_geometry, propose_alpha
-from fg_nodes.core.fixels import load_geometry
+from fg_nodes.loaders import load_geometry
 
 GEO = load_geometry()
 P = np.array([f.position for f in GEO.fixels])  # body-frame fixel positions

@@ -25,10 +25,10 @@ from fg_nodes.core.fixels import (
     Fixel,
     FixelGeometry,
     NonDeterministicGeometryError,
-    load_geometry,
     tangent_wrench,
     wrench_matrix,
 )
+from fg_nodes.loaders import load_geometry
 from fg_nodes.paths import config_path
 
 

@@ -19,12 +19,12 @@ from fg_nodes.core.fixels import (
     check_nominal_twist,
     classify_twist,
     is_deterministic,
-    load_geometry,
     nominal_twist_basis,
     require_deterministic,
     unit_wrench,
     wrench_matrix,
 )
+from fg_nodes.loaders import load_geometry
 from fg_nodes.paths import config_path
 
 finite = st.floats(-5.0, 5.0, allow_nan=False)

@@ -22,6 +22,7 @@ from fg_nodes.core.jr3 import (
     twist_sensor_to_base,
     wrench_sensor_to_base,
 )
+from fg_nodes.loaders import load_jr3_params
 
 SEED = 31337
 T = 1e-3
@@ -33,7 +34,7 @@ def _coupling(rng: np.random.Generator) -> np.ndarray:
 
 
 def test_config_loads_and_is_plausible() -> None:
-    p = Jr3Params.from_yaml()
+    p = load_jr3_params()
     D = p.decoupling_matrix
     assert D.shape == (6, 6)
     off = D - np.diag(np.diag(D))
@@ -66,7 +67,7 @@ def test_decoupling_inverts_coupling_on_quantized_counts() -> None:
 
 def test_tare_removes_offsets() -> None:
     rng = np.random.default_rng(SEED + 1)
-    params = Jr3Params.from_yaml()
+    params = load_jr3_params()
     offset = rng.uniform(-500, 500, size=6)
     noise = 2.0
     window = np.round(offset + rng.normal(scale=noise, size=(params.tare_samples, 6)))
@@ -149,7 +150,7 @@ def test_step_response_time_constant_of_a_slow_stage() -> None:
 
 def test_reported_stage_follows_filter_stage() -> None:
     rng = np.random.default_rng(SEED + 2)
-    base = Jr3Params.from_yaml()
+    base = load_jr3_params()
     for stage in (-1, 0, 2):
         p = Jr3Params.create(base.decoupling_matrix, base.full_scale, filter_stage=stage)
         proc = Jr3Processor(p)
@@ -163,7 +164,7 @@ def test_reported_stage_follows_filter_stage() -> None:
 def test_saturation_flagged() -> None:
     flags = saturation_flags([16384, -16384, 16383, 16000, 0, -16383])
     assert flags.tolist() == [True, True, True, False, False, True]
-    params = Jr3Params.from_yaml()
+    params = load_jr3_params()
     proc = Jr3Processor(params)
     overload = np.zeros(6)
     overload[2] = 1.5 * params.full_scale[2]
@@ -236,7 +237,7 @@ def test_bad_parameters_are_rejected(tmp_path: Path) -> None:
     bad = tmp_path / "jr3.yaml"
     bad.write_text("other_board:\n  ros__parameters: {}\n")
     with pytest.raises(Jr3Error, match="jr3_board"):
-        Jr3Params.from_yaml(bad)
+        load_jr3_params(bad)
     with pytest.raises(Jr3Error, match="raw"):
         Jr3Processor(Jr3Params.create(D, fs)).step(T, np.zeros(5))
 

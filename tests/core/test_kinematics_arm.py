@@ -11,6 +11,7 @@ import pinocchio as pin
 import pytest
 
 from fg_nodes.core.kinematics import ArmModel, KinematicsError
+from fg_nodes.loaders import load_arm
 from fg_nodes.paths import config_path
 
 L1, L2 = 0.425, 0.375
@@ -18,7 +19,7 @@ L1, L2 = 0.425, 0.375
 
 @pytest.fixture(scope="module")
 def arm() -> ArmModel:
-    return ArmModel.from_urdf()
+    return load_arm()
 
 
 def _random_qs(n: int, seed: int) -> np.ndarray:
@@ -123,13 +124,13 @@ def test_inertia_consistent_with_rnea(arm: ArmModel) -> None:
 
 
 def test_joint3_lock_changes_nothing_planar_but_is_validated() -> None:
-    a = ArmModel.from_urdf(joint3_position=-0.1)
-    b = ArmModel.from_urdf()
+    a = load_arm(joint3_position=-0.1)
+    b = load_arm()
     q = np.array([0.3, 1.1, -0.4])
     np.testing.assert_allclose(a.fixture_pose(q), b.fixture_pose(q), atol=1e-12)
     np.testing.assert_allclose(a.inertia(q), b.inertia(q), atol=1e-12)
     with pytest.raises(KinematicsError, match="joint3_position"):
-        ArmModel.from_urdf(joint3_position=0.5)
+        load_arm(joint3_position=0.5)
 
 
 def test_bad_inputs_raise(arm: ArmModel, tmp_path) -> None:  # type: ignore[no-untyped-def]
@@ -140,10 +141,10 @@ def test_bad_inputs_raise(arm: ArmModel, tmp_path) -> None:  # type: ignore[no-u
     with pytest.raises(KinematicsError, match="unknown frame"):
         arm.frame_pose([0, 0, 0], "nope")
     with pytest.raises(KinematicsError, match="does not exist"):
-        ArmModel.from_urdf(tmp_path / "missing.urdf")
+        load_arm(tmp_path / "missing.urdf")
     bad = tmp_path / "bad.urdf"
     bad.write_text("<robot name='x'><link name='base_link'/></robot>")
     with pytest.raises(KinematicsError, match="joint1"):
-        ArmModel.from_urdf(bad)
+        load_arm(bad)
     with pytest.raises(AttributeError, match="immutable"):
         arm.joint3_position = 1.0  # type: ignore[misc]

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from fg_nodes.core.plant import Block, Plant, PlantConfigError, PlantParams
+from fg_nodes.loaders import build_plant
 
 ZERO3 = (0.0, 0.0, 0.0)
 
@@ -16,12 +17,12 @@ def _plant_touching_face() -> Plant:
     """Block aligned with the start fixture frame; its +x face just touches fixels 2 and 3."""
     base = PlantParams()
     r = base.fixel_radius
-    probe = Plant(base.replace(block_pose=(5.0, 5.0, 0.0)))
+    probe = build_plant(base.replace(block_pose=(5.0, 5.0, 0.0)))
     x, y, th = probe.ground_truth().fixture_pose
     c, s = math.cos(th), math.sin(th)
     lx, ly = -r - 1e-6, 0.02  # corner in fixture coordinates
     block = (x + c * lx - s * ly, y + s * lx + c * ly, th)
-    return Plant(
+    return build_plant(
         base.replace(
             block_pose=block,
             block_size=(0.10, 0.12),
@@ -99,17 +100,17 @@ def test_block_penetration_geometry() -> None:
 
 def test_block_overlapping_start_pose_is_rejected() -> None:
     base = PlantParams()
-    probe = Plant(base.replace(block_pose=(5.0, 5.0, 0.0)))
+    probe = build_plant(base.replace(block_pose=(5.0, 5.0, 0.0)))
     x, y, th = probe.ground_truth().fixture_pose
     with pytest.raises(PlantConfigError, match="block_pose") as ei:
-        Plant(base.replace(block_pose=(x + 0.01, y + 0.01, th)))
+        build_plant(base.replace(block_pose=(x + 0.01, y + 0.01, th)))
     assert ei.value.parameter == "block_pose"
 
 
 def test_default_block_gives_section_5_2_misalignment() -> None:
     """Moving the plate along v0 = (-0.01, 0.02) m/s, fixel 1 touches first, ~4 cm off."""
     p = PlantParams()
-    plant = Plant(p)
+    plant = build_plant(p)
     x, y, th = plant.ground_truth().fixture_pose
     r = p.fixel_radius
     v = np.array([-0.01, 0.02])

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from fg_nodes.core.kinematics import ArmModel
-from fg_nodes.core.plant import Plant, PlantParams
+from fg_nodes.core.plant import PlantParams
+from fg_nodes.loaders import build_plant
 
 ZERO3 = (0.0, 0.0, 0.0)
 FAR_BLOCK = (5.0, 5.0, 0.0)
@@ -44,7 +45,7 @@ def test_free_motion_matches_rigid_rk4_with_stiff_drives() -> None:
         drive_damping=(960.0, 200.0, 2.0),
         block_pose=FAR_BLOCK,
     )
-    plant = Plant(params)
+    plant = build_plant(params)
     rng = np.random.default_rng(7)
     T = params.servo_period
     n = 500  # 0.5 s
@@ -77,7 +78,7 @@ def test_energy_conserved_without_friction_and_damping() -> None:
         jr3_damping_torque=0.0,
         block_pose=FAR_BLOCK,
     )
-    plant = Plant(params)
+    plant = build_plant(params)
     T = params.servo_period
     for _ in range(200):  # spin up, exciting the drive and JR3 modes
         plant.step(T, [20.0, -5.0, 0.02])
@@ -100,7 +101,7 @@ def test_energy_conserved_without_friction_and_damping() -> None:
 
 
 def test_end_stop_holds_the_joint_at_its_limit() -> None:
-    plant = Plant(PlantParams().replace(block_pose=FAR_BLOCK))
+    plant = build_plant(PlantParams().replace(block_pose=FAR_BLOCK))
     hi = float(plant.model.upperPositionLimit[2])
     for _ in range(3000):
         plant.step(plant.params.servo_period, [0.0, 0.0, 1.0])

@@ -8,13 +8,14 @@ import numpy as np
 import pytest
 
 from fg_nodes.core.plant import ExternalPush, Plant, PlantParams, friction_velocity_update
+from fg_nodes.loaders import build_plant
 
 FAR_BLOCK = (5.0, 5.0, 0.0)
 
 
 @pytest.fixture(scope="module")
 def plant() -> Plant:
-    return Plant(PlantParams().replace(block_pose=FAR_BLOCK))
+    return build_plant(PlantParams().replace(block_pose=FAR_BLOCK))
 
 
 @pytest.mark.parametrize("joint", [0, 1, 2])
@@ -66,7 +67,7 @@ def test_no_creep_under_sub_breakaway_torque(plant: Plant) -> None:
 def test_endpoint_push_breakaway_force() -> None:
     """A slow hand push at the endpoint starts the arm moving when J^T F reaches τ_s."""
     params = PlantParams().replace(block_pose=FAR_BLOCK)
-    plant = Plant(params)
+    plant = build_plant(params)
     d = np.array([0.6, -0.8])
     rate = 4.0
     plant.set_external_push(ExternalPush(start=0.0, rate=rate, peak=100.0, direction=(d[0], d[1])))

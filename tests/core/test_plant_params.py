@@ -10,12 +10,11 @@ import pytest
 import yaml
 
 from fg_nodes.core.plant import (
-    Plant,
     PlantConfigError,
     PlantParams,
-    load_plant_params,
     plant_params_from_mapping,
 )
+from fg_nodes.loaders import build_plant, load_plant_params
 from fg_nodes.paths import config_path
 
 
@@ -77,21 +76,21 @@ def test_yaml_loader_errors(tmp_path: Path) -> None:
 
 def test_plant_rejects_unusable_models(tmp_path: Path) -> None:
     with pytest.raises(PlantConfigError, match="initial_configuration"):
-        Plant(PlantParams().replace(initial_configuration=(0.0, 3.0, 0.0)))
+        build_plant(PlantParams().replace(initial_configuration=(0.0, 3.0, 0.0)))
     with pytest.raises(PlantConfigError, match="joint3_position"):
-        Plant(PlantParams().replace(joint3_position=0.3))
+        build_plant(PlantParams().replace(joint3_position=0.3))
     text = config_path("adeptone.urdf").read_text()
     start = text.index('<link name="fixture">')
     head, tail = text[:start], text[start:]
     neg = tmp_path / "neg.urdf"
     neg.write_text(head + tail.replace('<mass value="0.40"/>', '<mass value="-0.40"/>', 1))
     with pytest.raises(PlantConfigError, match="urdf"):
-        Plant(PlantParams().replace(urdf=str(neg), block_pose=(5.0, 5.0, 0.0)))
+        build_plant(PlantParams().replace(urdf=str(neg), block_pose=(5.0, 5.0, 0.0)))
 
 
 def test_too_few_substeps_for_the_stiffest_mode() -> None:
     with pytest.raises(PlantConfigError, match="substeps") as ei:
-        Plant(PlantParams().replace(substeps=2))
+        build_plant(PlantParams().replace(substeps=2))
     assert ei.value.parameter == "substeps"
     assert "plate" in str(ei.value)
-    Plant(PlantParams().replace(substeps=10))  # the documented fast setting is fine
+    build_plant(PlantParams().replace(substeps=10))  # the documented fast setting is fine

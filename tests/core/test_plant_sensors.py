@@ -11,12 +11,12 @@ from fg_nodes.core.plant import (
     DECOUPLED_FULL_SCALE_COUNTS,
     ExternalPush,
     Jr3Model,
-    Plant,
     PlantError,
     PlantParams,
     angles_from_counts,
     encoder_counts,
 )
+from fg_nodes.loaders import build_plant
 
 FAR_BLOCK = (5.0, 5.0, 0.0)
 
@@ -53,8 +53,8 @@ def test_jr3_saturates_at_adc_limit(jr3: Jr3Model) -> None:
 
 def test_jr3_noise_is_seeded_and_has_the_configured_spread() -> None:
     p = PlantParams().replace(block_pose=FAR_BLOCK)
-    a, b = Plant(p), Plant(p)
-    c = Plant(p.replace(noise_seed=99))
+    a, b = build_plant(p), build_plant(p)
+    c = build_plant(p.replace(noise_seed=99))
     ra, rb, rc = [], [], []
     for _ in range(1500):
         for plant, out in ((a, ra), (b, rb), (c, rc)):
@@ -83,7 +83,7 @@ def test_encoders_quantize_motor_angles() -> None:
         assert np.all(lo <= a + 1e-15)
         assert np.all(a - lo < 2 * math.pi / n)
     p = PlantParams().replace(block_pose=FAR_BLOCK)
-    plant = Plant(p)
+    plant = build_plant(p)
     for _ in range(100):
         plant.step(p.servo_period, [20.0, 5.0, 1.0])
     gt = plant.ground_truth()
@@ -105,7 +105,7 @@ def test_external_push_profile() -> None:
     p = PlantParams().replace(
         block_pose=FAR_BLOCK, push_start=0.0, push_rate=10.0, push_peak=5.0, push_direction=(0, 2)
     )
-    plant = Plant(p)
+    plant = build_plant(p)
     for _ in range(200):
         plant.step(p.servo_period, [0.0, 0.0, 0.0])
     np.testing.assert_allclose(plant.ground_truth().external_force, [0.0, 2.0], atol=0.02)
@@ -113,7 +113,7 @@ def test_external_push_profile() -> None:
 
 def test_torque_limit_and_current_loop_lag() -> None:
     p = PlantParams().replace(block_pose=FAR_BLOCK, torque_bandwidth=(0.0, 10.0, 0.0))
-    plant = Plant(p)
+    plant = build_plant(p)
     plant.step(p.servo_period, [1e4, 0.0, -1e4])
     gt = plant.ground_truth()
     assert gt.motor_torque[0] == pytest.approx(p.torque_limit[0])
@@ -128,7 +128,7 @@ def test_torque_limit_and_current_loop_lag() -> None:
 
 
 def test_step_rejects_bad_input() -> None:
-    plant = Plant(PlantParams().replace(block_pose=FAR_BLOCK))
+    plant = build_plant(PlantParams().replace(block_pose=FAR_BLOCK))
     with pytest.raises(PlantError, match="dt"):
         plant.step(0.0, [0, 0, 0])
     with pytest.raises(PlantError, match="3 numbers"):
@@ -139,7 +139,7 @@ def test_step_rejects_bad_input() -> None:
 
 def test_step_length_other_than_servo_period_uses_the_same_substep() -> None:
     p = PlantParams().replace(block_pose=FAR_BLOCK)
-    a, b = Plant(p), Plant(p)
+    a, b = build_plant(p), build_plant(p)
     for _ in range(10):
         a.step(p.servo_period, [5.0, 5.0, 1.0])
     b.step(10 * p.servo_period, [5.0, 5.0, 1.0])
@@ -148,7 +148,7 @@ def test_step_length_other_than_servo_period_uses_the_same_substep() -> None:
 
 
 def test_reset_validates_the_configuration() -> None:
-    plant = Plant(PlantParams())
+    plant = build_plant(PlantParams())
     with pytest.raises(PlantError, match="3 joint angles"):
         plant.reset([0.0, 1.0])
     with pytest.raises(PlantError, match="finite"):

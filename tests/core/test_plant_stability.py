@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 from fg_nodes.core.plant import Plant, PlantParams
+from fg_nodes.loaders import build_plant
 
 ZERO3 = (0.0, 0.0, 0.0)
 TAU_STATIC = 4.0  # N·m, the joint-1 contact torque the feed-forward asks for
@@ -39,13 +40,13 @@ def _table_one_plant(ratio: float | None) -> tuple[Plant, np.ndarray]:
     )
     if ratio is not None:
         changes["drive_inertia_ratio"] = ratio
-    probe = Plant(base.replace(**changes))
+    probe = build_plant(base.replace(**changes))
     x, y, th = probe.ground_truth().fixture_pose
     r = base.fixel_radius
     lx, ly = -r - 1e-4, -0.08  # block corner in fixture coordinates: face 0.1 mm away
     c, s = math.cos(th), math.sin(th)
     changes["block_pose"] = (x + c * lx - s * ly, y + s * lx + c * ly, th)
-    return Plant(base.replace(**changes)), q0
+    return build_plant(base.replace(**changes)), q0
 
 
 def _force_feedback_run(Gv: float, GA: float, ratio: float | None = None, T_end: float = 0.6):

@@ -6,8 +6,6 @@ import numpy as np
 import pytest
 
 from fg_nodes.core.accommodation import design_geometry
-from fg_nodes.core.fixels import load_geometry
-from fg_nodes.core.kinematics import ArmModel
 from fg_nodes.core.sequence import (
     ChatterDetector,
     CompletionDetector,
@@ -16,11 +14,11 @@ from fg_nodes.core.sequence import (
     SequenceMachine,
     StrategyRejectedError,
     fixel_wrench_matrix,
-    load_sequence,
     resolve_fixel_forces,
     sequence_from_dict,
     validate_strategy,
 )
+from fg_nodes.loaders import load_arm, load_geometry, load_sequence
 
 POS = [-0.05, 0.0, 0.0, 0.05, 0.0, 0.10]
 NRM = [0.0, -1.0, 1.0, 0.0, 1.0, 0.0]
@@ -48,7 +46,7 @@ def test_fixel_forces_resolve_a_synthetic_contact_wrench_at_any_yaw() -> None:
 
 def _design() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     A = 0.002 * design_geometry(load_geometry(), velocity_scale=0.05).A_si
-    J = ArmModel.from_urdf().jacobian([-0.35, 1.75, -1.4])
+    J = load_arm().jacobian([-0.35, 1.75, -1.4])
     return A, fixel_wrench_matrix(POS, NRM), J
 
 

@@ -10,6 +10,7 @@ import yaml
 
 from fg_nodes.cli import stability as stability_cli
 from fg_nodes.core.stability import stability_report
+from fg_nodes.loaders import load_arm
 from fg_nodes.paths import config_path
 
 
@@ -96,9 +97,9 @@ def test_wildcard_then_node_override(capsys: pytest.CaptureFixture[str], tmp_pat
 
 
 def test_model_jacobian_used_by_default(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
-    kin = pytest.importorskip("fg_nodes.core.kinematics")
+    pytest.importorskip("fg_nodes.core.kinematics")
     q = [0.3, 1.2, -0.4]
-    J = kin.ArmModel.from_urdf().jacobian(q)
+    J = load_arm().jacobian(q)
     A = J @ np.diag([0.01, 0.01, 0.01]) @ J.T
     p = _write(
         tmp_path,
@@ -126,7 +127,7 @@ def test_model_jacobian_used_by_default(capsys: pytest.CaptureFixture[str], tmp_
         },
     )
     rc2, out2, _ = _run(capsys, str(p2))
-    J2 = kin.ArmModel.from_urdf().jacobian([0.3, 0.4, -0.4])
+    J2 = load_arm().jacobian([0.3, 0.4, -0.4])
     rep = stability_report(A, J2, 1.8, g_v=125.0)
     assert abs(rep.G_tau[0, 1]) > 1e-3  # coupled away from the design pose
     assert rc2 == (0 if rep.passed else 1)

@@ -17,6 +17,7 @@ from fg_nodes.core.stability import (
     stability_report,
     torque_feedback_gain,
 )
+from fg_nodes.loaders import plant_drive
 from fg_nodes.params import ParamsError
 from fg_nodes.params.sequencer import SequencerParams
 
@@ -188,7 +189,9 @@ def test_report_for_the_nac_experiment_gain_set() -> None:
     # the boundary of the designed check is where its product reaches the limit
     k = rep.max_scale()
     assert 1.0 < k < math.inf
-    args = dict(b_des=B_DES, nac_admittance="designed", compensation_time_constant=0.1)
+    args = dict(
+        b_des=B_DES, nac_admittance="designed", compensation_time_constant=0.1, drive=plant_drive()
+    )
     assert stability_report(0.99 * k * A_S10, J, 1.8, "nac", **args).passed  # type: ignore[arg-type]
     over = stability_report(1.01 * k * A_S10, J, 1.8, "nac", **args)  # type: ignore[arg-type]
     assert not over.passed and max(c.value for c in over.failures()) > 1.8
@@ -203,7 +206,9 @@ def test_designed_report_needs_a_quasi_static_passive_admittance() -> None:
     itself, so some stiff contact direction n sees nᵀ A n < 0 and the check fails at any scale."""
     A_bad = np.array([[0.01, 0.05, 0.0], [-0.001, 0.01, 0.0], [0.0, 0.0, 0.1]])
     assert np.all(np.linalg.eigvals(A_bad).real > 0)
-    rep = stability_report(A_bad * 0.01, J, 1.8, "nac", b_des=B_DES, nac_admittance="designed")
+    rep = stability_report(
+        A_bad * 0.01, J, 1.8, "nac", b_des=B_DES, nac_admittance="designed", drive=plant_drive()
+    )
     assert [c.name for c in rep.failures()] == ["min eig sym(A) (quasi-static admittance)"]
     assert rep.max_scale() == 0.0
 

@@ -29,7 +29,8 @@ from fg_nodes.core.control import (
     NACParams,
 )
 from fg_nodes.core.plant import Plant, PlantParams
-from fg_nodes.core.stability import DriveModel, designed_nac_gain
+from fg_nodes.core.stability import designed_nac_gain
+from fg_nodes.loaders import build_plant, drive_model
 
 ZERO3 = (0.0, 0.0, 0.0)
 TAU_STATIC = 4.0  # N·m: the joint-1 contact torque each run settles on
@@ -49,11 +50,11 @@ def _plant() -> tuple[Plant, np.ndarray]:
         block_size=(0.1, 0.16),
         block_pose=(5.0, 5.0, 0.0),
     )
-    x, y, th = Plant(base.replace(**changes)).ground_truth().fixture_pose
+    x, y, th = build_plant(base.replace(**changes)).ground_truth().fixture_pose
     lx, ly = -base.fixel_radius - 1e-4, -0.08  # the face 0.1 mm from fixels 2, 3
     c, s = math.cos(th), math.sin(th)
     changes["block_pose"] = (x + c * lx - s * ly, y + s * lx + c * ly, th)
-    return Plant(base.replace(**changes)), q0
+    return build_plant(base.replace(**changes)), q0
 
 
 def _lost_fraction(G: float, joint: int, law: str, tau_c: float, k_v: float) -> float:
@@ -126,7 +127,7 @@ def _predicted_onset(
     bs[i] = b
     kv = np.zeros(3)
     kv[i] = k_v
-    drive = DriveModel.from_plant_params(plant.params)
+    drive = drive_model(plant.params)
 
     def P(G: float) -> float:
         A = np.zeros((3, 3))

@@ -19,8 +19,9 @@ from fg_msgs_py.std_msgs.msg import Float64MultiArray
 from fg_msgs_py.std_srvs.srv import Trigger
 from fg_msgs_py.views import Jr3Raw
 from fg_nodes.boards.jr3_board import Jr3Board
-from fg_nodes.core.plant import ExternalPush, Plant, load_plant_params
+from fg_nodes.core.plant import ExternalPush
 from fg_nodes.core.plant.sensors import Jr3Model
+from fg_nodes.loaders import build_plant, load_plant_params
 from fg_nodes.runtime import Parameter, qos_profile_lockstep, qos_profile_system_default, time_msg
 from fg_nodes.runtime.context import Context, create_context
 from fg_nodes.runtime.executors import SingleThreadedExecutor
@@ -109,7 +110,7 @@ def rig_factory() -> Iterator[Any]:
 
 def run_plant(rig: Rig, ticks: int, push: ExternalPush | None, seed: int = 7) -> list[Any]:
     """Step the real plant (zero motor torque) and feed its raw JR3 and q; return truths."""
-    plant = Plant(load_plant_params().replace(noise_seed=seed))
+    plant = build_plant(load_plant_params().replace(noise_seed=seed))
     if push is not None:
         plant.set_external_push(push)
     truths = []
@@ -181,7 +182,7 @@ def test_tare_on_start_removes_offsets_and_its_absence_keeps_them(rig_factory: A
 
 def test_calibrate_service_tares_over_the_next_samples(rig_factory: Any) -> None:
     rig = rig_factory(["tare_on_start:=false", "tare_samples:=20", "filter_stage:=-1"])
-    plant = Plant(load_plant_params().replace(noise_seed=1))
+    plant = build_plant(load_plant_params().replace(noise_seed=1))
     q = plant.ground_truth().q
     k = 0
     for _ in range(10):

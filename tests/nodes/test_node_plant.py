@@ -18,7 +18,8 @@ from fg_msgs_py.std_msgs.msg import Float64MultiArray, String
 from fg_msgs_py.tf2_msgs.msg import TFMessage
 from fg_msgs_py.views import FixelForces, Jr3Raw, MotorTorques
 from fg_nodes.boards.plant import PlantNode, PlantNodeError, plant_schema_document
-from fg_nodes.core.plant import Plant, PlantParams, load_plant_params
+from fg_nodes.core.plant import PlantParams
+from fg_nodes.loaders import build_plant, load_plant_params
 from fg_nodes.params.plant import plant_params_from_ros
 from fg_nodes.paths import config_path
 from fg_nodes.runtime import (
@@ -164,7 +165,7 @@ def test_outputs_on_the_grid_and_bit_identical_to_the_core_plant() -> None:
         assert FixelForces.from_msg(probe.got["/plant/contact_forces"][k]).stamp_ns == k * T_NS
         assert all(stamp_ns(t.header.stamp) == k * T_NS for t in probe.got["/tf"][k].transforms)
 
-    ref = Plant(load_plant_params())
+    ref = build_plant(load_plant_params())
     for k in range(ticks + 1):
         if k > 0:
             ref.step(0.001, fn(k - 1))
@@ -287,7 +288,7 @@ def test_startup_rejects_bad_parameters_naming_them(override: str, name: str) ->
 
 
 def test_block_over_the_start_pose_is_rejected_with_the_overlap() -> None:
-    gt = Plant().ground_truth()
+    gt = build_plant().ground_truth()
     x, y, th = gt.fixture_pose
     ctx = create_context([])
     with pytest.raises(PlantNodeError, match=r"block_pose.*overlaps"):

@@ -20,8 +20,8 @@ from fg_msgs_py.std_msgs.msg import Float64MultiArray
 from fg_msgs_py.std_srvs.srv import Trigger
 from fg_msgs_py.views import FixelForces, ServoCommand, ServoMode
 from fg_nodes.boards.sequencer import Sequencer, SequencerError
-from fg_nodes.core.kinematics import ArmModel
 from fg_nodes.core.sequence import fixel_wrench_matrix
+from fg_nodes.loaders import load_arm
 from fg_nodes.runtime import Parameter, qos_profile_lockstep, time_msg
 from fg_nodes.runtime.context import Context, create_context
 from fg_nodes.runtime.executors import SingleThreadedExecutor
@@ -30,7 +30,7 @@ from fg_nodes.runtime.schema import SchemaError, board_schema
 
 DT_NS = 1_000_000
 Q0 = np.array([-0.35, 1.75, -1.4])
-ARM = ArmModel.from_urdf()
+ARM = load_arm()
 W0 = fixel_wrench_matrix(
     board_schema("sequencer").params["fixel_positions"].default,
     board_schema("sequencer").params["fixel_normals"].default,

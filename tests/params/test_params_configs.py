@@ -42,7 +42,7 @@ FILES = _params_files()
 
 
 def _node_verdict(path: Path) -> str:
-    """"" if a sequencer node starts with ``path``, else its reason."""
+    """ "" if a sequencer node starts with ``path``, else its reason."""
     ctx = create_context([])
     try:
         node = Sequencer(context=ctx, cli_args=["--ros-args", "--params-file", str(path)])

@@ -118,9 +118,7 @@ def test_topics_cross_vendors_and_both_stay_on_loopback(
         tmp_path / "listener.log",
     )
     log = tmp_path / "listener.log"
-    tier.wait_for(
-        lambda: log.read_text().count("I heard") >= 3, 60, "the rclpy listener to hear"
-    )
+    tier.wait_for(lambda: log.read_text().count("I heard") >= 3, 60, "the rclpy listener to hear")
     fast = tier.bound_udp_addresses(listener.pid)
     assert fast and all(a in tier.LOOPBACK for a in fast), fast
     # Cyclone DDS 11 binds its unicast receive sockets to the wildcard address when one

@@ -1,6 +1,6 @@
 """Simulated AdeptOne plant: drives, friction, JR3 body, fixel plate and iron block.
 
-Public API: :class:`Plant`, :class:`PlantParams`, :func:`load_plant_params`,
+Public API: :class:`Plant`, :class:`PlantParams`,
 :class:`PlantConfigError`, :class:`ExternalPush`, :class:`GroundTruth`,
 :class:`Jr3Model`, :class:`Block`.
 """
@@ -10,10 +10,9 @@ from fg_nodes.core.plant.friction import friction_velocity_update
 from fg_nodes.core.plant.params import (
     PlantConfigError,
     PlantParams,
-    load_plant_params,
     plant_params_from_mapping,
 )
-from fg_nodes.core.plant.plant import ExternalPush, GroundTruth, Plant, PlantError, load_plant
+from fg_nodes.core.plant.plant import ExternalPush, GroundTruth, Plant, PlantError
 from fg_nodes.core.plant.sensors import (
     DECOUPLED_FULL_SCALE_COUNTS,
     Jr3Model,
@@ -35,7 +34,5 @@ __all__ = [
     "contact_force",
     "encoder_counts",
     "friction_velocity_update",
-    "load_plant",
-    "load_plant_params",
     "plant_params_from_mapping",
 ]

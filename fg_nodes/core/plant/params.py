@@ -1,4 +1,4 @@
-"""Physical parameters of the simulated plant, loaded from ``configs/plant.yaml``.
+"""Physical parameters of the simulated plant (``configs/plant.yaml``; ``fg_nodes.loaders``).
 
 :class:`PlantParams` is frozen; every field carries its unit and meaning in its
 ``metadata`` (``units``, ``description``) so the plant node can declare the same
@@ -20,12 +20,7 @@ import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
-
-import yaml
-
-from fg_nodes.paths import config_path
 
 
 class PlantConfigError(ValueError):
@@ -325,23 +320,3 @@ def plant_params_from_mapping(values: Mapping[str, Any]) -> PlantParams:
     p = dataclasses.replace(defaults, **kwargs)
     _check(p)
     return p
-
-
-def load_plant_params(path: str | Path | None = None, node: str = "plant") -> PlantParams:
-    """Read ``<node>: ros__parameters:`` from a YAML file (default ``configs/plant.yaml``).
-
-    Raises :class:`PlantConfigError` (parameter ``'<file>'``) if the file is unreadable or
-    lacks the section, and for any bad value.
-    """
-    p = config_path("plant.yaml") if path is None else Path(path)
-    try:
-        doc = yaml.safe_load(p.read_text())
-    except (OSError, yaml.YAMLError) as exc:
-        raise PlantConfigError("<file>", f"cannot read {p}: {exc}") from exc
-    try:
-        section = doc[node]["ros__parameters"]
-    except (KeyError, TypeError) as exc:
-        raise PlantConfigError("<file>", f"{p} has no '{node}: ros__parameters:' section") from exc
-    if not isinstance(section, Mapping):
-        raise PlantConfigError("<file>", f"{p}: ros__parameters must be a mapping")
-    return plant_params_from_mapping(section)

@@ -38,14 +38,13 @@ from __future__ import annotations
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
-from fg_nodes.core.kinematics import FIXTURE_FRAME, SENSOR_FRAME, ArmModel, KinematicsError
+from fg_nodes.core.kinematics import FIXTURE_FRAME, SENSOR_FRAME, ArmModel
 from fg_nodes.core.plant.contact import Block, contact_force
 from fg_nodes.core.plant.friction import friction_velocity_update
 from fg_nodes.core.plant.params import PlantConfigError, PlantParams
@@ -162,22 +161,22 @@ class _PlateInertia:
 def _plate_inertia(arm: ArmModel) -> _PlateInertia:
     """Read the fixture link's inertial block from the URDF."""
     try:
-        root = ET.parse(arm.urdf_path).getroot()
-    except (OSError, ET.ParseError) as exc:
-        raise PlantConfigError("urdf", f"cannot read {arm.urdf_path}: {exc}") from exc
+        root = ET.fromstring(arm.urdf_xml)
+    except ET.ParseError as exc:
+        raise PlantConfigError("urdf", f"cannot read {arm.source}: {exc}") from exc
     link = next((lk for lk in root.findall("link") if lk.attrib.get("name") == FIXTURE_FRAME), None)
     inert = None if link is None else link.find("inertial")
     if inert is None:
-        raise PlantConfigError("urdf", f"{arm.urdf_path}: link 'fixture' has no <inertial>")
+        raise PlantConfigError("urdf", f"{arm.source}: link 'fixture' has no <inertial>")
     try:
         m = float(inert.find("mass").attrib["value"])  # type: ignore[union-attr]
         org = inert.find("origin")
         c = [0.0, 0.0, 0.0] if org is None else [float(v) for v in org.attrib["xyz"].split()]
         izz = float(inert.find("inertia").attrib["izz"])  # type: ignore[union-attr]
     except (AttributeError, KeyError, ValueError) as exc:
-        raise PlantConfigError("urdf", f"{arm.urdf_path}: bad fixture <inertial>: {exc}") from exc
+        raise PlantConfigError("urdf", f"{arm.source}: bad fixture <inertial>: {exc}") from exc
     if m <= 0 or izz <= 0:
-        raise PlantConfigError("urdf", f"{arm.urdf_path}: fixture mass and izz must be > 0")
+        raise PlantConfigError("urdf", f"{arm.source}: fixture mass and izz must be > 0")
     model = arm.model
     f_fix = model.frames[model.getFrameId(FIXTURE_FRAME)]
     f_jr3 = model.frames[model.getFrameId(SENSOR_FRAME)]
@@ -238,16 +237,18 @@ class Plant:
     1, 2, 4); read :meth:`encoder_counts`, :meth:`jr3_raw`, :meth:`ground_truth`.
     """
 
-    def __init__(self, params: PlantParams | None = None, arm: ArmModel | None = None) -> None:
-        """Build the plant; raises PlantConfigError for a model or a block that cannot be used."""
-        self.params = PlantParams() if params is None else params
+    def __init__(self, params: PlantParams, arm: ArmModel) -> None:
+        """Build the plant of ``params`` on ``arm`` (``fg_nodes.loaders.build_plant`` loads the
+        arm ``params.urdf`` names); raises PlantConfigError for a model or a block that cannot
+        be used."""
+        self.params = params
         p = self.params
-        if arm is None:
-            try:
-                arm = ArmModel.from_urdf(p.urdf or None, joint3_position=p.joint3_position)
-            except KinematicsError as exc:
-                name = "joint3_position" if "joint3" in str(exc) else "urdf"
-                raise PlantConfigError(name, str(exc)) from exc
+        if abs(arm.joint3_position - p.joint3_position) > 1e-12:
+            raise PlantConfigError(
+                "joint3_position",
+                f"{p.joint3_position} m, but the arm model locks joint 3 at"
+                f" {arm.joint3_position} m",
+            )
         self.arm = arm
         self._plate = _plate_inertia(arm)
         self._model = _arm_without_plate(arm, self._plate)
@@ -679,10 +680,3 @@ class Plant:
     def model(self) -> Any:
         """The plant's pinocchio arm model (plate inertia removed from joint 4)."""
         return self._model
-
-
-def load_plant(path: str | Path | None = None) -> Plant:
-    """Build a :class:`Plant` from ``configs/plant.yaml`` (or ``path``)."""
-    from fg_nodes.core.plant.params import load_plant_params
-
-    return Plant(load_plant_params(path))
