@@ -30,6 +30,12 @@ from fg_nodes.core.plant import Plant, PlantConfigError, PlantParams, plant_para
 from fg_nodes.core.sequence import SequenceError, SequenceSpec, sequence_from_dict
 from fg_nodes.core.stability import DriveModel
 from fg_nodes.paths import config_path
+from fg_nodes.runtime.parameters import (
+    ParameterError,
+    load_params_file,
+    node_key_matches,
+    parameters_for_node,
+)
 
 __all__ = [
     "build_plant",
@@ -57,18 +63,15 @@ def load_arm(path: str | Path | None = None, joint3_position: float = 0.0) -> Ar
 def _ros_section(
     path: Path, node: str, error: Callable[[str], Exception]
 ) -> Mapping[str, Any]:
-    """The ``<node>: ros__parameters:`` mapping of a YAML file."""
+    """The parameters a ROS 2 params file gives ``node`` (read as the nodes read it)."""
     try:
-        doc = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except (OSError, yaml.YAMLError) as exc:
+        doc = load_params_file(path)
+    except ParameterError as exc:
         raise error(f"cannot read {path}: {exc}") from exc
-    try:
-        section = doc[node]["ros__parameters"]
-    except (KeyError, TypeError) as exc:
-        raise error(f"{path} has no '{node}: ros__parameters:' section") from exc
-    if not isinstance(section, Mapping):
-        raise error(f"{path}: ros__parameters must be a mapping")
-    return section
+    fqn = node if node.startswith("/") else "/" + node
+    if not any(node_key_matches(k, fqn) for k in doc if k != "/**"):
+        raise error(f"{path} has no '{node}: ros__parameters:' section")
+    return parameters_for_node([doc], fqn)
 
 
 def load_plant_params(path: str | Path | None = None, node: str = "plant") -> PlantParams:

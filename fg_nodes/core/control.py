@@ -67,6 +67,8 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fg_nodes.core.checks import as_matrix, as_vector, read_only
+
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
@@ -105,42 +107,16 @@ class SingularJacobianError(ControlError):
 
 
 def _as_vector(value: ArrayLike, n: int | None, name: str, *, nonneg: bool = False) -> FloatArray:
-    """Return ``value`` as a finite float vector of length ``n`` (scalars broadcast)."""
-    try:
-        arr = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ControlError(f"{name} must be numeric, got {value!r}") from exc
-    if arr.ndim == 0:
-        arr = arr.reshape(1) if n is None else np.full(n, float(arr))
-    if arr.ndim != 1 or (n is not None and arr.shape[0] != n):
-        want = f"({n},)" if n is not None else "a vector"
-        raise ControlError(f"{name} must have shape {want} or be a scalar, got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ControlError(f"{name} must be finite, got {arr}")
-    if nonneg and np.any(arr < 0.0):
-        raise ControlError(f"{name} must be >= 0, got {arr}")
-    return arr.copy()
+    """``value`` as a finite float vector of length ``n`` (scalars broadcast); ControlError."""
+    return as_vector(value, n, name, ControlError, nonneg=nonneg)
 
 
 def _as_matrix(value: ArrayLike, rows: int, cols: int, name: str) -> FloatArray:
-    """Return ``value`` as a finite (rows, cols) float matrix; a flat row-major list is accepted."""
-    try:
-        arr = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ControlError(f"{name} must be numeric, got {value!r}") from exc
-    if arr.ndim == 1 and arr.size == rows * cols:
-        arr = arr.reshape(rows, cols)
-    if arr.shape != (rows, cols):
-        raise ControlError(f"{name} must have shape ({rows}, {cols}), got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ControlError(f"{name} must be finite")
-    return arr.copy()
+    """``value`` as a finite (rows, cols) float matrix (flat row-major accepted); ControlError."""
+    return as_matrix(value, rows, cols, name, ControlError)
 
 
-def _freeze(arr: FloatArray) -> FloatArray:
-    """Mark an array read-only so a frozen parameter set stays immutable."""
-    arr.setflags(write=False)
-    return arr
+_freeze = read_only
 
 
 def _check_dt(dt: float) -> float:

@@ -33,12 +33,15 @@ Pure numpy; no middleware.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from fg_nodes.core.checks import as_vector, read_only
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -72,21 +75,11 @@ class Jr3Error(ValueError):
 
 
 def _vec(value: ArrayLike, n: int, name: str) -> FloatArray:
-    """Return ``value`` as a finite float vector of length ``n``."""
-    try:
-        arr = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise Jr3Error(f"{name} must be numeric, got {value!r}") from exc
-    if arr.shape != (n,):
-        raise Jr3Error(f"{name} must have shape ({n},), got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise Jr3Error(f"{name} must be finite, got {arr}")
-    return arr.copy()
+    """``value`` as a finite float vector of length ``n``; Jr3Error."""
+    return as_vector(value, n, name, Jr3Error, broadcast=False)
 
 
-def _readonly(arr: FloatArray) -> FloatArray:
-    arr.setflags(write=False)
-    return arr
+_readonly = read_only
 
 
 # ----------------------------------------------------------------------------- parameters
@@ -176,17 +169,7 @@ class Jr3Params:
     @classmethod
     def from_ros_parameters(cls, params: Mapping[str, Any]) -> Jr3Params:
         """Build from a ``ros__parameters`` mapping (names as in ``configs/jr3.yaml``)."""
-        known = {
-            "decoupling_matrix",
-            "full_scale",
-            "full_scale_counts",
-            "filter_cutoff_hz",
-            "filter_stages",
-            "filter_stage",
-            "sensor_offset",
-            "sensor_yaw",
-            "tare_samples",
-        }
+        known = {f.name for f in dataclasses.fields(cls)}
         unknown = sorted(set(params) - known - {"use_sim_time"})
         if unknown:
             raise Jr3Error(f"unknown jr3 parameters: {', '.join(unknown)}")

@@ -39,6 +39,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fg_nodes.core.checks import as_vector
+
 FloatArray = NDArray[np.float64]
 
 __all__ = [
@@ -55,20 +57,8 @@ class ObserverError(ValueError):
 
 
 def _vec(value: ArrayLike, n: int | None, name: str, *, positive: bool = False) -> FloatArray:
-    """Return ``value`` as a finite float vector of length ``n`` (scalars broadcast)."""
-    try:
-        arr = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ObserverError(f"{name} must be numeric, got {value!r}") from exc
-    if arr.ndim == 0:
-        arr = arr.reshape(1) if n is None else np.full(n, float(arr))
-    if arr.ndim != 1 or (n is not None and arr.shape[0] != n):
-        raise ObserverError(f"{name} must have shape ({n},) or be a scalar, got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise ObserverError(f"{name} must be finite, got {arr}")
-    if positive and np.any(arr <= 0.0):
-        raise ObserverError(f"{name} must be > 0, got {arr}")
-    return arr.copy()
+    """``value`` as a finite float vector of length ``n`` (scalars broadcast); ObserverError."""
+    return as_vector(value, n, name, ObserverError, positive=positive)
 
 
 def _check_dt(dt: float) -> float:

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fg_nodes.core.checks import as_vector
 from fg_nodes.core.control import (
     PDController,
     PDParams,
@@ -46,19 +47,8 @@ class ServoError(ValueError):
 
 
 def _vec3(value: ArrayLike, name: str, *, positive: bool = False) -> FloatArray:
-    try:
-        arr = np.asarray(value, dtype=np.float64).reshape(-1)
-    except (TypeError, ValueError) as exc:
-        raise ServoError(f"{name} must be 3 numbers, got {value!r}") from exc
-    if arr.shape != (3,):
-        raise ServoError(f"{name} must have 3 entries (q1, q2, q4), got {arr.shape[0]}")
-    if not np.all(np.isfinite(arr)):
-        raise ServoError(f"{name} must be finite, got {arr.tolist()}")
-    if positive and np.any(arr <= 0.0):
-        raise ServoError(f"{name} must be > 0, got {arr.tolist()}")
-    if np.any(arr < 0.0):
-        raise ServoError(f"{name} must be >= 0, got {arr.tolist()}")
-    return arr
+    """``value`` as 3 finite entries (q1, q2, q4), ≥ 0 (or > 0); ServoError."""
+    return as_vector(value, 3, name, ServoError, broadcast=False, nonneg=True, positive=positive)
 
 
 @dataclass(frozen=True)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 from fg_nodes.core.jr3 import Jr3Params
@@ -9,17 +10,10 @@ from fg_nodes.params._fields import Jr3BoardFields
 
 __all__ = ["PROCESSOR_PARAMETERS", "Jr3BoardParams"]
 
-#: parameters that rebuild the processor (and restart its filters) when set
+#: parameters that rebuild the processor (and restart its filters) when set: the board's
+#: parameters that are fields of the core processor's Jr3Params
 PROCESSOR_PARAMETERS = frozenset(
-    {
-        "decoupling_matrix",
-        "full_scale",
-        "full_scale_counts",
-        "filter_cutoff_hz",
-        "filter_stages",
-        "filter_stage",
-        "tare_samples",
-    }
+    f.name for f in dataclasses.fields(Jr3Params) if f.name in Jr3BoardFields.schema().params
 )
 
 
@@ -38,12 +32,5 @@ class Jr3BoardParams(Jr3BoardFields):
 
     def processor_params(self) -> Jr3Params:
         """The core processor's parameters (decoupling, full scale, filter, tare)."""
-        return Jr3Params.create(
-            list(self.decoupling_matrix),
-            list(self.full_scale),
-            full_scale_counts=self.full_scale_counts,
-            filter_cutoff_hz=self.filter_cutoff_hz,
-            filter_stages=self.filter_stages,
-            filter_stage=self.filter_stage,
-            tare_samples=self.tare_samples,
-        )
+        values = self.values()
+        return Jr3Params.from_ros_parameters({n: values[n] for n in PROCESSOR_PARAMETERS})

@@ -30,7 +30,7 @@ from fg_nodes.runtime.parameters import (
     ParameterType,
     normalize_value,
 )
-from fg_nodes.runtime.schema import ParamSpec, Schema, SchemaError, board_schema
+from fg_nodes.runtime.schema import ParamSpec, Schema, board_schema, declare_specs
 
 __all__ = ["BoardParams", "ParamsError", "declare_params"]
 
@@ -168,15 +168,7 @@ def declare_params(
     from fg_msgs_py.rcl_interfaces.msg import SetParametersResult
 
     schema = cls.schema()
-    for spec in schema.params.values():
-        p = node.declare_parameter(spec.name, spec.default, spec.descriptor())
-        reason = spec.check(p.value)
-        if reason:
-            raise SchemaError(f"{node.get_name()}: {reason}")
-
-    def values() -> dict[str, Any]:
-        return {n: node.get_parameter(n).value for n in schema.params}
-
+    values = declare_specs(node, schema)
     try:
         state = {"params": cls.from_values(values())}
     except ParamsError as exc:

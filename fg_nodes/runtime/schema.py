@@ -230,6 +230,24 @@ def board_schema(board: str) -> Schema:
     return load_schema(config_path(f"schema/{board}.yaml"), board)
 
 
+def declare_specs(node: Any, schema: Schema) -> Callable[[], dict[str, Any]]:
+    """Declare every parameter of ``schema`` on ``node``; returns the current values.
+
+    An override (command line, params file) that breaks its spec raises SchemaError
+    naming the node and the parameter.
+    """
+    for spec in schema.params.values():
+        p = node.declare_parameter(spec.name, spec.default, spec.descriptor())
+        reason = spec.check(p.value)
+        if reason:
+            raise SchemaError(f"{node.get_name()}: {reason}")
+
+    def values() -> dict[str, Any]:
+        return {n: node.get_parameter(n).value for n in schema.params}
+
+    return values
+
+
 def declare_schema(
     node: Any,
     schema: Schema,
@@ -250,14 +268,7 @@ def declare_schema(
     """
     from fg_msgs_py.rcl_interfaces.msg import SetParametersResult
 
-    for spec in schema.params.values():
-        p = node.declare_parameter(spec.name, spec.default, spec.descriptor())
-        reason = spec.check(p.value)
-        if reason:
-            raise SchemaError(f"{node.get_name()}: {reason}")
-
-    def values() -> dict[str, Any]:
-        return {n: node.get_parameter(n).value for n in schema.params}
+    values = declare_specs(node, schema)
 
     def on_set(params: list[Any]) -> Any:
         for p in params:
