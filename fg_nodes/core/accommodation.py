@@ -59,6 +59,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fg_nodes.core.checks import as_vector
 from fg_nodes.core.fixels import (
     DEFAULT_TOLERANCE,
     FixelError,
@@ -154,15 +155,9 @@ def accommodation_basis(W: ArrayLike, tol: float = DEFAULT_TOLERANCE) -> NDArray
 
 
 def _alpha(alpha: ArrayLike, n: int = 9) -> NDArray[np.float64]:
-    try:
-        a = np.asarray(alpha, dtype=np.float64).reshape(-1)
-    except (TypeError, ValueError) as exc:
-        raise AccommodationDesignError(f"design vector α must be numeric, got {alpha!r}") from exc
-    if a.shape != (n,):
-        raise AccommodationDesignError(f"design vector α must have {n} elements, got {a.size}")
-    if not np.all(np.isfinite(a)):
-        raise AccommodationDesignError(f"design vector α must be finite, got {a.tolist()}")
-    return a
+    return as_vector(
+        alpha, n, "design vector α", AccommodationDesignError, broadcast=False, flatten=True
+    )
 
 
 def accommodation_from_alpha(W: ArrayLike, alpha: ArrayLike) -> NDArray[np.float64]:

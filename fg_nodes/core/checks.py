@@ -21,18 +21,22 @@ def as_vector(
     error: type[Exception] = ValueError,
     *,
     broadcast: bool = True,
+    flatten: bool = False,
     nonneg: bool = False,
     positive: bool = False,
 ) -> FloatArray:
     """``value`` as a new finite float vector of length ``n`` (None: any length).
 
     A scalar is given to every entry when ``broadcast`` (a one-entry vector when ``n`` is
-    None); ``nonneg`` / ``positive`` ask for entries ≥ 0 / > 0.
+    None); ``flatten`` accepts any array shape with ``n`` entries; ``nonneg`` / ``positive``
+    ask for entries ≥ 0 / > 0.
     """
     try:
         arr = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError) as exc:
         raise error(f"{name} must be numeric, got {value!r}") from exc
+    if flatten:
+        arr = arr.reshape(-1)
     if arr.ndim == 0 and broadcast:
         arr = arr.reshape(1) if n is None else np.full(n, float(arr))
     if arr.ndim != 1 or (n is not None and arr.shape[0] != n):

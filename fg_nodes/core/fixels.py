@@ -38,6 +38,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from fg_nodes.core.checks import as_vector
+
 __all__ = [
     "DEFAULT_TOLERANCE",
     "Fixel",
@@ -74,15 +76,7 @@ class GeometryFileError(FixelError):
 
 
 def _vec(values: ArrayLike, size: int, what: str) -> NDArray[np.float64]:
-    try:
-        arr = np.asarray(values, dtype=np.float64).reshape(-1)
-    except (TypeError, ValueError) as exc:
-        raise FixelError(f"{what} must be {size} numbers, got {values!r}") from exc
-    if arr.shape != (size,):
-        raise FixelError(f"{what} must have {size} elements, got {arr.shape[0]}")
-    if not np.all(np.isfinite(arr)):
-        raise FixelError(f"{what} must be finite, got {arr.tolist()}")
-    return arr
+    return as_vector(values, size, what, FixelError, broadcast=False, flatten=True)
 
 
 @dataclass(frozen=True)

@@ -22,6 +22,8 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
+from fg_nodes.core.checks import as_vector
+
 FloatArray = npt.NDArray[np.float64]
 
 #: Names of the active joints, in the order of ``q``.
@@ -41,16 +43,8 @@ class KinematicsError(ValueError):
 
 
 def _as_q(q: Sequence[float] | npt.ArrayLike, n: int = 3) -> FloatArray:
-    """Return ``q`` as a finite float vector of length ``n`` or raise KinematicsError."""
-    try:
-        arr = np.asarray(q, dtype=np.float64).reshape(-1)
-    except (TypeError, ValueError) as exc:
-        raise KinematicsError(f"joint vector q must be {n} numbers (rad), got {q!r}") from exc
-    if arr.shape != (n,):
-        raise KinematicsError(f"joint vector q must have {n} entries (q1, q2, q4), got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
-        raise KinematicsError(f"joint vector q must be finite, got {arr.tolist()}")
-    return arr
+    """Return ``q`` (rad, q1, q2, q4) as a finite float vector of length ``n``; KinematicsError."""
+    return as_vector(q, n, "joint vector q", KinematicsError, broadcast=False, flatten=True)
 
 
 def planar_pose_from_se3(m: Any) -> FloatArray:

@@ -2,12 +2,12 @@
 
 A schema is YAML (``configs/schema/<board>.yaml``)::
 
-    servo_board:
-      velocity_gain:
+    sequencer:
+      g_v:
         type: double_array        # bool | integer | double | string | *_array
-        default: [126.0, 126.0, 0.5]
+        default: [126.0, 126.0, 6.0]
         units: N·m·s/rad
-        description: velocity-loop gain G_v per joint (q1, q2, q4)
+        description: accommodation velocity gain G_v per joint (q1, q2, q4)
         min: 0.0                  # optional, each element for arrays
         max: 1.0e4                # optional
         length: 3                 # optional, arrays only
@@ -20,7 +20,8 @@ A schema is YAML (``configs/schema/<board>.yaml``)::
 carrying the description, units and range, and registers an on-set callback
 that rejects, with a reason naming the parameter, a wrong length, a value
 outside the range, a non-finite double or a string not among the choices.
-Cross-parameter checks stay with the board (its own on-set callback).
+Cross-parameter checks are the board's: its typed model (``fg_nodes.params``,
+declared with :func:`fg_nodes.params.declare_params`) validates a set whole.
 """
 
 from __future__ import annotations

@@ -211,7 +211,7 @@ def test_nondeterministic_design_is_refused() -> None:
 
 def test_bad_design_input() -> None:
     geo = load_geometry()
-    with pytest.raises(AccommodationDesignError, match="9 elements"):
+    with pytest.raises(AccommodationDesignError, match=r"shape \(9,\)"):
         design_geometry(geo, alpha=[1.0, 2.0])
     with pytest.raises(AccommodationDesignError, match="v0"):
         design_geometry(geo, v0=[0.0, math.nan, 0.0])

@@ -76,7 +76,7 @@ def test_normal_is_normalised_and_bad_fixels_rejected() -> None:
         Fixel((0.0, 0.0), (0.0, 0.0))
     with pytest.raises(FixelError, match="finite"):
         Fixel((math.nan, 0.0), (1.0, 0.0))
-    with pytest.raises(FixelError, match="2 elements"):
+    with pytest.raises(FixelError, match=r"shape \(2,\)"):
         Fixel((0.0, 0.0, 1.0), (1.0, 0.0))  # type: ignore[arg-type]
     with pytest.raises(FixelError, match="3×n"):
         is_deterministic(np.eye(2))

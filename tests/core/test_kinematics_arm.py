@@ -134,7 +134,7 @@ def test_joint3_lock_changes_nothing_planar_but_is_validated() -> None:
 
 
 def test_bad_inputs_raise(arm: ArmModel, tmp_path) -> None:  # type: ignore[no-untyped-def]
-    with pytest.raises(KinematicsError, match="3 entries"):
+    with pytest.raises(KinematicsError, match=r"shape \(3,\)"):
         arm.fixture_pose([0.0, 1.0])
     with pytest.raises(KinematicsError, match="finite"):
         arm.jacobian([0.0, math.nan, 0.0])
