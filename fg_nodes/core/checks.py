@@ -32,10 +32,10 @@ def as_vector(
     ask for entries ≥ 0 / > 0.
     """
     try:
-        arr = np.asarray(value, dtype=np.float64)
+        arr = np.array(value, dtype=np.float64)  # a copy: the caller may keep it
     except (TypeError, ValueError) as exc:
         raise error(f"{name} must be numeric, got {value!r}") from exc
-    if flatten:
+    if flatten and arr.ndim != 1:
         arr = arr.reshape(-1)
     if arr.ndim == 0 and broadcast:
         arr = arr.reshape(1) if n is None else np.full(n, float(arr))
@@ -43,13 +43,13 @@ def as_vector(
         want = f"({n},)" if n is not None else "a vector"
         alt = " or be a scalar" if broadcast else ""
         raise error(f"{name} must have shape {want}{alt}, got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         raise error(f"{name} must be finite, got {arr}")
-    if positive and np.any(arr <= 0.0):
+    if positive and (arr <= 0.0).any():
         raise error(f"{name} must be > 0, got {arr}")
-    if nonneg and np.any(arr < 0.0):
+    if nonneg and (arr < 0.0).any():
         raise error(f"{name} must be >= 0, got {arr}")
-    return arr.copy()
+    return arr
 
 
 def as_matrix(
@@ -57,16 +57,16 @@ def as_matrix(
 ) -> FloatArray:
     """``value`` as a new finite (rows, cols) float matrix; a flat row-major list is accepted."""
     try:
-        arr = np.asarray(value, dtype=np.float64)
+        arr = np.array(value, dtype=np.float64)  # a copy: the caller may keep it
     except (TypeError, ValueError) as exc:
         raise error(f"{name} must be numeric, got {value!r}") from exc
     if arr.ndim == 1 and arr.size == rows * cols:
         arr = arr.reshape(rows, cols)
     if arr.shape != (rows, cols):
         raise error(f"{name} must have shape ({rows}, {cols}), got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         raise error(f"{name} must be finite")
-    return arr.copy()
+    return arr
 
 
 def read_only(arr: FloatArray) -> FloatArray:

@@ -229,7 +229,7 @@ class StrategyCheck:
 def check_design_tests(
     A: ArrayLike, v0: ArrayLike, W: ArrayLike
 ) -> tuple[tuple[float, ...], float]:
-    """Appendix A's test 1 (Wᵀ v0 ≥ 0 at some fixel) and test 3 (A positive definite).
+    """Appendix A's test 1 (Wᵀ v0 ≥ 0 at some fixel) and test 3 (Re eig(A) > 0).
 
     A: accommodation matrix (9 values or 3×3, (m/s)/N); v0: the nominal twist actually
     commanded; W: unit fixel wrenches (3×3, SI). Returns (Wᵀ v0 per fixel, min Re eig(A));
@@ -246,12 +246,10 @@ def check_design_tests(
     if not t1.passed:
         bad = ", ".join(f"fixel {k + 1}: wᵀv0 = {t1.values[k]:.4g}" for k in t1.failing())
         raise StrategyRejectedError("test 1 (v0 contrary to every fixel, Wᵀ v0 < 0)", bad)
-    eig = check_eigenvalues(Am)
-    if not eig.positive_definite:
+    eig = check_eigenvalues(Am)  # Appendix A's test 3, as fg design runs it
+    if not eig.passed:
         raise StrategyRejectedError(
-            "test 3 (A positive definite)",
-            f"min eig((A + Aᵀ)/2) = {min(eig.symmetric_eigenvalues):.4g}"
-            f" (min Re eig(A) = {eig.min_real:.4g})",
+            "test 3 (Re eig(A) > 0)", f"min Re eig(A) = {eig.min_real:.4g}"
         )
     return t1.values, float(eig.min_real)
 

@@ -821,6 +821,8 @@ class Node:
                 new.append(p)
             else:
                 self._params[p.name].param = p
+                if desc.dynamic_typing:
+                    desc.type = int(p.type_)  # describe tells the type it now has, as rclpy
                 changed.append(p)
             if p.name == "use_sim_time":
                 self._apply_use_sim_time(bool(p.value))

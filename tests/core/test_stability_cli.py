@@ -32,11 +32,11 @@ def test_table_I_example_files(capsys: pytest.CaptureFixture[str]) -> None:
     assert "G_tau[q1,q1]" in out and "EXCEEDED" not in out
     rc, out, _ = _run(capsys, str(config_path("geometry/sequencer_table1_chatter.yaml")))
     assert rc == 1 and "this gain set will chatter" in out
-    # Appendix A's A unscaled: the report still shows how far it is from the limits, but
-    # the sequencer refuses it before them (its symmetric part is not positive definite)
+    # Appendix A's A unscaled passes the design tests (as fg design says) and exceeds the
+    # force-feedback limits by far: the report says by how much A must shrink
     rc, out, _ = _run(capsys, str(config_path("geometry/sequencer_appendix_a.yaml")))
-    assert rc == 2 and "largest factor on A" in out
-    assert "verdict: the sequencer refuses this set" in out and "test 3" in out
+    assert rc == 1 and "largest factor on A" in out
+    assert "verdict: the sequencer refuses this set" in out and "force-feedback" in out
 
 
 def test_node_layout_jacobian_override_and_nac(

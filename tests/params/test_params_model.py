@@ -74,3 +74,25 @@ def test_cross_parameter_rules_of_the_other_boards() -> None:
         ServoBoardParams.from_values({"pid_integral_limit": [0.0, 1.0, 1.0]})
     assert SequencerParams.check_value("nominal_twist_multiple", 6) == ""
     assert "no parameter 'velocity_gain'" in ServoBoardParams.check_value("velocity_gain", 1.0)
+
+
+def test_a_scalar_form_is_described_as_it_is() -> None:
+    """b_des takes one double (the thesis' single B_des): describe and get say so after."""
+    from fg_nodes.boards.sequencer import Sequencer
+    from fg_nodes.runtime import Parameter, ParameterType
+    from fg_nodes.runtime.context import create_context
+
+    ctx = create_context([])
+    try:
+        seq = Sequencer(context=ctx)
+        assert seq.describe_parameter("b_des").dynamic_typing
+        assert seq.set_parameters([Parameter("b_des", value=40.0)])[0].successful
+        assert seq.get_parameter("b_des").type_ == ParameterType.DOUBLE
+        assert seq.describe_parameter("b_des").type == int(ParameterType.DOUBLE)
+        assert list(seq.params.b_des_task) == pytest.approx([40.0, 40.0, 0.4])
+        # a parameter without the scalar form keeps its type: the change is refused
+        res = seq.set_parameters([Parameter("completion_force", value=[1.0])])[0]
+        assert not res.successful and "Wrong parameter type" in res.reason
+        assert seq.describe_parameter("completion_force").type == int(ParameterType.DOUBLE)
+    finally:
+        ctx.shutdown()
