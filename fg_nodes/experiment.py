@@ -160,6 +160,11 @@ class ProgressBar:
             self.stream.write(line + "\n")
         self.stream.flush()
 
+    def finish(self, text: str = "") -> None:
+        """Show the run as complete (it may end before ``total``: the outcome came first)."""
+        self._last = -1.0
+        self.update(self.total, text)
+
     def close(self) -> None:
         """End the bar's line."""
         if self._tty:

@@ -120,12 +120,22 @@ def unknown_launch_args(name: str, args: Mapping[str, str]) -> list[str]:
 def launch_actions(graph: Graph) -> list[Any]:
     """The graph as ``launch_ros.actions.Node`` actions (for the Jazzy launch files).
 
-    A node process that ends shuts the whole launch down with a reason naming
-    it (``on_exit``: ``launch.actions.Shutdown``), as the boards of one VME rack
-    cannot run without each other; its exit status and the reason are logged.
+    As ``fg launch --processes``: a node process that finishes cleanly (exit 0, e.g.
+    the plant at ``max_time``) shuts the launch down with a reason naming it
+    (``launch.actions.Shutdown``): the run is over. One that dies does not: launch
+    logs "process has died [pid, exit code]" and the other boards notice the loss,
+    command zero torque and report it (docs/graph.md, Node loss).
     """
     from launch.actions import Shutdown
     from launch_ros.actions import Node as LaunchNode
+
+    def on_exit(spec: NodeSpec) -> Callable[[Any, Any], list[Any] | None]:
+        def handler(event: Any, context: Any) -> list[Any] | None:
+            if getattr(event, "returncode", None) == 0:
+                return [Shutdown(reason=f"node {spec.node_name} ({spec.executable}) finished")]
+            return None
+
+        return handler
 
     return [
         LaunchNode(
@@ -137,7 +147,7 @@ def launch_actions(graph: Graph) -> list[Any]:
             remappings=list(spec.remappings),
             arguments=list(spec.arguments),
             output="screen",
-            on_exit=[Shutdown(reason=f"node {spec.node_name} ({spec.executable}) exited")],
+            on_exit=on_exit(spec),
         )
         for spec in graph.nodes
     ]

@@ -147,12 +147,15 @@ def run_table2(
                     ),
                     None,
                 )
+                # a run stopped by the force limit has no final force of its own: the
+                # window before the trip is the approach to it
+                tripped = m.outcome == "failed" and m.outcome_reason.startswith("force limit")
                 row = Table2Row(
                     n=n,
                     controller=c,
-                    outcome=m.outcome,
-                    final_fx=m.final_fx,
-                    final_fy=m.final_fy,
+                    outcome=_outcome_label(m.outcome, m.outcome_reason),
+                    final_fx=None if tripped else m.final_fx,
+                    final_fy=None if tripped else m.final_fy,
                     peak_force=m.peak_force,
                     aligned_s=aligned if m.outcome == "converged" else None,
                     thesis_fx=None if ref is None else ref[0],
@@ -165,6 +168,13 @@ def run_table2(
     return rows
 
 
+def _outcome_label(outcome: str, reason: str) -> str:
+    """``failed (timeout)``, ``failed (force limit)``: a failure with what ended it."""
+    if outcome == "failed" and reason:
+        return f"failed ({reason.split(':', 1)[0].strip()})"
+    return outcome
+
+
 def _f(v: float | None, fmt: str = ".1f") -> str:
     return "—" if v is None else format(v, fmt)
 
@@ -173,7 +183,8 @@ def table2_markdown(rows: Sequence[Table2Row]) -> str:
     """The table: one line per (n, controller), simulated beside the thesis' forces.
 
     Final forces: the mean over the 0.2 s before the outcome (the force strategy's
-    end); of a run that did not converge they are where it stopped.
+    end); of a run that did not converge they are where it stopped, and a run the
+    force limit stopped has none ("—"). A failure names what ended it.
     """
     lines = [
         "| n | controller | outcome | aligned at (s) | final f_x (N) | final f_y (N) "

@@ -2,8 +2,8 @@
 
 - ``joint_angles.png``: q1, q2, q4 (rad) against time (s), one panel per joint;
 - ``endpoint_forces.png``: f_x, f_y (N) and m_z (N·m) against time (s), the
-  layout of the thesis' section 5 force plots, with first contact and
-  convergence marked;
+  layout of the thesis' section 5 force plots, with first contact, the forces'
+  settling and the sequencer's outcome marked (and named in a legend);
 - ``contact_forces.png``: the fixel contact forces (N), when the bag has them.
 """
 
@@ -32,11 +32,18 @@ def _panels(
         ax.plot(series.t, series.values[:, i], lw=0.9, color="black")
         ax.set_ylabel(f"{series.labels[i]} [{units[i]}]")
         ax.grid(True, lw=0.3)
+        ax.ticklabel_format(axis="y", useOffset=False)  # values as they are, no "1e-5 + c"
         if metrics is not None:
-            if metrics.first_contact_s is not None:
-                ax.axvline(metrics.first_contact_s, color="tab:blue", lw=0.8, ls="--")
-            if metrics.converged_s is not None:
-                ax.axvline(metrics.converged_s, color="tab:green", lw=0.8, ls=":")
+            marks = (
+                (metrics.first_contact_s, "first contact", "tab:blue", "--"),
+                (metrics.settled_s, "forces settled", "tab:green", ":"),
+                (metrics.outcome_s, f"outcome: {metrics.outcome}", "tab:red", "-."),
+            )
+            for t, label, colour, style in marks:
+                if t is not None:
+                    ax.axvline(t, color=colour, lw=0.8, ls=style, label=label)
+            if i == 0 and any(t is not None for t, *_ in marks):
+                ax.legend(loc="best", fontsize=7, framealpha=0.8)
     axes[-1][0].set_xlabel("time [s]")
     axes[0][0].set_title(f"{title} ({series.topic})", fontsize=10)
     fig.tight_layout()

@@ -8,7 +8,7 @@ Definitions (times in s of the run's log time, forces in N, moments in N·m):
 - ``final_fx``, ``final_fy``, ``final_mz``: the mean endpoint force over the last
   ``final_window`` s (with ``final_before_outcome``: the ``final_window`` s before
   the outcome, i.e. the controller's end, leaving out the pose hold after it);
-- ``converged_s``: the earliest time from which every later sample of f_x, f_y
+- ``settled_s``: the earliest time from which every later sample of f_x, f_y
   and m_z stays within its tolerance of the final value (tolerance
   max(``abs_tol``, ``rel_tol``·|final|) per component), searched from first
   contact on; None if the run never settles;
@@ -76,8 +76,8 @@ class RunMetrics:
 
     duration_s: float
     first_contact_s: float | None
-    converged_s: float | None
-    convergence_after_contact_s: float | None
+    settled_s: float | None
+    settled_after_contact_s: float | None
     final_fx: float | None
     final_fy: float | None
     final_mz: float | None
@@ -99,8 +99,8 @@ class RunMetrics:
 UNITS = {
     "duration_s": "s",
     "first_contact_s": "s",
-    "converged_s": "s",
-    "convergence_after_contact_s": "s",
+    "settled_s": "s",
+    "settled_after_contact_s": "s",
     "final_fx": "N",
     "final_fy": "N",
     "final_mz": "N·m",
@@ -219,8 +219,8 @@ def compute_metrics(data: RunData, settings: MetricSettings | None = None) -> Ru
     return RunMetrics(
         duration_s=t1 - t0,
         first_contact_s=first_contact,
-        converged_s=converged,
-        convergence_after_contact_s=(
+        settled_s=converged,
+        settled_after_contact_s=(
             None if converged is None or first_contact is None else converged - first_contact
         ),
         final_fx=None if final is None else float(final[0]),

@@ -34,12 +34,13 @@ def write_report(
 ) -> Report:
     """Analyse ``bag``; write ``summary.md``, ``summary.csv`` and the PNG figures to ``out_dir``.
 
-    ``out_dir`` defaults to ``<bag>/report``.
+    ``out_dir`` defaults to ``<bag>_report`` beside the bag (the bag directory itself holds
+    only what the recorder wrote), as ``fg experiment`` writes it.
     """
     bag = Path(bag)
     data = load_run(bag, recover=recover)
     metrics = compute_metrics(data, settings)
-    out = Path(out_dir) if out_dir is not None else bag / "report"
+    out = Path(out_dir) if out_dir is not None else bag.parent / f"{bag.name}_report"
     out.mkdir(parents=True, exist_ok=True)
     rows = {bag.name: metrics}
     md = f"# Run {bag.name}\n\n" + metrics_markdown(rows)

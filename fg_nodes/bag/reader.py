@@ -137,7 +137,9 @@ def read_summary(path: Path) -> Summary:
     if not _is_complete(path):
         raise BagTruncatedError(
             f"{path}: MCAP file is truncated (no footer; was the writer killed?). "
-            "Read it with recover=True or rebuild it with 'fg bag reindex'"
+            "Read it as far as it goes with --recover ('fg bag info --recover', 'fg bag report"
+            " --recover';"
+            " BagReader(path, recover=True) in Python) or rebuild it with 'fg bag reindex'"
         )
     try:
         with open(path, "rb") as fh:

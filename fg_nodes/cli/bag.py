@@ -11,7 +11,8 @@
   reference's messages byte for byte at the same log times (another backend's run).
 - ``fg bag report <bag> [<bag> ...] [--out DIR]`` prints the runs' metrics and
   writes ``summary.md``, ``summary.csv`` (one column/line per run) and PNG
-  figures (default ``<bag>/report``; for several bags ``./report/<bag name>/``).
+  figures (default ``<bag>_report`` beside the bag; for several bags
+  ``./report/<bag name>/``).
 """
 
 from __future__ import annotations
@@ -246,7 +247,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--out",
         type=Path,
         default=None,
-        help="output directory (default <bag>/report; ./report for several bags)",
+        help="output directory (default <bag>_report beside the bag; ./report for several bags)",
     )
     rep.add_argument("--recover", action="store_true", help="read a truncated bag")
     rep.add_argument(

@@ -194,6 +194,8 @@ def main(argv: list[str]) -> int:
                 processes=args.processes,
                 backend=backend,
             )
+        if bar is not None:
+            bar.finish(f"t={result.sim_time_s:6.2f} s: ended")
     except (ValueError, FileNotFoundError, ExperimentError) as exc:
         print(f"fg experiment: {exc}", file=sys.stderr)
         return 2
@@ -216,7 +218,7 @@ def _summary(bag: Path, plots: bool) -> RunMetrics:
     if plots:
         from fg_nodes.analysis.report import write_report
 
-        report = write_report(bag, bag.parent / f"{bag.name}_report")
+        report = write_report(bag)
         m = report.metrics
         files = report.files
     else:
@@ -235,7 +237,7 @@ def _summary(bag: Path, plots: bool) -> RunMetrics:
         f"converged at:      {f(converged, 's')}"
         + ("" if converged is not None else " (not converged)")
     )
-    print(f"forces settled at: {f(m.converged_s, 's')}")
+    print(f"forces settled at: {f(m.settled_s, 's')}")
     print(f"final f_x, f_y:    {f(m.final_fx, 'N')}, {f(m.final_fy, 'N')}")
     print(f"final m_z:         {f(m.final_mz, 'N·m')}")
     print(f"peak force:        {f(m.peak_force, 'N')}")

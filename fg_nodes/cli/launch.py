@@ -56,20 +56,33 @@ def parse_launch_args(items: list[str]) -> dict[str, str]:
 def run_processes(specs: list[NodeSpec], duration: float | None, backend: str = "dds") -> int:
     """Start each spec as ``python -m fg_nodes run <exe> --backend <backend> ...``; stop together.
 
-    On Ctrl-C or SIGTERM (or after ``duration`` seconds, or when any process
-    exits) every process gets SIGINT, the recorder last so it still records the
-    others' last messages, and is killed if it has not ended within 10 s. Returns
-    the first non-zero exit status, else 0.
+    As ``ros2 launch`` does, a process that ends is reported by name: ``[INFO]
+    [<node>-<pid>]: process has finished cleanly`` or ``[ERROR] [<node>-<pid>]:
+    process has died [pid P, exit code C, cmd '...']``. A node that finishes cleanly
+    (the plant at ``max_time``) ends the launch: the run is over. A node that dies
+    does not: the others keep running, so they notice the loss, command zero torque
+    and report which node is missing (docs/graph.md, Node loss), until Ctrl-C,
+    SIGTERM, ``duration`` or the last of them ends. Then every process gets SIGINT,
+    the recorder last so it still records the others' last messages, and is killed
+    if it has not ended within 10 s. Returns 1 if a process died, else 0.
     """
     from fg_nodes.runtime.processes import ProcessGroup, sigterm_as_interrupt
 
     group: ProcessGroup | None = None
+    died = False
     with sigterm_as_interrupt():
         try:
             group = ProcessGroup(specs, backend=backend)
             end = None if duration is None else time.monotonic() + duration
-            while group.all_running():
-                if end is not None and time.monotonic() >= end:
+            reported: set[str] = set()
+            finished = False
+            while not finished and not (end is not None and time.monotonic() >= end):
+                for event in group.ended(since=reported):
+                    reported.add(event.name)
+                    print(event.line(), file=sys.stderr, flush=True)
+                    died = died or not event.clean
+                    finished = finished or event.clean
+                if len(reported) == len(group.procs):
                     break
                 time.sleep(0.1)
         except KeyboardInterrupt:
@@ -77,7 +90,7 @@ def run_processes(specs: list[NodeSpec], duration: float | None, backend: str = 
         finally:
             if group is not None:
                 group.stop()
-    return 0 if group is None else group.first_failure()
+    return 1 if died else 0
 
 
 def main(argv: list[str]) -> int:

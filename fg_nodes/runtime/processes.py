@@ -16,13 +16,20 @@ import signal
 import subprocess
 import sys
 from collections.abc import Iterable, Iterator, Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any
 
 from fg_nodes.runtime.compose import NodeSpec
 from fg_nodes.runtime.entry import PARENT_PID_ENV
 
-__all__ = ["PROCESS_BACKENDS", "ProcessGroup", "node_command", "sigterm_as_interrupt"]
+__all__ = [
+    "PROCESS_BACKENDS",
+    "ProcessEnded",
+    "ProcessGroup",
+    "node_command",
+    "sigterm_as_interrupt",
+]
 
 #: exit statuses of a node that ended because it was asked to (SIGINT / SIGTERM)
 _CLEAN_EXITS = (0, -signal.SIGINT, -signal.SIGTERM, 130, 143)
@@ -68,6 +75,37 @@ def node_command(spec: NodeSpec, backend: str = "dds") -> list[str]:
         backend,
         *spec.ros_args(),
     ]
+
+
+@dataclass(frozen=True)
+class ProcessEnded:
+    """A node process that has ended: its node name, pid, exit status and command."""
+
+    name: str
+    pid: int
+    returncode: int
+    cmd: tuple[str, ...]
+
+    @property
+    def clean(self) -> bool:
+        """True if it ended by itself or because it was asked to (SIGINT, SIGTERM)."""
+        return self.returncode in _CLEAN_EXITS
+
+    def line(self) -> str:
+        """The line ``ros2 launch`` logs for it."""
+        if self.clean:
+            return f"[INFO] [{self.name}-{self.pid}]: process has finished cleanly [pid {self.pid}]"
+        return (
+            f"[ERROR] [{self.name}-{self.pid}]: process has died [pid {self.pid},"
+            f" exit code {self.returncode}, cmd '{' '.join(self.cmd)}']"
+        )
+
+
+def _args(p: subprocess.Popen[bytes]) -> tuple[str, ...]:
+    args = p.args
+    if isinstance(args, list | tuple):
+        return tuple(str(a) for a in args)
+    return (str(args),)
 
 
 class ProcessGroup:
@@ -144,6 +182,15 @@ class ProcessGroup:
     def exited(self) -> list[tuple[str, int]]:
         """(node name, exit status) of the processes that have ended."""
         return [(spec.node_name, p.returncode) for spec, p in self.procs if p.poll() is not None]
+
+    def ended(self, since: Iterable[str] = ()) -> list[ProcessEnded]:
+        """The processes that have ended, but for the nodes named in ``since``."""
+        skip = set(since)
+        return [
+            ProcessEnded(spec.node_name, p.pid, int(p.returncode), _args(p))
+            for spec, p in self.procs
+            if spec.node_name not in skip and p.poll() is not None
+        ]
 
     def all_running(self) -> bool:
         """True while no process has ended."""

@@ -113,8 +113,8 @@ def test_known_contact_convergence_and_final_forces(tmp_path: Path) -> None:
     assert m.first_contact_s == pytest.approx(T_CONTACT, abs=1e-9)
     # f_y is slowest to enter its band: 5 e^(-x/τ) <= 0.5 N  ->  x = τ ln 10
     expected = T_CONTACT + TAU * math.log(10.0)
-    assert m.converged_s == pytest.approx(expected, abs=1.5 * T)
-    assert m.convergence_after_contact_s == pytest.approx(TAU * math.log(10.0), abs=1.5 * T)
+    assert m.settled_s == pytest.approx(expected, abs=1.5 * T)
+    assert m.settled_after_contact_s == pytest.approx(TAU * math.log(10.0), abs=1.5 * T)
     assert (m.final_fx, m.final_fy, m.final_mz) == pytest.approx(tuple(FINAL), abs=1e-6)
     assert m.peak_force == pytest.approx(float(np.hypot(FINAL[0], FINAL[1])), rel=1e-6)
     assert m.peak_mz == pytest.approx(0.2, rel=1e-6)

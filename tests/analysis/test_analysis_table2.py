@@ -73,3 +73,11 @@ def test_rows_come_from_the_runs_bags(tmp_path: Path) -> None:
     assert "| 1 | nac |" in files[0].read_text()
     with pytest.raises(Table2Error, match=r"nominal_twist_multiple: 7 is above the maximum 6"):
         run_table2(tmp_path, ns=[7])
+
+
+def test_a_failure_names_what_ended_it() -> None:
+    from fg_nodes.table2 import _outcome_label
+
+    assert _outcome_label("failed", "timeout: step align ran 15.000 s") == "failed (timeout)"
+    assert _outcome_label("failed", "force limit: |f| = 85 N > 80 N") == "failed (force limit)"
+    assert _outcome_label("converged", "all fixel forces ≥ 0.5 N") == "converged"

@@ -82,9 +82,11 @@ def test_alignment_launch_matches_fg_launch(fake_launch: dict[str, str], control
         assert action.kwargs["package"] == "fg_nodes"
         expected = [p if isinstance(p, dict) else str(p) for p in spec.parameters]
         assert action.kwargs["parameters"] == expected
-        # one board that ends stops the launch, saying which
-        (shutdown,) = action.kwargs["on_exit"]
+        # a board that finishes stops the launch, saying which; one that dies does not
+        on_exit = action.kwargs["on_exit"]
+        (shutdown,) = on_exit(types.SimpleNamespace(returncode=0), None)
         assert spec.node_name in shutdown.kwargs["reason"]
+        assert on_exit(types.SimpleNamespace(returncode=-9), None) is None
     seq = next(n for n in nodes if n.kwargs["executable"] == "sequencer")
     assert {"controller": controller, "nominal_twist_multiple": 2} == seq.kwargs["parameters"][-1]
 

@@ -113,3 +113,50 @@ def test_no_node_process_outlives_its_runner(sig: signal.Signals) -> None:
             runner.kill()
         for k in _children(runner.pid):
             os.kill(k, signal.SIGKILL)
+
+
+def _cmdline(pid: int) -> str:
+    try:
+        return Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode()
+    except OSError:
+        return ""
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc"), reason="needs /proc")
+def test_a_dying_node_is_named_and_the_others_keep_running() -> None:
+    """As ros2 launch: "process has died [pid, exit code]" by name; the rest stay up."""
+    import time
+
+    env = dict(os.environ, ROS_DOMAIN_ID=str(1 + (os.getpid() * 19 + 3) % 200))
+    runner = subprocess.Popen(
+        [sys.executable, "-m", "fg_nodes", "launch", "talker_listener", "--processes"],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+    )
+    try:
+        seen = _lines(runner.stderr)
+        deadline = time.monotonic() + 120
+        while sum(b"running on the dds backend" in x for x in seen) < 2:
+            assert time.monotonic() < deadline, b"".join(seen)[-2000:]
+            time.sleep(0.1)
+        kids = {_cmdline(k).split(" run ", 1)[-1].split()[0]: k for k in _children(runner.pid)}
+        talker, listener = kids["talker"], kids["listener"]
+        os.kill(talker, signal.SIGKILL)
+        died = f"[ERROR] [talker-{talker}]: process has died [pid {talker}, exit code -9".encode()
+        deadline = time.monotonic() + 30
+        while not any(died in x for x in seen):
+            assert time.monotonic() < deadline, b"".join(seen)[-2000:]
+            time.sleep(0.1)
+        assert runner.poll() is None and _alive(listener)  # the launch goes on
+        runner.send_signal(signal.SIGTERM)
+        assert runner.wait(timeout=60) == 1  # a process died
+        deadline = time.monotonic() + 15
+        while time.monotonic() < deadline and _alive(listener):
+            time.sleep(0.2)
+        assert not _alive(listener)
+    finally:
+        if runner.poll() is None:
+            runner.kill()
+        for k in _children(runner.pid):
+            os.kill(k, signal.SIGKILL)
