@@ -1,14 +1,21 @@
-"""``fg launch <graph> [name:=value ...]``: start a graph of nodes composed in one process.
+"""``fg launch <graph> [name:=value ...] [--ros-args ...]``: start a graph of nodes.
 
 The graphs are those of ``fg_nodes.graphs`` (the Jazzy launch files read the
 same specs). Runs until Ctrl-C, until ``--duration`` seconds have passed, or
 with ``--until-idle`` until no callback is pending and no timer is due (a
 lock-step graph that has finished).
+
+``--ros-args ... [--]`` is given to every node of the graph after its own arguments,
+as a node's command line takes it: ``-p <node>:<name>:=<value>`` sets one node's
+parameter, ``--params-file F`` adds a parameters file, ``--log-level L`` the level.
+Bags are written where the graph's ``bag_path:=`` says, relative to the current
+directory (the recorder's default: ``bags/<UTC time>_<experiment>``).
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
 
@@ -93,9 +100,19 @@ def run_processes(specs: list[NodeSpec], duration: float | None, backend: str = 
     return 1 if died else 0
 
 
+def split_ros_args(argv: list[str]) -> tuple[list[str], list[str]]:
+    """(the launcher's own arguments, the ``--ros-args ... [--]`` block for every node)."""
+    if "--ros-args" not in argv:
+        return list(argv), []
+    i = argv.index("--ros-args")
+    j = argv.index("--", i) if "--" in argv[i:] else len(argv)
+    return [*argv[:i], *argv[j + 1 :]], list(argv[i + 1 : j])
+
+
 def main(argv: list[str]) -> int:
     """Run ``fg launch``; returns the exit status."""
-    args = _parser().parse_intermixed_args(argv)
+    own, ros_args = split_ros_args(list(argv))
+    args = _parser().parse_intermixed_args(own)
     try:
         launch_args = parse_launch_args(args.launch_args)
         graph = get_graph(args.graph, launch_args)
@@ -104,6 +121,16 @@ def main(argv: list[str]) -> int:
         return 2
     for warning in unknown_launch_args(args.graph, launch_args):
         print(f"fg launch: warning: {warning}", file=sys.stderr)
+    if ros_args:
+        from fg_nodes.runtime.args import parse_ros_args
+
+        try:
+            parse_ros_args(["--ros-args", *ros_args])
+        except ValueError as exc:
+            print(f"fg launch: --ros-args: {exc}", file=sys.stderr)
+            return 2
+        nodes = [dataclasses.replace(s, arguments=[*s.arguments, *ros_args]) for s in graph.nodes]
+        graph = dataclasses.replace(graph, nodes=nodes)
     if args.processes:
         backend = args.backend or "dds"
         if backend not in ("dds", "rclpy"):

@@ -160,3 +160,27 @@ def test_a_dying_node_is_named_and_the_others_keep_running() -> None:
             runner.kill()
         for k in _children(runner.pid):
             os.kill(k, signal.SIGKILL)
+
+
+def test_ros_args_reach_every_node_of_the_launch() -> None:
+    """``fg launch ... --ros-args -p talker:message:=...``: as a node's own command line."""
+    env = dict(os.environ, ROS_DOMAIN_ID=str(1 + (os.getpid() * 23 + 7) % 200))
+    cmd = [sys.executable, "-m", "fg_nodes", "launch", "talker_listener", "--processes"]
+    cmd += ["--duration", "4", "--ros-args", "-p", "talker:message:=via ros-args"]
+    res = subprocess.run(
+        cmd,
+        capture_output=True,
+        text=True,
+        timeout=60,
+        env=env,
+    )
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert "I heard: 'via ros-args" in res.stderr
+    bad = subprocess.run(
+        [sys.executable, "-m", "fg_nodes", "launch", "talker_listener", "--ros-args", "-p", "x"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        env=env,
+    )
+    assert bad.returncode == 2 and "--ros-args" in bad.stderr and "Traceback" not in bad.stderr
