@@ -16,6 +16,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 from pathlib import Path, PurePath
+from typing import Any
 
 import yaml
 from mcap.writer import CompressionType
@@ -51,8 +52,9 @@ class ReindexResult:
     dropped_bytes: int
 
 
-def _distro_from_records(rec: Recovered) -> tuple[str | None, dict[str, str] | None]:
-    for md in reversed(rec.metadata):
+def _distro_from_records(records: Any) -> tuple[str | None, dict[str, str] | None]:
+    """ros_distro and custom_data of the last ``rosbag2`` metadata record among ``records``."""
+    for md in reversed(list(records)):
         if md.name != "rosbag2" or "serialized_metadata" not in md.metadata:
             continue
         try:
@@ -66,6 +68,17 @@ def _distro_from_records(rec: Recovered) -> tuple[str | None, dict[str, str] | N
                 {str(k): str(v) for k, v in custom.items()} if isinstance(custom, dict) else None,
             )
     return None, None
+
+
+def _metadata_records(path: Path) -> list[Any]:
+    """The metadata records of a complete MCAP file (empty if they cannot be read)."""
+    from mcap.reader import make_reader
+
+    try:
+        with open(path, "rb") as fh:
+            return list(make_reader(fh).iter_metadata())
+    except Exception:  # a record we cannot read only costs the custom data
+        return []
 
 
 def _storage_files(bag_dir: Path, old: BagMetadata | None) -> list[Path]:
@@ -117,6 +130,10 @@ def reindex(path: Path | str, *, ros_distro: str | None = None) -> ReindexResult
                 complete = fh.read(len(MAGIC)) == MAGIC
         summary = read_summary(f) if complete else None
         if summary is not None and summary.statistics is not None:
+            if distro is None or custom is None:  # metadata.yaml lost: the file's own record
+                d, c = _distro_from_records(_metadata_records(f))
+                distro = distro or d
+                custom = custom or c
             stats = summary.statistics
             for ch in summary.channels.values():
                 topics.setdefault(
@@ -131,7 +148,7 @@ def reindex(path: Path | str, *, ros_distro: str | None = None) -> ReindexResult
             rec = recover_file(f)
             if rec.problem:
                 problems.append(f"{f}: {rec.problem}")
-            d, c = _distro_from_records(rec)
+            d, c = _distro_from_records(rec.metadata)
             distro = distro or d
             custom = custom or c
             for ch in rec.channels.values():

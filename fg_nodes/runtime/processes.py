@@ -15,6 +15,7 @@ import os
 import signal
 import subprocess
 import sys
+import time
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -197,16 +198,25 @@ class ProcessGroup:
         return all(p.poll() is None for _, p in self.procs)
 
     def stop(self) -> list[int]:
-        """SIGINT every process still running, ``last`` ones after the others; their statuses."""
-        ordered = sorted(self.procs, key=lambda item: item[0].node_name in self._last)
-        for _spec, p in ordered:
-            if p.poll() is None:
-                p.send_signal(signal.SIGINT)
-            with contextlib.suppress(subprocess.TimeoutExpired):
-                p.wait(timeout=self.grace_s)
-            if p.poll() is None:
-                p.kill()
-                p.wait()
+        """SIGINT every process still running, ``last`` ones after the others; their statuses.
+
+        The first group gets its SIGINT at once, so the boards stop together rather than
+        one after another (each would otherwise see the ones before it leave the graph
+        and report a lost peer for what is a user's stop).
+        """
+        first = [p for spec, p in self.procs if spec.node_name not in self._last]
+        last = [p for spec, p in self.procs if spec.node_name in self._last]
+        for group in (first, last):
+            for p in group:
+                if p.poll() is None:
+                    p.send_signal(signal.SIGINT)
+            deadline = time.monotonic() + self.grace_s
+            for p in group:
+                with contextlib.suppress(subprocess.TimeoutExpired):
+                    p.wait(timeout=max(0.0, deadline - time.monotonic()))
+                if p.poll() is None:
+                    p.kill()
+                    p.wait()
         for log in self._logs:
             log.close()
         return [int(p.returncode) for _, p in self.procs]

@@ -193,3 +193,15 @@ def test_reindex_without_metadata_yaml(tmp_path: Path, payloads: ModuleType) -> 
     assert rebuilt.topics == original.topics  # QoS, hash, type from the MCAP channels
     assert rebuilt.ros_distro == "jazzy" and rebuilt.custom_data == {"run": "7"}
     assert [m.data for m in BagReader(bag)] == [d for _t, d, _n in msgs]
+
+
+def test_reindex_without_metadata_keeps_the_custom_data(tmp_path: Path) -> None:
+    """metadata.yaml lost from a whole bag: the MCAP file's own rosbag2 record has it."""
+    bag = tmp_path / "whole"
+    w = BagWriter(bag, custom_data={"experiment": "alignment_nac", "recorder": "fg_nodes"})
+    w.close()
+    (bag / "metadata.yaml").unlink()
+    reindex(bag)
+    md = load_metadata(bag)
+    assert md.custom_data == {"experiment": "alignment_nac", "recorder": "fg_nodes"}
+    assert md.ros_distro == "jazzy"
