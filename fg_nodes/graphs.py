@@ -65,9 +65,10 @@ def alignment(
         "plant": {"noise_seed": int(args.get("seed", "0"))},
         "sequencer": {"controller": controller, "nominal_twist_multiple": n},
         "host": {"controller": controller, "nominal_twist_multiple": n},
-        # /parameter_events carry no tick stamp and the host's pushes land on them at
-        # times set by scheduling; leaving them out keeps two runs' bags identical
-        "recorder": {"exclude": ["/parameter_events"]},
+        # /parameter_events and /rosout carry no tick stamp and land at times set by
+        # scheduling (the host's pushes, its log lines); leaving them out keeps two runs'
+        # bags identical
+        "recorder": {"exclude": ["/parameter_events", "/rosout"]},
     }
     if "max_time" in args:
         per_node["plant"]["max_ticks"] = _ticks(float(args["max_time"]))

@@ -43,6 +43,8 @@ class RosArgs:
     log_levels: dict[str, str] = field(default_factory=dict)
     default_log_level: str | None = None
     enclave: str | None = None
+    #: ``--enable-rosout-logs`` / ``--disable-rosout-logs`` (None: not given, on by default)
+    rosout: bool | None = None
 
     def merged(self, other: RosArgs) -> RosArgs:
         """Return global args followed by node-local ones (the latter take precedence)."""
@@ -55,6 +57,7 @@ class RosArgs:
             log_levels=levels,
             default_log_level=other.default_log_level or self.default_log_level,
             enclave=other.enclave or self.enclave,
+            rosout=other.rosout if other.rosout is not None else self.rosout,
         )
 
     def node_name(self, default: str) -> str:
@@ -182,9 +185,10 @@ def parse_ros_args(argv: Sequence[str] | None) -> tuple[RosArgs, list[str]]:
         elif a in ("-e", "--enclave"):
             ros.enclave = value(a, i)
             i += 2
+        elif a in ("--disable-rosout-logs", "--enable-rosout-logs"):
+            ros.rosout = a == "--enable-rosout-logs"
+            i += 1
         elif a in (
-            "--disable-rosout-logs",
-            "--enable-rosout-logs",
             "--disable-stdout-logs",
             "--enable-stdout-logs",
             "--disable-external-lib-logs",

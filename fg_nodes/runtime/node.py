@@ -31,6 +31,7 @@ from fg_nodes.runtime.qos import (
     QoSProfile,
     as_profile,
     qos_profile_parameter_events,
+    qos_profile_rosout,
     qos_profile_services_default,
 )
 
@@ -347,6 +348,8 @@ class Node:
             "/parameter_events",
             qos_profile_parameter_events,
         )
+        if ros_args.rosout is not False:
+            self._start_rosout()
         self.declare_parameter("use_sim_time", False)
         self._apply_use_sim_time(bool(self.get_parameter("use_sim_time").value))
         if automatically_declare_parameters_from_overrides:
@@ -357,6 +360,27 @@ class Node:
             from fg_nodes.runtime.param_services import ParameterService
 
             self._param_service = ParameterService(self)
+
+    def _start_rosout(self) -> None:
+        """Publish this node's log lines on ``/rosout`` (rcl_interfaces/Log), as rcl does."""
+        log_type = _msg("rcl_interfaces", "Log")
+        pub = self.create_publisher(log_type, "/rosout", qos_profile_rosout)
+        busy = [False]
+
+        def sink(severity: Any, name: str, message: str) -> None:
+            if busy[0] or self._destroyed or not self.context.ok():
+                return  # a line logged while publishing one, or after the node is gone
+            busy[0] = True
+            try:
+                msg = log_type(level=int(severity), name=name, msg=message)
+                msg.stamp = self._clock.now().to_msg()
+                pub.publish(msg)
+            except Exception:
+                pass
+            finally:
+                busy[0] = False
+
+        self._logger.add_sink(sink)
 
     # -- identity -----------------------------------------------------------------
     def get_name(self) -> str:

@@ -199,6 +199,11 @@ qos_profile_sensor_data = QoSProfile(depth=5, reliability=ReliabilityPolicy.BEST
 qos_profile_system_default = QoSProfile()
 #: rclpy.qos.qos_profile_parameter_events
 qos_profile_parameter_events = QoSProfile(depth=1000)
+#: rcl's rosout publisher (rmw_qos_profile_rosout_default): reliable, transient local,
+#: keep last 1000, messages live 10 s
+qos_profile_rosout = QoSProfile(
+    depth=1000, durability=DurabilityPolicy.TRANSIENT_LOCAL, lifespan_ns=10_000_000_000
+)
 #: rclpy.qos.qos_profile_services_default
 qos_profile_services_default = QoSProfile(depth=10)
 #: latched topics (``/robot_description``): transient local, keep last 1

@@ -32,6 +32,9 @@ from fg_nodes.core.plant import Plant, PlantParams
 from fg_nodes.core.stability import designed_nac_gain
 from fg_nodes.loaders import build_plant, drive_model
 
+# bisections of the chatter onset on the plant: minutes of simulation, the slow tier
+pytestmark = pytest.mark.slow
+
 ZERO3 = (0.0, 0.0, 0.0)
 TAU_STATIC = 4.0  # N·m: the joint-1 contact torque each run settles on
 B_J1 = 9.0  # N·m·s/rad: Jᵀ B_des J on joint 1 for B_des = 33 N·s/m at the start pose

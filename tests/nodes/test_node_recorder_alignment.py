@@ -32,12 +32,9 @@ TICK_TOPICS = (
 
 
 def run(bag: Path, seed: int | None) -> dict[str, object]:
-    # /parameter_events carries no stamp and the host's pushes reach it at a time that
-    # depends on scheduling: left out so the bag is a function of the experiment only
-    graph = alignment(
-        {"controller": "nac", "bag_path": str(bag), "max_time": "0.2"},
-        {"recorder": {"exclude": ["/parameter_events"]}},
-    )
+    # the graph leaves out /parameter_events and /rosout: they carry no tick stamp and land
+    # at times set by scheduling, so the bag is a function of the experiment only
+    graph = alignment({"controller": "nac", "bag_path": str(bag), "max_time": "0.2"})
     ctx = create_context([], shuffle_seed=seed)
     nodes = {n.get_name(): n for n in build_nodes(graph.nodes, ctx)}
     ex = SingleThreadedExecutor(context=ctx)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -326,3 +327,29 @@ def test_a_parameter_given_by_name_but_never_declared_is_named(tmp_path: Path) -
     assert gian and "did you mean gain" in gian[0] and "p.yaml [probe]" in gian[0]
     assert any("'x' (-p)" in w for w in warnings)
     ctx.shutdown()
+
+
+def test_log_lines_go_to_rosout_unless_disabled() -> None:
+    """Every node publishes its log lines on /rosout (rcl_interfaces/Log), as rcl does."""
+    import fg_msgs_py
+    from fg_nodes.runtime.qos import qos_profile_rosout
+
+    ctx = create_context([])
+    try:
+        talker = Node("talker_a", context=ctx)
+        quiet = Node("quiet_b", context=ctx, cli_args=["--ros-args", "--disable-rosout-logs"])
+        got: list[Any] = []
+        quiet.create_subscription(
+            fg_msgs_py.get_type("rcl_interfaces/msg/Log"), "/rosout", got.append, qos_profile_rosout
+        )
+        talker.get_logger().warning("disk nearly full")
+        quiet.get_logger().error("not published")
+        ex = SingleThreadedExecutor(context=ctx)
+        ex.add_node(talker)
+        ex.add_node(quiet)
+        ex.spin_until_idle()
+        assert [(m.name, m.msg, int(m.level)) for m in got] == [
+            ("talker_a", "disk nearly full", 30)
+        ]
+    finally:
+        ctx.shutdown()
