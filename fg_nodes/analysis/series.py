@@ -9,8 +9,11 @@ Sources, by topic (``docs/graph.md``):
 - fixel contact forces (N): ``/plant/contact_forces`` (true), else ``/sequencer/fixel_forces``;
 - sequencer status: ``/sequencer/status`` key/values (``state``, ``outcome``, ...).
 
-Every time is the message's log time, which the recorder makes the message's
-stamp, converted to seconds.
+Every time is the message's own sample time in seconds: its header stamp (or a view's
+``stamp_ns``), which the graph's recorder also makes the log time. A topic whose messages
+carry no stamp (all zero) is timed by its log time instead. So a bag that ``ros2 bag
+record`` wrote without ``--use-sim-time``, whose log times are wall-clock receive times,
+still gives the run's simulated times.
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -72,6 +76,17 @@ def _series(topic: str, rows: list[tuple[float, list[float]]], labels: Iterable[
     return Series(topic, t, v.reshape(len(rows), -1), labels)
 
 
+def _sample_ns(msg: Any) -> int:
+    """A message's own sample time in ns: its header stamp, a view's stamp_ns, else 0."""
+    header = getattr(msg, "header", None)
+    if header is not None:
+        return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
+    try:
+        return int(getattr(decode_view(msg), "stamp_ns"))  # noqa: B009
+    except (ValueError, TypeError, AttributeError):
+        return 0
+
+
 def load_run(path: Path | str, *, recover: bool = False) -> RunData:
     """Read a run's joint angles, endpoint forces, contact forces and status from its bag.
 
@@ -91,9 +106,15 @@ def load_run(path: Path | str, *, recover: bool = False) -> RunData:
     wrench: list[tuple[float, list[float]]] = []
     contact: list[tuple[float, list[float]]] = []
     status: list[tuple[float, dict[str, str]]] = []
+    raw: dict[str, list[tuple[int, int, Any]]] = {}
     for topic, type_name, t_ns, data in reader.messages(sorted(wanted)):
-        t = t_ns * 1e-9
         msg = fg_msgs_py.deserialize(data, type_name)
+        raw.setdefault(topic, []).append((_sample_ns(msg), t_ns, msg))
+    timed: list[tuple[str, float, Any]] = []
+    for topic, rows in raw.items():
+        stamped = any(s for s, _, _ in rows)
+        timed += [(topic, (s if stamped else log) * 1e-9, msg) for s, log, msg in rows]
+    for topic, t, msg in timed:
         if topic == joint_topic:
             if not joint_names:
                 joint_names = list(msg.name) or [f"q{i}" for i in range(len(msg.position))]

@@ -55,6 +55,7 @@ def write_run(
     chatter_at_end: bool = False,
     noise: float = 0.0,
     seed: int = 0,
+    log_offset_ns: int = 0,
 ) -> None:
     """A synthetic run: no force until T_CONTACT, then f_e → FINAL with time constant TAU.
 
@@ -66,6 +67,8 @@ def write_run(
     n = int(round(duration / T)) + 1
     k_contact = int(round(T_CONTACT / T))
     with BagWriter(path) as w:
+        write = w.write
+        w.write = lambda topic, data, t: write(topic, data, t + log_offset_ns)  # type: ignore[method-assign]
         _add(w, "/plant/true_joint_states", "sensor_msgs/msg/JointState")
         _add(w, "/jr3/wrench", "geometry_msgs/msg/WrenchStamped")
         _add(w, "/sequencer/status", "diagnostic_msgs/msg/DiagnosticArray")
@@ -105,6 +108,17 @@ def write_run(
                 )
                 st.header.stamp = time_msg(t_ns)
                 w.write("/sequencer/status", fg_msgs_py.serialize(st), t_ns)
+
+
+def test_times_are_the_samples_own_not_the_receive_times(tmp_path: Path) -> None:
+    """A bag recorded without sim time (log times = wall-clock receive times, ~1.8e9 s)
+    gives the same metrics as one whose log times are the stamps."""
+    write_run(tmp_path / "sim")
+    write_run(tmp_path / "wall", log_offset_ns=1_797_000_000_123_456_789)
+    sim = compute_metrics(load_run(tmp_path / "sim"))
+    wall = compute_metrics(load_run(tmp_path / "wall"))
+    assert wall == sim
+    assert sim.first_contact_s == pytest.approx(T_CONTACT)
 
 
 def test_known_contact_convergence_and_final_forces(tmp_path: Path) -> None:
