@@ -123,6 +123,7 @@ def test_sigkill_then_reindex(tmp_path: Path, payloads: ModuleType) -> None:
     assert (bag / "bag_0.mcap").read_bytes() == before
 
 
+@pytest.mark.slow
 def test_sigkill_at_an_arbitrary_moment(tmp_path: Path, payloads: ModuleType) -> None:
     bag = tmp_path / "bag"
     proc = _start(bag, 0.004, 1, "run")

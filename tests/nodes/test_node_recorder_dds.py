@@ -42,6 +42,7 @@ def record_inproc(bag: Path) -> None:
     ctx.shutdown()
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
 def test_dds_recorder_process_matches_inproc(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch

@@ -33,6 +33,7 @@ def inproc_bag(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return bag
 
 
+@pytest.mark.slow
 def test_one_rclpy_process_records_the_inproc_bag(
     tier: ModuleType, rclpy_env: dict[str, str], inproc_bag: Path, tmp_path: Path
 ) -> None:

@@ -102,6 +102,7 @@ def _probe(probe: str, target: str, env: dict[str, str]) -> dict[str, Any]:
     return out
 
 
+@pytest.mark.slow
 def test_topics_cross_vendors_and_both_stay_on_loopback(
     tier: ModuleType, rclpy_env: dict[str, str], processes: Any, tmp_path: Path
 ) -> None:

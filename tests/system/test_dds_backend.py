@@ -634,6 +634,7 @@ def test_discovered_qos_round_trips(ctx: dds.DdsContext) -> None:
         ), topic
 
 
+@pytest.mark.slow
 def test_alignment_graph_on_dds_records_what_inproc_records(
     domain: int, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
