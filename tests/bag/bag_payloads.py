@@ -8,7 +8,7 @@ writing slowly (or holds) until it is killed.  The crash tests SIGKILL it.
 from __future__ import annotations
 
 import sys
-import time
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -106,8 +106,7 @@ def _child(bag: Path, flush_period_s: float, n_then_hold: int, mode: str) -> Non
         if i == n_then_hold:
             print(f"READY {i}", flush=True)
             if mode == "hold":
-                while True:
-                    time.sleep(1.0)
+                threading.Event().wait()  # until the test kills this process
         elif mode == "run" and i > n_then_hold and i % 50 == 0:
             print(f"WROTE {i}", flush=True)
 

@@ -725,8 +725,10 @@ def test_alignment_graph_in_six_processes_records_what_inproc_records(
                 args += ["--params-file", str(item)]
         procs.append(Proc(*args))
     assert spin_until(ctx, [node], lambda: len(clock) >= 301, 40), len(clock)
-    time.sleep(0.5)
-    for p in reversed(procs):  # the recorder first: it closes the bag on shutdown
+    # the recorder last, as fg launch stops a graph: a board that ends delivers what it
+    # published, and the recorder drains what it received before it closes the bag; what
+    # the boards say while they leave is stamped after the run's end_time and not recorded
+    for p in procs:
         p.stop()
 
     def topics(path: Path) -> dict[str, list[tuple[int, bytes]]]:
