@@ -110,17 +110,21 @@ def sequencer_verdict(values: dict[str, Any], J: Any | None = None) -> Verdict:
         from fg_nodes.loaders import load_arm
 
         J = load_arm().jacobian(list(params.joint_configuration))
-    try:
-        rep = params.stability_report(J)
-    except (SequenceError, StabilityError) as exc:
-        raise ParamsError(early or str(exc)) from exc
     if early:
+        try:
+            rep = params.stability_report(J)
+        except StabilityError as exc:
+            raise ParamsError(early) from exc
         return Verdict(params, rep, early, before_limits=True)
-    try:
+    check = params.strategy_check(J, allow_unstable_gains=True)
+    assert check.report is not None
+    if check.stable or params.allow_unstable_gains:
+        return Verdict(params, check.report)
+    try:  # the node's refusal, in its words
         params.strategy_check(J)
     except SequenceError as exc:
-        return Verdict(params, rep, str(exc))
-    return Verdict(params, rep)
+        return Verdict(params, check.report, str(exc))
+    return Verdict(params, check.report)
 
 
 def _print(rep: StabilityReport, src: str) -> None:

@@ -180,6 +180,11 @@ class PlantFields(BoardParams):
     peer_poll_period: float
     """wall-time period of the graph poll that detects a lost peer node [s; read-only]"""
 
+    @property
+    def period(self) -> float:
+        """The board's control period, tick_period × period_ticks, s."""
+        return self.tick_period * self.period_ticks
+
 
 @dataclass(frozen=True)
 class ServoBoardFields(BoardParams):
@@ -261,6 +266,11 @@ class ServoBoardFields(BoardParams):
     peer_poll_period: float
     """wall-time period of the graph poll that detects a lost peer node [s; read-only]"""
 
+    @property
+    def period(self) -> float:
+        """The board's control period, tick_period × period_ticks, s."""
+        return self.tick_period * self.period_ticks
+
 
 @dataclass(frozen=True)
 class Jr3BoardFields(BoardParams):
@@ -316,6 +326,11 @@ class Jr3BoardFields(BoardParams):
 
     peer_poll_period: float
     """wall-time period of the graph poll that detects a lost peer node [s; read-only]"""
+
+    @property
+    def period(self) -> float:
+        """The board's control period, tick_period × period_ticks, s."""
+        return self.tick_period * self.period_ticks
 
 
 @dataclass(frozen=True)
@@ -456,6 +471,11 @@ class SequencerFields(BoardParams):
 
     peer_poll_period: float
     """wall-time period of the graph poll that detects a lost peer node [s; read-only]"""
+
+    @property
+    def period(self) -> float:
+        """The board's control period, tick_period × period_ticks, s."""
+        return self.tick_period * self.period_ticks
 
 
 @dataclass(frozen=True)

@@ -80,6 +80,14 @@ def _render_class(schema: Schema) -> str:
         out.append("\n")
         out.append(f"    {spec.name}: {_annotation(spec)}\n")
         out.append(_doc(spec))
+    if {"tick_period", "period_ticks"} <= set(schema.params):
+        out.append(
+            "\n"
+            "    @property\n"
+            "    def period(self) -> float:\n"
+            '        """The board\'s control period, tick_period × period_ticks, s."""\n'
+            "        return self.tick_period * self.period_ticks\n"
+        )
     return "".join(out)
 
 

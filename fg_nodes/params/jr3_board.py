@@ -21,11 +21,6 @@ PROCESSOR_PARAMETERS = frozenset(
 class Jr3BoardParams(Jr3BoardFields):
     """The JR3 board's parameters, typed and validated whole."""
 
-    @property
-    def period(self) -> float:
-        """The board's period, s."""
-        return self.tick_period * self.period_ticks
-
     def validate(self) -> None:
         """The decoupling, scale and filter settings build a processor (raises naming the fault)."""
         self.processor_params()

@@ -83,11 +83,6 @@ class SequencerParams(SequencerFields):
     """The sequencer's parameters, typed and validated (see the module docstring)."""
 
     @property
-    def period(self) -> float:
-        """The board's control period T = tick_period × period_ticks, s."""
-        return self.tick_period * self.period_ticks
-
-    @property
     def A(self) -> NDArray[np.float64]:
         """The accommodation matrix, 3×3, (m/s)/N, (m/s)/(N·m), (rad/s)/N, (rad/s)/(N·m)."""
         return np.asarray(self.accommodation_matrix, dtype=np.float64).reshape(3, 3)

@@ -14,11 +14,6 @@ __all__ = ["ServoBoardParams"]
 class ServoBoardParams(ServoBoardFields):
     """The servo board's parameters, typed and validated whole."""
 
-    @property
-    def period(self) -> float:
-        """The board's period, s."""
-        return self.tick_period * self.period_ticks
-
     def validate(self) -> None:
         """Every gain set builds the joint servo (raises naming the gain)."""
         self.gains()
