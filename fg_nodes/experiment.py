@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any, TextIO
 
 from fg_nodes.graphs import alignment
+from fg_nodes.params.sequencer import ALIGNMENT_MULTIPLE
 from fg_nodes.runtime.clock import stamp_ns
 
 
@@ -175,7 +176,7 @@ class ProgressBar:
 def run_alignment(
     controller: str = "nac",
     *,
-    n: int = 1,
+    n: int = ALIGNMENT_MULTIPLE,
     seed: int = 0,
     bag_path: Path | None = None,
     max_time_s: float = 20.0,

@@ -40,26 +40,27 @@ def alignment(
     """The thesis' force-guided alignment (section 5): plant and the five boards.
 
     Launch arguments: ``controller:=nac|accommodation`` (default nac), ``n:=1..6``
-    (nominal-twist multiple), ``seed:=S`` (plant noise seed), ``bag_path:=DIR``,
-    ``max_time:=SECONDS`` (simulated-time limit, default 20). Each node reads
-    ``configs/experiments/alignment.yaml`` and then
-    ``configs/experiments/alignment_<controller>.yaml``; ``overrides`` adds
+    (nominal-twist multiple, default 3: section 5.2), ``seed:=S`` (plant noise seed),
+    ``bag_path:=DIR``, ``max_time:=SECONDS`` (simulated-time limit, default 20). Each node reads
+    ``configs/thesis/alignment.yaml`` and then
+    ``configs/thesis/alignment_<controller>.yaml`` (the thesis' laws on the fitted
+    setup, docs/fidelity.md); ``overrides`` adds
     ``{node_name: {param: value}}`` last.
     """
-    from fg_nodes.params.sequencer import check_experiment
+    from fg_nodes.params.sequencer import ALIGNMENT_MULTIPLE, check_experiment
     from fg_nodes.paths import config_path
 
     controller = args.get("controller", "nac")
     try:
-        n = int(args.get("n", "1"))
+        n = int(args.get("n", str(ALIGNMENT_MULTIPLE)))
     except ValueError as exc:
         raise ValueError(f"n must be an integer, got {args['n']!r}") from exc
     reason = check_experiment(controller, n)
     if reason:
         raise ValueError(reason)
     files: list[str | Path | dict[str, Any]] = [
-        config_path("experiments/alignment.yaml"),
-        config_path(f"experiments/alignment_{controller}.yaml"),
+        config_path("thesis/alignment.yaml"),
+        config_path(f"thesis/alignment_{controller}.yaml"),
     ]
     per_node: dict[str, dict[str, Any]] = {
         "plant": {"noise_seed": int(args.get("seed", "0"))},

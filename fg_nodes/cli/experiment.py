@@ -24,7 +24,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from fg_nodes.params.sequencer import CONTROLLERS, twist_multiples
+from fg_nodes.params.sequencer import ALIGNMENT_MULTIPLE, CONTROLLERS, twist_multiples
 
 if TYPE_CHECKING:
     from fg_nodes.analysis import RunMetrics
@@ -51,10 +51,11 @@ def _parser() -> argparse.ArgumentParser:
     a.add_argument(
         "--n",
         type=int,
-        default=1,
+        default=ALIGNMENT_MULTIPLE,
         choices=twist_multiples(),
         metavar=f"{twist_multiples()[0]}..{twist_multiples()[-1]}",
-        help="nominal-twist multiple (thesis section 5.6)",
+        help=f"nominal-twist multiple (thesis section 5.6; default {ALIGNMENT_MULTIPLE},"
+        " the section 5.2 runs)",
     )
     a.add_argument("--seed", type=int, default=0, help="plant noise seed")
     a.add_argument(

@@ -19,8 +19,8 @@ Pure numpy; no middleware. The sequencer board (VME board 3) calls into this.
   unit fixel wrenches in SI (N per N of contact force, m_z in N·m), expressed in
   base axes about the fixture origin at the current fixture yaw
   (:func:`fixel_wrench_matrix`). All are ≥ 0 when every fixel touches.
-* **Completion**: every resolved fixel force ≥ ``force`` (N) and the fixture
-  speed ≤ ``speed`` (m/s), uninterrupted for ``hold`` s (:class:`CompletionDetector`).
+* **Completion**: over the last ``hold`` s, the mean of every resolved fixel force
+  ≥ ``force`` (N) and the mean fixture speed ≤ ``speed`` (m/s) (:class:`CompletionDetector`).
 * **Failure**: the step's ``timeout`` (s); the sensed force magnitude above
   ``force_limit`` (N); chatter (:class:`ChatterDetector`): a sliding window of
   the sensed wrench whose first differences reverse sign more often than
@@ -334,7 +334,15 @@ def _positive(value: float, name: str) -> float:
 
 
 class CompletionDetector:
-    """Fires when all fixel forces ≥ ``force`` (N) and speed ≤ ``speed`` (m/s) for ``hold`` s."""
+    """Fires when, averaged over the last ``hold`` s, every fixel force ≥ ``force`` (N) and
+    the speed ≤ ``speed`` (m/s).
+
+    The average is what a contact at rest shows: under static joint friction a
+    force-guided law hunts in three-fixel contact (the joints stick, the command
+    winds up, they slip a few micrometres and stick again, a few times a second),
+    and the share of two fixels on one face swings with it while both stay loaded
+    on average. ``hold`` = 0 judges each sample alone.
+    """
 
     def __init__(self, force: float, speed: float, hold: float) -> None:
         """Thresholds: ``force`` N per fixel, ``speed`` m/s, ``hold`` s (hold may be 0)."""
@@ -344,18 +352,43 @@ class CompletionDetector:
         if not (math.isfinite(h) and h >= 0.0):
             raise SequenceError(f"completion_hold must be ≥ 0 s, got {hold!r}")
         self.hold = h
+        self._window: deque[tuple[float, NDArray[np.float64], float]] = deque()
+        self._sum_f = np.zeros(3)
+        self._sum_v = 0.0
         self.held = 0.0
 
     def reset(self) -> None:
-        """Forget the time held so far."""
+        """Forget the samples seen so far."""
+        self._window.clear()
+        self._sum_f = np.zeros(3)
+        self._sum_v = 0.0
         self.held = 0.0
 
     def update(self, dt: float, fixel_forces: ArrayLike, speed: float) -> bool:
-        """Add one sample ``dt`` s long; True once the condition has held for ``hold`` s."""
-        f = np.asarray(fixel_forces, dtype=np.float64)
-        ok = bool(np.all(np.isfinite(f)) and np.all(f >= self.force) and abs(speed) <= self.speed)
-        self.held = self.held + float(dt) if ok else 0.0
-        return ok and self.held >= self.hold - 1e-12
+        """Add one sample ``dt`` s long; True once the window of ``hold`` s is full and its
+        means meet the thresholds. A non-finite sample empties the window."""
+        f = np.asarray(fixel_forces, dtype=np.float64).reshape(-1)
+        d = float(dt)
+        if not (np.all(np.isfinite(f)) and math.isfinite(speed)):
+            self.reset()
+            return False
+        if f.shape != self._sum_f.shape:
+            self.reset()
+            self._sum_f = np.zeros(f.shape)
+        self._window.append((d, d * f, d * abs(speed)))
+        self._sum_f = self._sum_f + d * f
+        self._sum_v += d * abs(speed)
+        self.held += d
+        # drop the oldest samples while the rest still spans the hold time
+        while len(self._window) > 1 and self.held - self._window[0][0] >= self.hold - 1e-12:
+            d0, f0, v0 = self._window.popleft()
+            self._sum_f = self._sum_f - f0
+            self._sum_v -= v0
+            self.held -= d0
+        if self.held < self.hold - 1e-12 or self.held <= 0.0:
+            return False
+        mean_f = self._sum_f / self.held
+        return bool(np.all(mean_f >= self.force) and self._sum_v / self.held <= self.speed)
 
 
 class ChatterDetector:
@@ -427,8 +460,9 @@ class StepSpec:
     ``duration``: how long a hold lasts; on an align step, a duration > 0 runs the
     force strategy for that long without the completion check (to let it settle at
     its equilibrium after an earlier align step completed), the failure detectors
-    still armed, and at its end asks every fixel force to be ≥ the completion
-    force (else the sequence fails naming the fixel); 0 (default) ends the align
+    still armed, and at its end asks every fixel force, averaged over the step, to be
+    ≥ the completion force (else the sequence fails naming the fixel);
+    0 (default) ends the align
     step on completion. An align step takes a duration or a timeout, not both.
     """
 
@@ -525,6 +559,9 @@ class SequenceMachine:
     outcome: str = ""
     reason: str = ""
     _entered: bool = field(default=False, repr=False)
+    #: ∫ fixel forces dt (N·s) and the time (s) summed over the current step
+    _step_forces: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3), repr=False)
+    _step_time: float = field(default=0.0, repr=False)
 
     def __post_init__(self) -> None:
         """Validate the failure limits (s, N)."""
@@ -561,6 +598,8 @@ class SequenceMachine:
         self._entered = True
         self.completion.reset()
         self.chatter.reset()
+        self._step_forces = np.zeros(3)
+        self._step_time = 0.0
         st = self.spec.steps[index]
         if st.kind == "done":
             self.phase = Phase.DONE
@@ -627,8 +666,12 @@ class SequenceMachine:
                         f"{self.chatter.diff_rms[k]:.3g}"
                     )
                 elif st.duration > 0.0:
+                    ffa = np.asarray(ff, dtype=np.float64)
+                    self._step_forces = self._step_forces + float(dt) * ffa
+                    self._step_time += float(dt)
                     if elapsed >= st.duration - 1e-9:
-                        ffa = np.asarray(ff, dtype=np.float64)
+                        # the forces the contact held over the step, on average
+                        ffa = self._step_forces / max(self._step_time, 1e-12)
                         if np.all(np.isfinite(ffa)) and np.all(ffa >= self.completion.force):
                             self._enter(self.index + 1, t)
                         else:
@@ -639,12 +682,12 @@ class SequenceMachine:
                             ]
                             self._fail(
                                 f"step {st.name}: after {st.duration:g} s fixel"
-                                f" {', '.join(lost)} below {self.completion.force:g} N"
+                                f" {', '.join(lost)} below {self.completion.force:g} N on average"
                                 f" ({', '.join(f'{f:.3g}' for f in ffa)} N)"
                             )
                 elif self.completion.update(dt, ff, speed):
                     self.reason = (
-                        f"all fixel forces ≥ {self.completion.force:g} N at rest for "
+                        f"all fixel forces ≥ {self.completion.force:g} N at rest on average over "
                         f"{self.completion.hold:g} s"
                     )
                     self._enter(self.index + 1, t)

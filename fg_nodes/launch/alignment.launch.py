@@ -3,7 +3,7 @@
 The thesis' force-guided alignment: plant, servo_board, jr3_board, sequencer,
 host and recorder with the parameters ``fg launch alignment`` and
 ``fg experiment alignment`` use (``fg_nodes.graphs.alignment``).
-Arguments: controller (nac | accommodation), n (1..6), seed, bag_path, max_time.
+Arguments: controller (nac | accommodation), n (1..6, default 3), seed, bag_path, max_time.
 """
 
 from launch import LaunchDescription
@@ -12,7 +12,7 @@ from launch.substitutions import LaunchConfiguration
 
 from fg_nodes.graphs import get_graph, launch_actions
 
-_ARGS = {"controller": "nac", "n": "1", "seed": "0", "bag_path": "", "max_time": "20.0"}
+_ARGS = {"controller": "nac", "n": "3", "seed": "0", "bag_path": "", "max_time": "20.0"}
 
 
 def _nodes(context):  # type: ignore[no-untyped-def]

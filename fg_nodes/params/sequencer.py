@@ -212,6 +212,12 @@ class SequencerParams(SequencerFields):
 CONTROLLERS: tuple[str, ...] = SequencerParams.choices("controller")
 
 
+#: the nominal-twist multiple of the thesis' section 5.2 alignment runs (the default of
+#: ``fg experiment alignment``): the base twist is fitted on Table II's n = 1 row, and
+#: 3 of it puts the first contact 1.2 s after the start (configs/thesis/alignment.yaml)
+ALIGNMENT_MULTIPLE: int = 3
+
+
 def twist_multiples() -> range:
     """The nominal-twist multiples n the sequencer takes (``nominal_twist_multiple``)."""
     lo, hi = SequencerParams.bounds("nominal_twist_multiple")

@@ -84,7 +84,7 @@ def test_validate_strategy_accepts_the_default_and_names_each_failing_test() -> 
     assert not r.stable and r.g_tau_diag[2] > 1.8
 
 
-def test_completion_needs_all_fixels_loaded_at_rest_for_the_hold_time() -> None:
+def test_completion_needs_all_fixels_loaded_at_rest_on_average_over_the_hold_time() -> None:
     det = CompletionDetector(force=1.0, speed=1e-3, hold=0.05)
     dt = 0.001
     fired = [det.update(dt, [2.0, 1.5, 1.2], 0.0) for _ in range(60)]
@@ -92,8 +92,17 @@ def test_completion_needs_all_fixels_loaded_at_rest_for_the_hold_time() -> None:
     det.reset()
     assert not any(det.update(dt, [2.0, 0.5, 1.2], 0.0) for _ in range(100))  # fixel 2 light
     assert not any(det.update(dt, [2.0, 2.0, 2.0], 0.01) for _ in range(100))  # moving
-    # an interruption restarts the hold
-    seq = [[2, 2, 2]] * 40 + [[2, 0, 2]] + [[2, 2, 2]] * 49
+    # stick-slip at rest: fixels 2 and 3 take turns, each loaded on average -> fires
+    det.reset()
+    hunt = [[2.0, 3.0, 0.2] if (k // 7) % 2 else [2.0, 0.1, 2.5] for k in range(60)]
+    assert any(det.update(dt, f, 0.0) for f in hunt)
+    # fixel 3 lifted for most of the window -> its mean is below the threshold
+    det.reset()
+    lift = [[2.0, 2.0, 2.0]] * 20 + [[2.0, 2.0, 0.0]] * 40
+    assert not any(det.update(dt, f, 0.0) for f in lift)
+    # a non-finite sample empties the window: the full hold is needed again
+    det.reset()
+    seq = [[2, 2, 2]] * 40 + [[2, float("nan"), 2]] + [[2, 2, 2]] * 49
     assert not any(det.update(dt, f, 0.0) for f in seq)
     assert det.update(dt, [2, 2, 2], 0.0)
 
@@ -278,3 +287,28 @@ def test_a_settle_step_that_ends_out_of_contact_fails_naming_the_fixel() -> None
             break
     assert m.outcome == "failed"
     assert "step settle: after 3 s fixel 2 below 1 N" in m.reason
+
+
+def test_a_settle_step_judges_the_contact_on_average_so_hunting_fixels_pass() -> None:
+    """Stick-slip at rest: fixels 2 and 3 take turns; each is loaded on average over the step."""
+    spec = load_sequence("alignment_equilibrium")
+    m = SequenceMachine(
+        spec=spec,
+        completion=CompletionDetector(1.0, 1e-3, 0.02),
+        chatter=ChatterDetector(0.05, 100.0, 0.3, 0.001),
+        timeout=5.0,
+        force_limit=50.0,
+    )
+    m.start(0.0)
+    W = fixel_wrench_matrix(POS, NRM)
+    for k in range(1, 6000):
+        t = k * 0.001
+        f = np.clip((t - 0.6) * 20.0, 0.0, 3.0) * np.array([1.0, 0.7, 0.9])
+        if t > 1.0 and (k // 40) % 2:  # from then on, fixels 2 and 3 alternate every 40 ms
+            f[1], f[2] = 0.0, 2 * f[2]
+        elif t > 1.0:
+            f[1], f[2] = 2 * f[1], 0.0
+        m.update(t, 0.001, W @ f, f, 0.0 if t > 0.7 else 0.02)
+        if m.outcome:
+            break
+    assert m.outcome == "converged", m.reason

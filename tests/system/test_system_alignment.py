@@ -50,9 +50,9 @@ def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, ExperimentResult
             "accommodation",
             marks=pytest.mark.xfail(
                 strict=True,
-                reason="measured: with the thesis' G_v = 126 and a stable A, G_v J^-1 v0 stays"
-                " below the joints' static friction and fixel 1 jams at ~9.8 N (the thesis'"
-                " Table II has no accommodation result for n = 1 either); docs/alignment.md",
+                reason="measured on the fitted setup (n = 3): the joints' Coulomb lags under"
+                " G_v = 126 turn the fixture clockwise on fixel 1, fixel 2 lands first and the"
+                " arm comes to rest on fixels 1, 2 inside static friction; docs/fidelity.md P2",
             ),
         ),
     ],

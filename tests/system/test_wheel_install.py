@@ -63,5 +63,5 @@ def test_wheel_ships_the_configs(tmp_path: Path) -> None:
     assert Path(pkg).is_relative_to(site)
     assert Path(configs) == prefix / "share" / "fg_nodes" / "configs"
     assert int(count) > 20
-    for name in ("adeptone.urdf", "plant.yaml", "experiments/alignment_nac.yaml"):
+    for name in ("adeptone.urdf", "plant.yaml", "thesis/alignment_nac.yaml"):
         assert (Path(configs) / name).read_bytes() == (REPO / "configs" / name).read_bytes()

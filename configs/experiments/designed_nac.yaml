@@ -1,3 +1,8 @@
+# An extension of the thesis' NAC, not its reproduction: the earlier NAC experiment
+# on the plant's default setup (configs/plant.yaml), kept as an option. Load it
+# after the thesis files, e.g. fg launch alignment --ros-args --params-file
+# configs/experiments/designed_nac.yaml (docs/alignment.md, docs/fidelity.md).
+#
 # Natural admittance control (thesis section 4, 5.2): B_des = 33 with a high inner
 # velocity gain K_v that rejects friction. Measured on the plant (docs/alignment.md):
 # with the thesis' additive command v_cmd = v0 + A f_e the robot's admittance is
