@@ -10,6 +10,7 @@ metadata is made of, so files written here are byte-comparable with Jazzy's.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -18,7 +19,10 @@ import yaml
 _INDICATORS = "-?:,[]{}#&*!|>'\"%@`"
 
 
+@functools.lru_cache(maxsize=4096)
 def _plain_ok(text: str) -> bool:
+    """True when ``text`` reads back as the same string unquoted (a bag's metadata repeats
+    the same few keys and values in every rewrite, so the YAML parse is cached)."""
     if not text or text != text.strip() or any(_needs_escape(ord(c)) for c in text):
         return False
     if text[0] in _INDICATORS or ": " in text or " #" in text or text.endswith(":"):
