@@ -60,9 +60,7 @@ def load_arm(path: str | Path | None = None, joint3_position: float = 0.0) -> Ar
     return ArmModel.from_xml(text, source=str(p), joint3_position=joint3_position)
 
 
-def _ros_section(
-    path: Path, node: str, error: Callable[[str], Exception]
-) -> Mapping[str, Any]:
+def _ros_section(path: Path, node: str, error: Callable[[str], Exception]) -> Mapping[str, Any]:
     """The parameters a ROS 2 params file gives ``node`` (read as the nodes read it)."""
     try:
         doc = load_params_file(path)
@@ -81,8 +79,21 @@ def load_plant_params(path: str | Path | None = None, node: str = "plant") -> Pl
     lacks the section, and for any bad value.
     """
     p = config_path("plant.yaml") if path is None else Path(path)
-    section = _ros_section(p, node, lambda msg: PlantConfigError("<file>", msg))
+    section = _ros_section(p, node, _plant_file_error)
     return plant_params_from_mapping(section)
+
+
+def load_thesis_plant_params() -> PlantParams:
+    """The thesis robot: ``configs/plant.yaml`` with what ``configs/thesis/alignment.yaml``
+    fits for it (its ``plant`` section: friction, the block and the start pose)."""
+    values = dict(_ros_section(config_path("plant.yaml"), "plant", _plant_file_error))
+    values.update(_ros_section(config_path("thesis/alignment.yaml"), "plant", _plant_file_error))
+    values.pop("use_sim_time", None)
+    return plant_params_from_mapping(values)
+
+
+def _plant_file_error(msg: str) -> PlantConfigError:
+    return PlantConfigError("<file>", msg)
 
 
 def build_plant(params: PlantParams | None = None) -> Plant:

@@ -14,6 +14,9 @@ different ``ROS_DOMAIN_ID`` values (the nodes find each other by name).
 controller and each nominal-velocity multiple n, the final forces printed
 beside the thesis' (``configs/thesis/table2.yaml``), with ``table2.md``,
 ``table2.csv`` and ``table2.png`` in the output directory.
+
+``fg experiment push`` runs the thesis' friction-rejection push (Fig. 7-9) on one joint
+of the plant and prints the push force at which the arm breaks away under each law.
 """
 
 from __future__ import annotations
@@ -103,7 +106,38 @@ def _parser() -> argparse.ArgumentParser:
     t.add_argument(
         "--out", type=Path, default=None, help="output directory (default bags/table2_<time>)"
     )
+    u = sub.add_parser(
+        "push", help="the thesis' friction-rejection push (Fig. 7-9): force at breakaway per law"
+    )
+    u.add_argument(
+        "--laws",
+        nargs="+",
+        choices=("off", "accommodation", "nac"),
+        default=["off", "accommodation", "nac"],
+        metavar="LAW",
+    )
+    u.add_argument(
+        "--rate",
+        type=float,
+        nargs="+",
+        default=[0.5],
+        metavar="N_PER_S",
+        help="push rise rates, N/s (default 0.5)",
+    )
     return p
+
+
+def _push(args: argparse.Namespace) -> int:
+    from fg_nodes.push import push_markdown, run_push
+
+    rows = []
+    for rate in args.rate:
+        if not (rate > 0.0 and rate < float("inf")):
+            print(f"fg experiment push: --rate must be > 0 N/s, got {rate}", file=sys.stderr)
+            return 2
+        rows += run_push(args.laws, rate=rate)
+    print(push_markdown(rows), end="")
+    return 0
 
 
 def _table2(args: argparse.Namespace) -> int:
@@ -161,6 +195,8 @@ def main(argv: list[str]) -> int:
     if args.name == "table2":
         os.environ["FG_BACKEND"] = "inproc"  # its runs are in-process, on inproc
         return _table2(args)
+    if args.name == "push":
+        return _push(args)
     allowed = ("dds", "rclpy") if args.processes else ("inproc", "rclpy")
     env = os.environ.get("FG_BACKEND", "").strip().lower()
     backend = args.backend or (env if env in allowed else allowed[0])

@@ -1,0 +1,168 @@
+"""Single-joint rigs on the plant: a slowly rising push at the endpoint (thesis 3.4, 4.2).
+
+The thesis measures friction rejection with a hand push at the endpoint that rises until
+the arm moves: with zero motor torque (Fig. 7), under accommodation with the product
+G_v·G_A at its stable maximum and a low G_v (Fig. 8), and under NAC with the same G_A and
+B_des equal to that low G_v (Fig. 9). :func:`push_breakaway` runs that test on one joint:
+the plant is pushed along the direction joint 1 moves the fixture, joint 1 runs the law
+under test on the JR3's τ_e1 = (Jᵀ f_e)₁ and encoder-difference velocity with one servo
+tick of delay, joints 2 and 4 are servo-held. Nothing here knows a friction level: the
+arm moves when the plant's stick/slip friction lets it.
+
+Laws on joint 1 (ω₁ measured, τ_e1 sensed, T the servo period):
+
+* ``off``: τ₁ = 0;
+* ``accommodation`` (eq. 24 with v0 = 0): τ₁ = G_v (G_A τ_e1 − ω₁);
+* ``nac`` (eq. 59–66, joint form, v0 = 0): τ_imp = B_des (G_A τ_e1 − ω₁),
+  ω_des ← ω_des + T (τ_imp + τ_e1)/H₁₁, τ₁ = τ_imp + K_v (ω_des − ω₁).
+
+Units: N, N·m, rad, rad/s, s.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from fg_nodes.core.plant import Plant
+from fg_nodes.core.plant.plant import ExternalPush
+
+FloatArray = NDArray[np.float64]
+
+__all__ = ["Joint1Law", "PushRun", "push_breakaway", "push_direction"]
+
+#: PD gains holding joints 2 and 4 (N·m/rad, N·m·s/rad), as in the Table I rig
+_HOLD_KP = np.array([0.0, 4000.0, 40.0])
+_HOLD_KD = np.array([0.0, 150.0, 1.0])
+
+
+class RigError(ValueError):
+    """A rig set up with bad values (names the value)."""
+
+
+@dataclass(frozen=True)
+class Joint1Law:
+    """The law on joint 1: ``kind`` with its gains (unused ones ignored).
+
+    g_v: velocity gain, N·m·s/rad; g_a: joint-space admittance G_A = J⁻¹ A J⁻ᵀ for
+    joint 1, rad/(N·m·s); b_des: NAC damping, N·m·s/rad; k_v: NAC inner velocity gain,
+    N·m·s/rad; inertia: the NAC model's H₁₁, kg·m².
+    """
+
+    kind: Literal["off", "accommodation", "nac"]
+    g_v: float = 0.0
+    g_a: float = 0.0
+    b_des: float = 0.0
+    k_v: float = 0.0
+    inertia: float = 1.0
+
+    def __post_init__(self) -> None:
+        if self.kind not in ("off", "accommodation", "nac"):
+            raise RigError(f"law must be off, accommodation or nac, got {self.kind!r}")
+        for name in ("g_v", "g_a", "b_des", "k_v"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v >= 0.0):
+                raise RigError(f"{name} must be finite and >= 0, got {v!r}")
+        if not (math.isfinite(self.inertia) and self.inertia > 0.0):
+            raise RigError(f"inertia must be > 0 kg·m², got {self.inertia!r}")
+
+
+@dataclass(frozen=True)
+class PushRun:
+    """One push: times t (s), push force (N), joint-1 link velocity (rad/s), sensed τ_e1.
+
+    breakaway_force: the push force (N) when joint 1 first moved faster than the run's
+    threshold for its hold time, or None if it never did; breakaway_time: s, or None.
+    """
+
+    t: FloatArray
+    push: FloatArray
+    joint_velocity: FloatArray
+    tau_e1: FloatArray
+    breakaway_force: float | None
+    breakaway_time: float | None
+
+
+def push_direction(plant: Plant, q: FloatArray) -> tuple[float, float]:
+    """The unit direction (base_link) in which joint 1 moves the fixture origin at ``q``."""
+    col = plant.arm.jacobian(q)[:2, 0]
+    n = float(np.hypot(col[0], col[1]))
+    if n <= 0.0:
+        raise RigError("joint 1 does not move the fixture origin at this configuration")
+    return float(col[0] / n), float(col[1] / n)
+
+
+def push_breakaway(
+    plant: Plant,
+    law: Joint1Law,
+    *,
+    rate: float,
+    peak: float,
+    start: float = 0.1,
+    duration: float | None = None,
+    speed: float = 2e-3,
+    hold: float = 0.02,
+) -> PushRun:
+    """Push ``plant`` at its fixture origin along :func:`push_direction`, rising at ``rate``
+    N/s from ``start`` s to ``peak`` N, with joint 1 under ``law``; stop ``hold`` s after
+    joint 1 has moved faster than ``speed`` rad/s for ``hold`` s, or after ``duration``
+    (default: the ramp's length plus 1 s).
+
+    The plant should be clear of the block: nothing but the push loads the fixture.
+    """
+    for name, v in (("rate", rate), ("peak", peak), ("speed", speed)):
+        if not (math.isfinite(v) and v > 0.0):
+            raise RigError(f"{name} must be positive, got {v!r}")
+    dt = plant.params.servo_period
+    q_hold = plant.encoder_angles()
+    d = push_direction(plant, q_hold)
+    push = ExternalPush(start, rate, peak, math.inf, d, (0.0, 0.0))
+    plant.set_external_push(push)
+    end = start + peak / rate + 1.0 if duration is None else duration
+    prev = q_hold.copy()
+    pending = np.zeros(3)
+    omega_des = 0.0
+    ts, pushes, vels, taus = [], [], [], []
+    moving = 0.0
+    brk_t: float | None = None
+    brk_f: float | None = None
+    t = 0.0
+    while t < end:
+        qe = plant.encoder_angles()
+        w = (qe - prev) / dt
+        prev = qe
+        ws = plant.jr3.wrench_from_raw(plant.jr3_raw())
+        th = plant.arm.sensor_pose(qe)[2]
+        c, s = math.cos(th), math.sin(th)
+        fe = np.array([c * ws[0] - s * ws[1], s * ws[0] + c * ws[1], ws[5]])
+        tau_e1 = float((plant.arm.jacobian(qe).T @ fe)[0])
+        tau = -_HOLD_KP * (qe - q_hold) - _HOLD_KD * w
+        if law.kind == "accommodation":
+            tau[0] = law.g_v * (law.g_a * tau_e1 - w[0])
+        elif law.kind == "nac":
+            tau_imp = law.b_des * (law.g_a * tau_e1 - w[0])
+            omega_des += dt * (tau_imp + tau_e1) / law.inertia
+            tau[0] = tau_imp + law.k_v * (omega_des - w[0])
+        else:
+            tau[0] = 0.0
+        plant.step(dt, pending)  # the torque computed last tick reaches the motors now
+        pending = tau
+        t = plant.time
+        gt = plant.ground_truth()
+        force = push.magnitude(t)
+        v1 = float(gt.qdot[0])
+        ts.append(t)
+        pushes.append(force)
+        vels.append(v1)
+        taus.append(tau_e1)
+        if brk_t is None:
+            moving = moving + dt if abs(v1) > speed else 0.0
+            if moving >= hold - 1e-12:
+                brk_t = t - moving
+                brk_f = push.magnitude(brk_t)
+                end = min(end, t + hold)
+    return PushRun(np.array(ts), np.array(pushes), np.array(vels), np.array(taus), brk_f, brk_t)
