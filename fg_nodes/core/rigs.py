@@ -33,11 +33,32 @@ from fg_nodes.core.plant.plant import ExternalPush
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["Joint1Law", "PushRun", "push_breakaway", "push_direction"]
+__all__ = [
+    "HOLD_KD",
+    "HOLD_KP",
+    "Joint1Law",
+    "PushRun",
+    "push_breakaway",
+    "push_direction",
+    "sense",
+]
 
-#: PD gains holding joints 2 and 4 (N·m/rad, N·m·s/rad), as in the Table I rig
-_HOLD_KP = np.array([0.0, 4000.0, 40.0])
-_HOLD_KD = np.array([0.0, 150.0, 1.0])
+#: PD gains (N·m/rad, N·m·s/rad) holding joints 2 and 4 while joint 1 is under test
+HOLD_KP = np.array([0.0, 4000.0, 40.0])
+HOLD_KD = np.array([0.0, 150.0, 1.0])
+
+
+def sense(plant: Plant, prev: FloatArray, dt: float) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """What a joint loop on the boards sees: the encoder angles q (rad), their difference
+    velocity over ``dt`` from ``prev`` (rad/s) and τ_e = Jᵀ f_e (N·m) of the decoded JR3
+    wrench turned into the base frame."""
+    qe = plant.encoder_angles()
+    w = (qe - prev) / dt
+    ws = plant.jr3.wrench_from_raw(plant.jr3_raw())
+    th = plant.arm.sensor_pose(qe)[2]
+    c, s = math.cos(th), math.sin(th)
+    fe = np.array([c * ws[0] - s * ws[1], s * ws[0] + c * ws[1], ws[5]])
+    return qe, w, np.asarray(plant.arm.jacobian(qe).T @ fe, dtype=np.float64)
 
 
 class RigError(ValueError):
@@ -132,15 +153,10 @@ def push_breakaway(
     brk_f: float | None = None
     t = 0.0
     while t < end:
-        qe = plant.encoder_angles()
-        w = (qe - prev) / dt
+        qe, w, tau_e = sense(plant, prev, dt)
         prev = qe
-        ws = plant.jr3.wrench_from_raw(plant.jr3_raw())
-        th = plant.arm.sensor_pose(qe)[2]
-        c, s = math.cos(th), math.sin(th)
-        fe = np.array([c * ws[0] - s * ws[1], s * ws[0] + c * ws[1], ws[5]])
-        tau_e1 = float((plant.arm.jacobian(qe).T @ fe)[0])
-        tau = -_HOLD_KP * (qe - q_hold) - _HOLD_KD * w
+        tau_e1 = float(tau_e[0])
+        tau = -HOLD_KP * (qe - q_hold) - HOLD_KD * w
         if law.kind == "accommodation":
             tau[0] = law.g_v * (law.g_a * tau_e1 - w[0])
         elif law.kind == "nac":

@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 
 from fg_nodes.core.plant import Plant, PlantParams
+from fg_nodes.core.rigs import HOLD_KD, HOLD_KP, sense
 from fg_nodes.loaders import build_plant
 
 ZERO3 = (0.0, 0.0, 0.0)
@@ -55,21 +56,13 @@ def _force_feedback_run(Gv: float, GA: float, ratio: float | None = None, T_end:
     P = Gv * GA
     w_ff = TAU_STATIC * (1.0 + P) / Gv
     dt = plant.params.servo_period
-    kp = np.array([0.0, 4000.0, 40.0])
-    kv = np.array([0.0, 150.0, 1.0])
     prev = plant.encoder_angles()
     pending = np.zeros(3)
     te1, lost = [], []
     for _ in range(int(T_end / dt)):
-        qe = plant.encoder_angles()
-        w = (qe - prev) / dt
+        qe, w, tau_e = sense(plant, prev, dt)
         prev = qe
-        ws = plant.jr3.wrench_from_raw(plant.jr3_raw())
-        th = plant.arm.sensor_pose(qe)[2]
-        c, s = math.cos(th), math.sin(th)
-        fe = np.array([c * ws[0] - s * ws[1], s * ws[0] + c * ws[1], ws[5]])
-        tau_e = plant.arm.jacobian(qe).T @ fe
-        tau = -kp * (qe - q0) - kv * w
+        tau = -HOLD_KP * (qe - q0) - HOLD_KD * w
         tau[0] = Gv * (w_ff + GA * tau_e[0] - w[0])
         plant.step(dt, pending)  # the torque computed last tick reaches the motors now
         pending = tau

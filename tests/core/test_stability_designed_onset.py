@@ -29,6 +29,7 @@ from fg_nodes.core.control import (
     NACParams,
 )
 from fg_nodes.core.plant import Plant, PlantParams
+from fg_nodes.core.rigs import HOLD_KD, HOLD_KP, sense
 from fg_nodes.core.stability import designed_nac_gain
 from fg_nodes.loaders import build_plant, drive_model
 
@@ -84,15 +85,9 @@ def _lost_fraction(G: float, joint: int, law: str, tau_c: float, k_v: float) -> 
     T_end = 0.6 if joint == 1 else 1.0
     lost = []
     for _ in range(int(T_end / dt)):
-        qe = plant.encoder_angles()
-        w = (qe - prev) / dt
+        qe, w, tau_e = sense(plant, prev, dt)
         prev = qe
-        ws = plant.jr3.wrench_from_raw(plant.jr3_raw())
-        th = plant.arm.sensor_pose(qe)[2]
-        c, s = math.cos(th), math.sin(th)
-        fe = np.array([c * ws[0] - s * ws[1], s * ws[0] + c * ws[1], ws[5]])
-        tau_e = plant.arm.jacobian(qe).T @ fe
-        tau = -np.array([0.0, 4000.0, 40.0]) * (qe - q0) - np.array([0.0, 150.0, 1.0]) * w
+        tau = -HOLD_KP * (qe - q0) - HOLD_KD * w
         if joint == 4:
             tau[0] = press.step(dt, [qe[0]], [w[0]], [tau_e[0]], [[1.0]])[0]
             tau[1] = -4000.0 * (qe[1] - q0[1]) - 150.0 * w[1]
