@@ -50,9 +50,10 @@ def runs(tmp_path_factory: pytest.TempPathFactory) -> dict[str, ExperimentResult
             "accommodation",
             marks=pytest.mark.xfail(
                 strict=True,
-                reason="measured on the fitted setup (n = 3): the joints' Coulomb lags under"
-                " G_v = 126 turn the fixture clockwise on fixel 1, fixel 2 lands first and the"
-                " arm comes to rest on fixels 1, 2 inside static friction; docs/fidelity.md P2",
+                reason="measured on the fitted setup (n = 3): on fixel 1 the contact moment"
+                " cancels joint 4's command, the fixture turns clockwise, fixel 2 lands first"
+                " and the arm comes to rest on fixels 1, 2 inside the joints' breakaway;"
+                " docs/fidelity.md P2",
             ),
         ),
     ],
