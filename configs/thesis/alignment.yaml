@@ -20,15 +20,15 @@ plant:
     # block's -y face from its converged position, 1.2 s of 3 v0 away from it;
     # the block is turned 0.06 rad from the start orientation.
     block_pose: [0.18119, -0.47454, 0.06]
-    initial_configuration: [-1.86368, 1.59478, 0.26890]
+    initial_configuration: [-1.87425, 1.59435, 0.27990]
     # F2 (section 5.4: under accommodation joints 1 and 2 do not move at K_v < 50
     # and follow the command reliably only above K_v ~ 100) at the section 5.2
-    # approach, q_dot = J^-1 3 v0 = (-0.039, 0.087, -0.048) rad/s at the start pose:
-    # breakaway ~ 72 |q_dot| on joints 1 and 2 (50 x 0.039 = 1.95 < 2.8 < 3.9 N m;
-    # 50 x 0.087 = 4.4 < 6.2 < 8.7 N m), Coulomb 0.6 x breakaway. Joint 4 keeps
+    # approach, q_dot = J^-1 3 v0 = (-0.031, 0.088, -0.057) rad/s at the start pose:
+    # breakaway ~ 72 |q_dot| on joints 1 and 2 (50 x 0.031 = 1.5 < 2.2 < 3.1 N m;
+    # 50 x 0.088 = 4.4 < 6.3 < 8.8 N m), Coulomb 0.6 x breakaway. Joint 4 keeps
     # configs/plant.yaml's (not fitted).
-    friction_static: [2.8, 6.2, 0.8]
-    friction_coulomb: [1.7, 3.7, 0.3]
+    friction_static: [2.2, 6.3, 0.8]
+    friction_coulomb: [1.3, 3.8, 0.3]
 
 sequencer:
   ros__parameters:
@@ -40,17 +40,21 @@ sequencer:
     nac_admittance: additive
     nac_space: joint
     b_des: [33.0, 33.0, 3.0]
-    # F5 (Table II, NAC n = 1: (1.7, -3.0) N): the base nominal twist is 0.37 x
-    # Appendix A's (-0.01, 0.02, 0); its direction is Appendix A's
-    nominal_twist: [-0.0037, 0.0074, 0.0]
+    # F5 (Table II, NAC n = 1: (1.7, -3.0) N) sets both the size and the direction of
+    # the base nominal twist: the additive law's frictionless three-fixel equilibrium
+    # -(A + J B_des^-1 J^T)^-1 v0 at the converged pose is (1.71, -3.00) N for this
+    # v0, Appendix A's (-0.01, 0.02, 0) turned 0.2 rad towards +y and scaled to
+    # 0.0084 m/s (Appendix A's own direction gives f_x/f_y = -0.65 against -0.57);
+    # it passes test 1 (W^T v0 < 0) and points "too far in +y" (section 5.2)
+    nominal_twist: [-0.0022, 0.00814, 0.0]
     # accommodation: the thesis' G_v = 126 on joints 1, 2; joint 4 (not in the
     # thesis) 25 N m s/rad, G_v G_A = 1.5 on its diagonal, below the limit 1.8
     g_v: [126.0, 126.0, 25.0]
-    joint_configuration: [-1.86368, 1.59478, 0.26890]
+    joint_configuration: [-1.87425, 1.59435, 0.27990]
 
 host:
   ros__parameters:
     # the experiment parameters the host pushes to the sequencer: the same values
     b_des: [33.0, 33.0, 3.0]
-    nominal_twist: [-0.0037, 0.0074, 0.0]
+    nominal_twist: [-0.0022, 0.00814, 0.0]
     g_v: [126.0, 126.0, 25.0]
