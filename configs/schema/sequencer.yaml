@@ -19,21 +19,12 @@
 #   k_v = [126, 126, 6] the inner velocity gain (the same as g_v).
 # Check with fg stability on these parameters.
 #
-# Measured in closed loop (plant, servo_board, jr3_board, sequencer; n = 1;
-# docs/alignment.md has every run):
-# with these defaults (the thesis' additive NAC, v_cmd = v0 + A f_e) NAC lands
-# fixel 1 on the block's -y face about 2.6 s after start and slides with
-# 0.54 N; the robot's admittance is A + B_des^-1, whose diagonal B_des^-1 breaks
-# test 2 for fixels 2, 3, and the default A turns the fixture about fixel 1
-# instead of sliding it (the block's 0.06 rad tilt and the fixel friction
-# mu = 0.05 each cancel most of the slide: fg_nodes.core.accommodation.
-# single_contact_motion), so fixel 3 passes above the block's corner and the
-# alignment does not complete. Accommodation jams on fixel 1 at 9.8 N:
-# G_v J^-1 v0 stays below the joints' static friction.
-# The NAC experiment (configs/experiments/alignment_nac.yaml) converges with
-# nac_admittance: designed (realised admittance A), a 0.1 s low-pass on its
-# B_des^-1 f_e compensation and an Appendix A design that slides on fixel 1
-# (converged 8.7 s after start, peak 24.2 N at fixel 1's impact).
+# On the earlier setup (configs/plant.yaml's block and start pose, Cartesian NAC;
+# docs/alignment.md) these defaults do not align. The experiments run the thesis'
+# laws on the fitted setup of configs/thesis/alignment.yaml, which sets the joint-
+# space NAC (B_des = 33 per joint on joints 1, 2), the base twist and joint 4's gains
+# on top of these defaults (docs/fidelity.md). The designed NAC of the earlier
+# experiment is configs/experiments/designed_nac.yaml.
 sequencer:
   tick_period:
     type: double
