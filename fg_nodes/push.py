@@ -22,11 +22,12 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 from fg_nodes.core.plant import PlantParams
-from fg_nodes.core.rigs import Joint1Law, push_breakaway
+from fg_nodes.core.rigs import Joint1Law, PushRun, push_breakaway
 from fg_nodes.loaders import build_plant, load_thesis_plant_params
 
 #: Table I's pose: joint 1 at 0, the elbow at 90°, the fixture turned to the base's axes
@@ -41,12 +42,65 @@ LAWS = ("off", "accommodation", "nac")
 
 @dataclass(frozen=True)
 class PushRow:
-    """One law's push: its gains and the push force (N) at breakaway (None: never moved)."""
+    """One law's push: its gains, the push force (N) at breakaway (None: never moved) and
+    the bag it was recorded in (None: not recorded)."""
 
     law: Joint1Law
     rate: float
     breakaway_force: float | None
     breakaway_time: float | None
+    bag: Path | None = None
+
+
+#: topics of a push bag: the plant's truth, as the alignment graph's plant publishes it
+PUSH_TOPICS = {
+    "/plant/true_joint_states": "sensor_msgs/msg/JointState",
+    "/plant/true_wrench": "geometry_msgs/msg/WrenchStamped",
+    "/plant/push": "geometry_msgs/msg/WrenchStamped",
+}
+
+
+def write_push_bag(run: PushRun, path: Path) -> Path:
+    """Record ``run`` as a rosbag2 MCAP bag at ``path``: link q, q̇ and motor torque on
+    ``/plant/true_joint_states``, the true wrench on the robot and the push force (base
+    frame, about the fixture origin) on ``/plant/true_wrench`` and ``/plant/push``."""
+    import fg_msgs_py
+    from fg_msgs_py.geometry_msgs.msg import WrenchStamped
+    from fg_msgs_py.sensor_msgs.msg import JointState
+    from fg_nodes.bag import BagWriter
+    from fg_nodes.runtime.clock import time_msg
+
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    with BagWriter(path) as w:
+        for topic, type_name in PUSH_TOPICS.items():
+            w.add_topic(
+                topic,
+                type_name,
+                fg_msgs_py.msgdef(type_name),
+                type_hash=fg_msgs_py.type_hash(type_name),
+            )
+        dx, dy = run.direction
+        for k, t in enumerate(run.t):
+            ns = int(round(float(t) * 1e9))
+            js = JointState(
+                name=["j1", "j2", "j4"],
+                position=[float(x) for x in run.q[k]],
+                velocity=[float(x) for x in run.qdot[k]],
+                effort=[float(x) for x in run.torque[k]],
+            )
+            js.header.stamp = time_msg(ns)
+            w.write("/plant/true_joint_states", fg_msgs_py.serialize(js), ns)
+            for topic, (fx, fy, mz) in (
+                ("/plant/true_wrench", run.wrench[k]),
+                ("/plant/push", (dx * run.push[k], dy * run.push[k], 0.0)),
+            ):
+                ws = WrenchStamped()
+                ws.header.stamp = time_msg(ns)
+                ws.header.frame_id = "base_link"
+                ws.wrench.force.x, ws.wrench.force.y = float(fx), float(fy)
+                ws.wrench.torque.z = float(mz)
+                w.write(topic, fg_msgs_py.serialize(ws), ns)
+    return Path(path)
 
 
 def law(kind: str, *, k_v: float = 126.0, gain_fraction: float = 0.15) -> Joint1Law:
@@ -71,14 +125,24 @@ def _params() -> PlantParams:
 
 
 def run_push(
-    kinds: Sequence[str] = LAWS, *, rate: float = 0.5, peak: float = 30.0
+    kinds: Sequence[str] = LAWS,
+    *,
+    rate: float = 0.5,
+    peak: float = 30.0,
+    out_dir: Path | None = None,
 ) -> list[PushRow]:
-    """Push once per law at ``rate`` N/s up to ``peak`` N; the rows in ``kinds`` order."""
+    """Push once per law at ``rate`` N/s up to ``peak`` N; the rows in ``kinds`` order.
+
+    With ``out_dir`` each run is recorded in ``out_dir/<law>_rate<rate>``
+    (:func:`write_push_bag`)."""
     rows = []
     for kind in kinds:
         lw = law(kind)
         run = push_breakaway(build_plant(_params()), lw, rate=rate, peak=peak)
-        rows.append(PushRow(lw, rate, run.breakaway_force, run.breakaway_time))
+        bag = None
+        if out_dir is not None:
+            bag = write_push_bag(run, Path(out_dir) / f"{kind}_rate{rate:g}")
+        rows.append(PushRow(lw, rate, run.breakaway_force, run.breakaway_time, bag))
     return rows
 
 

@@ -124,19 +124,35 @@ def _parser() -> argparse.ArgumentParser:
         metavar="N_PER_S",
         help="push rise rates, N/s (default 0.5)",
     )
+    u.add_argument(
+        "--out", type=Path, default=None, help="bag directory (default bags/push_<time>)"
+    )
     return p
 
 
 def _push(args: argparse.Namespace) -> int:
+    import time
+
+    from fg_nodes.bag import BagError
+    from fg_nodes.paths import bags_dir
     from fg_nodes.push import push_markdown, run_push
 
+    out = args.out
+    if out is None:
+        out = bags_dir() / time.strftime("push_%Y%m%dT%H%M%SZ", time.gmtime())
     rows = []
     for rate in args.rate:
         if not (rate > 0.0 and rate < float("inf")):
             print(f"fg experiment push: --rate must be > 0 N/s, got {rate}", file=sys.stderr)
             return 2
-        rows += run_push(args.laws, rate=rate)
+        try:
+            rows += run_push(args.laws, rate=rate, out_dir=out)
+        except (OSError, ValueError, BagError) as exc:
+            print(f"fg experiment push: {exc}", file=sys.stderr)
+            return 2
     print(push_markdown(rows), end="")
+    for row in rows:
+        print(f"wrote {row.bag}")
     return 0
 
 

@@ -94,18 +94,30 @@ class Joint1Law:
 
 @dataclass(frozen=True)
 class PushRun:
-    """One push: times t (s), push force (N), joint-1 link velocity (rad/s), sensed τ_e1.
+    """One push, a sample per servo tick: times t (s), push force (N), the link angles q and
+    velocities q̇ (rad, rad/s; (n, 3)), the motor torques commanded (N·m, (n, 3)), the
+    true wrench on the robot (f_x, f_y, m_z; N, N·m, base frame; (n, 3)) and the sensed τ_e1.
 
-    breakaway_force: the push force (N) when joint 1 first moved faster than the run's
-    threshold for its hold time, or None if it never did; breakaway_time: s, or None.
+    direction: the push's unit direction (base_link); breakaway_force: the push force (N)
+    when joint 1 first moved faster than the run's threshold for its hold time, or None if
+    it never did; breakaway_time: s, or None.
     """
 
     t: FloatArray
     push: FloatArray
-    joint_velocity: FloatArray
+    q: FloatArray
+    qdot: FloatArray
+    torque: FloatArray
+    wrench: FloatArray
     tau_e1: FloatArray
+    direction: tuple[float, float]
     breakaway_force: float | None
     breakaway_time: float | None
+
+    @property
+    def joint_velocity(self) -> FloatArray:
+        """Joint 1's link velocity (rad/s) per sample."""
+        return np.asarray(self.qdot[:, 0], dtype=np.float64)
 
 
 def push_direction(plant: Plant, q: FloatArray) -> tuple[float, float]:
@@ -147,7 +159,13 @@ def push_breakaway(
     prev = q_hold.copy()
     pending = np.zeros(3)
     omega_des = 0.0
-    ts, pushes, vels, taus = [], [], [], []
+    ts: list[float] = []
+    pushes: list[float] = []
+    qs: list[FloatArray] = []
+    qds: list[FloatArray] = []
+    torques: list[FloatArray] = []
+    wrenches: list[FloatArray] = []
+    taus: list[float] = []
     moving = 0.0
     brk_t: float | None = None
     brk_f: float | None = None
@@ -166,14 +184,17 @@ def push_breakaway(
         else:
             tau[0] = 0.0
         plant.step(dt, pending)  # the torque computed last tick reaches the motors now
-        pending = tau
+        applied, pending = pending, tau
         t = plant.time
         gt = plant.ground_truth()
         force = push.magnitude(t)
         v1 = float(gt.qdot[0])
         ts.append(t)
         pushes.append(force)
-        vels.append(v1)
+        qs.append(np.array(gt.q, dtype=np.float64))
+        qds.append(np.array(gt.qdot, dtype=np.float64))
+        torques.append(np.array(applied, dtype=np.float64))
+        wrenches.append(np.array(gt.wrench_base, dtype=np.float64))
         taus.append(tau_e1)
         if brk_t is None:
             moving = moving + dt if abs(v1) > speed else 0.0
@@ -181,4 +202,15 @@ def push_breakaway(
                 brk_t = t - moving
                 brk_f = push.magnitude(brk_t)
                 end = min(end, t + hold)
-    return PushRun(np.array(ts), np.array(pushes), np.array(vels), np.array(taus), brk_f, brk_t)
+    return PushRun(
+        np.array(ts),
+        np.array(pushes),
+        np.array(qs),
+        np.array(qds),
+        np.array(torques),
+        np.array(wrenches),
+        np.array(taus),
+        d,
+        brk_f,
+        brk_t,
+    )

@@ -11,13 +11,17 @@ from __future__ import annotations
 import io
 import math
 from contextlib import redirect_stdout
+from pathlib import Path
 
 import pytest
 
+import fg_msgs_py
+from fg_nodes.analysis import load_run
+from fg_nodes.bag import BagReader
 from fg_nodes.cli.experiment import main as experiment_main
 from fg_nodes.core.rigs import Joint1Law, RigError, push_breakaway
 from fg_nodes.loaders import build_plant
-from fg_nodes.push import STABLE_PRODUCT, _params, law
+from fg_nodes.push import PUSH_TOPICS, STABLE_PRODUCT, _params, law, write_push_bag
 
 
 @pytest.fixture(scope="module")
@@ -68,16 +72,37 @@ def test_bad_laws_are_refused_naming_the_value(kwargs: dict, name: str) -> None:
         Joint1Law(**kwargs)
 
 
+def test_the_bag_holds_every_sample_of_the_run(tmp_path: Path) -> None:
+    run = push_breakaway(build_plant(_params()), law("accommodation"), rate=5.0, peak=30.0)
+    write_push_bag(run, tmp_path / "bag")
+    pushes = [
+        fg_msgs_py.deserialize(data, ty)
+        for _, ty, _, data in BagReader(tmp_path / "bag").messages(["/plant/push"])
+    ]
+    assert len(pushes) == len(run.t)
+    dx, dy = run.direction
+    last = pushes[-1].wrench.force
+    assert (last.x, last.y) == pytest.approx((dx * run.push[-1], dy * run.push[-1]))
+    data = load_run(tmp_path / "bag")  # the analysis reads it as any run
+    assert data.joints is not None and len(data.joints) == len(run.t)
+
+
 def test_bad_push_rates_are_refused() -> None:
     with pytest.raises(RigError, match="rate"):
         push_breakaway(build_plant(_params()), law("off"), rate=0.0, peak=1.0)
 
 
-def test_the_cli_prints_the_table() -> None:
+def test_the_cli_prints_the_table_and_writes_a_bag_per_run(tmp_path: Path) -> None:
     buf = io.StringIO()
     with redirect_stdout(buf):
-        rc = experiment_main(["push", "--laws", "accommodation", "--rate", "5"])
+        rc = experiment_main(
+            ["push", "--laws", "accommodation", "--rate", "5", "--out", str(tmp_path / "p")]
+        )
     assert rc == 0
     assert "| accommodation | G_v 37.5" in buf.getvalue()
+    bag = tmp_path / "p" / "accommodation_rate5"
+    assert f"wrote {bag}" in buf.getvalue()
+    topics = BagReader(bag).topics()
+    assert set(topics) == set(PUSH_TOPICS)
     with redirect_stdout(io.StringIO()):
         assert experiment_main(["push", "--rate", "-1"]) == 2
