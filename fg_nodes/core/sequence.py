@@ -20,7 +20,8 @@ Pure numpy; no middleware. The sequencer board (VME board 3) calls into this.
   base axes about the fixture origin at the current fixture yaw
   (:func:`fixel_wrench_matrix`). All are ≥ 0 when every fixel touches.
 * **Completion**: over the last ``hold`` s, the mean of every resolved fixel force
-  ≥ ``force`` (N) and the mean fixture speed ≤ ``speed`` (m/s) (:class:`CompletionDetector`).
+  ≥ ``force`` (N) and the fixture's net speed (its mean velocity) ≤ ``speed`` (m/s)
+  (:class:`CompletionDetector`).
 * **Failure**: the step's ``timeout`` (s); the sensed force magnitude above
   ``force_limit`` (N); chatter (:class:`ChatterDetector`): a sliding window of
   the sensed wrench whose first differences reverse sign more often than
@@ -335,13 +336,16 @@ def _positive(value: float, name: str) -> float:
 
 class CompletionDetector:
     """Fires when, averaged over the last ``hold`` s, every fixel force ≥ ``force`` (N) and
-    the speed ≤ ``speed`` (m/s).
+    the fixture's net speed ≤ ``speed`` (m/s).
 
     The average is what a contact at rest shows: under static joint friction a
     force-guided law hunts in three-fixel contact (the joints stick, the command
     winds up, they slip a few micrometres and stick again, a few times a second),
     and the share of two fixels on one face swings with it while both stay loaded
-    on average. ``hold`` = 0 judges each sample alone.
+    on average. For the same reason the rest test takes the fixture's velocity as a
+    vector: its mean over the window is the net displacement per second, which the
+    micro-slips of a hunting contact (and the observer's noise on them) do not add up
+    to. A scalar speed is averaged as it comes. ``hold`` = 0 judges each sample alone.
     """
 
     def __init__(self, force: float, speed: float, hold: float) -> None:
@@ -352,43 +356,46 @@ class CompletionDetector:
         if not (math.isfinite(h) and h >= 0.0):
             raise SequenceError(f"completion_hold must be ≥ 0 s, got {hold!r}")
         self.hold = h
-        self._window: deque[tuple[float, NDArray[np.float64], float]] = deque()
+        self._window: deque[tuple[float, NDArray[np.float64], NDArray[np.float64]]] = deque()
         self._sum_f = np.zeros(3)
-        self._sum_v = 0.0
+        self._sum_v: NDArray[np.float64] = np.zeros(1)
         self.held = 0.0
 
     def reset(self) -> None:
         """Forget the samples seen so far."""
         self._window.clear()
         self._sum_f = np.zeros(3)
-        self._sum_v = 0.0
+        self._sum_v = np.zeros(1)
         self.held = 0.0
 
-    def update(self, dt: float, fixel_forces: ArrayLike, speed: float) -> bool:
+    def update(self, dt: float, fixel_forces: ArrayLike, speed: float | ArrayLike) -> bool:
         """Add one sample ``dt`` s long; True once the window of ``hold`` s is full and its
-        means meet the thresholds. A non-finite sample empties the window."""
+        means meet the thresholds. ``speed``: the fixture's speed (m/s, ≥ 0) or its planar
+        velocity (m/s, a vector). A non-finite sample empties the window."""
         f = np.asarray(fixel_forces, dtype=np.float64).reshape(-1)
+        v = np.asarray(speed, dtype=np.float64).reshape(-1)
         d = float(dt)
-        if not (np.all(np.isfinite(f)) and math.isfinite(speed)):
+        if not (np.all(np.isfinite(f)) and np.all(np.isfinite(v))):
             self.reset()
             return False
-        if f.shape != self._sum_f.shape:
-            self.reset()
-            self._sum_f = np.zeros(f.shape)
-        self._window.append((d, d * f, d * abs(speed)))
+        if f.shape != self._sum_f.shape or v.shape != self._sum_v.shape:
+            self._window.clear()
+            self._sum_f, self._sum_v, self.held = np.zeros(f.shape), np.zeros(v.shape), 0.0
+        self._window.append((d, d * f, d * v))
         self._sum_f = self._sum_f + d * f
-        self._sum_v += d * abs(speed)
+        self._sum_v = self._sum_v + d * v
         self.held += d
         # drop the oldest samples while the rest still spans the hold time
         while len(self._window) > 1 and self.held - self._window[0][0] >= self.hold - 1e-12:
             d0, f0, v0 = self._window.popleft()
             self._sum_f = self._sum_f - f0
-            self._sum_v -= v0
+            self._sum_v = self._sum_v - v0
             self.held -= d0
         if self.held < self.hold - 1e-12 or self.held <= 0.0:
             return False
         mean_f = self._sum_f / self.held
-        return bool(np.all(mean_f >= self.force) and self._sum_v / self.held <= self.speed)
+        net = float(np.linalg.norm(self._sum_v / self.held))
+        return bool(np.all(mean_f >= self.force) and net <= self.speed)
 
 
 class ChatterDetector:
@@ -640,10 +647,11 @@ class SequenceMachine:
         dt: float,
         f_e: ArrayLike | None = None,
         fixel_forces: ArrayLike | None = None,
-        speed: float = 0.0,
+        speed: float | ArrayLike = 0.0,
     ) -> TickResult:
         """One tick at time ``t`` (s) lasting ``dt`` s with the sensed wrench f_e (N, N·m),
-        the resolved fixel forces (N) and the fixture speed (m/s)."""
+        the resolved fixel forces (N) and the fixture speed (m/s) or planar velocity (a
+        vector, m/s; see :class:`CompletionDetector`)."""
         if self.phase is Phase.RUNNING:
             st = self.spec.steps[self.index]
             elapsed = t - self.step_start

@@ -202,7 +202,7 @@ class SequencerCore:
         yaw = float(self.arm.fixture_pose(qv)[2])
         W = fixel_wrench_matrix(s.fixel_positions, s.fixel_normals, yaw)
         self.fixel_forces = resolve_fixel_forces(W, fe)
-        speed = float(np.hypot(*(J @ w)[:2]))
+        velocity = (J @ w)[:2]  # the fixture origin's planar velocity, m/s
         completion_forces = self.fixel_forces
         if s.fixel_friction > 0.0 and np.all(self.fixel_forces >= s.completion_force):
             # only candidates: the friction-aware bound never exceeds W⁻¹ f_e
@@ -211,7 +211,7 @@ class SequencerCore:
         if self.start_requested and self.machine.phase is not Phase.RUNNING:
             self.start_requested = False
             self.machine.start(t)
-        res = self.machine.update(t, s.period, fe, completion_forces, speed)
+        res = self.machine.update(t, s.period, fe, completion_forces, velocity)
         if res.entered or (res.phase is not Phase.RUNNING and self.controller is not None):
             self._enter_step()
         ref = self.hold_reference()

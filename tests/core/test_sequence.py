@@ -312,3 +312,17 @@ def test_a_settle_step_judges_the_contact_on_average_so_hunting_fixels_pass() ->
         if m.outcome:
             break
     assert m.outcome == "converged", m.reason
+
+
+def test_completion_takes_the_net_motion_so_micro_slips_at_rest_do_not_count() -> None:
+    dt = 0.001
+    det = CompletionDetector(force=1.0, speed=2e-3, hold=0.05)
+    # a hunting contact: the velocity swings ±7 mm/s every 10 ms around no net motion
+    slips = [[0.007 if (k // 10) % 2 else -0.007, 0.0] for k in range(60)]
+    assert any(det.update(dt, [2.0, 2.0, 2.0], v) for v in slips)
+    # a steady drift of 3 mm/s is motion, whatever its sign changes elsewhere
+    det.reset()
+    assert not any(det.update(dt, [2.0, 2.0, 2.0], [0.0, -0.003]) for _ in range(100))
+    # a scalar speed is averaged as it comes: 7 mm/s is not at rest
+    det.reset()
+    assert not any(det.update(dt, [2.0, 2.0, 2.0], 0.007) for _ in range(100))
