@@ -33,9 +33,10 @@ THESIS_N = (1, 2, 3, 4, 6)
 #: off by a force-limit failure): it is left out of the figure
 IN_CONTACT_N = 0.5
 
-#: the final forces are the mean over this window (s) before the outcome: the force
-#: strategy's last moments, before the pose is held
-FINAL_WINDOW_S = 0.2
+#: the final forces are the mean over this window (s) before the outcome: the last second
+#: of the settle step, before the pose is held (NAC hunts at rest at 3-7 Hz under static
+#: friction, so its equilibrium is the mean over several of those periods)
+FINAL_WINDOW_S = 1.0
 
 
 class Table2Error(ValueError):
