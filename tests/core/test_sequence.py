@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import pytest
 
@@ -266,10 +268,11 @@ def test_an_align_step_with_a_duration_settles_without_completion_and_keeps_fail
     assert failed.outcome == "failed" and "force limit" in failed.reason
 
 
-def test_a_settle_step_that_ends_out_of_contact_fails_naming_the_fixel() -> None:
-    spec = load_sequence("alignment_equilibrium")
+def _settle_run(contact: Callable[[int, float, np.ndarray], np.ndarray]) -> SequenceMachine:
+    """alignment_equilibrium on fixel forces ramping to (3, 2.1, 2.7) N from 0.6 s, at rest
+    from 0.7 s; ``contact(k, t, f)`` changes tick k's forces."""
     m = SequenceMachine(
-        spec=spec,
+        spec=load_sequence("alignment_equilibrium"),
         completion=CompletionDetector(1.0, 1e-3, 0.02),
         chatter=ChatterDetector(0.05, 100.0, 0.3, 0.001),
         timeout=5.0,
@@ -279,38 +282,35 @@ def test_a_settle_step_that_ends_out_of_contact_fails_naming_the_fixel() -> None
     W = fixel_wrench_matrix(POS, NRM)
     for k in range(1, 6000):
         t = k * 0.001
-        f = np.clip((t - 0.6) * 20.0, 0.0, 3.0) * np.array([1.0, 0.7, 0.9])
-        if t > 2.0:  # fixel 2 lifts off while the strategy settles
-            f[1] = 0.0
+        f = contact(k, t, np.clip((t - 0.6) * 20.0, 0.0, 3.0) * np.array([1.0, 0.7, 0.9]))
         m.update(t, 0.001, W @ f, f, 0.0 if t > 0.7 else 0.02)
         if m.outcome:
             break
+    return m
+
+
+def test_a_settle_step_that_ends_out_of_contact_fails_naming_the_fixel() -> None:
+    def lift(k: int, t: float, f: np.ndarray) -> np.ndarray:
+        if t > 2.0:  # fixel 2 lifts off while the strategy settles
+            f[1] = 0.0
+        return f
+
+    m = _settle_run(lift)
     assert m.outcome == "failed"
     assert "step settle: after 3 s fixel 2 below 1 N" in m.reason
 
 
 def test_a_settle_step_judges_the_contact_on_average_so_hunting_fixels_pass() -> None:
     """Stick-slip at rest: fixels 2 and 3 take turns; each is loaded on average over the step."""
-    spec = load_sequence("alignment_equilibrium")
-    m = SequenceMachine(
-        spec=spec,
-        completion=CompletionDetector(1.0, 1e-3, 0.02),
-        chatter=ChatterDetector(0.05, 100.0, 0.3, 0.001),
-        timeout=5.0,
-        force_limit=50.0,
-    )
-    m.start(0.0)
-    W = fixel_wrench_matrix(POS, NRM)
-    for k in range(1, 6000):
-        t = k * 0.001
-        f = np.clip((t - 0.6) * 20.0, 0.0, 3.0) * np.array([1.0, 0.7, 0.9])
+
+    def hunt(k: int, t: float, f: np.ndarray) -> np.ndarray:
         if t > 1.0 and (k // 40) % 2:  # from then on, fixels 2 and 3 alternate every 40 ms
             f[1], f[2] = 0.0, 2 * f[2]
         elif t > 1.0:
             f[1], f[2] = 2 * f[1], 0.0
-        m.update(t, 0.001, W @ f, f, 0.0 if t > 0.7 else 0.02)
-        if m.outcome:
-            break
+        return f
+
+    m = _settle_run(hunt)
     assert m.outcome == "converged", m.reason
 
 
