@@ -8,6 +8,7 @@ import pytest
 
 from fg_nodes.analysis import compute_metrics, load_run
 from fg_nodes.table2 import (
+    FINAL_WINDOW_S,
     Table2Error,
     Table2Row,
     run_table2,
@@ -61,9 +62,9 @@ def test_rows_come_from_the_runs_bags(tmp_path: Path) -> None:
     data = load_run(tmp_path / "nac_n1")
     m = compute_metrics(data)
     assert r.outcome == m.outcome
-    # the final forces are the wrench's mean over the 0.2 s before the outcome (or the end)
+    # the final forces are the wrench's mean over the window before the outcome (or the end)
     end = m.outcome_s if m.outcome_s is not None else float(data.wrench.t[-1])
-    sel = (data.wrench.t >= end - 0.2) & (data.wrench.t <= end)
+    sel = (data.wrench.t >= end - FINAL_WINDOW_S) & (data.wrench.t <= end)
     assert (r.final_fx, r.final_fy) == pytest.approx(
         (float(data.wrench.values[sel, 0].mean()), float(data.wrench.values[sel, 1].mean()))
     )
