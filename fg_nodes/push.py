@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
+from fg_nodes.core.kinematics import ArmModel
 from fg_nodes.core.plant import PlantParams
 from fg_nodes.core.rigs import Joint1Law, PushRun, push_breakaway
 from fg_nodes.loaders import build_plant, load_thesis_plant_params
@@ -103,8 +104,9 @@ def write_push_bag(run: PushRun, path: Path) -> Path:
     return Path(path)
 
 
-def law(kind: str, *, k_v: float = 126.0, gain_fraction: float = 0.15) -> Joint1Law:
-    """The thesis' law ``kind`` on joint 1 at Table I's pose (module docstring)."""
+def law(kind: str, arm: ArmModel, *, k_v: float = 126.0, gain_fraction: float = 0.15) -> Joint1Law:
+    """The thesis' law ``kind`` on joint 1 at Table I's pose (module docstring); NAC's
+    model inertia H₁₁ is ``arm``'s there."""
     g_v = gain_fraction * STABLE_GAIN
     g_a = STABLE_PRODUCT / g_v
     if kind == "off":
@@ -112,8 +114,7 @@ def law(kind: str, *, k_v: float = 126.0, gain_fraction: float = 0.15) -> Joint1
     if kind == "accommodation":
         return Joint1Law("accommodation", g_v=g_v, g_a=g_a)
     if kind == "nac":
-        plant = build_plant(_params())
-        h11 = float(plant.arm.inertia(np.array(TABLE_ONE_POSE))[0, 0])
+        h11 = float(arm.inertia(np.array(TABLE_ONE_POSE))[0, 0])
         return Joint1Law("nac", g_a=g_a, b_des=g_v, k_v=k_v, inertia=h11)
     raise ValueError(f"law must be one of {', '.join(LAWS)}, got {kind!r}")
 
@@ -137,8 +138,9 @@ def run_push(
     (:func:`write_push_bag`)."""
     rows = []
     for kind in kinds:
-        lw = law(kind)
-        run = push_breakaway(build_plant(_params()), lw, rate=rate, peak=peak)
+        plant = build_plant(_params())
+        lw = law(kind, plant.arm)
+        run = push_breakaway(plant, lw, rate=rate, peak=peak)
         bag = None
         if out_dir is not None:
             bag = write_push_bag(run, Path(out_dir) / f"{kind}_rate{rate:g}")

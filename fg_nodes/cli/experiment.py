@@ -142,10 +142,7 @@ def _push(args: argparse.Namespace) -> int:
         out = bags_dir() / time.strftime("push_%Y%m%dT%H%M%SZ", time.gmtime())
     rows = []
     for rate in args.rate:
-        if not (rate > 0.0 and rate < float("inf")):
-            print(f"fg experiment push: --rate must be > 0 N/s, got {rate}", file=sys.stderr)
-            return 2
-        try:
+        try:  # the rig refuses a bad rate (RigError, a ValueError) before it runs
             rows += run_push(args.laws, rate=rate, out_dir=out)
         except (OSError, ValueError, BagError) as exc:
             print(f"fg experiment push: {exc}", file=sys.stderr)

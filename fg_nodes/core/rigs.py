@@ -95,8 +95,8 @@ class Joint1Law:
 @dataclass(frozen=True)
 class PushRun:
     """One push, a sample per servo tick: times t (s), push force (N), the link angles q and
-    velocities q̇ (rad, rad/s; (n, 3)), the motor torques commanded (N·m, (n, 3)), the
-    true wrench on the robot (f_x, f_y, m_z; N, N·m, base frame; (n, 3)) and the sensed τ_e1.
+    velocities q̇ (rad, rad/s; (n, 3)), the motor torques commanded (N·m, (n, 3)) and the
+    true wrench on the robot (f_x, f_y, m_z; N, N·m, base frame; (n, 3)).
 
     direction: the push's unit direction (base_link); breakaway_force: the push force (N)
     when joint 1 first moved faster than the run's threshold for its hold time, or None if
@@ -109,15 +109,9 @@ class PushRun:
     qdot: FloatArray
     torque: FloatArray
     wrench: FloatArray
-    tau_e1: FloatArray
     direction: tuple[float, float]
     breakaway_force: float | None
     breakaway_time: float | None
-
-    @property
-    def joint_velocity(self) -> FloatArray:
-        """Joint 1's link velocity (rad/s) per sample."""
-        return np.asarray(self.qdot[:, 0], dtype=np.float64)
 
 
 def push_direction(plant: Plant, q: FloatArray) -> tuple[float, float]:
@@ -165,7 +159,6 @@ def push_breakaway(
     qds: list[FloatArray] = []
     torques: list[FloatArray] = []
     wrenches: list[FloatArray] = []
-    taus: list[float] = []
     moving = 0.0
     brk_t: float | None = None
     brk_f: float | None = None
@@ -195,7 +188,6 @@ def push_breakaway(
         qds.append(np.array(gt.qdot, dtype=np.float64))
         torques.append(np.array(applied, dtype=np.float64))
         wrenches.append(np.array(gt.wrench_base, dtype=np.float64))
-        taus.append(tau_e1)
         if brk_t is None:
             moving = moving + dt if abs(v1) > speed else 0.0
             if moving >= hold - 1e-12:
@@ -209,7 +201,6 @@ def push_breakaway(
         np.array(qds),
         np.array(torques),
         np.array(wrenches),
-        np.array(taus),
         d,
         brk_f,
         brk_t,

@@ -379,8 +379,8 @@ class CompletionDetector:
             self.reset()
             return False
         if f.shape != self._sum_f.shape or v.shape != self._sum_v.shape:
-            self._window.clear()
-            self._sum_f, self._sum_v, self.held = np.zeros(f.shape), np.zeros(v.shape), 0.0
+            self.reset()
+            self._sum_f, self._sum_v = np.zeros(f.shape), np.zeros(v.shape)
         self._window.append((d, d * f, d * v))
         self._sum_f = self._sum_f + d * f
         self._sum_v = self._sum_v + d * v

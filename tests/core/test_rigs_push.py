@@ -28,7 +28,8 @@ from fg_nodes.push import PUSH_TOPICS, STABLE_PRODUCT, _params, law, write_push_
 def forces() -> dict[str, float]:
     out = {}
     for kind in ("off", "accommodation", "nac"):
-        run = push_breakaway(build_plant(_params()), law(kind), rate=2.0, peak=30.0)
+        plant = build_plant(_params())
+        run = push_breakaway(plant, law(kind, plant.arm), rate=2.0, peak=30.0)
         assert run.breakaway_force is not None, f"{kind}: the arm never moved"
         out[kind] = run.breakaway_force
     return out
@@ -53,8 +54,10 @@ def test_nac_moves_at_a_fraction_of_accommodations_force(forces: dict[str, float
 
 
 def test_a_slower_push_makes_nac_more_sensitive() -> None:
-    fast = push_breakaway(build_plant(_params()), law("nac"), rate=2.0, peak=30.0)
-    slow = push_breakaway(build_plant(_params()), law("nac"), rate=0.5, peak=30.0)
+    fast, slow = (
+        push_breakaway(plant, law("nac", plant.arm), rate=rate, peak=30.0)
+        for plant, rate in ((build_plant(_params()), 2.0), (build_plant(_params()), 0.5))
+    )
     assert fast.breakaway_force is not None and slow.breakaway_force is not None
     assert slow.breakaway_force < 0.7 * fast.breakaway_force
 
@@ -73,7 +76,8 @@ def test_bad_laws_are_refused_naming_the_value(kwargs: dict, name: str) -> None:
 
 
 def test_the_bag_holds_every_sample_of_the_run(tmp_path: Path) -> None:
-    run = push_breakaway(build_plant(_params()), law("accommodation"), rate=5.0, peak=30.0)
+    plant = build_plant(_params())
+    run = push_breakaway(plant, law("accommodation", plant.arm), rate=5.0, peak=30.0)
     write_push_bag(run, tmp_path / "bag")
     pushes = [
         fg_msgs_py.deserialize(data, ty)
@@ -89,7 +93,8 @@ def test_the_bag_holds_every_sample_of_the_run(tmp_path: Path) -> None:
 
 def test_bad_push_rates_are_refused() -> None:
     with pytest.raises(RigError, match="rate"):
-        push_breakaway(build_plant(_params()), law("off"), rate=0.0, peak=1.0)
+        plant = build_plant(_params())
+        push_breakaway(plant, law("off", plant.arm), rate=0.0, peak=1.0)
 
 
 def test_the_cli_prints_the_table_and_writes_a_bag_per_run(tmp_path: Path) -> None:
