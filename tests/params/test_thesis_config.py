@@ -16,7 +16,7 @@ import pytest
 
 from fg_nodes.core.sequence import fixel_wrench_matrix
 from fg_nodes.graphs import alignment
-from fg_nodes.loaders import load_arm
+from fg_nodes.loaders import load_arm, load_thesis_plant_params
 from fg_nodes.params.sequencer import ALIGNMENT_MULTIPLE, SequencerParams
 from fg_nodes.paths import config_path
 from fg_nodes.runtime.parameters import load_params_file
@@ -73,15 +73,14 @@ def test_the_thesis_set_is_the_thesis_law_and_the_sequencer_accepts_it() -> None
 
 
 def test_the_fitted_setup_gives_table_ii_nac_row_n1_quasi_statically() -> None:
-    plant = _section("plant")
+    plant = load_thesis_plant_params()
     seq = SequencerParams.from_values(_section("sequencer"))
-    radius = float(load_params_file(config_path("plant.yaml"))["plant"]["fixel_radius"])
-    q = _converged_q(plant["block_pose"], radius, plant["initial_configuration"])
+    q = _converged_q(list(plant.block_pose), plant.fixel_radius, list(plant.initial_configuration))
     J = load_arm().jacobian(q)
     A = np.asarray(seq.accommodation_matrix, dtype=np.float64).reshape(3, 3)
     compliance = A + J @ np.diag(1.0 / np.asarray(seq.b_des)) @ J.T
     f_e = -np.linalg.solve(compliance, np.asarray(seq.nominal_twist))
-    W = fixel_wrench_matrix(seq.fixel_positions, seq.fixel_normals, plant["block_pose"][2])
+    W = fixel_wrench_matrix(seq.fixel_positions, seq.fixel_normals, plant.block_pose[2])
     fixels = np.linalg.solve(W, f_e)
     assert np.all(fixels > 0.5), fixels  # all three carry load: an equilibrium exists
     assert f_e[1] == pytest.approx(-3.0, rel=0.1)  # Table II NAC n = 1: (1.7, -3.0) N
