@@ -476,6 +476,21 @@ class _SampleContainer(ctypes.Structure):
 
 _dds_write_fn: Any = None
 
+#: A KeyboardInterrupt (Ctrl-C, or SIGTERM as entry.py maps it) caught inside a reader
+#: callback. Cyclone calls a local reader's listener on the writing thread, so a signal
+#: that arrives while the main thread is inside ``dds_write`` is raised in a callback
+#: under Cyclone's C frames, where it cannot propagate and would be lost. It is kept
+#: here and raised once control is back in Python (``raise_deferred_interrupt``).
+_deferred_interrupts: list[KeyboardInterrupt] = []
+
+
+def raise_deferred_interrupt() -> None:
+    """Raise the KeyboardInterrupt a reader callback caught, if any (then forget it)."""
+    if _deferred_interrupts:
+        exc = _deferred_interrupts[0]
+        _deferred_interrupts.clear()
+        raise exc
+
 
 def raw_write(writer_ref: int, data: bytes) -> int:
     """``dds_write`` of CDR bytes through ctypes, which releases the GIL during the call.
@@ -528,6 +543,7 @@ class _Writer:
 
     def write(self, data: bytes) -> None:
         ret = raw_write(self.ref, pad_payload(data))
+        raise_deferred_interrupt()  # a Ctrl-C that arrived during a local delivery
         if ret < 0:
             raise DdsError(f"DDS write failed with code {ret}")
 
@@ -572,8 +588,15 @@ class _Reader:
             raise DdsError(f"cannot create a DDS reader on {topic}: {exc}") from exc
         self.guid = self.reader.guid.bytes
         self._on_data(self.reader)  # samples that arrived before the listener was attached
+        raise_deferred_interrupt()
 
     def _on_data(self, reader: Any) -> None:
+        try:
+            self._take_all(reader)
+        except KeyboardInterrupt as exc:  # see _deferred_interrupts
+            _deferred_interrupts.append(exc)
+
+    def _take_all(self, reader: Any) -> None:
         from cyclonedds._clayer import ddspy_take
 
         if reader is None:  # called while the reader is still being created
@@ -1003,6 +1026,12 @@ class DdsContext(Context):
     def describe(self) -> str:
         """The backend and the domain, for logs."""
         return f"dds backend (Cyclone DDS, domain {self.domain_id})"
+
+    # -- work queue --------------------------------------------------------------------
+    def take(self, nodes: set[Node]) -> Callable[[], None] | None:
+        """The next work item; first a Ctrl-C that a reader callback caught (it ends the spin)."""
+        raise_deferred_interrupt()
+        return super().take(nodes)
 
     # -- lifecycle ---------------------------------------------------------------------
     def shutdown(self) -> None:

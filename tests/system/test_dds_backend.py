@@ -809,3 +809,35 @@ def test_one_topic_one_type(ctx: dds.DdsContext) -> None:
     node.create_publisher(String, "/typed", 10)
     with pytest.raises(TypeError, match="std_msgs/msg/String"):
         node.create_subscription(JointState, "/typed", lambda m: None, 10)
+
+
+def test_interrupt_inside_a_local_delivery_reaches_the_spin(ctx: dds.DdsContext) -> None:
+    """A Ctrl-C that lands while Cyclone runs a reader callback (a local delivery inside
+    ``dds_write``, or a listener thread) is not lost under Cyclone's C frames: the writer
+    or the executor raises it."""
+    node = Node("interrupted", context=ctx)
+    got: list[str] = []
+
+    def callback(msg: String) -> None:
+        got.append(msg.data)
+
+    sub = node.create_subscription(String, "/interrupted", callback, 10)
+    pub = node.create_publisher(String, "/interrupted", 10)
+    assert wait(lambda: pub.get_subscription_count() == 1, 10)
+    handle = sub._handle
+    original = handle.r._on_payload
+
+    def interrupted(data: bytes, info: Any) -> None:
+        handle.r._on_payload = original
+        raise KeyboardInterrupt  # what the SIGINT handler raises on the thread it lands on
+
+    handle.r._on_payload = interrupted
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(node)
+    with pytest.raises(KeyboardInterrupt):
+        pub.publish(String(data="first"))
+        ex.spin_until(lambda: False, 10.0)
+    # the interrupt was raised once; the node goes on working after it
+    pub.publish(String(data="second"))
+    assert ex.spin_until(lambda: got == ["second"], 10.0), got
+    node.destroy_node()
