@@ -77,10 +77,18 @@ ROOT_TYPES: tuple[str, ...] = (
     "rmw_dds_common/msg/NodeEntitiesInfo",
     "rmw_dds_common/msg/ParticipantEntitiesInfo",
     "service_msgs/msg/ServiceEventInfo",
+    "type_description_interfaces/msg/TypeDescription",
+    "type_description_interfaces/msg/IndividualTypeDescription",
+    "type_description_interfaces/msg/Field",
+    "type_description_interfaces/msg/FieldType",
+    "type_description_interfaces/msg/TypeSource",
+    "type_description_interfaces/msg/KeyValue",
 )
 
 # The Jazzy .srv definitions (request --- response), as in ros2/rcl_interfaces and
 # ros2/common_interfaces (jazzy). Type names without a package resolve to the service's package.
+# Field defaults are not generated (GetTypeDescription's include_type_sources defaults to true
+# in Jazzy; here a request builds with false unless set); they are not in the type hash.
 SERVICES: dict[str, str] = {
     "rcl_interfaces/srv/DescribeParameters": """
 string[] names
@@ -113,6 +121,17 @@ SetParametersResult[] results
 Parameter[] parameters
 ---
 SetParametersResult result
+""",
+    "type_description_interfaces/srv/GetTypeDescription": """
+string type_name
+string type_hash
+bool include_type_sources
+---
+bool successful
+string failure_reason
+TypeDescription type_description
+TypeSource[] type_sources
+KeyValue[] extra_information
 """,
     "std_srvs/srv/Empty": """
 ---
@@ -1038,7 +1057,7 @@ def gen_public_module(pkg: str, iface: str, names: list[str]) -> str:
         "if TYPE_CHECKING:",
     ]
     for n in sorted(names, key=str.lower):
-        lines.append(f"    from fg_msgs_py.{pkg}._{iface} import {n} as {n}")
+        lines.append(_type_checking_import(pkg, iface, n))
     lines += ["", "__all__ = [", *(f"    {dq(n)}," for n in sorted(names)), "]"]
     lines += [
         "",
@@ -1072,7 +1091,7 @@ def gen_package_init(pkg: str, ifaces: dict[str, list[str]]) -> str:
     ]
     for iface, names in ifaces.items():
         for n in sorted(names, key=str.lower):
-            lines.append(f"    from fg_msgs_py.{pkg}._{iface} import {n} as {n}")
+            lines.append(_type_checking_import(pkg, iface, n))
     lines += ["", "__all__ = [", *(f"    {dq(n)}," for n in sorted(allnames)), "]"]
     lines += ["_IFACE = {", *(f"    {dq(n)}: {dq(i)}," for i, ns in ifaces.items() for n in ns)]
     lines += [
@@ -1153,6 +1172,14 @@ def _has_char(name: str, defs: dict[str, TypeDef]) -> bool:
             if kind == ("p", "char"):
                 return True
     return False
+
+
+def _type_checking_import(pkg: str, iface: str, name: str) -> str:
+    """One re-export line of an ``if TYPE_CHECKING:`` block, wrapped as ruff formats it."""
+    line = f"    from fg_msgs_py.{pkg}._{iface} import {name} as {name}"
+    if len(line) <= 100:
+        return line
+    return f"    from fg_msgs_py.{pkg}._{iface} import (\n        {name} as {name},\n    )"
 
 
 def computed_hashes(defs: dict[str, TypeDef]) -> dict[str, str]:

@@ -144,6 +144,19 @@ def _run(node: Any, args: argparse.Namespace) -> int:
         if not to_set:
             print(f"fg param: {args.file} has no parameters for {client.target}", file=sys.stderr)
             return 1
+        # a read-only parameter the file gives its current value (a dump of the same node
+        # holds them all) is not a change: it is skipped, not refused
+        names = list(to_set)
+        descriptors = client.describe_sync(names, args.timeout)
+        read_only = [n for n, d in zip(names, descriptors, strict=True) if d.read_only]
+        if read_only:
+            current = client.get_sync(read_only, args.timeout)
+            for n, (_t, value) in zip(read_only, current, strict=True):
+                if value == to_set[n]:
+                    del to_set[n]
+                    print(f"Set parameter {n} skipped: read-only and already {value!r}")
+        if not to_set:
+            return 0
         results = client.set_sync([Parameter(n, value=v) for n, v in to_set.items()], args.timeout)
         status = 0
         for n, r in zip(to_set, results, strict=True):

@@ -360,6 +360,28 @@ class Node:
             from fg_nodes.runtime.param_services import ParameterService
 
             self._param_service = ParameterService(self)
+        self._start_type_description_service()
+
+    def _start_type_description_service(self) -> None:
+        """Declare ``start_type_description_service`` and serve ``~/get_type_description``.
+
+        As a Jazzy node does; on the rclpy backend rcl serves it for the rclpy node.
+        """
+        from fg_msgs_py.rcl_interfaces.msg import ParameterDescriptor
+        from fg_nodes.runtime import type_description_service as tds
+
+        if not self.has_parameter(tds.PARAMETER):
+            self.declare_parameter(
+                tds.PARAMETER,
+                True,
+                ParameterDescriptor(
+                    description="If enabled, start the ~/get_type_description service.",
+                    read_only=True,
+                ),
+            )
+        enabled = self.get_parameter(tds.PARAMETER).value
+        if enabled is True and self.context.backend_name != "rclpy":
+            self._type_description_service = tds.TypeDescriptionService(self)
 
     def _start_rosout(self) -> None:
         """Publish this node's log lines on ``/rosout`` (rcl_interfaces/Log), as rcl does."""

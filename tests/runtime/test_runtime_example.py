@@ -51,7 +51,8 @@ def test_fg_param_changes_the_running_talker(
 
     assert fg_main(["param", "list"]) == 0
     out = capsys.readouterr().out
-    assert "/talker:\n  message\n  period\n  use_sim_time" in out and "/listener:" in out
+    assert "/talker:\n  message\n  period\n  start_type_description_service\n  use_sim_time" in out
+    assert "/listener:" in out
     assert fg_main(["param", "--timeout", "0.1", "get", "/nobody", "x"]) == 1
     assert "Node not found" in capsys.readouterr().err
 
@@ -71,6 +72,17 @@ def test_fg_param_dump_and_load(
     assert fg_main(["param", "load", "/talker", str(out)]) == 0
     talker = graph[0]
     assert talker.get_parameter("message").value == "loaded"
+    # the dump holds the read-only start_type_description_service: unchanged, it is skipped
+    assert "start_type_description_service: true" in text
+    assert "start_type_description_service skipped" in capsys.readouterr().out
+    # changed, the node refuses it by name
+    out.write_text(
+        text.replace(
+            "start_type_description_service: true", "start_type_description_service: false"
+        )
+    )
+    assert fg_main(["param", "load", "/talker", str(out)]) == 1
+    assert "start_type_description_service failed" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("module", [talker_mod, listener_mod])

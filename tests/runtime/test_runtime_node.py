@@ -353,3 +353,58 @@ def test_log_lines_go_to_rosout_unless_disabled() -> None:
         ]
     finally:
         ctx.shutdown()
+
+
+def test_every_node_describes_the_types_it_uses(ctx: Context) -> None:
+    """``~/get_type_description`` as a Jazzy node serves it: by type hash, for the node's
+    own publishers, subscriptions, services and clients; read-only switch parameter."""
+    from fg_msgs_py.sensor_msgs.msg import JointState
+    from fg_msgs_py.type_description_interfaces.srv import GetTypeDescription
+    from fg_nodes.runtime import type_description_service as tds
+
+    node = Node("described", context=ctx)
+    node.create_subscription(JointState, "/joint_states", lambda _m: None, 10)
+    asker = Node("asker", context=ctx)
+    cli = asker.create_client(GetTypeDescription, "/described/get_type_description")
+    assert cli.wait_for_service(1.0)
+
+    def ask(name: str, type_hash: str, sources: bool = True) -> Any:
+        fut = cli.call_async(
+            GetTypeDescription.Request(
+                type_name=name, type_hash=type_hash, include_type_sources=sources
+            )
+        )
+        spin(ctx)
+        assert fut.done()
+        return fut.result()
+
+    r = ask("sensor_msgs/msg/JointState", JointState.__type_hash__)
+    assert r.successful, r.failure_reason
+    assert r.type_description.type_description.type_name == "sensor_msgs/msg/JointState"
+    assert [t.type_name for t in r.type_description.referenced_type_descriptions] == [
+        "builtin_interfaces/msg/Time",
+        "std_msgs/msg/Header",
+    ]
+    assert r.type_sources[0].type_name == "sensor_msgs/msg/JointState"
+    assert r.type_sources[0].raw_file_contents.startswith("std_msgs/Header header\n")
+    assert ask("sensor_msgs/msg/JointState", JointState.__type_hash__, False).type_sources == []
+    # a service type the node serves (its parameter services)
+    from fg_msgs_py.rcl_interfaces.srv import GetParameters
+
+    assert ask("rcl_interfaces/srv/GetParameters", GetParameters.__type_hash__).successful
+    # a type the node does not use, and a name that does not go with the hash
+    r = ask("std_msgs/msg/String", String.__type_hash__)
+    assert (r.successful, r.failure_reason) == (False, tds.NOT_IN_USE)
+    r = ask("std_msgs/msg/String", JointState.__type_hash__)
+    assert (r.successful, r.failure_reason) == (False, tds.NAME_MISMATCH)
+    # the switch: declared read-only, true by default; false means no service
+    assert node.get_parameter(tds.PARAMETER).value is True
+    assert node.describe_parameter(tds.PARAMETER).read_only
+    result = node.set_parameters([Parameter(tds.PARAMETER, value=False)])[0]
+    assert not result.successful
+    quiet = Node(
+        "quiet", context=ctx, cli_args=["--ros-args", "-p", f"{tds.PARAMETER}:=false"]
+    )
+    assert not quiet.get_parameter(tds.PARAMETER).value
+    probe = asker.create_client(GetTypeDescription, "/quiet/get_type_description")
+    assert not probe.wait_for_service(0.05)

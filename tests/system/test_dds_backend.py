@@ -238,7 +238,7 @@ def test_talker_listener_two_contexts(domain: int) -> None:
         assert c1.count_subscribers("/chatter") == 1
         services = dict(c2.service_names_and_types())
         assert services["/talker/set_parameters"] == ["rcl_interfaces/srv/SetParameters"]
-        assert len([s for s in services if s.startswith("/talker/")]) == 6
+        assert len([s for s in services if s.startswith("/talker/")]) == 7  # + get_type_description
     finally:
         c1.shutdown()
         c2.shutdown()
@@ -404,7 +404,10 @@ def test_parameters_across_processes(domain: int, ctx: dds.DdsContext, procs: li
     assert ctx.subscriber_names_and_types_by_node("talker", "/") == []
     services = dict(ctx.service_names_and_types_by_node("talker", "/"))
     assert services["/talker/set_parameters"] == ["rcl_interfaces/srv/SetParameters"]
-    assert len(services) == 6
+    assert services["/talker/get_type_description"] == [
+        "type_description_interfaces/srv/GetTypeDescription"
+    ]
+    assert len(services) == 7
     assert ctx.client_names_and_types_by_node("tester", "/") == [
         ("/talker/set_parameters", ["rcl_interfaces/srv/SetParameters"])
     ]
