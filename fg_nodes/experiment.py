@@ -87,6 +87,9 @@ class _RunWatch:
     ) -> None:
         self.status: SequencerStatus | None = None
         self.t_ns = 0
+        #: the run's last tick time (ns) once known: later clocks and statuses (a graph that
+        #: runs on past its end) are not the run's
+        self.end_ns: int | None = None
         #: steady-clock time (s) of the last ``/clock`` message
         self.wall = time.monotonic()
         self.tick_ns = tick_ns
@@ -108,7 +111,7 @@ class _RunWatch:
 
     def on_status(self, msg: Any) -> None:
         st = SequencerStatus.from_msg(msg)
-        if st is None:
+        if st is None or (self.end_ns is not None and st.stamp_ns > self.end_ns):
             return
         first_outcome = st.outcome and (self.status is None or not self.status.outcome)
         self.status = st
@@ -118,7 +121,8 @@ class _RunWatch:
             )
 
     def on_clock(self, msg: Any) -> None:
-        self.t_ns = stamp_ns(msg.clock)
+        t_ns = stamp_ns(msg.clock)
+        self.t_ns = t_ns if self.end_ns is None else min(t_ns, self.end_ns)
         self.wall = time.monotonic()
         if self._progress is not None:
             self._progress(self.t_ns / 1e9, self.status)
@@ -187,7 +191,7 @@ def run_alignment(
     settle_s: float = 0.5,
     processes: bool = False,
     stall_timeout_s: float = 30.0,
-    drain_s: float = 1.0,
+    flush_timeout_s: float = 60.0,
     backend: str | None = None,
     backends: dict[str, str] | None = None,
 ) -> ExperimentResult:
@@ -204,9 +208,12 @@ def run_alignment(
     ``processes``: run each node as its own process on the dds backend (the
     domain is ``ROS_DOMAIN_ID``); ExperimentError if a process exits before the
     end or simulated time stands still for ``stall_timeout_s`` s of wall time
-    (the processes are stopped and the bag keeps what was recorded). After the
-    last tick the processes run on for ``drain_s`` s of wall time, so the last
-    tick's messages reach the recorder before the graph is stopped.
+    (the processes are stopped and the bag keeps what was recorded). The plant
+    runs ``OVERRUN_TICKS`` past the end (the recorder keeps nothing after it), and
+    the graph is stopped when the recorder reports on ``/diagnostics`` that every
+    topic of the graph's pace has delivered a message from after the end, so the
+    bag holds the last tick whole; after ``flush_timeout_s`` s of wall time without
+    that report it is stopped anyway, with a warning.
 
     ``backend``: in one process ``inproc`` (the default) or ``rclpy`` (the real
     rclpy, every node an rclpy node of one context); with ``processes`` ``dds``
@@ -247,7 +254,7 @@ def run_alignment(
             settle_s,
             progress,
             stall_timeout_s,
-            drain_s,
+            flush_timeout_s,
             backend or "dds",
             backends or {},
         )
@@ -292,6 +299,24 @@ def run_alignment(
     return watch.result(Path(bag_path), wall)
 
 
+#: ticks the plant runs past a processes run's end, so that each topic of the graph's pace
+#: shows the recorder a message from after the end (``Recorder.through_end``); more than
+#: the slowest such topic's period (``/sequencer/status``: 10 ticks)
+OVERRUN_TICKS = 20
+
+
+def with_overrun(spec: Any) -> Any:
+    """The plant's spec with ``max_ticks`` raised by ``OVERRUN_TICKS`` (if it has one)."""
+    import dataclasses
+
+    params: list[Any] = []
+    for p in spec.parameters:
+        if isinstance(p, dict) and int(p.get("max_ticks", 0)) > 0:
+            p = {**p, "max_ticks": int(p["max_ticks"]) + OVERRUN_TICKS}
+        params.append(p)
+    return dataclasses.replace(spec, parameters=params)
+
+
 def _run_processes(
     graph: Any,
     bag_path: Path,
@@ -300,11 +325,12 @@ def _run_processes(
     settle_s: float,
     progress: Callable[[float, SequencerStatus | None], None] | None,
     stall_timeout_s: float,
-    drain_s: float,
+    flush_timeout_s: float,
     backend: str,
     backends: dict[str, str],
 ) -> ExperimentResult:
     """``run_alignment`` with one process per node, watched from a monitor node here."""
+    from fg_nodes.boards.recorder import THROUGH_END_KEY
     from fg_nodes.runtime.context import create_context
     from fg_nodes.runtime.executors import SingleThreadedExecutor
     from fg_nodes.runtime.node import Node
@@ -312,7 +338,7 @@ def _run_processes(
     from fg_nodes.runtime.parameters import Parameter
     from fg_nodes.runtime.processes import ProcessGroup
 
-    plant_spec = next(s for s in graph.nodes if s.node_name == "plant")
+    plant_spec = with_overrun(next(s for s in graph.nodes if s.node_name == "plant"))
     final_tick = [-1]  # the tick the run ends at, once the plant's period is known
     ctx = create_context([], backend=backend)
     group: ProcessGroup | None = None
@@ -326,18 +352,34 @@ def _run_processes(
         def end_run(end: int) -> None:
             if end < final_tick[0]:
                 final_tick[0] = end
-                pending.append(plant_params.set_parameters([Parameter("max_ticks", value=end)]))
+                watch.end_ns = end * watch.tick_ns
+                overrun = Parameter("max_ticks", value=end + OVERRUN_TICKS)
+                pending.append(plant_params.set_parameters([overrun]))
                 end_time = Parameter("end_time", value=end * watch.tick_ns / 1e9)
                 pending.append(recorder_params.set_parameters([end_time]))
 
         watch = _RunWatch(end_run, settle_s=settle_s, stop_after_s=stop_after_s, progress=progress)
         watch.subscribe(monitor)
+        recorded_through: list[float] = []  # end_time (s) the recorder reports complete
+
+        def on_diagnostics(msg: Any) -> None:
+            for st in msg.status:
+                values = {kv.key: kv.value for kv in st.values}
+                if st.name == "recorder" and values.get(THROUGH_END_KEY) == "true":
+                    recorded_through.append(float(values["end_time"]))
+
+        from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray
+        from fg_nodes.boards._common import DIAGNOSTICS_TOPIC, QOS_DIAGNOSTICS
+
+        monitor.create_subscription(
+            DiagnosticArray, DIAGNOSTICS_TOPIC, on_diagnostics, QOS_DIAGNOSTICS
+        )
         ex = SingleThreadedExecutor(context=ctx)
         ex.add_node(monitor)
         logs = bag_path.parent / f"{bag_path.name}_logs"
         # the boards first, the plant (which owns time and ticks at once) when they are up:
         # a board's watchdog then never sees the others' start-up as a stall
-        boards = [s for s in graph.nodes if s is not plant_spec]
+        boards = [s for s in graph.nodes if s.node_name != plant_spec.node_name]
         group = ProcessGroup(boards, log_dir=logs, backend=backend, backends=backends)
         wanted = {s.node_name for s in boards}
 
@@ -356,6 +398,7 @@ def _run_processes(
             raise ExperimentError(f"the plant did not come up: {exc}; logs in {logs}") from exc
         final_tick[0] = int(round(limit_s / float(period)))
         watch.tick_ns = int(round(float(period) * 1e9))
+        watch.end_ns = final_tick[0] * watch.tick_ns
         watch.wall = time.monotonic()
         while watch.t_ns < final_tick[0] * watch.tick_ns:
             ex.spin_once(timeout_sec=0.05)
@@ -369,8 +412,21 @@ def _run_processes(
                     f"no simulated time for {stall_timeout_s:g} s of wall time at "
                     f"t = {watch.t_ns / 1e9:.3f} s; see the nodes' /diagnostics"
                 )
-        # the boards' outputs of the last tick follow the plant's: let them reach the recorder
-        ex.spin_until(lambda: False, timeout_sec=drain_s)
+        # the boards' outputs of the last tick follow the plant's; the plant runs on for
+        # OVERRUN_TICKS, so every topic of the graph's pace delivers a message from after
+        # the end, which tells the recorder it has that topic whole
+        end_s = final_tick[0] * watch.tick_ns / 1e9
+
+        def complete() -> bool:
+            return any(abs(t - end_s) < 0.5 * watch.tick_ns / 1e9 for t in recorded_through)
+
+        if not ex.spin_until(complete, timeout_sec=flush_timeout_s):
+            print(
+                f"warning: the recorder did not report every topic through the end "
+                f"({end_s:g} s) within {flush_timeout_s:g} s; the bag may lack the last "
+                "tick's messages",
+                file=sys.stderr,
+            )
         if not ex.spin_until(lambda: all(f.done() for f in pending), timeout_sec=10.0):
             raise ExperimentError("the plant or the recorder did not answer setting the run's end")
         for fut in pending:

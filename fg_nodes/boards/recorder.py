@@ -68,7 +68,7 @@ from typing import Any
 import fg_msgs_py
 from fg_msgs_py.views import ViewError, decode_view
 from fg_nodes.bag import BagError, BagWriter
-from fg_nodes.boards._common import ERROR, WARN, Diagnostics
+from fg_nodes.boards._common import ERROR, OK, WARN, Diagnostics
 from fg_nodes.params import declare_params
 from fg_nodes.params.recorder import RecorderParams
 from fg_nodes.runtime import (
@@ -154,6 +154,17 @@ class TopicState:
     written: int = 0
     in_bag: bool = False
     failed: bool = False
+    #: newest log time received (ns), kept or not, of a message that carried its own stamp
+    #: (or of any message when logging receive times); -1 before the first
+    newest_ns: int = -1
+
+
+#: A topic with a message this close before ``end_time`` (ns of log time) is one that
+#: publishes at the graph's pace: the recorder has it all once one of its messages from
+#: after the end has come (in order, per topic).
+END_LOOKBACK_NS = 5_000_000
+#: the key of the recorder's ``/diagnostics`` status once every such topic is complete
+THROUGH_END_KEY = "through_end"
 
 
 def _end_ns(end_time: Any) -> int | None:
@@ -199,6 +210,7 @@ class Recorder(Node):
         self._buffer: list[tuple[int, str, bytes]] = []
         self._max_seen_ns = -1
         self._last_written_ns = 0
+        self._reported_end: int | None = None
         try:
             # as ros2 bag record -o: missing parent directories are made; the bag is new
             Path(path).parent.mkdir(parents=True, exist_ok=True)
@@ -244,6 +256,7 @@ class Recorder(Node):
                 self.stats.after_end += len(self._buffer) - len(kept)
                 heapq.heapify(kept)
                 self._buffer = kept
+                self._check_through_end()
 
     def _topic_set(self, names: Sequence[str]) -> set[str]:
         return {self.resolve_topic_name(t) for t in names if t.strip()}
@@ -338,18 +351,52 @@ class Recorder(Node):
             t = int(self.get_clock().now().nanoseconds)
         if t is None or t < 0:
             t = self._fallback_time_ns()
+        elif t > state.newest_ns:
+            state.newest_ns = t
         if self._end_ns is not None and t > self._end_ns:
             if self.stats.after_end == 0:
                 self.get_logger().info(
                     f"end_time {self._end_ns / 1e9:g} s reached: later messages are not recorded"
                 )
             self.stats.after_end += 1
+            self._check_through_end()
             return
         state.kept += 1
         heapq.heappush(self._buffer, (t, state.name, data))
         if t > self._max_seen_ns:
             self._max_seen_ns = t
             self._release(self._max_seen_ns - self._window_ns)
+
+    def through_end(self) -> bool:
+        """True once every topic that published within ``END_LOOKBACK_NS`` of ``end_time``
+        has delivered a message from after it: the bag then holds everything up to the end
+        (per topic, messages arrive in order). Only messages with their own stamps count
+        (an unstamped topic, logged at a fallback time, keeps no pace). False while no end
+        is set."""
+        end = self._end_ns
+        if end is None:
+            return False
+        if self._reported_end == end:
+            return True  # once complete, complete
+        newest = [st.newest_ns for st in self.topics.values()]
+        if not newest or max(newest) <= end:
+            return False  # the graph's time has not passed the end yet
+        return all(t > end for t in newest if t >= end - END_LOOKBACK_NS)
+
+    def _check_through_end(self) -> None:
+        """Report on ``/diagnostics`` (once per end) that the recording is complete."""
+        end = self._end_ns
+        if end is None or self._reported_end == end or not self.through_end():
+            return
+        self._reported_end = end
+        # stamped after the end, as it is made: it stays out of the bag it speaks of
+        after = max(st.newest_ns for st in self.topics.values())
+        self.diagnostics.report(
+            OK,
+            f"recorded every topic through end_time {end / 1e9:g} s",
+            after,
+            **{THROUGH_END_KEY: "true", "end_time": f"{end / 1e9:.9f}"},
+        )
 
     def _fallback_time_ns(self) -> int:
         """Log time of an unstamped message: sim time, else the newest stamp seen (ns)."""

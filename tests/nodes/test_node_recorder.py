@@ -299,6 +299,63 @@ def test_end_time_cuts_the_run_and_drops_what_is_buffered_past_it(tmp_path: Path
     assert rec.stats.after_end > 0
 
 
+def test_the_recording_is_complete_once_each_paced_topic_passed_the_end(tmp_path: Path) -> None:
+    """``through_end``: every topic that published near ``end_time`` has a message from after
+    it (per topic, delivery is in order); a topic that fell silent long before does not hold
+    it up. It is reported once on ``/diagnostics``."""
+    from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray
+    from fg_nodes.boards._common import QOS_DIAGNOSTICS
+    from fg_nodes.boards.recorder import END_LOOKBACK_NS, THROUGH_END_KEY
+    from fg_nodes.runtime import Parameter
+
+    ctx = create_context([])
+    rec = Recorder(context=ctx, cli_args=["--ros-args", "-p", f"bag_path:={tmp_path / 'bag'}"])
+    src = Node("pub", context=ctx)
+    paced = src.create_publisher(JointState, "/paced", qos_profile_lockstep)
+    quiet = src.create_publisher(JointState, "/quiet", qos_profile_lockstep)
+    reports: list[DiagnosticArray] = []
+    src.create_subscription(DiagnosticArray, "/diagnostics", reports.append, QOS_DIAGNOSTICS)
+    rec.discover()
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(rec)
+    ex.add_node(src)
+
+    def send(pub: Any, t_ns: int) -> None:
+        js = JointState(name=["j1"], position=[0.0])
+        js.header.stamp = time_msg(t_ns)
+        pub.publish(js)
+        ex.spin_until_idle()
+
+    end = 100_000_000
+    send(quiet, end - 10 * END_LOOKBACK_NS)  # silent long before the end: not waited for
+    for k in range(95, 101):
+        send(paced, k * 1_000_000)
+    assert not rec.through_end()  # no end yet
+    assert rec.set_parameters([Parameter("end_time", value=end / 1e9 + 0.5)])[0].successful
+    assert not rec.through_end()  # an end the graph has not reached
+    assert rec.set_parameters([Parameter("end_time", value=end / 1e9)])[0].successful
+    assert not rec.through_end()  # /paced published at the end: one more is due
+    send(paced, end + 1_000_000)
+    assert rec.through_end()
+
+    def completions() -> list[Any]:
+        return [
+            st
+            for arr in reports
+            for st in arr.status
+            if st.name == "recorder" and any(kv.key == THROUGH_END_KEY for kv in st.values)
+        ]
+
+    assert len(completions()) == 1
+    send(paced, end + 2_000_000)
+    assert len(completions()) == 1  # reported once
+    ctx.shutdown()
+    bag = list(BagReader(tmp_path / "bag"))
+    assert max(m.log_time_ns for m in bag if m.topic == "/paced") == end
+    # what came after the end told, but is not in the bag; nor is the report, made after it
+    assert all(m.log_time_ns <= end for m in bag)
+
+
 def test_queued_messages_are_drained_into_the_bag_and_a_signal_does_not_cut_the_close(
     tmp_path: Path,
 ) -> None:

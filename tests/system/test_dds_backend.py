@@ -709,17 +709,29 @@ def test_alignment_graph_in_six_processes_records_what_inproc_records(
     """One process per board (as on the VME rack): the recorded lock-step data equal inproc's."""
     from collections import defaultdict
 
-    from fg_msgs_py.rosgraph_msgs.msg import Clock
+    from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray
     from fg_nodes.bag import BagReader
-    from fg_nodes.experiment import run_alignment
+    from fg_nodes.boards._common import QOS_DIAGNOSTICS
+    from fg_nodes.boards.recorder import THROUGH_END_KEY
+    from fg_nodes.experiment import run_alignment, with_overrun
     from fg_nodes.graphs import alignment
 
     bag = tmp_path / "dds"
     graph = alignment({"controller": "nac", "bag_path": str(bag), "max_time": "0.3"})
     node = Node("watch", context=ctx, start_parameter_services=False)
-    clock: list[int] = []
-    node.create_subscription(Clock, "/clock", lambda m: clock.append(m.clock.sec), 1000)
-    for spec in graph.nodes:
+    complete: list[str] = []
+
+    def on_diagnostics(msg: DiagnosticArray) -> None:
+        for st in msg.status:
+            if st.name == "recorder" and any(
+                kv.key == THROUGH_END_KEY and kv.value == "true" for kv in st.values
+            ):
+                complete.append(st.message)
+
+    node.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, QOS_DIAGNOSTICS)
+    # the plant runs on past the end (0.3 s) until the recorder has each topic through it
+    specs = [with_overrun(s) if s.node_name == "plant" else s for s in graph.nodes]
+    for spec in specs:
         args = ["run", spec.executable, "--backend", "dds", "--ros-args"]
         for item in spec.parameters:
             if isinstance(item, dict):
@@ -727,7 +739,7 @@ def test_alignment_graph_in_six_processes_records_what_inproc_records(
             else:
                 args += ["--params-file", str(item)]
         procs.append(Proc(*args))
-    assert spin_until(ctx, [node], lambda: len(clock) >= 301, 40), len(clock)
+    assert spin_until(ctx, [node], lambda: bool(complete), 120), "the recorder never completed"
     # the recorder last, as fg launch stops a graph: a board that ends delivers what it
     # published, and the recorder drains what it received before it closes the bag; what
     # the boards say while they leave is stamped after the run's end_time and not recorded
