@@ -60,9 +60,8 @@ away while the motor is at its limit.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -87,7 +86,6 @@ __all__ = [
     "SingularJacobianError",
     "VelocityLoopController",
     "VelocityLoopParams",
-    "params_from_sequencer",
     "saturate",
 ]
 
@@ -787,56 +785,3 @@ class NACController(_Saturating):
             back = w + (applied - st.tau_imp) / np.where(clipped, kv, 1.0)
             wd = np.where(clipped, back, st.omega_des)
             st.omega_des = np.clip(wd, -p.omega_des_limit, p.omega_des_limit)
-
-
-# ----------------------------------------------------------------------------- parameter sets
-
-
-def params_from_sequencer(
-    parameters: Mapping[str, Any],
-    n: int = 3,
-    torque_limit: ArrayLike | None = None,
-) -> AccommodationParams | NACParams:
-    """Build the force-strategy controller's parameters from the sequencer's parameters.
-
-    Reads ``controller`` ("nac" | "accommodation"), ``accommodation_matrix``
-    (double[9], row-major, (m/s)/N), ``nominal_twist`` (double[3], m/s, rad/s),
-    ``nominal_twist_multiple`` (a positive int n; v0 used = n·v0), and ``g_v``
-    (N·m·s/rad) for accommodation or ``b_des``, ``k_v`` (N·m·s/rad) and
-    ``k_des`` (double[3], default zeros), ``nac_space`` ("cartesian" | "joint",
-    default cartesian) and ``nac_admittance`` ("additive" | "designed", default
-    additive) and ``nac_compensation_time_constant`` (s, default 0) for NAC.
-    ``torque_limit`` is per
-    joint in N·m. Missing or malformed entries raise :class:`ControlError`.
-    """
-
-    def get(name: str) -> Any:
-        if name not in parameters:
-            raise ControlError(f"sequencer parameter {name!r} is missing")
-        return parameters[name]
-
-    kind = str(get("controller"))
-    multiple = parameters.get("nominal_twist_multiple", 1)
-    if isinstance(multiple, bool) or not isinstance(multiple, int | np.integer):
-        raise ControlError(f"nominal_twist_multiple must be an integer, got {multiple!r}")
-    if int(multiple) < 1:
-        raise ControlError(f"nominal_twist_multiple must be a positive integer, got {multiple}")
-    v0 = _as_vector(get("nominal_twist"), None, "nominal_twist") * int(multiple)
-    m = int(v0.shape[0])
-    A = _as_matrix(get("accommodation_matrix"), m, m, "accommodation_matrix")
-    if kind == "accommodation":
-        return AccommodationParams.create(A, v0, get("g_v"), n=n, torque_limit=torque_limit)
-    if kind == "nac":
-        return NACParams.create(
-            A,
-            v0,
-            get("b_des"),
-            get("k_v"),
-            n=n,
-            k_des=parameters.get("k_des", 0.0),
-            torque_limit=torque_limit,
-            space=str(parameters.get("nac_space", "cartesian")),
-            admittance=str(parameters.get("nac_admittance", "additive")),
-            compensation_time_constant=float(parameters.get("nac_compensation_time_constant", 0.0)),
-        )
-    raise ControlError(f"controller must be 'nac' or 'accommodation', got {kind!r}")

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fg_nodes.core.control import AccommodationParams, NACParams, params_from_sequencer
+from fg_nodes.core.control import AccommodationParams, NACParams
 from fg_nodes.core.sequence import (
     StrategyCheck,
     check_design_tests,
@@ -126,21 +126,18 @@ class SequencerParams(SequencerFields):
 
     def controller_params(self) -> AccommodationParams | NACParams:
         """The force-strategy controller's parameters (no torque limit: the servo clips)."""
-        return params_from_sequencer(
-            {
-                "controller": self.controller,
-                "accommodation_matrix": list(self.accommodation_matrix),
-                "nominal_twist": list(self.nominal_twist),
-                "nominal_twist_multiple": self.nominal_twist_multiple,
-                "g_v": self.g_v_joint,
-                "b_des": self.b_des_task,
-                "k_v": self.k_v_joint,
-                "k_des": list(self.k_des),
-                "nac_space": self.nac_space,
-                "nac_admittance": self.nac_admittance,
-                "nac_compensation_time_constant": self.nac_compensation_time_constant,
-            },
+        if self.controller == "accommodation":
+            return AccommodationParams.create(self.A, self.v0, self.g_v_joint, n=3)
+        return NACParams.create(
+            self.A,
+            self.v0,
+            self.b_des_task,
+            self.k_v_joint,
             n=3,
+            k_des=list(self.k_des),
+            space=self.nac_space,
+            admittance=self.nac_admittance,
+            compensation_time_constant=self.nac_compensation_time_constant,
         )
 
     def settings(self) -> SequencerSettings:

@@ -22,7 +22,6 @@ from fg_nodes.core.control import (
     SingularJacobianError,
     VelocityLoopController,
     VelocityLoopParams,
-    params_from_sequencer,
     saturate,
 )
 
@@ -302,32 +301,32 @@ def test_nac_anti_windup_bounds_omega_des_when_saturated() -> None:
     assert not ctl.any_saturated
 
 
-def test_params_from_sequencer_parameters() -> None:
+def test_sequencer_parameters_build_the_controller_parameters() -> None:
+    """The sequencer's typed parameters give the law its parameters (n v0, A, gains)."""
+    from fg_nodes.params import ParamsError
+    from fg_nodes.params.sequencer import SequencerParams
+
     base = {
-        "accommodation_matrix": [0.01, 0, 0, 0, 0.02, 0, 0, 0, 0.5],
-        "nominal_twist": [0.001, -0.002, 0.01],
+        "accommodation_matrix": [0.01, 0.0, 0.0, 0.0, 0.02, 0.0, 0.0, 0.0, 0.5],
+        "nominal_twist": [-0.001, 0.002, 0.0],
         "nominal_twist_multiple": 3,
-        "g_v": 126.0,
-        "b_des": 33.0,
-        "k_v": 400.0,
-        "k_des": [0.0, 0.0, 0.0],
+        "g_v": [126.0, 126.0, 25.0],
+        "b_des": [33.0, 33.0, 3.0],
+        "nac_space": "joint",
+        "k_v": [400.0, 400.0, 40.0],
     }
-    acc = params_from_sequencer({**base, "controller": "accommodation"}, torque_limit=50.0)
+    acc = SequencerParams.from_values({**base, "controller": "accommodation"}).controller_params()
     assert isinstance(acc, AccommodationParams)
-    assert np.allclose(acc.nominal_twist, [0.003, -0.006, 0.03])
+    assert np.allclose(acc.nominal_twist, [-0.003, 0.006, 0.0])
     assert np.allclose(acc.accommodation_matrix, np.diag([0.01, 0.02, 0.5]))
-    assert np.allclose(acc.g_v, 126.0) and np.allclose(acc.torque_limit, 50.0)
-    nac = params_from_sequencer({**base, "controller": "nac"})
+    assert np.allclose(acc.g_v, [126.0, 126.0, 25.0])
+    nac = SequencerParams.from_values({**base, "controller": "nac"}).controller_params()
     assert isinstance(nac, NACParams)
-    assert np.allclose(nac.b_des, 33.0) and np.allclose(nac.k_v, 400.0)
-    with pytest.raises(ControlError, match="controller"):
-        params_from_sequencer({**base, "controller": "pid"})
-    with pytest.raises(ControlError, match="nominal_twist_multiple"):
-        params_from_sequencer({**base, "controller": "nac", "nominal_twist_multiple": 0})
-    with pytest.raises(ControlError, match="b_des"):
-        params_from_sequencer(
-            {k: v for k, v in base.items() if k != "b_des"} | {"controller": "nac"}
-        )
+    assert np.allclose(nac.b_des, [33.0, 33.0, 3.0]) and np.allclose(nac.k_v, [400.0, 400.0, 40.0])
+    with pytest.raises(ParamsError, match="controller"):
+        SequencerParams.from_values({**base, "controller": "pid"})
+    with pytest.raises(ParamsError, match="nominal_twist_multiple"):
+        SequencerParams.from_values({**base, "controller": "nac", "nominal_twist_multiple": 0})
 
 
 def test_nac_omega_des_limit_bounds_desired_speed() -> None:

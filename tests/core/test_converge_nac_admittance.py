@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from fg_nodes.core.control import ControlError, NACController, NACParams, params_from_sequencer
+from fg_nodes.core.control import ControlError, NACController, NACParams
 
 J = np.array([[-0.224, -0.37, 0.0], [0.463, 0.064, 0.0], [1.0, 1.0, 1.0]])
 H = np.array([[3.8873, 0.7307, 0.0102], [0.7307, 0.9571, 0.0136], [0.0102, 0.0136, 0.0094]])
@@ -84,19 +84,18 @@ def test_designed_admittance_needs_positive_damping() -> None:
 
 
 def test_sequencer_parameters_select_the_admittance_and_space() -> None:
-    base = {
-        "controller": "nac",
-        "accommodation_matrix": list(A),
-        "nominal_twist": list(V0),
-        "b_des": list(B_DES),
-        "k_v": list(K_V),
-    }
-    p = params_from_sequencer(base)
-    assert isinstance(p, NACParams) and p.admittance == "additive" and p.space == "cartesian"
-    p = params_from_sequencer({**base, "nac_admittance": "designed", "nac_space": "joint"})
+    from fg_nodes.params import ParamsError
+    from fg_nodes.params.sequencer import SequencerParams
+
+    p = SequencerParams.from_values({"controller": "nac"}).controller_params()
+    assert isinstance(p, NACParams) and p.admittance == "additive"
+    values = {"controller": "nac", "nac_admittance": "designed", "nac_space": "joint"}
+    p = SequencerParams.from_values(values).controller_params()
     assert isinstance(p, NACParams) and p.admittance == "designed" and p.space == "joint"
+    with pytest.raises(ParamsError, match="nac_admittance"):
+        SequencerParams.from_values({"controller": "nac", "nac_admittance": "both"})
     with pytest.raises(ControlError, match="admittance"):
-        params_from_sequencer({**base, "nac_admittance": "both"})
+        NACParams.create(A.reshape(3, 3), V0, B_DES, K_V, admittance="both")
 
 
 def test_low_passed_compensation_keeps_the_quasi_static_admittance() -> None:
