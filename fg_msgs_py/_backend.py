@@ -17,6 +17,9 @@ import sys
 from typing import Any
 
 _rclpy_importable: bool | None = None
+#: the pure-Python classes already resolved, (pkg, iface, name) -> class: they do not depend
+#: on the environment, only whether they are chosen does
+_pure: dict[tuple[str, str, str], Any] = {}
 
 
 def _rclpy_available() -> bool:
@@ -54,17 +57,25 @@ def resolve(pkg: str, iface: str, name: str, names: list[str]) -> Any:
 
     Raises AttributeError if ``name`` is not one of ``names`` (the types fg_msgs_py provides).
     """
+    if not rosidl_enabled():
+        key = (pkg, iface, name)
+        cls = _pure.get(key)
+        if cls is None:
+            if name not in names:
+                raise AttributeError(
+                    f"module 'fg_msgs_py.{pkg}.{iface}' has no attribute {name!r}"
+                )
+            cls = getattr(importlib.import_module(f"fg_msgs_py.{pkg}._{iface}"), name)
+            _pure[key] = cls
+        return cls
     if name not in names:
         raise AttributeError(f"module 'fg_msgs_py.{pkg}.{iface}' has no attribute {name!r}")
-    if rosidl_enabled():
-        try:
-            mod = importlib.import_module(f"{pkg}.{iface}")
-        except ImportError as exc:
-            raise ImportError(
-                f"rosidl backend selected (FG_BACKEND={os.environ.get('FG_BACKEND', 'auto')!r}) "
-                f"but the ROS 2 interface module {pkg}.{iface} cannot be imported; source the "
-                "ROS 2 setup or set FG_BACKEND to a pure-Python backend"
-            ) from exc
-        return getattr(mod, name)
-    mod = importlib.import_module(f"fg_msgs_py.{pkg}._{iface}")
+    try:
+        mod = importlib.import_module(f"{pkg}.{iface}")
+    except ImportError as exc:
+        raise ImportError(
+            f"rosidl backend selected (FG_BACKEND={os.environ.get('FG_BACKEND', 'auto')!r}) "
+            f"but the ROS 2 interface module {pkg}.{iface} cannot be imported; source the "
+            "ROS 2 setup or set FG_BACKEND to a pure-Python backend"
+        ) from exc
     return getattr(mod, name)

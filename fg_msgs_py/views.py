@@ -181,14 +181,13 @@ class View:
 
     def to_msg(self) -> Any:
         """Return the ``std_msgs/Float64MultiArray`` carrying this view."""
-        from fg_msgs_py import std_msgs
-
+        dim_cls, layout_cls, array_cls = _array_classes()
         dims = [
-            std_msgs.MultiArrayDimension(label=label, size=s.count, stride=s.count)
+            dim_cls(label=label, size=s.count, stride=s.count)
             for label, s in zip(type(self).labels(), type(self)._spec(), strict=True)
         ]
-        layout = std_msgs.MultiArrayLayout(dim=dims, data_offset=0)
-        return std_msgs.Float64MultiArray(layout=layout, data=self.to_values())
+        layout = layout_cls(dim=dims, data_offset=0)
+        return array_cls(layout=layout, data=self.to_values())
 
     @classmethod
     def check_msg(cls, msg: Any) -> None:
@@ -237,6 +236,20 @@ class View:
                 chunk = [_exact_int(cls.__name__, s.name, v) for v in chunk]
             kwargs[s.name] = tuple(chunk) if s.size else chunk[0]
         return cls(**kwargs)
+
+
+def _array_classes() -> tuple[Any, Any, Any]:
+    """MultiArrayDimension, MultiArrayLayout and Float64MultiArray of the active backend,
+    looked up once per message rather than once per dimension."""
+    from fg_msgs_py._backend import rosidl_enabled
+
+    if not rosidl_enabled():
+        from fg_msgs_py.std_msgs import _msg
+
+        return _msg.MultiArrayDimension, _msg.MultiArrayLayout, _msg.Float64MultiArray
+    from fg_msgs_py import std_msgs
+
+    return std_msgs.MultiArrayDimension, std_msgs.MultiArrayLayout, std_msgs.Float64MultiArray
 
 
 def _field_spec(owner: str, name: str, hint: Any) -> _FieldSpec:

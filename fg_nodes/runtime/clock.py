@@ -128,8 +128,12 @@ class Time:
 
 def time_msg(ns: int) -> Any:
     """Return ``builtin_interfaces/Time`` for integer nanoseconds."""
-    from fg_msgs_py.builtin_interfaces.msg import Time as TimeMsg
+    from fg_msgs_py._backend import rosidl_enabled
 
+    if rosidl_enabled():
+        from fg_msgs_py.builtin_interfaces.msg import Time as TimeMsg
+    else:
+        from fg_msgs_py.builtin_interfaces._msg import Time as TimeMsg
     sec, nsec = divmod(int(ns), NS_PER_S)
     return TimeMsg(sec=sec, nanosec=nsec)
 
