@@ -78,6 +78,10 @@ class Jr3Board(Node):
         )
         self._dt = p.period
         self.last_saturated: tuple[bool, ...] = (False,) * 6
+        #: ticks whose input was refused (malformed or non-finite): the last good reading
+        #: was published again for them
+        self.rejected = 0
+        self._held: tuple[np.ndarray, np.ndarray] = (np.zeros(6), np.zeros(6))
         self._pub_sensor = self.create_publisher(
             WrenchStamped, "/jr3/wrench_sensor", qos_profile_lockstep
         )
@@ -156,14 +160,14 @@ class Jr3Board(Node):
         try:
             raw = np.asarray(Jr3Raw.from_msg(raw_msg).channels, dtype=np.float64)
         except ViewError as exc:
-            self.diagnostics.report(ERROR, f"malformed /plant/jr3_raw: {exc}", t_ns)
+            self._refuse(t_ns, f"malformed /plant/jr3_raw: {exc}")
             return
         if not np.all(np.isfinite(raw)):
-            self.diagnostics.report(ERROR, "non-finite raw JR3 channel", t_ns)
+            self._refuse(t_ns, "non-finite raw JR3 channel")
             return
         q = self._joint_q(inputs["joints"])
         if q is None:
-            self.diagnostics.report(ERROR, "missing or non-finite /joint_states position", t_ns)
+            self._refuse(t_ns, "missing or non-finite /joint_states position")
             return
         out = self.station.step(self._dt, raw, q, self.params.adc_limit)
         if out.tare_error:
@@ -182,8 +186,17 @@ class Jr3Board(Node):
             self.diagnostics.report(OK, "taring", t_ns)
         else:
             self.diagnostics.report(OK, "ok", t_ns)
-        self._pub_sensor.publish(_wrench_msg(out.reading.wrench, t_ns, "jr3"))
-        self._pub_base.publish(_wrench_msg(out.wrench_base, t_ns, "base_link"))
+        self._held = (np.array(out.reading.wrench, dtype=np.float64), np.array(out.wrench_base))
+        self._pub_sensor.publish(_wrench_msg(self._held[0], t_ns, "jr3"))
+        self._pub_base.publish(_wrench_msg(self._held[1], t_ns, "base_link"))
+
+    def _refuse(self, t_ns: int, reason: str) -> None:
+        """A tick whose input is refused: report it and publish the last good reading again
+        (sample and hold), so the boards that read this one keep the graph's pace."""
+        self.rejected += 1
+        self.diagnostics.report(ERROR, f"{reason}; holding the last reading", t_ns)
+        self._pub_sensor.publish(_wrench_msg(self._held[0], t_ns, "jr3"))
+        self._pub_base.publish(_wrench_msg(self._held[1], t_ns, "base_link"))
 
 
 def _wrench_msg(w: np.ndarray, t_ns: int, frame: str) -> WrenchStamped:

@@ -292,7 +292,9 @@ class Sequencer(Node):
             self._publish_status(t_ns, p.controller, p.status_period)
             return
         if js is None or wr is None or len(js.position) < 3 or len(js.velocity) < 3:
-            self.diagnostics.report(ERROR, "missing /joint_states or /jr3/wrench", t_ns)
+            # still a command for this tick (the servo board waits for it): hold
+            self.diagnostics.report(ERROR, "missing /joint_states or /jr3/wrench; holding", t_ns)
+            self._publish_command(t_ns, self._core.hold_reference())
             return
         q = np.asarray(js.position[:3], dtype=np.float64)
         w = np.asarray(js.velocity[:3], dtype=np.float64)

@@ -144,8 +144,11 @@ class SequencerCore:
         ctrl.params = p
 
     def hold_reference(self) -> JointReference:
-        """The PD hold of the pose the current step was entered at."""
-        return JointReference.hold(self.q_hold if self.q_hold is not None else np.zeros(3))
+        """The PD hold of the pose the current step was entered at (zero torque before any
+        pose is known: a hold of a pose the arm is not at would drive it there)."""
+        if self.q_hold is None:
+            return JointReference.zero_torque()
+        return JointReference.hold(self.q_hold)
 
     def abort(self, reason: str) -> None:
         """Stop the sequence and hold the current pose."""
