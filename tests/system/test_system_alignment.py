@@ -92,8 +92,19 @@ def test_nac_final_interaction_forces_lower_than_accommodation(
 
 
 def test_two_runs_give_identical_bags(tmp_path: Path, runs: dict[str, ExperimentResult]) -> None:
+    """The same run with the callbacks in another order records the same messages at the
+    same log times; the latched, unstamped /robot_description is logged at the sim time
+    it was received, which the order decides, so only its content is compared."""
     again = run_alignment("nac", bag_path=tmp_path / "bag", max_time_s=20.0, shuffle_seed=7)
-    assert _messages(again.bag_path) == _messages(runs["nac"].bag_path)
+    got, ref = _messages(again.bag_path), _messages(runs["nac"].bag_path)
+
+    def latched(ms: list[tuple[str, int, bytes]]) -> list[bytes]:
+        return [b for t, _, b in ms if t == "/robot_description"]
+
+    assert latched(got) == latched(ref) and len(latched(ref)) == 1
+    assert [m for m in got if m[0] != "/robot_description"] == [
+        m for m in ref if m[0] != "/robot_description"
+    ]
 
 
 def test_killing_the_graph_leaves_a_readable_bag(tmp_path: Path) -> None:
