@@ -57,19 +57,31 @@ def resolve(pkg: str, iface: str, name: str, names: list[str]) -> Any:
 
     Raises AttributeError if ``name`` is not one of ``names`` (the types fg_msgs_py provides).
     """
-    if not rosidl_enabled():
-        key = (pkg, iface, name)
-        cls = _pure.get(key)
-        if cls is None:
-            if name not in names:
-                raise AttributeError(
-                    f"module 'fg_msgs_py.{pkg}.{iface}' has no attribute {name!r}"
-                )
-            cls = getattr(importlib.import_module(f"fg_msgs_py.{pkg}._{iface}"), name)
-            _pure[key] = cls
+    rosidl = rosidl_enabled()
+    cls = None if rosidl else _pure.get((pkg, iface, name))
+    if cls is not None:
         return cls
     if name not in names:
         raise AttributeError(f"module 'fg_msgs_py.{pkg}.{iface}' has no attribute {name!r}")
+    return _lookup(pkg, iface, (name,), rosidl)[0]
+
+
+def classes(pkg: str, iface: str, *names: str) -> tuple[Any, ...]:
+    """Several classes of ``<pkg>/<iface>`` (names fg_msgs_py provides) for the active
+    backend, with one backend check for all of them (for code that builds messages on
+    every tick)."""
+    return _lookup(pkg, iface, names, rosidl_enabled())
+
+
+def _lookup(pkg: str, iface: str, names: tuple[str, ...], rosidl: bool) -> tuple[Any, ...]:
+    if not rosidl:
+        out = tuple(_pure.get((pkg, iface, n)) for n in names)
+        if all(c is not None for c in out):
+            return out
+        mod = importlib.import_module(f"fg_msgs_py.{pkg}._{iface}")
+        for n in names:
+            _pure[(pkg, iface, n)] = getattr(mod, n)
+        return tuple(_pure[(pkg, iface, n)] for n in names)
     try:
         mod = importlib.import_module(f"{pkg}.{iface}")
     except ImportError as exc:
@@ -78,4 +90,4 @@ def resolve(pkg: str, iface: str, name: str, names: list[str]) -> Any:
             f"but the ROS 2 interface module {pkg}.{iface} cannot be imported; source the "
             "ROS 2 setup or set FG_BACKEND to a pure-Python backend"
         ) from exc
-    return getattr(mod, name)
+    return tuple(getattr(mod, n) for n in names)

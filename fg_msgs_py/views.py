@@ -238,18 +238,14 @@ class View:
         return cls(**kwargs)
 
 
-def _array_classes() -> tuple[Any, Any, Any]:
+def _array_classes() -> tuple[Any, ...]:
     """MultiArrayDimension, MultiArrayLayout and Float64MultiArray of the active backend,
     looked up once per message rather than once per dimension."""
-    from fg_msgs_py._backend import rosidl_enabled
+    from fg_msgs_py._backend import classes
 
-    if not rosidl_enabled():
-        from fg_msgs_py.std_msgs import _msg
-
-        return _msg.MultiArrayDimension, _msg.MultiArrayLayout, _msg.Float64MultiArray
-    from fg_msgs_py import std_msgs
-
-    return std_msgs.MultiArrayDimension, std_msgs.MultiArrayLayout, std_msgs.Float64MultiArray
+    return classes(
+        "std_msgs", "msg", "MultiArrayDimension", "MultiArrayLayout", "Float64MultiArray"
+    )
 
 
 def _field_spec(owner: str, name: str, hint: Any) -> _FieldSpec:

@@ -128,12 +128,9 @@ class Time:
 
 def time_msg(ns: int) -> Any:
     """Return ``builtin_interfaces/Time`` for integer nanoseconds."""
-    from fg_msgs_py._backend import rosidl_enabled
+    from fg_msgs_py._backend import classes
 
-    if rosidl_enabled():
-        from fg_msgs_py.builtin_interfaces.msg import Time as TimeMsg
-    else:
-        from fg_msgs_py.builtin_interfaces._msg import Time as TimeMsg
+    (TimeMsg,) = classes("builtin_interfaces", "msg", "Time")
     sec, nsec = divmod(int(ns), NS_PER_S)
     return TimeMsg(sec=sec, nanosec=nsec)
 
