@@ -66,9 +66,9 @@ def write_push_bag(run: PushRun, path: Path) -> Path:
     ``/plant/true_joint_states``, the true wrench on the robot and the push force (base
     frame, about the fixture origin) on ``/plant/true_wrench`` and ``/plant/push``."""
     import fg_msgs_py
-    from fg_msgs_py.geometry_msgs.msg import WrenchStamped
     from fg_msgs_py.sensor_msgs.msg import JointState
     from fg_nodes.bag import BagWriter
+    from fg_nodes.boards._common import wrench_msg
     from fg_nodes.runtime.clock import time_msg
 
     Path(path).parent.mkdir(parents=True, exist_ok=True)
@@ -95,11 +95,7 @@ def write_push_bag(run: PushRun, path: Path) -> Path:
                 ("/plant/true_wrench", run.wrench[k]),
                 ("/plant/push", (dx * run.push[k], dy * run.push[k], 0.0)),
             ):
-                ws = WrenchStamped()
-                ws.header.stamp = time_msg(ns)
-                ws.header.frame_id = "base_link"
-                ws.wrench.force.x, ws.wrench.force.y = float(fx), float(fy)
-                ws.wrench.torque.z = float(mz)
+                ws = wrench_msg(js.header.stamp, "base_link", (fx, fy, 0.0, 0.0, 0.0, mz))
                 w.write(topic, fg_msgs_py.serialize(ws), ns)
     return Path(path)
 

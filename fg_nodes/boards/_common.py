@@ -23,10 +23,11 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any
 
 from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from fg_msgs_py.geometry_msgs.msg import WrenchStamped
 from fg_msgs_py.std_msgs.msg import Float64MultiArray
 from fg_msgs_py.views import View, ViewError
 from fg_nodes.runtime import Clock, ClockType, time_msg
@@ -75,6 +76,17 @@ def view_stamp(view: type[View]) -> Callable[[Any], int]:
         return int(value)
 
     return stamp
+
+
+def wrench_msg(stamp: Any, frame: str, wrench: Iterable[float]) -> WrenchStamped:
+    """A ``geometry_msgs/WrenchStamped`` of ``wrench`` = (f_x, f_y, f_z, m_x, m_y, m_z)
+    (N, N·m) in ``frame``, stamped ``stamp`` (a ``builtin_interfaces/Time``)."""
+    msg = WrenchStamped()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame
+    f, m = msg.wrench.force, msg.wrench.torque
+    f.x, f.y, f.z, m.x, m.y, m.z = (float(x) for x in wrench)
+    return msg
 
 
 _LAYOUTS: dict[type[View], tuple[Any, int]] = {}

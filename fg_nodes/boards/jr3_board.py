@@ -41,6 +41,7 @@ from fg_nodes.boards._common import (
     PeerWatch,
     make_lockstep,
     view_stamp,
+    wrench_msg,
 )
 from fg_nodes.core.jr3 import CHANNELS, Jr3Error, Jr3Processor
 from fg_nodes.core.jr3_station import Jr3Station
@@ -187,26 +188,19 @@ class Jr3Board(Node):
         else:
             self.diagnostics.report(OK, "ok", t_ns)
         self._held = (np.array(out.reading.wrench, dtype=np.float64), np.array(out.wrench_base))
-        self._pub_sensor.publish(_wrench_msg(self._held[0], t_ns, "jr3"))
-        self._pub_base.publish(_wrench_msg(self._held[1], t_ns, "base_link"))
+        self._publish_held(t_ns)
 
     def _refuse(self, t_ns: int, reason: str) -> None:
         """A tick whose input is refused: report it and publish the last good reading again
         (sample and hold), so the boards that read this one keep the graph's pace."""
         self.rejected += 1
         self.diagnostics.report(ERROR, f"{reason}; holding the last reading", t_ns)
-        self._pub_sensor.publish(_wrench_msg(self._held[0], t_ns, "jr3"))
-        self._pub_base.publish(_wrench_msg(self._held[1], t_ns, "base_link"))
+        self._publish_held(t_ns)
 
-
-def _wrench_msg(w: np.ndarray, t_ns: int, frame: str) -> WrenchStamped:
-    """A WrenchStamped (N, N·m) stamped ``t_ns`` in ``frame``."""
-    msg = WrenchStamped()
-    msg.header.stamp = time_msg(int(t_ns))
-    msg.header.frame_id = frame
-    msg.wrench.force.x, msg.wrench.force.y, msg.wrench.force.z = (float(x) for x in w[:3])
-    msg.wrench.torque.x, msg.wrench.torque.y, msg.wrench.torque.z = (float(x) for x in w[3:])
-    return msg
+    def _publish_held(self, t_ns: int) -> None:
+        stamp = time_msg(int(t_ns))
+        self._pub_sensor.publish(wrench_msg(stamp, "jr3", self._held[0]))
+        self._pub_base.publish(wrench_msg(stamp, "base_link", self._held[1]))
 
 
 def main(args: list[str] | None = None) -> int:

@@ -59,6 +59,7 @@ from fg_nodes.boards._common import (
     make_lockstep,
     view_msg,
     view_stamp,
+    wrench_msg,
 )
 from fg_nodes.core.plant import (
     ExternalPush,
@@ -381,12 +382,8 @@ class PlantNode(Node):
         true.header.stamp = stamp
         self._pub_true.publish(true)
 
-        w = WrenchStamped()
-        w.header.stamp = stamp
-        w.header.frame_id = "base_link"
-        fx, fy, mz = (float(x) for x in gt.wrench_base)
-        w.wrench.force.x, w.wrench.force.y, w.wrench.torque.z = fx, fy, mz
-        self._pub_wrench.publish(w)
+        fx, fy, mz = gt.wrench_base
+        self._pub_wrench.publish(wrench_msg(stamp, "base_link", (fx, fy, 0.0, 0.0, 0.0, mz)))
 
         self._pub_contact.publish(view_msg(FixelForces, t_ns, gt.contact_normal_forces.tolist()))
 
