@@ -330,7 +330,7 @@ def _run_processes(
     backends: dict[str, str],
 ) -> ExperimentResult:
     """``run_alignment`` with one process per node, watched from a monitor node here."""
-    from fg_nodes.boards.recorder import THROUGH_END_KEY
+    from fg_nodes.boards.recorder import through_end_reports
     from fg_nodes.runtime.context import create_context
     from fg_nodes.runtime.executors import SingleThreadedExecutor
     from fg_nodes.runtime.node import Node
@@ -339,7 +339,6 @@ def _run_processes(
     from fg_nodes.runtime.processes import ProcessGroup
 
     plant_spec = with_overrun(next(s for s in graph.nodes if s.node_name == "plant"))
-    final_tick = [-1]  # the tick the run ends at, once the plant's period is known
     ctx = create_context([], backend=backend)
     group: ProcessGroup | None = None
     t0 = time.monotonic()
@@ -350,8 +349,7 @@ def _run_processes(
         pending: list[Any] = []
 
         def end_run(end: int) -> None:
-            if end < final_tick[0]:
-                final_tick[0] = end
+            if watch.end_ns is not None and end * watch.tick_ns < watch.end_ns:
                 watch.end_ns = end * watch.tick_ns
                 overrun = Parameter("max_ticks", value=end + OVERRUN_TICKS)
                 pending.append(plant_params.set_parameters([overrun]))
@@ -360,19 +358,15 @@ def _run_processes(
 
         watch = _RunWatch(end_run, settle_s=settle_s, stop_after_s=stop_after_s, progress=progress)
         watch.subscribe(monitor)
-        recorded_through: list[float] = []  # end_time (s) the recorder reports complete
-
-        def on_diagnostics(msg: Any) -> None:
-            for st in msg.status:
-                values = {kv.key: kv.value for kv in st.values}
-                if st.name == "recorder" and values.get(THROUGH_END_KEY) == "true":
-                    recorded_through.append(float(values["end_time"]))
-
+        recorded_through: list[int] = []  # ends (ns) the recorder reports complete
         from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray
         from fg_nodes.boards._common import DIAGNOSTICS_TOPIC, QOS_DIAGNOSTICS
 
         monitor.create_subscription(
-            DiagnosticArray, DIAGNOSTICS_TOPIC, on_diagnostics, QOS_DIAGNOSTICS
+            DiagnosticArray,
+            DIAGNOSTICS_TOPIC,
+            lambda msg: recorded_through.extend(through_end_reports(msg)),
+            QOS_DIAGNOSTICS,
         )
         ex = SingleThreadedExecutor(context=ctx)
         ex.add_node(monitor)
@@ -396,11 +390,10 @@ def _run_processes(
             (_, period), *_ = plant_params.get_sync(["tick_period"], timeout_sec=stall_timeout_s)
         except Exception as exc:
             raise ExperimentError(f"the plant did not come up: {exc}; logs in {logs}") from exc
-        final_tick[0] = int(round(limit_s / float(period)))
         watch.tick_ns = int(round(float(period) * 1e9))
-        watch.end_ns = final_tick[0] * watch.tick_ns
+        watch.end_ns = int(round(limit_s / float(period))) * watch.tick_ns
         watch.wall = time.monotonic()
-        while watch.t_ns < final_tick[0] * watch.tick_ns:
+        while watch.t_ns < watch.end_ns:
             ex.spin_once(timeout_sec=0.05)
             if not group.all_running():
                 gone = ", ".join(f"{n} (exit status {c})" for n, c in group.exited())
@@ -415,12 +408,9 @@ def _run_processes(
         # the boards' outputs of the last tick follow the plant's; the plant runs on for
         # OVERRUN_TICKS, so every topic of the graph's pace delivers a message from after
         # the end, which tells the recorder it has that topic whole
-        end_s = final_tick[0] * watch.tick_ns / 1e9
-
-        def complete() -> bool:
-            return any(abs(t - end_s) < 0.5 * watch.tick_ns / 1e9 for t in recorded_through)
-
-        if not ex.spin_until(complete, timeout_sec=flush_timeout_s):
+        end_ns = watch.end_ns
+        end_s = end_ns / 1e9
+        if not ex.spin_until(lambda: end_ns in recorded_through, timeout_sec=flush_timeout_s):
             print(
                 f"warning: the recorder did not report every topic through the end "
                 f"({end_s:g} s) within {flush_timeout_s:g} s; the bag may lack the last "

@@ -171,6 +171,17 @@ END_LOOKBACK_NS = 5_000_000
 THROUGH_END_KEY = "through_end"
 
 
+def through_end_reports(msg: Any) -> list[int]:
+    """The ends (ns of log time) a ``/diagnostics`` message reports the recorder complete
+    through (:meth:`Recorder.through_end`); empty for any other message."""
+    out = []
+    for st in msg.status:
+        values = {kv.key: kv.value for kv in st.values}
+        if st.name == "recorder" and values.get(THROUGH_END_KEY) == "true":
+            out.append(int(round(float(values["end_time"]) * 1e9)))
+    return out
+
+
 def _end_ns(end_time: Any) -> int | None:
     """``end_time`` (s of log time, 0 = none) in ns."""
     return None if float(end_time) <= 0 else int(round(float(end_time) * 1e9))

@@ -305,7 +305,7 @@ def test_the_recording_is_complete_once_each_paced_topic_passed_the_end(tmp_path
     it up. It is reported once on ``/diagnostics``."""
     from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray
     from fg_nodes.boards._common import QOS_DIAGNOSTICS
-    from fg_nodes.boards.recorder import END_LOOKBACK_NS, THROUGH_END_KEY
+    from fg_nodes.boards.recorder import END_LOOKBACK_NS, through_end_reports
     from fg_nodes.runtime import Parameter
 
     ctx = create_context([])
@@ -338,17 +338,12 @@ def test_the_recording_is_complete_once_each_paced_topic_passed_the_end(tmp_path
     send(paced, end + 1_000_000)
     assert rec.through_end()
 
-    def completions() -> list[Any]:
-        return [
-            st
-            for arr in reports
-            for st in arr.status
-            if st.name == "recorder" and any(kv.key == THROUGH_END_KEY for kv in st.values)
-        ]
+    def completions() -> list[int]:
+        return [e for arr in reports for e in through_end_reports(arr)]
 
-    assert len(completions()) == 1
+    assert completions() == [end]
     send(paced, end + 2_000_000)
-    assert len(completions()) == 1  # reported once
+    assert completions() == [end]  # reported once
     ctx.shutdown()
     bag = list(BagReader(tmp_path / "bag"))
     assert max(m.log_time_ns for m in bag if m.topic == "/paced") == end

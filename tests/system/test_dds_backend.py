@@ -712,23 +712,20 @@ def test_alignment_graph_in_six_processes_records_what_inproc_records(
     from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray
     from fg_nodes.bag import BagReader
     from fg_nodes.boards._common import QOS_DIAGNOSTICS
-    from fg_nodes.boards.recorder import THROUGH_END_KEY
+    from fg_nodes.boards.recorder import through_end_reports
     from fg_nodes.experiment import run_alignment, with_overrun
     from fg_nodes.graphs import alignment
 
     bag = tmp_path / "dds"
     graph = alignment({"controller": "nac", "bag_path": str(bag), "max_time": "0.3"})
     node = Node("watch", context=ctx, start_parameter_services=False)
-    complete: list[str] = []
-
-    def on_diagnostics(msg: DiagnosticArray) -> None:
-        for st in msg.status:
-            if st.name == "recorder" and any(
-                kv.key == THROUGH_END_KEY and kv.value == "true" for kv in st.values
-            ):
-                complete.append(st.message)
-
-    node.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, QOS_DIAGNOSTICS)
+    complete: list[int] = []  # the ends (ns) the recorder reports complete
+    node.create_subscription(
+        DiagnosticArray,
+        "/diagnostics",
+        lambda msg: complete.extend(through_end_reports(msg)),
+        QOS_DIAGNOSTICS,
+    )
     # the plant runs on past the end (0.3 s) until the recorder has each topic through it
     specs = [with_overrun(s) if s.node_name == "plant" else s for s in graph.nodes]
     for spec in specs:
