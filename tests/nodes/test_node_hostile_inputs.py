@@ -28,7 +28,7 @@ from fg_msgs_py.rosgraph_msgs.msg import Clock
 from fg_msgs_py.sensor_msgs.msg import JointState
 from fg_msgs_py.std_msgs.msg import Float64MultiArray, MultiArrayDimension, MultiArrayLayout
 from fg_msgs_py.views import Jr3Raw, MotorTorques, ServoCommand
-from fg_nodes.boards._common import QOS_DIAGNOSTICS
+from fg_nodes.boards._common import QOS_DIAGNOSTICS, view_msg
 from fg_nodes.graphs import alignment
 from fg_nodes.runtime.clock import time_msg
 from fg_nodes.runtime.compose import build_nodes
@@ -95,20 +95,11 @@ def hostile(draw: st.DrawFn) -> tuple[str, str, Any]:
         return topic, kind, build_wrench
     view = VIEWS[topic]
     if draw(st.booleans()):  # the right layout, hostile values
-        count = sum(s.count for s in view._spec())
-        data = draw(st.lists(values, min_size=count - 1, max_size=count - 1))
+        count = sum(view.field_sizes().values()) - 1  # after the stamp
+        data = draw(st.lists(values, min_size=count, max_size=count))
 
         def build_view(t: int) -> Any:
-            m = Float64MultiArray()
-            m.layout = MultiArrayLayout(
-                dim=[
-                    MultiArrayDimension(label=label, size=s.count, stride=s.count)
-                    for label, s in zip(view.labels(), view._spec(), strict=True)
-                ],
-                data_offset=0,
-            )
-            m.data = [float(t), *data]
-            return m
+            return view_msg(view, t, data)
 
         return topic, kind, build_view
     labels = draw(
