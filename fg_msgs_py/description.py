@@ -17,11 +17,22 @@ from __future__ import annotations
 import hashlib
 import json
 import re
+from collections.abc import Callable
 from typing import Any
 
 from fg_msgs_py import normalize_type_name
 
-__all__ = ["FIELD_TYPE_IDS", "rihs01", "type_description", "type_description_msg", "type_sources"]
+__all__ = [
+    "FIELD_TYPE_IDS",
+    "description_from_msg",
+    "description_msg",
+    "parse_fields",
+    "rihs01",
+    "rihs01_of",
+    "type_description",
+    "type_description_msg",
+    "type_sources",
+]
 
 #: ``type_description_interfaces/msg/FieldType`` ids of the primitive types; an array adds 48,
 #: a bounded sequence 96 and an unbounded sequence 144.
@@ -79,27 +90,52 @@ def _fields(name: str) -> list[dict[str, Any]]:
         ]
     by_short = {f"{d.split('/')[0]}/{d.split('/')[2]}": d for d in index.DEPS[name]}
     by_short.update({d.split("/")[2]: d for d in index.DEPS[name]})
+    return parse_fields(name, index.TEXT[name], by_short.get)
+
+
+def _strip_comment(line: str) -> str:
+    """``line`` without its ``#`` comment (a ``#`` inside quotes is kept), stripped."""
+    if "#" not in line:
+        return line.strip()
+    quote = ""
+    for i, ch in enumerate(line):
+        if quote:
+            quote = "" if ch == quote else quote
+        elif ch in "'\"":
+            quote = ch
+        elif ch == "#":
+            return line[:i].strip()
+    return line.strip()
+
+
+def parse_fields(
+    name: str, text: str, nested: Callable[[str], str | None]
+) -> list[dict[str, Any]]:
+    """The fields of the ``.msg`` text ``text`` of type ``name`` (``default_value`` included)
+    with their FieldType; ``nested(base)`` names the full type a field type ``base`` (as
+    written in the text) refers to, or None if it is not a type."""
     out = []
-    for line in index.TEXT[name].splitlines():
-        line = line.strip()
+    for raw_line in text.splitlines():
+        line = _strip_comment(raw_line)
         if not line or _CONSTANT.match(line):
             continue
         m = _FIELD.match(line)
         if m is None:
             raise ValueError(f"{name}: cannot read the field definition {line!r}")
         base = m["base"]
+        full_nested = None if base in FIELD_TYPE_IDS else nested(base)
         if base in FIELD_TYPE_IDS and base != "nested":
             kind = "bounded_string" if base == "string" and m["sbound"] else base
-            nested = ""
-        elif base in by_short:
-            kind, nested = "nested", by_short[base]
+            full_nested = ""
+        elif full_nested:
+            kind = "nested"
         else:
             raise ValueError(f"{name}: field {m['name']!r} refers to unknown type {base!r}")
         out.append(
             _field(
                 m["name"],
                 kind,
-                name=nested,
+                name=full_nested,
                 string_capacity=int(m["sbound"] or 0),
                 size=m["size"],
                 bounded=bool(m["bounded"]),
@@ -182,7 +218,11 @@ def type_description(ros_type: str) -> dict[str, Any]:
 
 def rihs01(ros_type: str) -> str:
     """The RIHS01 hash of ``ros_type`` computed from its description, as rosidl does."""
-    desc = type_description(ros_type)
+    return rihs01_of(type_description(ros_type))
+
+
+def rihs01_of(desc: dict[str, Any]) -> str:
+    """The RIHS01 hash of a type description (:func:`type_description`'s form)."""
 
     def hashable(individual: dict[str, Any]) -> dict[str, Any]:
         return {
@@ -199,6 +239,12 @@ def rihs01(ros_type: str) -> str:
 
 def type_description_msg(ros_type: str) -> Any:
     """:func:`type_description` as a ``type_description_interfaces/msg/TypeDescription``."""
+    return description_msg(type_description(ros_type))
+
+
+def description_msg(desc: dict[str, Any]) -> Any:
+    """A type description (:func:`type_description`'s form) as a
+    ``type_description_interfaces/msg/TypeDescription``."""
     from fg_msgs_py.type_description_interfaces.msg import (
         Field,
         FieldType,
@@ -215,11 +261,38 @@ def type_description_msg(ros_type: str) -> Any:
             ],
         )
 
-    desc = type_description(ros_type)
     return TypeDescription(
         type_description=individual(desc["type_description"]),
         referenced_type_descriptions=[individual(r) for r in desc["referenced_type_descriptions"]],
     )
+
+
+def description_from_msg(msg: Any) -> dict[str, Any]:
+    """A ``type_description_interfaces/msg/TypeDescription`` (either backend) as plain data,
+    :func:`type_description`'s form."""
+
+    def individual(d: Any) -> dict[str, Any]:
+        return {
+            "type_name": str(d.type_name),
+            "fields": [
+                {
+                    "name": str(f.name),
+                    "type": {
+                        "type_id": int(f.type.type_id),
+                        "capacity": int(f.type.capacity),
+                        "string_capacity": int(f.type.string_capacity),
+                        "nested_type_name": str(f.type.nested_type_name),
+                    },
+                    "default_value": str(f.default_value),
+                }
+                for f in d.fields
+            ],
+        }
+
+    return {
+        "type_description": individual(msg.type_description),
+        "referenced_type_descriptions": [individual(r) for r in msg.referenced_type_descriptions],
+    }
 
 
 def type_sources(ros_type: str) -> list[Any]:

@@ -25,6 +25,18 @@ of them offer it (so a lock-step topic's history published before the
 recorder joined is not missed), keep-all history so nothing is dropped.
 A topic is written to the bag with its publishers' offered QoS profiles.
 
+Types fg_msgs_py does not provide. On a backend that can take them
+(``supports_dynamic_types``: the dds backend), a topic of such a type is
+recorded as ``ros2 bag record`` does: the recorder asks the publisher's node
+for the type on its ``~/get_type_description`` service (with the ``.msg``
+sources), checks the description's RIHS01 hash against the hash the publisher
+announces, and then takes the topic's messages as CDR bytes, written
+unchanged, with the publisher's ``.msg`` texts as the bag's schema. Messages
+published before the answer came are not in the bag. A publisher that gives
+no description within ``DESCRIBE_TIMEOUT_S`` (wall clock), announces no hash
+or describes another type leaves the topic unrecorded, with the reason; so do
+the inproc and rclpy backends, which take only the types fg_msgs_py provides.
+
 Log times. A message's log time is its own stamp in ns: ``header.stamp``, a
 ``Float64MultiArray`` view's ``stamp_ns``, ``rosgraph_msgs/Clock.clock`` or
 the first transform's stamp of a ``tf2_msgs/TFMessage``. A message without a
@@ -70,6 +82,7 @@ from types import FrameType
 from typing import Any
 
 import fg_msgs_py
+from fg_msgs_py.dynamic import DynamicType, DynamicTypeError, from_response
 from fg_msgs_py.views import ViewError, decode_view
 from fg_nodes.bag import BagError, BagWriter
 from fg_nodes.boards._common import ERROR, OK, WARN, Diagnostics
@@ -161,6 +174,24 @@ class TopicState:
     #: newest log time received (ns), kept or not, of a message that carried its own stamp
     #: (or of any message when logging receive times); -1 before the first
     newest_ns: int = -1
+    #: a type fg_msgs_py does not provide, as its publisher described it (messages are bytes)
+    dynamic: DynamicType | None = None
+
+
+#: how long (s, wall clock) a publisher's node has to describe a type fg_msgs_py lacks
+DESCRIBE_TIMEOUT_S = 10.0
+
+
+@dataclass
+class _Describing:
+    """A request for the description of a topic's type, sent or waiting for the service."""
+
+    type_name: str
+    type_hash: str
+    qos: list[QoSProfile]
+    client: Any
+    started_s: float
+    future: Any = None
 
 
 #: A topic with a message this close before ``end_time`` (ns of log time) is one that
@@ -222,6 +253,7 @@ class Recorder(Node):
         self.stats = RecorderStats()
         self.diagnostics = Diagnostics(self)
         self.topics: dict[str, TopicState] = {}
+        self._describing: dict[str, _Describing] = {}
         self._buffer: list[tuple[int, str, bytes]] = []
         self._max_seen_ns = -1
         self._last_written_ns = 0
@@ -247,8 +279,8 @@ class Recorder(Node):
             self._on_graph_cue,
             qos_profile_parameter_events,
         )
-        self.discover()
         self._wall = Clock(clock_type=ClockType.STEADY_TIME)
+        self.discover()
         self._discovery_timer = self.create_timer(
             p.discovery_period, self._on_graph_cue, clock=self._wall
         )
@@ -295,8 +327,15 @@ class Recorder(Node):
         if self._writer is None:
             return 0
         added = 0
+        for topic in list(self._describing):
+            self._poll_description(topic)
         for topic, types in self.get_topic_names_and_types():
-            if topic in self.topics or topic in self.stats.skipped_topics or not self.wanted(topic):
+            if (
+                topic in self.topics
+                or topic in self.stats.skipped_topics
+                or topic in self._describing
+                or not self.wanted(topic)
+            ):
                 continue
             infos = self.get_publishers_info_by_topic(topic)
             if not infos:
@@ -308,7 +347,14 @@ class Recorder(Node):
                 cls = fg_msgs_py.get_type(types[0])
                 type_name = fg_msgs_py.ros_type_name(cls)
             except (fg_msgs_py.UnknownTypeError, TypeError, ValueError) as exc:
-                self._skip(topic, f"type {types[0]} is unknown: {exc}")
+                if not self.context.supports_dynamic_types:
+                    self._skip(
+                        topic,
+                        f"type {types[0]} is unknown: {exc} (the {self.context.backend_name}"
+                        " backend records only the types fg_msgs_py provides)",
+                    )
+                else:
+                    self._ask_description(topic, types[0], infos)
                 continue
             offered = [i.qos_profile for i in infos]
             state = TopicState(topic, type_name, [bag_qos_dict(q) for q in offered])
@@ -319,6 +365,92 @@ class Recorder(Node):
             added += 1
             self.get_logger().debug(f"recording {topic} [{type_name}]")
         return added
+
+    # -- types fg_msgs_py does not provide ----------------------------------------------------
+    def _ask_description(self, topic: str, type_name: str, infos: list[Any]) -> None:
+        """Ask a publisher's node to describe ``type_name`` (the answer comes later)."""
+        from fg_msgs_py.type_description_interfaces.srv import GetTypeDescription
+
+        known = [i for i in infos if i.topic_type_hash and not i.node_name.startswith("_")]
+        if not known:
+            self._skip(
+                topic,
+                f"type {type_name} is unknown and no publisher announces its type hash and node",
+            )
+            return
+        info = known[0]
+        ns = info.node_namespace.rstrip("/")
+        service = f"{ns}/{info.node_name}/get_type_description"
+        client = self.create_client(GetTypeDescription, service)
+        self._describing[topic] = _Describing(
+            type_name,
+            info.topic_type_hash,
+            [i.qos_profile for i in infos],
+            client,
+            self._wall.now().nanoseconds / 1e9,
+        )
+        self.get_logger().info(f"{topic}: type {type_name} is unknown; asking {service}")
+        self._poll_description(topic)
+
+    def _poll_description(self, topic: str) -> None:
+        """Send the pending request once its service is up; give up after the timeout."""
+        pending = self._describing[topic]
+        if pending.future is None and pending.client.service_is_ready():
+            from fg_msgs_py.type_description_interfaces.srv import GetTypeDescription
+
+            request = GetTypeDescription.Request(
+                type_name=pending.type_name,
+                type_hash=pending.type_hash,
+                include_type_sources=True,
+            )
+            pending.future = pending.client.call_async(request)
+            pending.future.add_done_callback(
+                functools.partial(self._on_description, topic, pending)
+            )
+            return
+        waited = self._wall.now().nanoseconds / 1e9 - pending.started_s
+        if waited > DESCRIBE_TIMEOUT_S:  # no service, or no answer
+            self._end_description(topic, pending)
+            self._skip(
+                topic,
+                f"type {pending.type_name} is unknown and {pending.client.srv_name} gave no"
+                f" description within {DESCRIBE_TIMEOUT_S:g} s",
+            )
+
+    def _on_description(self, topic: str, pending: _Describing, future: Any) -> None:
+        if self._describing.get(topic) is not pending or self._writer is None:
+            return
+        self._end_description(topic, pending)
+        try:
+            dynamic = from_response(future.result())
+            if dynamic.name != pending.type_name:
+                raise DynamicTypeError(f"the answer describes {dynamic.name}")
+            if dynamic.type_hash != pending.type_hash:
+                raise DynamicTypeError(
+                    f"the description hashes to {dynamic.type_hash}, the publisher announces"
+                    f" {pending.type_hash}"
+                )
+            cls = dynamic.message_class()
+        except Exception as exc:  # a peer's bad answer costs this topic only
+            self._skip(topic, f"type {pending.type_name} is unknown and its description: {exc}")
+            return
+        state = TopicState(
+            topic, dynamic.name, [bag_qos_dict(q) for q in pending.qos], dynamic=dynamic
+        )
+        self.topics[topic] = state
+        state.subscription = self.create_subscription(
+            cls,
+            topic,
+            functools.partial(self._on_message, state),
+            subscription_qos(pending.qos),
+            raw=True,
+        )
+        self.get_logger().info(f"recording {topic} [{dynamic.name}] from its description")
+
+    def _end_description(self, topic: str, pending: _Describing) -> None:
+        del self._describing[topic]
+        with contextlib.suppress(Exception):
+            self.destroy_client(pending.client)
 
     def _skip(self, topic: str, reason: str) -> None:
         self.stats.skipped_topics[topic] = reason
@@ -344,7 +476,7 @@ class Recorder(Node):
             self.stats.decimated += 1
             return
         try:
-            data = fg_msgs_py.serialize(msg)
+            data = bytes(msg) if state.dynamic is not None else fg_msgs_py.serialize(msg)
         except _SERIALIZE_ERRORS as exc:
             self.stats.serialize_errors += 1
             self.get_logger().error(f"cannot serialize a message on {state.name}: {exc}")
@@ -359,7 +491,11 @@ class Recorder(Node):
         t: int | None = None
         if self._stamp_base:
             try:
-                t = message_log_time_ns(msg)
+                t = (
+                    state.dynamic.log_time_ns(data)
+                    if state.dynamic is not None
+                    else message_log_time_ns(msg)
+                )
             except (AttributeError, TypeError, ValueError):
                 t = None
         else:
@@ -432,12 +568,15 @@ class Recorder(Node):
                 continue
             if not state.in_bag:
                 try:
+                    dyn = state.dynamic
                     w.add_topic(
                         topic,
                         state.type_name,
-                        fg_msgs_py.msgdef(state.type_name),
+                        fg_msgs_py.msgdef(state.type_name) if dyn is None else dyn.msgdef(),
                         qos=state.qos,  # type: ignore[arg-type]
-                        type_hash=fg_msgs_py.type_hash(state.type_name),
+                        type_hash=(
+                            fg_msgs_py.type_hash(state.type_name) if dyn is None else dyn.type_hash
+                        ),
                     )
                 except (BagError, fg_msgs_py.UnknownTypeError, ValueError) as exc:
                     state.failed = True

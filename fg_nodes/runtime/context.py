@@ -17,6 +17,7 @@ from collections import deque
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
 
+import fg_msgs_py
 from fg_nodes.runtime.args import parse_ros_args
 
 if TYPE_CHECKING:
@@ -36,6 +37,8 @@ class Context(ABC):
     """
 
     backend_name = "base"
+    #: True if subscriptions may take types known only from their description, raw
+    supports_dynamic_types = False
 
     def __init__(
         self, args: Sequence[str] | None = None, *, shuffle_seed: int | None = None
@@ -261,7 +264,10 @@ class QueuedSubscription:
 
     def _run(self) -> None:
         if self.alive and self.pending:
-            self.sub.callback(self.pending.popleft())
+            msg = self.pending.popleft()
+            if self.sub.raw and not isinstance(msg, bytes):
+                msg = fg_msgs_py.serialize(msg)
+            self.sub.callback(msg)
 
 
 def _names_types(pairs: list[tuple[str, Any]]) -> list[tuple[str, list[str]]]:

@@ -210,7 +210,7 @@ def _prims() -> dict[str, Any]:
     return _PRIMS
 
 
-def _field_type(spec: str) -> Any:
+def _field_type(spec: str, nested: dict[str, type] | None = None) -> Any:
     from cyclonedds.idl import types as t
 
     seq: Any = t.sequence  # generic aliases built at run time: Annotated[...] per field
@@ -223,17 +223,19 @@ def _field_type(spec: str) -> Any:
         for i, ch in enumerate(inner):
             depth += (ch == "<") - (ch == ">")
             if ch == "," and depth == 0:
-                return seq[_field_type(inner[:i]), int(inner[i + 1 :])]
-        return seq[_field_type(inner)]
+                return seq[_field_type(inner[:i], nested), int(inner[i + 1 :])]
+        return seq[_field_type(inner, nested)]
     if spec.endswith("]") and "[" in spec:
         base, _, n = spec[:-1].rpartition("[")
-        return arr[_field_type(base), int(n)]
+        return arr[_field_type(base, nested), int(n)]
     if spec.startswith("string<") and spec.endswith(">"):
         return bstr[int(spec[len("string<") : -1])]
     prims = _prims()
     if spec in prims:
         return prims[spec]
     if "/" in spec:
+        if nested and spec in nested:  # a type known from its description only
+            return idl_type(nested[spec])
         return idl_type(fg_msgs_py.get_type(spec))
     raise DdsError(f"no DDS mapping for the ROS field type {spec!r}")
 
@@ -242,7 +244,8 @@ def _fields_of(msg_cls: type) -> dict[str, Any]:
     field_types: dict[str, str] | None = getattr(msg_cls, "_FG_FIELD_TYPES", None)
     if field_types is None:
         raise DdsError(f"{msg_cls!r} is not an fg_msgs_py message class (no field types)")
-    fields = {name: _field_type(spec) for name, spec in field_types.items()}
+    nested: dict[str, type] = getattr(msg_cls, "_FG_NESTED", {})
+    fields = {name: _field_type(spec, nested) for name, spec in field_types.items()}
     if not fields:  # rosidl gives an empty message one placeholder byte
         fields = {"structure_needs_at_least_one_member": _prims()["uint8"]}
     return fields
@@ -260,6 +263,8 @@ def idl_type(msg_cls: type, *, service_prefix: bool = False) -> type:
         fg_msgs_py.ros_type_name(msg_cls)
     )
     key = dds_name + ("#svc" if service_prefix else "")
+    if getattr(msg_cls, "_FG_DYNAMIC", None) is not None:  # described at run time
+        key += "#" + repr(sorted(getattr(msg_cls, "_FG_FIELD_TYPES", {}).items()))
     with _idl_lock:
         cached = _idl_cache.get(key)
         if cached is not None:
@@ -639,6 +644,9 @@ class _Pub:
         ctx._add_entity(node, self.w.guid, writer=True)
 
     def publish(self, msg: Any) -> None:
+        if isinstance(msg, (bytes, bytearray, memoryview)):  # already serialized, as rclpy
+            self.w.write(bytes(msg))
+            return
         self.w.write(fg_msgs_py.serialize(msg))
 
     def subscription_count(self) -> int:
@@ -663,13 +671,16 @@ class _Sub:
         ctx._add_entity(node, self.r.guid, writer=False)
 
     def _on_payload(self, data: bytes, info: Any) -> None:
-        try:
-            msg = fg_msgs_py.deserialize(data, self.sub.msg_type)
-        except Exception as exc:  # a malformed sample must not stop the listener
-            self.node.get_logger().error(
-                f"dropping a malformed sample on {self.sub.topic_name}: {exc}"
-            )
-            return
+        if self.sub.raw:  # the serialized message itself, as rclpy's raw subscriptions
+            msg: Any = data
+        else:
+            try:
+                msg = fg_msgs_py.deserialize(data, self.sub.msg_type)
+            except Exception as exc:  # a malformed sample must not stop the listener
+                self.node.get_logger().error(
+                    f"dropping a malformed sample on {self.sub.topic_name}: {exc}"
+                )
+                return
         with self._plock:
             dropped = self.pending.maxlen is not None and len(self.pending) == self.pending.maxlen
             self.pending.append(msg)
@@ -974,6 +985,7 @@ class DdsContext(Context):
     """
 
     backend_name = "dds"
+    supports_dynamic_types = True  # readers carry the CDR bytes, and need only the layout
 
     def __init__(
         self,
@@ -1219,7 +1231,11 @@ class DdsContext(Context):
             )
             out.append(
                 TopicEndpointInfo(
-                    node_name, ns, ros_type_from_dds(ep.type_name), qos_from_dds(ep.qos)
+                    node_name,
+                    ns,
+                    ros_type_from_dds(ep.type_name),
+                    qos_from_dds(ep.qos),
+                    endpoint_user_data(ep).get("typehash", ""),
                 )
             )
         return out

@@ -16,6 +16,7 @@ from collections import deque
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
+import fg_msgs_py
 from fg_nodes.runtime.context import Context, QueuedSubscription, register_backend
 from fg_nodes.runtime.qos import DurabilityPolicy, QoSProfile, compatible
 
@@ -37,6 +38,8 @@ class _Pub:
         self.latched = keep > 0
 
     def publish(self, msg: Any) -> None:
+        if isinstance(msg, (bytes, bytearray, memoryview)):  # serialized: carried as a message
+            msg = fg_msgs_py.deserialize(msg, self.msg_type)
         if self.latched:
             self.history.append(msg)
         for sub in list(self.ctx._subs.get(self.topic, [])):
@@ -191,7 +194,10 @@ class InprocContext(Context):
         else:
             ends = [(s.node, s.sub.msg_type, s.sub.qos_profile) for s in self._subs.get(topic, [])]
         return [
-            TopicEndpointInfo(n.get_name(), n.get_namespace(), _type_name(t), q) for n, t, q in ends
+            TopicEndpointInfo(
+                n.get_name(), n.get_namespace(), _type_name(t), q, getattr(t, "__type_hash__", "")
+            )
+            for n, t, q in ends
         ]
 
     def count_publishers(self, topic: str) -> int:

@@ -65,8 +65,9 @@ class Publisher:
         return self.topic_name
 
     def publish(self, msg: Any) -> None:
-        """Send ``msg`` (ownership passes to the middleware: do not mutate it afterwards)."""
-        if not isinstance(msg, self.msg_type):
+        """Send ``msg`` (ownership passes to the middleware: do not mutate it afterwards),
+        or its CDR bytes as :func:`fg_msgs_py.serialize` gives them, as rclpy accepts."""
+        if not isinstance(msg, (self.msg_type, bytes, bytearray, memoryview)):
             raise TypeError(
                 f"publisher on {self.topic_name} expects {self.msg_type.__name__}, got"
                 f" {type(msg).__name__}"
@@ -92,11 +93,14 @@ class Subscription:
         topic: str,
         callback: Callable[[Any], None],
         qos: QoSProfile,
+        raw: bool = False,
     ) -> None:
         self.msg_type = msg_type
         self.topic_name = topic
         self.callback = callback
         self.qos_profile = qos
+        #: the callback gets each message's CDR bytes instead of the message (rclpy's raw)
+        self.raw = raw
         self._node = node
         self._handle: Any = None
 
@@ -276,6 +280,8 @@ class TopicEndpointInfo:
     node_namespace: str
     topic_type: str
     qos_profile: QoSProfile
+    #: the RIHS01 hash the endpoint announces for its type ("" if it announces none)
+    topic_type_hash: str = ""
 
 
 @dataclass
@@ -478,11 +484,27 @@ class Node:
         topic: str,
         callback: Callable[[Any], None],
         qos_profile: QoSProfile | int,
+        *,
+        raw: bool = False,
     ) -> Subscription:
-        """Create a subscription calling ``callback(msg)`` for each message on ``topic``."""
+        """Create a subscription calling ``callback(msg)`` for each message on ``topic``
+        (with ``raw``, ``callback(bytes)`` with the message's CDR bytes, as in rclpy).
+
+        ``msg_type`` may be the class of a type known only from its description
+        (:meth:`fg_msgs_py.dynamic.DynamicType.message_class`) on a backend whose context
+        has ``supports_dynamic_types``; such a subscription must be raw."""
         self._check_alive()
+        if getattr(msg_type, "_FG_DYNAMIC", None) is not None:
+            if not raw:
+                raise TypeError(f"a subscription to {topic} of a described type must be raw")
+            if not self.context.supports_dynamic_types:
+                raise TypeError(
+                    f"the {self.context.backend_name} backend cannot take {topic}'s type"
+                    f" {getattr(msg_type, '__ros_type__', msg_type)}, which fg_msgs_py does"
+                    " not provide"
+                )
         fq = self.resolve_topic_name(topic)
-        sub = Subscription(self, msg_type, fq, callback, as_profile(qos_profile))
+        sub = Subscription(self, msg_type, fq, callback, as_profile(qos_profile), raw)
         sub._handle = self.context.create_subscription_handle(self, sub)
         self._entities.subscriptions.append(sub)
         return sub

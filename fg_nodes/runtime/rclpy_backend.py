@@ -184,6 +184,12 @@ def check_rosidl_type(kind: str, name: str, cls: Any) -> None:
 # -- entity handles ----------------------------------------------------------------------
 
 
+def _hash_text(type_hash: Any) -> str:
+    """rclpy's ``TypeHash`` as ``RIHS01_<hex>`` ("" for none or an invalid one)."""
+    text = "" if type_hash is None else str(type_hash)
+    return text if text.startswith("RIHS") else ""
+
+
 class _Pub:
     def __init__(self, ctx: RclpyContext, node: Node, topic: str, msg_type: type, qos: QoSProfile):
         check_rosidl_type("publisher on", topic, msg_type)
@@ -210,7 +216,11 @@ class _Sub(QueuedSubscription):
         super().__init__(ctx, node, sub)
         self.rnode = ctx.rclpy_node(node)
         self.rsub = self.rnode.create_subscription(
-            sub.msg_type, sub.topic_name, self.deliver, to_rclpy_qos(sub.qos_profile)
+            sub.msg_type,
+            sub.topic_name,
+            self.deliver,
+            to_rclpy_qos(sub.qos_profile),
+            raw=sub.raw,
         )
 
     def publisher_count(self) -> int:
@@ -541,7 +551,11 @@ class RclpyContext(Context):
         )
         return [
             TopicEndpointInfo(
-                i.node_name, i.node_namespace, i.topic_type, from_rclpy_qos(i.qos_profile)
+                i.node_name,
+                i.node_namespace,
+                i.topic_type,
+                from_rclpy_qos(i.qos_profile),
+                _hash_text(getattr(i, "topic_type_hash", None)),
             )
             for i in infos
         ]

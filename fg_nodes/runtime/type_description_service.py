@@ -34,17 +34,22 @@ class TypeDescriptionService:
 
     def types_in_use(self) -> dict[str, str]:
         """Type hash -> type name of everything the node publishes, takes, serves or calls."""
+        return {h: c.__ros_type__ for h, c in self._classes_in_use().items()}
+
+    def _classes_in_use(self) -> dict[str, Any]:
         ents = self._node._entities
         classes: list[Any] = [p.msg_type for p in ents.publishers]
         classes += [s.msg_type for s in ents.subscriptions]
         classes += [s.srv_type for s in ents.services]
         classes += [c.srv_type for c in ents.clients]
-        return {c.__type_hash__: c.__ros_type__ for c in classes}
+        return {c.__type_hash__: c for c in classes}
 
     def _describe(self, request: Any, response: Any) -> Any:
-        from fg_msgs_py.description import type_description_msg, type_sources
+        from fg_msgs_py.description import description_msg, type_description_msg, type_sources
+        from fg_msgs_py.type_description_interfaces.msg import TypeSource
 
-        name = self.types_in_use().get(request.type_hash)
+        cls = self._classes_in_use().get(request.type_hash)
+        name = None if cls is None else cls.__ros_type__
         if name is None:
             response.successful = False
             response.failure_reason = NOT_IN_USE
@@ -53,8 +58,20 @@ class TypeDescriptionService:
             response.successful = False
             response.failure_reason = NAME_MISMATCH
             return response
-        response.type_description = type_description_msg(name)
-        if request.include_type_sources:
-            response.type_sources = type_sources(name)
+        dynamic = getattr(cls, "_FG_DYNAMIC", None)  # a type known from its description
+        if dynamic is not None:
+            response.type_description = description_msg(dynamic.description)
+            if request.include_type_sources:
+                names = [name] + [
+                    r["type_name"] for r in dynamic.description["referenced_type_descriptions"]
+                ]
+                response.type_sources = [
+                    TypeSource(type_name=n, encoding="msg", raw_file_contents=dynamic.msg_text(n))
+                    for n in names
+                ]
+        else:
+            response.type_description = type_description_msg(name)
+            if request.include_type_sources:
+                response.type_sources = type_sources(name)
         response.successful = True
         return response
