@@ -201,7 +201,18 @@ sequencer:
     default: 80.0
     min: 1.0e-3
     units: N
-    description: a sensed |(f_x, f_y)| above this fails the align step
+    description: >-
+      safety guard: a sensed |(f_x, f_y)| above this, in any step or none, trips the sequencer (the
+      sequence fails, the arm backs off by back_off_distance and holds, latched until ~/reset_safety)
+  back_off_distance:
+    type: double
+    default: 0.005
+    min: 0.0
+    max: 0.05
+    units: m
+    description: >-
+      after a force-limit or chatter trip the hold pose is moved this far along the sensed force,
+      away from the contact (0: hold where the trip found the arm)
   chatter_window:
     type: double
     default: 0.1

@@ -134,6 +134,29 @@ servo_board:
     description: motor torque limit per joint (the board clips every command here)
     min: 1.0e-6
     length: 3
+  velocity_limit:
+    type: double_array
+    default: [6.0, 8.0, 10.0]
+    units: rad/s
+    description: >-
+      safety guard: an observed joint speed above this trips the board (zero torque on every joint,
+      latched until ~/reset_safety); the AdeptOne's joint speed limits of configs/adeptone.urdf
+    min: 1.0e-6
+    length: 3
+  joint_lower:
+    type: double_array
+    default: [-2.64, -2.59, -4.66]
+    units: rad
+    description: >-
+      safety guard: a joint below this and still moving down trips the board (latched zero torque);
+      about 3 degrees inside the AdeptOne's joint ranges of configs/adeptone.urdf
+    length: 3
+  joint_upper:
+    type: double_array
+    default: [2.64, 2.59, 4.66]
+    units: rad
+    description: safety guard, as joint_lower for the upper end of each joint's range
+    length: 3
   peer_nodes:
     type: string_array
     default: ["/plant", "/sequencer"]

@@ -29,11 +29,20 @@ and the JR3 board). When one leaves, the sequence fails with reason ``node <name
 left the graph`` (status published at once), the board stops waiting for that
 node's input and commands zero torque (``OFF`` on every joint) from then on.
 
+Safety (``fg_nodes.core.sequencer``): a sensed |(f_x, f_y)| above ``force_limit`` at
+any tick, or contact chatter in an align step, trips the sequencer: the sequence fails,
+the arm backs off ``back_off_distance`` along the sensed force and holds there. The trip
+is latched: it is reported as ERROR ``safety trip: <cause> ...`` on ``/diagnostics``
+(keys ``trip``, ``detail``, ``trip_time``) and in the status (key ``safety``), and
+``~/start`` is refused until ``~/reset_safety`` clears it, which it refuses while the
+force is still above the limit.
+
 Services (std_srvs/Trigger): ``~/start``, ``~/step`` (advance to the next step),
-``~/abort``. The parameters are :class:`fg_nodes.params.sequencer.SequencerParams`: a set is
-validated whole (the model's rules, then the strategy and stability check at the
-arm's current configuration, naming the failing test) and applied whole, or refused
-with nothing changed.
+``~/abort``, ``~/reset_safety``. The parameters are
+:class:`fg_nodes.params.sequencer.SequencerParams`: a set is validated whole (the
+model's rules, then the strategy and stability check at the arm's current
+configuration, naming the failing test) and applied whole, or refused with nothing
+changed.
 The state machine, the detectors and the fixel forces are in
 ``fg_nodes.core.sequence``; the control laws in ``fg_nodes.core.control``.
 """
@@ -128,7 +137,7 @@ class Sequencer(Node):
             raise SequencerError(f"sequencer: {str(exc).removeprefix('sequencer: ')}") from exc
         values = p.values()
         self._t_ns = 0
-        self._last_status: tuple[str, str, str] | None = None
+        self._last_status: tuple[str, str, str, str] | None = None
         self._last_status_ns = -(10**18)
         self._pub_cmd = self.create_publisher(
             Float64MultiArray, "/sequencer/command", qos_profile_lockstep
@@ -143,6 +152,7 @@ class Sequencer(Node):
         self.create_service(Trigger, "~/start", self._on_start)
         self.create_service(Trigger, "~/step", self._on_step)
         self.create_service(Trigger, "~/abort", self._on_abort)
+        self.create_service(Trigger, "~/reset_safety", self._on_reset_safety)
         self.sync = make_lockstep(
             self,
             values,
@@ -249,6 +259,13 @@ class Sequencer(Node):
     # ------------------------------------------------------------------ services
     def _on_start(self, request: Any, response: Any) -> Any:
         core = self._core
+        trip = core.latch.trip
+        if trip is not None:
+            response.success = False
+            response.message = (
+                f"a safety trip is latched ({trip.describe()}): call ~/reset_safety first"
+            )
+            return response
         if core.machine.phase is Phase.RUNNING or core.start_requested:
             response.success = False
             response.message = f"the sequence is already {core.machine.phase.value}"
@@ -282,6 +299,13 @@ class Sequencer(Node):
         response.message = "aborted; holding the current pose"
         return response
 
+    def _on_reset_safety(self, request: Any, response: Any) -> Any:
+        was_tripped = self._core.latch.tripped
+        response.success, response.message = self._core.reset_safety()
+        if response.success and was_tripped:
+            self.get_logger().info(f"safety reset: {response.message}")
+        return response
+
     # ------------------------------------------------------------------ tick
     def _tick(self, k: int, t_ns: int, inputs: Mapping[str, Any]) -> None:
         self._t_ns = t_ns
@@ -303,9 +327,17 @@ class Sequencer(Node):
             self.diagnostics.report(ERROR, "non-finite joint state or wrench; holding", t_ns)
             self._publish_command(t_ns, self._core.hold_reference())
             return
-        self.diagnostics.report(OK, "ok", t_ns)
         effort = js.effort[:3] if len(js.effort) >= 3 else None
         out = self._core.tick(t_ns / 1e9, q, w, f_e, effort)
+        trip = self._core.latch.trip
+        if trip is None:
+            self.diagnostics.report(OK, "ok", t_ns)
+        else:
+            text = f"safety trip: {trip.describe()}; backed off, holding until ~/reset_safety"
+            if self.diagnostics.report(
+                ERROR, text, t_ns, trip=trip.cause, detail=trip.detail, trip_time=f"{trip.t:.6f}"
+            ):
+                self.get_logger().error(text)
         self._publish_command(t_ns, out.reference)
         self._pub_ff.publish(
             FixelForces(stamp_ns=t_ns, forces=tuple(float(x) for x in out.fixel_forces)).to_msg()
@@ -326,7 +358,9 @@ class Sequencer(Node):
 
     def _publish_status(self, t_ns: int, controller: str, period: float) -> None:
         m = self.machine
-        key = (m.state, m.outcome, m.reason)
+        trip = self._core.latch.trip
+        safety = "" if trip is None else trip.describe()
+        key = (m.state, m.outcome, m.reason, safety)
         due = t_ns - self._last_status_ns >= int(round(period * 1e9))
         if key == self._last_status and not due:
             return
@@ -346,6 +380,7 @@ class Sequencer(Node):
                 KeyValue(key="fixel_forces", value=",".join(f"{f:.4f}" for f in self.fixel_forces)),
                 KeyValue(key="outcome", value=m.outcome),
                 KeyValue(key="reason", value=m.reason),
+                KeyValue(key="safety", value=safety),
             ],
         )
         arr = DiagnosticArray()

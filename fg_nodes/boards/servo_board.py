@@ -27,6 +27,14 @@ the board then commands zero torque on every joint for good (its ticks no longer
 wait for the sequencer's command), reports ERROR ``node <name> left the graph``
 and logs it (docs/graph.md, Node loss).
 
+Safety guards (``fg_nodes.core.safety``): an observed joint speed above
+``velocity_limit``, a joint beyond ``joint_lower``/``joint_upper`` and still moving
+out, or (``wallclock``) a command older than ``command_timeout_ticks`` trips the
+board: zero torque on every joint from that tick on, latched, reported as ERROR
+``safety trip: <cause> ...`` on ``/diagnostics`` (keys ``trip``, ``detail``,
+``trip_time``) and logged. Only ``~/reset_safety`` (std_srvs/Trigger) clears it, and
+it refuses while the arm still breaks the limit that tripped.
+
 Gains, limits, observer settings, ``initial_mode`` and ``command_timeout_ticks``
 may be changed while running; the timing parameters and ``encoder_offset`` are
 read-only. The velocity-loop gain of ``VELOCITY`` mode is not the board's: each
@@ -42,6 +50,7 @@ from typing import Any
 
 from fg_msgs_py.sensor_msgs.msg import JointState
 from fg_msgs_py.std_msgs.msg import Float64MultiArray
+from fg_msgs_py.std_srvs.srv import Trigger
 from fg_msgs_py.views import MotorTorques, ServoCommand, ServoMode, ViewError
 from fg_nodes.boards._common import (
     ERROR,
@@ -54,6 +63,7 @@ from fg_nodes.boards._common import (
     view_msg,
     view_stamp,
 )
+from fg_nodes.core.safety import JointGuard
 from fg_nodes.core.servo import JointServo
 from fg_nodes.params import ParamsError, declare_params
 from fg_nodes.params.servo_board import ServoBoardParams
@@ -77,7 +87,8 @@ class ServoBoard(Node):
     """VME board 1: velocity observer and PD/PID/velocity/torque joint loops (N·m, rad, s).
 
     Attributes for tests and tools: ``servo`` (the core :class:`JointServo`), ``sync``
-    (its LockStep), ``diagnostics``, ``watchdog``.
+    (its LockStep), ``diagnostics``, ``watchdog``, ``guard`` (the safety guard and its
+    latch).
     """
 
     def __init__(self, **kwargs: Any) -> None:
@@ -98,6 +109,10 @@ class ServoBoard(Node):
         self._skipped = 0
         #: why the board commands zero torque for good ("" while its peers are present)
         self.peer_fault = ""
+        self.guard = JointGuard(p.limits())
+        self._last_q: list[float] | None = None
+        self._last_omega: list[float] | None = None
+        self.create_service(Trigger, "~/reset_safety", self._on_reset_safety)
 
         self._pub_tau = self.create_publisher(
             Float64MultiArray, "/servo/motor_torques", qos_profile_lockstep
@@ -144,6 +159,18 @@ class ServoBoard(Node):
 
     def _apply_params(self, p: ServoBoardParams, names: frozenset[str]) -> None:
         self.servo.set_gains(p.gains())
+        self.guard.limits = p.limits()
+
+    def _on_reset_safety(self, request: Any, response: Any) -> Any:
+        was_tripped = self.guard.latch.tripped
+        granted, message = self.guard.reset(self._last_q, self._last_omega)
+        response.success, response.message = granted, message
+        if granted and was_tripped:
+            self.get_logger().info(f"safety reset: {message}")
+            self.diagnostics.report(
+                OK, "safety trip reset", self.sync.tick_time_ns(self.sync.next_tick)
+            )
+        return response
 
     # ------------------------------------------------------------------ tick
     def _tick(self, k: int, t_ns: int, inputs: Mapping[str, Any]) -> None:
@@ -160,14 +187,22 @@ class ServoBoard(Node):
             return
         omega = self.servo.observe(self._dt * (1 + self._skipped), q)
         self._skipped = 0
+        w = omega.tolist()
+        self._last_q, self._last_omega = q, w
         if self.peer_fault:
             self.servo.hold_zero()
             self.diagnostics.report(ERROR, f"{self.peer_fault}; zero torque", t_ns)
-            self._publish(t_ns, q, omega.tolist(), [0.0, 0.0, 0.0])
+            self._publish(t_ns, q, w, [0.0, 0.0, 0.0])
+            return
+        if self.guard.check(t_ns / 1e9, q, w):
+            self._tripped(t_ns, q, w)
             return
         cmd = self._command(inputs.get("command"), q, t_ns)
         if isinstance(cmd, str):
-            self._fault(t_ns, cmd, q)
+            if self.guard.latch.tripped:  # the command watchdog
+                self._tripped(t_ns, q, w)
+            else:
+                self._fault(t_ns, cmd, q)
             return
         out = self.servo.control(
             self._dt, q, omega, cmd.mode, cmd.q_des, cmd.qd_des, cmd.tau_ff, cmd.kv
@@ -216,8 +251,27 @@ class ServoBoard(Node):
             age = (t_ns - cmd.stamp_ns) / self._period_ns
             limit = self.params.command_timeout_ticks
             if age > limit:
-                return f"/sequencer/command is {age:.0f} ticks old (timeout {limit})"
+                detail = f"/sequencer/command is {age:.0f} ticks old (timeout {limit})"
+                self.guard.latch.set("command_timeout", detail, t_ns / 1e9)
+                return detail
         return cmd
+
+    def _tripped(self, t_ns: int, q: list[float], omega: list[float]) -> None:
+        """Zero torque while a safety trip is latched (reported and logged once per trip)."""
+        trip = self.guard.latch.trip
+        assert trip is not None
+        text = f"safety trip: {trip.describe()}; zero torque until ~/reset_safety"
+        if self.diagnostics.report(
+            ERROR,
+            text,
+            t_ns,
+            trip=trip.cause,
+            detail=trip.detail,
+            trip_time=f"{trip.t:.6f}",
+        ):
+            self.get_logger().error(text)
+        self.servo.hold_zero()
+        self._publish(t_ns, q, omega, [0.0, 0.0, 0.0])
 
     def _fault(self, t_ns: int, reason: str, q: list[float]) -> None:
         self.get_logger().error(f"t = {t_ns / 1e9:.3f} s: {reason}; zero torque")

@@ -439,6 +439,13 @@ class ChatterDetector:
         self.reversal_rate = np.zeros(0)
         self.diff_rms = np.zeros(0)
 
+    def mean(self) -> FloatArray | None:
+        """The mean wrench over the window (the load the chattering contact carries on
+        average), None while it is empty."""
+        if not self._buf:
+            return None
+        return np.asarray(np.mean(np.asarray(self._buf), axis=0), dtype=np.float64)
+
     def update(self, f_e: ArrayLike) -> bool:
         """Add one wrench sample (N, N·m); True if the full window shows chatter."""
         self._buf.append(np.asarray(f_e, dtype=np.float64).reshape(-1).copy())
@@ -565,6 +572,8 @@ class SequenceMachine:
     start_time: float = 0.0
     outcome: str = ""
     reason: str = ""
+    #: what ended a failed sequence: ``force_limit``, ``chatter`` or ``failed`` (others)
+    cause: str = ""
     _entered: bool = field(default=False, repr=False)
     #: ∫ fixel forces dt (N·s) and the time (s) summed over the current step
     _step_forces: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3), repr=False)
@@ -596,6 +605,7 @@ class SequenceMachine:
         self.phase = Phase.RUNNING
         self.outcome = ""
         self.reason = ""
+        self.cause = ""
         self.start_time = float(t)
         self._enter(0, t)
 
@@ -629,17 +639,18 @@ class SequenceMachine:
         self.outcome = "aborted"
         self.reason = reason
 
-    def fail(self, reason: str) -> None:
+    def fail(self, reason: str, cause: str = "failed") -> None:
         """End the sequence with outcome "failed" for ``reason`` (from outside the detectors,
         e.g. a board that left the graph); a finished sequence keeps its outcome."""
         if self.phase in (Phase.FAILED, Phase.ABORTED, Phase.DONE):
             return
-        self._fail(reason)
+        self._fail(reason, cause)
 
-    def _fail(self, reason: str) -> None:
+    def _fail(self, reason: str, cause: str = "failed") -> None:
         self.phase = Phase.FAILED
         self.outcome = "failed"
         self.reason = reason
+        self.cause = cause
 
     def update(
         self,
@@ -665,13 +676,17 @@ class SequenceMachine:
                 if not np.all(np.isfinite(fe)):
                     self._fail(f"non-finite wrench in step {st.name}")
                 elif fmag > self.force_limit:
-                    self._fail(f"force limit: |f| = {fmag:.3g} N > {self.force_limit:.3g} N")
+                    self._fail(
+                        f"force limit: |f| = {fmag:.3g} N > {self.force_limit:.3g} N",
+                        "force_limit",
+                    )
                 elif self.chatter.update(fe):
                     k = int(np.argmax(self.chatter.reversal_rate))
                     self._fail(
                         f"chatter: wrench component {k} reverses at "
                         f"{self.chatter.reversal_rate[k]:.0f} Hz, RMS step "
-                        f"{self.chatter.diff_rms[k]:.3g}"
+                        f"{self.chatter.diff_rms[k]:.3g}",
+                        "chatter",
                     )
                 elif st.duration > 0.0:
                     ffa = np.asarray(ff, dtype=np.float64)

@@ -33,6 +33,7 @@ from fg_nodes.core.control import (
 )
 from fg_nodes.core.kinematics import ArmModel
 from fg_nodes.core.modes import ServoMode
+from fg_nodes.core.safety import SafetyLatch
 from fg_nodes.core.sequence import (
     Phase,
     SequenceMachine,
@@ -94,7 +95,8 @@ class SequencerSettings:
 
     strategy: the align step's controller parameters; fixel_positions, fixel_normals: the
     fixels in the fixture frame (m, and the direction of each contact force on the robot);
-    fixel_friction: μ assumed for completion (0: W⁻¹ f_e); completion_force: N; period: T, s.
+    fixel_friction: μ assumed for completion (0: W⁻¹ f_e); completion_force: N; period: T, s;
+    force_limit: the safety guard's |(f_x, f_y)|, N; back_off_distance: m.
     """
 
     strategy: AccommodationParams | NACParams
@@ -103,6 +105,8 @@ class SequencerSettings:
     fixel_friction: float
     completion_force: float
     period: float
+    force_limit: float = float("inf")
+    back_off_distance: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -126,6 +130,10 @@ class SequencerCore:
     q_hold: FloatArray | None = None
     controller: AccommodationController | NACController | None = None
     fixel_forces: FloatArray = field(default_factory=lambda: np.zeros(3))
+    #: the safety latch (force limit, chatter)
+    latch: SafetyLatch = field(default_factory=SafetyLatch)
+    #: the last sensed wrench (N, N·m), None before the first tick
+    f_last: FloatArray | None = None
 
     def jacobian(self, q: ArrayLike | None = None) -> FloatArray:
         """The planar Jacobian d(x, y, θz)/dq at ``q`` (default: the last measured q)."""
@@ -160,6 +168,41 @@ class SequencerCore:
         """Fail the sequence (a lost peer); the controller stops."""
         self.machine.fail(reason)
         self.controller = None
+
+    def trip(self, cause: str, detail: str, t: float, force: ArrayLike | None = None) -> bool:
+        """Latch a safety trip: fail the sequence, stop the controller, back off the contact
+        along ``force`` (default the last sensed wrench). Returns True if the trip is new."""
+        if not self.latch.set(cause, detail, t):
+            return False
+        self.machine.fail(detail, cause)
+        self.controller = None
+        self.q_hold = self._backed_off(self.f_last if force is None else np.asarray(force))
+        return True
+
+    def reset_safety(self) -> tuple[bool, str]:
+        """Clear the latch unless the last sensed force is still above the limit."""
+        still = ""
+        fe = self.f_last
+        if fe is not None:
+            fmag = float(np.hypot(fe[0], fe[1]))
+            if fmag > self.settings.force_limit:
+                still = f"|f| = {fmag:.3g} N > {self.settings.force_limit:.3g} N"
+        return self.latch.reset(still)
+
+    def _backed_off(self, fe: FloatArray | None) -> FloatArray | None:
+        """The last measured pose moved ``back_off_distance`` along the force ``fe``."""
+        q, d = self.q_last, self.settings.back_off_distance
+        if q is None:
+            return None
+        fmag = 0.0 if fe is None else float(np.hypot(fe[0], fe[1]))
+        if d <= 0.0 or fe is None or fmag <= 0.0:
+            return q.copy()
+        dx = np.array([d * fe[0] / fmag, d * fe[1] / fmag, 0.0])
+        try:
+            dq = np.linalg.solve(self.jacobian(q), dx)
+        except np.linalg.LinAlgError:  # at a singularity: hold in place
+            return q.copy()
+        return np.asarray(q + dq, dtype=np.float64)
 
     def advance(self, t: float) -> str:
         """Move to the next step by hand; returns its name."""
@@ -199,8 +242,12 @@ class SequencerCore:
         w = np.asarray(omega, dtype=np.float64)
         fe = np.asarray(f_e, dtype=np.float64)
         self.q_last = qv
+        self.f_last = fe
         if self.q_hold is None:
             self.q_hold = qv.copy()
+        fmag = float(np.hypot(fe[0], fe[1]))
+        if fmag > s.force_limit and not self.latch.tripped:
+            self.trip("force_limit", f"force limit: |f| = {fmag:.3g} N > {s.force_limit:.3g} N", t)
         J = self.jacobian(qv)
         yaw = float(self.arm.fixture_pose(qv)[2])
         W = fixel_wrench_matrix(s.fixel_positions, s.fixel_normals, yaw)
@@ -213,8 +260,12 @@ class SequencerCore:
             completion_forces = fixel_force_lower_bounds(W, T, fe, s.fixel_friction)
         if self.start_requested and self.machine.phase is not Phase.RUNNING:
             self.start_requested = False
-            self.machine.start(t)
+            if not self.latch.tripped:  # a latched trip refuses the start
+                self.machine.start(t)
         res = self.machine.update(t, s.period, fe, completion_forces, velocity)
+        m = self.machine
+        if res.phase is Phase.FAILED and m.cause == "chatter" and not self.latch.tripped:
+            self.trip("chatter", m.reason, t, m.chatter.mean())  # away from the mean load
         if res.entered or (res.phase is not Phase.RUNNING and self.controller is not None):
             self._enter_step()
         ref = self.hold_reference()

@@ -258,6 +258,21 @@ class ServoBoardFields(BoardParams):
     torque_limit: tuple[float, ...]
     """motor torque limit per joint (the board clips every command here) [N·m]"""
 
+    velocity_limit: tuple[float, ...]
+    """safety guard: an observed joint speed above this trips the board (zero torque on every
+    joint, latched until ~/reset_safety); the AdeptOne's joint speed limits of
+    configs/adeptone.urdf [rad/s]
+    """
+
+    joint_lower: tuple[float, ...]
+    """safety guard: a joint below this and still moving down trips the board (latched zero
+    torque); about 3 degrees inside the AdeptOne's joint ranges of configs/adeptone.urdf
+    [rad]
+    """
+
+    joint_upper: tuple[float, ...]
+    """safety guard, as joint_lower for the upper end of each joint's range [rad]"""
+
     peer_nodes: tuple[str, ...]
     """nodes this board needs (full names): once one leaves the graph the board commands zero
     torque on every joint and reports it (empty: no watch) [read-only]
@@ -443,7 +458,15 @@ class SequencerFields(BoardParams):
     """an align step longer than this fails (timeout) [s]"""
 
     force_limit: float
-    """a sensed |(f_x, f_y)| above this fails the align step [N]"""
+    """safety guard: a sensed |(f_x, f_y)| above this, in any step or none, trips the sequencer
+    (the sequence fails, the arm backs off by back_off_distance and holds, latched until
+    ~/reset_safety) [N]
+    """
+
+    back_off_distance: float
+    """after a force-limit or chatter trip the hold pose is moved this far along the sensed
+    force, away from the contact (0: hold where the trip found the arm) [m]
+    """
 
     chatter_window: float
     """sliding window of the chatter detector [s]"""

@@ -149,6 +149,8 @@ class SequencerParams(SequencerFields):
             fixel_friction=self.fixel_friction,
             completion_force=self.completion_force,
             period=self.period,
+            force_limit=self.force_limit,
+            back_off_distance=self.back_off_distance,
         )
 
     def stability_report(self, J: ArrayLike) -> StabilityReport:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from fg_nodes.core.safety import JointLimits
 from fg_nodes.core.servo import ServoGains
 from fg_nodes.params._fields import ServoBoardFields
 
@@ -15,8 +16,14 @@ class ServoBoardParams(ServoBoardFields):
     """The servo board's parameters, typed and validated whole."""
 
     def validate(self) -> None:
-        """Every gain set builds the joint servo (raises naming the gain)."""
+        """Every gain set builds the joint servo and the guard (raises naming the value)."""
         self.gains()
+        self.limits()
+
+    def limits(self) -> JointLimits:
+        """The safety guard's velocity and joint limits."""
+        v, lo, hi = self.velocity_limit, self.joint_lower, self.joint_upper
+        return JointLimits((v[0], v[1], v[2]), (lo[0], lo[1], lo[2]), (hi[0], hi[1], hi[2]))
 
     def gains(self) -> ServoGains:
         """The joint servo's gains, limits and observer settings."""

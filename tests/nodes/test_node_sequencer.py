@@ -225,7 +225,9 @@ def test_hold_align_done_with_accommodation_commands(rig_factory: Callable[..., 
         "fixel_forces",
         "outcome",
         "reason",
+        "safety",
     }
+    assert st["safety"] == ""
     assert r.cmds[-1].mode == (ServoMode.PD,) * 3
 
 
