@@ -314,9 +314,7 @@ def from_msg_texts(name: str, texts: dict[str, str]) -> DynamicType:
 
         fields = parse_fields(current, texts[current], nested)
         individuals[current] = {"type_name": current, "fields": fields}
-        todo.extend(
-            f["type"]["nested_type_name"] for f in fields if f["type"]["nested_type_name"]
-        )
+        todo.extend(f["type"]["nested_type_name"] for f in fields if f["type"]["nested_type_name"])
     refs = [individuals[n] for n in sorted(individuals) if n != name]
     return DynamicType(
         {"type_description": individuals[name], "referenced_type_descriptions": refs},

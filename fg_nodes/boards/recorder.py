@@ -91,16 +91,13 @@ from fg_nodes.params.recorder import RecorderParams
 from fg_nodes.runtime import (
     Clock,
     ClockType,
-    DurabilityPolicy,
-    HistoryPolicy,
     Node,
     QoSProfile,
-    ReliabilityPolicy,
     qos_profile_parameter_events,
     stamp_ns,
 )
 from fg_nodes.runtime.entry import run_node
-from fg_nodes.runtime.qos import bag_qos_dict
+from fg_nodes.runtime.qos import bag_qos_dict, subscription_qos
 
 _SERIALIZE_ERRORS = (
     fg_msgs_py.SerializationError,
@@ -141,21 +138,6 @@ def default_bag_path(experiment: str, now_s: float | None = None) -> Path:
     stamp = time.strftime("%Y_%m_%d-%H_%M_%S", time.gmtime(t))
     safe = "".join(c if c.isalnum() or c in "-_" else "_" for c in experiment) or "run"
     return Path("bags") / f"{stamp}_{safe}"
-
-
-def subscription_qos(offered: list[QoSProfile]) -> QoSProfile:
-    """Return a keep-all QoS served by every offered profile (transient local if all offer it)."""
-    reliable = bool(offered) and all(q.reliability == ReliabilityPolicy.RELIABLE for q in offered)
-    latched = bool(offered) and all(
-        q.durability == DurabilityPolicy.TRANSIENT_LOCAL for q in offered
-    )
-    depth = max((q.depth for q in offered), default=10)
-    return QoSProfile(
-        depth=max(depth, 1),
-        history=HistoryPolicy.KEEP_ALL,
-        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
-        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
-    )
 
 
 @dataclass

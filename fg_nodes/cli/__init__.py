@@ -18,6 +18,7 @@ VERBS: dict[str, tuple[str, str]] = {
     "param": ("fg_nodes.cli.param", "list|get|set|describe|dump|load node parameters"),
     "topic": ("fg_nodes.cli.topic", "list|echo|hz topics"),
     "node": ("fg_nodes.cli.node", "list|info nodes"),
+    "service": ("fg_nodes.cli.service", "list|type|call services"),
     "bag": ("fg_nodes.cli.bag", "info|reindex|play|compare|report on rosbag2 MCAP bags"),
     "design": ("fg_nodes.cli.design", "accommodation-matrix design for a fixel geometry"),
     "stability": ("fg_nodes.cli.stability", "force-feedback stability limits of a gain set"),

@@ -969,6 +969,10 @@ class Node:
         """Every topic in the graph with its type names."""
         return self.context.topic_names_and_types()
 
+    def get_service_names_and_types(self) -> list[tuple[str, list[str]]]:
+        """Every service in the graph with its type names."""
+        return self.context.service_names_and_types()
+
     def get_node_names_and_namespaces(self) -> list[tuple[str, str]]:
         """Every node in the graph as (name, namespace)."""
         return self.context.node_names_and_namespaces()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 from typing import Any
@@ -61,7 +62,7 @@ def test_the_schema_reads_back_in_rosbags_and_carries_the_publishers_texts() -> 
         types.update(get_types_from_msg(body, f"{pkg}/msg/{short}"))
     store.register(types)
     cls = store.types[READING]
-    assert [f[0] for f in cls.__dataclass_fields__.items()][:4] == [
+    assert [f.name for f in dataclasses.fields(cls)][:4] == [
         "header",
         "values",
         "pair",

@@ -139,7 +139,7 @@ def test_a_backend_without_described_types_says_so(tmp_path: Path) -> None:
     ctx = create_context([], backend="inproc")
     try:
         node = Node("listener", context=ctx)
-        with pytest.raises(TypeError, match="inproc.*fg_msgs_py does not provide"):
+        with pytest.raises(TypeError, match=r"inproc.*fg_msgs_py does not provide"):
             node.create_subscription(dyn.message_class(), TOPIC, lambda _m: None, 10, raw=True)
         with pytest.raises(TypeError, match="must be raw"):
             node.create_subscription(dyn.message_class(), TOPIC, lambda _m: None, 10)

@@ -138,11 +138,33 @@ def test_fg_topic_and_node_verbs_in_process(
     out = capsys.readouterr().out
     assert "/chatter [std_msgs/msg/String]" in out and "/parameter_events" in out
     assert fg_main(["topic", "echo", "/chatter", "--once", "--timeout", "5"]) == 0
-    assert "hello" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert out.startswith("data: hello ") and out.endswith("\n---\n"), out  # YAML, as ros2
+    assert fg_main(["topic", "echo", "/chatter", "std_msgs/msg/String", "-n", "2"]) == 0
+    assert capsys.readouterr().out.count("\n---\n") == 2
     assert fg_main(["topic", "hz", "/chatter", "--window", "0.3"]) == 0
     rate = float(capsys.readouterr().out.split("average rate:")[1].split()[0])
     assert 10 < rate < 200  # the talker runs at period 0.01 s (loose: wall-clock timing)
-    assert fg_main(["topic", "echo", "/nothing", "--once"]) == 1
+    assert fg_main(["topic", "echo", "/nothing", "--once", "--timeout", "0.5"]) == 1
+    err = capsys.readouterr().err
+    assert "WARNING: topic [/nothing] does not appear to be published yet" in err
+    assert fg_main(["topic", "echo", "/chatter", "no_such/msg/Type"]) == 2
+    assert "no_such" in capsys.readouterr().err
+    assert fg_main(["service", "list", "-t"]) == 0
+    out = capsys.readouterr().out
+    assert "/talker/get_parameters [rcl_interfaces/srv/GetParameters]" in out
+    assert "_fg_service" not in out  # the verb's own node is left out
+    assert fg_main(["service", "type", "/talker/list_parameters"]) == 0
+    assert capsys.readouterr().out == "rcl_interfaces/srv/ListParameters\n"
+    call = ["service", "call", "/talker/get_parameters", "rcl_interfaces/srv/GetParameters"]
+    assert fg_main([*call, "{names: [period]}", "--timeout", "10"]) == 0
+    out = capsys.readouterr().out
+    assert "requester: making request:" in out and "double_value=0.01" in out, out
+    assert fg_main([*call, "{nmes: [period]}"]) == 2
+    assert "nmes: no such field (fields: names)" in capsys.readouterr().err
+    assert fg_main(["service", "call", "/x", "std_msgs/msg/String"]) == 2
+    assert fg_main(["service", "call", "/nowhere", "std_srvs/srv/Trigger", "--timeout", "0.3"]) == 1
+    assert "waiting for service" in capsys.readouterr().out
     assert fg_main(["node", "list"]) == 0
     assert capsys.readouterr().out.split() == ["/listener", "/talker"]
     assert fg_main(["node", "info", "/talker"]) == 0
