@@ -20,6 +20,7 @@ import sys
 import time
 from pathlib import Path
 from types import ModuleType
+from typing import Any
 
 import pytest
 from mcap.exceptions import EndOfFile, McapError
@@ -206,3 +207,57 @@ def test_reindex_without_metadata_keeps_the_custom_data(tmp_path: Path) -> None:
     md = load_metadata(bag)
     assert md.custom_data == {"experiment": "alignment_nac", "recorder": "fg_nodes"}
     assert md.ros_distro == "jazzy"
+
+
+def _records(raw: bytes) -> list[tuple[int, int, int]]:
+    """(opcode, start, end) of every record of a complete MCAP file, read from its bytes."""
+    out = []
+    i = 8  # after the leading magic
+    while i + 9 <= len(raw) - 8:
+        opcode = raw[i]
+        length = int.from_bytes(raw[i + 1 : i + 9], "little")
+        out.append((opcode, i, i + 9 + length))
+        i += 9 + length
+    return out
+
+
+def test_a_cut_inside_every_record_type_is_repaired_for_every_reader(
+    tmp_path: Path, payloads: ModuleType
+) -> None:
+    """A bag cut in the middle of a record of each kind the writer emits (header, schema,
+    channel, chunk, message index, metadata, the summary's records, the footer) and at the
+    first and last byte of each such record: after reindex, rosbags, mcap (CRCs checked)
+    and BagReader all read the messages of the chunks before the cut."""
+    src = tmp_path / "src" / "bag"
+    src.parent.mkdir()
+    msgs = payloads.stream(60)
+    with BagWriter(src, chunk_size=2000, compression="zstd") as w:
+        payloads.add_topics(w)
+        for topic, data, ns in msgs:
+            w.write(topic, data, ns)
+    raw = (src / "bag_0.mcap").read_bytes()
+    records = _records(raw)
+    kinds = sorted({op for op, _, _ in records})
+    assert {0x01, 0x03, 0x04, 0x06, 0x07, 0x08, 0x0C, 0x0E} <= set(kinds)  # hdr..metadata
+    cuts = set()
+    for op in kinds:
+        of_kind = [(s, e) for o, s, e in records if o == op]
+        for start, end in (of_kind[0], of_kind[-1]):
+            cuts |= {start + 1, (start + end) // 2, end - 1}
+    for k, cut in enumerate(sorted(cuts)):
+        bag = tmp_path / f"cut{k}" / "bag"
+        shutil.copytree(src, bag)
+        (bag / "bag_0.mcap").write_bytes(raw[:cut])
+        n = reindex(bag).metadata.message_count
+        assert n == _messages_before(raw, cut), f"cut at byte {cut}"
+        _check_recovered_prefix(bag, msgs, n)
+
+
+def _check_recovered_prefix(bag: Path, expected_all: list[Any], n: int) -> None:
+    expected = expected_all[:n]
+    with RosbagsReader(bag) as r:
+        assert [(c.topic, bytes(d), t) for c, t, d in r.messages()] == expected
+    with open(bag / "bag_0.mcap", "rb") as fh:
+        reader = make_reader(fh, validate_crcs=True)
+        assert [(c.topic, m.data, m.log_time) for _s, c, m in reader.iter_messages()] == expected
+    assert [(m.topic, m.data, m.log_time_ns) for m in BagReader(bag)] == expected
