@@ -1,7 +1,10 @@
 """The alignment as six dds processes (one per board, as on the VME rack) against inproc.
 
 * The whole experiment, run to its outcome with ``processes=True``, records the
-  same messages, byte for byte and at the same log times, as the inproc run.
+  same messages, byte for byte and at the same log times, as the inproc run, though
+  the plant's process is frozen (SIGSTOP) for 2 s of wall time mid-align: the
+  lock-step graph waits for it, no node is reported lost (the freeze is inside the
+  participant lease) and nothing of the run changes.
 * Tuning the running graph from another process: ``fg param set /sequencer
   b_des 40.0`` changes the sequencer mid-align (``/parameter_events`` says so),
   a rejected value returns the sequencer's reason to the caller.
@@ -17,6 +20,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 from typing import Any
@@ -54,10 +58,50 @@ def domain(monkeypatch: pytest.MonkeyPatch) -> int:
     return d
 
 
+def _child_pid(executable: str) -> int | None:
+    """The pid of this process' child running ``fg_nodes run <executable>``."""
+    me = os.getpid()
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            ppid = int((entry / "stat").read_text().rsplit(")", 1)[1].split()[1])
+            argv = (entry / "cmdline").read_bytes().split(b"\0")
+        except (OSError, ValueError, IndexError):
+            continue
+        if ppid == me and b"run" in argv and executable.encode() in argv:
+            return int(entry.name)
+    return None
+
+
+FREEZE_S = 2.0
+
+
 def test_whole_experiment_in_processes_records_what_inproc_records(
     domain: int, tmp_path: Path
 ) -> None:
-    dds = run_alignment("nac", bag_path=tmp_path / "dds", max_time_s=14.0, processes=True)
+    frozen: dict[str, float] = {}
+    walls: list[float] = []
+
+    def freeze_the_plant(t_s: float, status: SequencerStatus | None) -> None:
+        walls.append(time.monotonic())
+        if frozen or status is None or status.state != "align" or t_s < 2.0:
+            return
+        pid = _child_pid("plant")
+        assert pid is not None
+        os.kill(pid, signal.SIGSTOP)
+        frozen["at"] = t_s
+        threading.Timer(FREEZE_S, os.kill, (pid, signal.SIGCONT)).start()
+
+    dds = run_alignment(
+        "nac",
+        bag_path=tmp_path / "dds",
+        max_time_s=14.0,
+        processes=True,
+        progress=freeze_the_plant,
+    )
+    assert "at" in frozen  # the freeze happened mid-align, and the graph waited through it
+    assert max(b - a for a, b in itertools.pairwise(walls)) >= 0.9 * FREEZE_S
     ref = run_alignment("nac", bag_path=tmp_path / "inproc", max_time_s=14.0)
     assert ref.status is not None and ref.status.outcome == "converged"
     assert dds.status is not None and dds.status.outcome == "converged"
