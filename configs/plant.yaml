@@ -55,6 +55,8 @@ plant:
     fixel_radius: 0.005                        # m
     contact_stiffness: 1.5e6                   # N/m per fixel
     contact_damping: 50.0                      # N s/m per fixel
+    contact_relaxation: 0.0                    # elastic sheaths (viscoelastic: part that relaxes)
+    contact_relaxation_time: 1.0               # s
     contact_friction: 0.05                     # rolling plastic sheath on iron
     contact_friction_velocity: 0.002           # m/s
     # block corner (x, y, theta) in base_link; block = [-Lx, 0] x [0, Ly] in its frame.

@@ -148,6 +148,11 @@ plant:
       one fixel contact, min: 0.0, read_only: true}
   contact_damping: {type: double, default: 50.0, units: N·s/m, description: penalty damping of one fixel
       contact, min: 0.0, read_only: true}
+  contact_relaxation: {type: double, default: 0.0, units: '1', description: 'part of a fixel contact''s
+      stiffness that relaxes under a held load (a viscoelastic plastic sheath, standard linear solid;
+      0: elastic)', min: 0.0, read_only: true}
+  contact_relaxation_time: {type: double, default: 1.0, units: s, description: relaxation time of the
+      viscoelastic part of a fixel contact, min: 0.0, read_only: true}
   contact_friction: {type: double, default: 0.05, units: '1', description: Coulomb coefficient of a fixel
       (rolling sheath), min: 0.0, read_only: true}
   contact_friction_velocity: {type: double, default: 0.002, units: m/s, description: slip speed at which

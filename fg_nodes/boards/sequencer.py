@@ -60,7 +60,7 @@ from fg_msgs_py.sensor_msgs.msg import JointState
 from fg_msgs_py.std_msgs.msg import Float64MultiArray
 from fg_msgs_py.std_srvs.srv import Trigger
 from fg_msgs_py.views import FixelForces, ServoCommand
-from fg_nodes.boards._common import ERROR, OK, Diagnostics, PeerWatch, make_lockstep
+from fg_nodes.boards._common import ERROR, OK, Diagnostics, PeerWatch, make_lockstep, view_msg
 from fg_nodes.core.control import (
     AccommodationController,
     ControlError,
@@ -339,22 +339,13 @@ class Sequencer(Node):
             ):
                 self.get_logger().error(text)
         self._publish_command(t_ns, out.reference)
-        self._pub_ff.publish(
-            FixelForces(stamp_ns=t_ns, forces=tuple(float(x) for x in out.fixel_forces)).to_msg()
-        )
+        self._pub_ff.publish(view_msg(FixelForces, t_ns, out.fixel_forces.tolist()))
         self._publish_status(t_ns, p.controller, p.status_period)
 
     def _publish_command(self, t_ns: int, ref: JointReference) -> None:
-        self._pub_cmd.publish(
-            ServoCommand(
-                stamp_ns=t_ns,
-                mode=ref.mode,
-                q_des=ref.q_des,
-                qd_des=ref.qd_des,
-                tau_ff=ref.tau_ff,
-                kv=ref.kv,
-            ).to_msg()
-        )
+        modes = tuple(float(int(m)) for m in ref.mode)
+        values = (*modes, *ref.q_des, *ref.qd_des, *ref.tau_ff, *ref.kv)
+        self._pub_cmd.publish(view_msg(ServoCommand, t_ns, values))
 
     def _publish_status(self, t_ns: int, controller: str, period: float) -> None:
         m = self.machine

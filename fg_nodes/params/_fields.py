@@ -122,6 +122,14 @@ class PlantFields(BoardParams):
     contact_damping: float
     """penalty damping of one fixel contact [N·s/m; read-only]"""
 
+    contact_relaxation: float
+    """part of a fixel contact's stiffness that relaxes under a held load (a viscoelastic
+    plastic sheath, standard linear solid; 0: elastic) [read-only]
+    """
+
+    contact_relaxation_time: float
+    """relaxation time of the viscoelastic part of a fixel contact [s; read-only]"""
+
     contact_friction: float
     """Coulomb coefficient of a fixel (rolling sheath) [read-only]"""
 

@@ -13,7 +13,7 @@ from fg_nodes.loaders import build_plant
 ZERO3 = (0.0, 0.0, 0.0)
 
 
-def _plant_touching_face() -> Plant:
+def _plant_touching_face(**extra: float) -> Plant:
     """Block aligned with the start fixture frame; its +x face just touches fixels 2 and 3."""
     base = PlantParams()
     r = base.fixel_radius
@@ -30,6 +30,7 @@ def _plant_touching_face() -> Plant:
             friction_static=ZERO3,
             friction_viscous=ZERO3,
             jr3_noise=(0.0,) * 6,
+            **extra,
         )
     )
 
@@ -62,6 +63,34 @@ def test_constant_torque_settles_to_static_contact_force() -> None:
     np.testing.assert_allclose(wb, w_des, rtol=0.01, atol=0.05)
     # at rest: no sliding along the face
     assert np.abs(gt.fixture_twist).max() < 1e-4
+
+
+def test_a_viscoelastic_sheath_creeps_under_a_held_load() -> None:
+    """A standard linear solid: loaded through a constant torque, each contact still
+    carries its share of the load (statics), while the indentation creeps from the
+    elastic F/k to F/((1 - r) k) with the time constant τ/(1 - r)."""
+    r, tau_r = 0.3, 2.0
+    plant = _plant_touching_face(contact_relaxation=r, contact_relaxation_time=tau_r)
+    p = plant.params
+    F = 40.0
+    th = plant.ground_truth().fixture_pose[2]
+    c, s = math.cos(th), math.sin(th)
+    w_des = np.array([c * F, s * F, -(0.05 + 0.10) * F / 2])
+    tau = -plant.arm.jacobian(np.array(p.initial_configuration)).T @ w_des
+    elastic = F / 2 / p.contact_stiffness
+    pen: dict[int, float] = {}
+    for k in range(1, 15001):
+        plant.step(p.servo_period, tau)
+        if k in (2000, 4000):
+            pen[k] = float(plant.ground_truth().penetration[1])
+    gt = plant.ground_truth()
+    np.testing.assert_allclose(gt.contact_normal_forces[1:], [F / 2] * 2, rtol=0.01)
+    final = elastic / (1.0 - r)
+    np.testing.assert_allclose(gt.penetration[1:], final, rtol=0.015)
+    # between 2 s and 4 s the creep left closes as exp(-t (1 - r) / tau)
+    assert elastic < pen[2000] < pen[4000] < final
+    ratio = (final - pen[4000]) / (final - pen[2000])
+    assert ratio == pytest.approx(math.exp(-2.0 * (1.0 - r) / tau_r), rel=0.1)
 
 
 def test_contact_breaks_when_pulled_away() -> None:

@@ -138,6 +138,15 @@ class PlantParams:
     fixel_radius: float = _f(0.005, "m", "radius of the fixel sheaths")
     contact_stiffness: float = _f(1.5e6, "N/m", "penalty stiffness of one fixel contact")
     contact_damping: float = _f(50.0, "N·s/m", "penalty damping of one fixel contact")
+    contact_relaxation: float = _f(
+        0.0,
+        "1",
+        "part of a fixel contact's stiffness that relaxes under a held load (a viscoelastic"
+        " plastic sheath, standard linear solid; 0: elastic)",
+    )
+    contact_relaxation_time: float = _f(
+        1.0, "s", "relaxation time of the viscoelastic part of a fixel contact"
+    )
     contact_friction: float = _f(0.05, "1", "Coulomb coefficient of a fixel (rolling sheath)")
     contact_friction_velocity: float = _f(
         2.0e-3, "m/s", "slip speed at which fixel friction reaches μ·f_n (regularisation)"
@@ -218,6 +227,7 @@ _POSITIVE = {
     "encoder_counts_per_rev",
     "contact_stiffness",
     "contact_friction_velocity",
+    "contact_relaxation_time",
     "block_size",
     "fixel_radius",
 }
@@ -231,6 +241,7 @@ _NON_NEGATIVE = {
     "jr3_damping_torque",
     "jr3_noise",
     "contact_damping",
+    "contact_relaxation",
     "contact_friction",
     "gravity",
     "push_rate",
@@ -290,6 +301,11 @@ def _check(p: PlantParams) -> None:
         raise PlantConfigError("substeps", f"must be >= 1, got {p.substeps}")
     if p.jr3_adc_limit < 16384:
         raise PlantConfigError("jr3_adc_limit", "must be >= 16384 (the decoupled full scale)")
+    if p.contact_relaxation >= 1.0:
+        raise PlantConfigError(
+            "contact_relaxation", f"must be below 1 (a contact keeps some stiffness), got"
+            f" {p.contact_relaxation}"
+        )
     for i, (fs, fc) in enumerate(zip(p.friction_static, p.friction_coulomb, strict=True)):
         if fs < fc:
             raise PlantConfigError(

@@ -358,6 +358,8 @@ class Plant:
         self._env = (0.0, 0.0, 0.0)
         self._cf = np.zeros(6)
         self._cn = [0.0, 0.0, 0.0]
+        #: the relaxed part of each fixel's indentation (m; viscoelastic sheath)
+        self._dv = [0.0, 0.0, 0.0]
         self._last_pen = self._fixel_penetrations()
         self._f_ext = (0.0, 0.0)
         self._raw = self.jr3.raw(self._sensor_wrench6(), self._rng)
@@ -428,6 +430,8 @@ class Plant:
         kxy, kth = p.jr3_stiffness_force, p.jr3_stiffness_torque
         bxy, bth = p.jr3_damping_force, p.jr3_damping_torque
         kc, bc = p.contact_stiffness, p.contact_damping
+        rlx, rate = p.contact_relaxation, h / p.contact_relaxation_time
+        dv = self._dv
         mu, veps = p.contact_friction, p.contact_friction_velocity
         rad = p.fixel_radius
         mf, If = self._plate.mass, self._plate.izz
@@ -460,6 +464,7 @@ class Plant:
             if i not in active:
                 cf[2 * i] = cf[2 * i + 1] = 0.0
                 cn[i] = 0.0
+                dv[i] *= math.exp(-n * rate)  # the sheath recovers
         qv = np.empty(3)
         vv = np.empty(3)
         tv = np.empty(3)
@@ -503,6 +508,9 @@ class Plant:
             for i, ox, oy in fixels:
                 rx, ry = c * ox - s * oy, s * ox + c * oy
                 pen, nx, ny = block.penetration(xc + rx, yc + ry, rad)
+                if rlx > 0.0:  # standard linear solid: k (pen - rlx dv), dv -> pen in time
+                    dv[i] += rate * ((pen if pen > 0.0 else 0.0) - dv[i])
+                    pen -= rlx * dv[i]
                 if pen > 0.0:
                     fx, fy, fn, _ = contact_force(
                         pen, nx, ny, vx - w * ry, vy + w * rx, kc, bc, mu, veps
