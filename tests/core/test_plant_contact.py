@@ -3,21 +3,24 @@
 from __future__ import annotations
 
 import math
+import re
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from fg_nodes.core.plant import Block, Plant, PlantConfigError, PlantParams
 from fg_nodes.loaders import build_plant
+from fg_nodes.paths import config_path
 
 ZERO3 = (0.0, 0.0, 0.0)
 
 
-def _plant_touching_face(**extra: float) -> Plant:
+def _plant_touching_face(**extra: object) -> Plant:
     """Block aligned with the start fixture frame; its +x face just touches fixels 2 and 3."""
     base = PlantParams()
     r = base.fixel_radius
-    probe = build_plant(base.replace(block_pose=(5.0, 5.0, 0.0)))
+    probe = build_plant(base.replace(block_pose=(5.0, 5.0, 0.0), **extra))
     x, y, th = probe.ground_truth().fixture_pose
     c, s = math.cos(th), math.sin(th)
     lx, ly = -r - 1e-6, 0.02  # corner in fixture coordinates
@@ -63,6 +66,42 @@ def test_constant_torque_settles_to_static_contact_force() -> None:
     np.testing.assert_allclose(wb, w_des, rtol=0.01, atol=0.05)
     # at rest: no sliding along the face
     assert np.abs(gt.fixture_twist).max() < 1e-4
+
+
+def test_a_plate_off_the_sensor_axis_carries_the_static_load(tmp_path: Path) -> None:
+    """The fixture frame may sit off the sensor's axis (the plate attached off its fixel
+    origin): the contacts still carry the analytic static load of a torque τ = −Jᵀ w, and
+    the JR3 reads that load about its own axis, w's moment moved there."""
+    text = config_path("adeptone.urdf").read_text()
+    off = re.sub(
+        r'(<joint name="jr3_to_fixture".*?<origin xyz=")0 0 (-0.02")',
+        r"\g<1>0.0167 -0.05 \g<2>",
+        text,
+        flags=re.S,
+    )
+    assert off != text
+    urdf = tmp_path / "offset.urdf"
+    urdf.write_text(off)
+    plant = _plant_touching_face(urdf=str(urdf))
+    p = plant.params
+    F = 40.0
+    th = plant.ground_truth().fixture_pose[2]
+    c, s = math.cos(th), math.sin(th)
+    w_des = np.array([c * F, s * F, -(0.05 + 0.10) * F / 2])
+    q0 = np.array(p.initial_configuration)
+    tau = -plant.arm.jacobian(q0).T @ w_des
+    for _ in range(2500):
+        plant.step(p.servo_period, tau)
+    gt = plant.ground_truth()
+    assert gt.contact_flags == (False, True, True)
+    np.testing.assert_allclose(gt.contact_normal_forces[1:], [F / 2, F / 2], rtol=0.01)
+    np.testing.assert_allclose(gt.contact_wrench_base, w_des, rtol=0.01, atol=0.05)
+    # the sensor, 5 cm along the fixture's y and 1.7 cm back along x, reads the moment
+    # of the same forces about its own axis
+    sensor = gt.sensor_pose[:2] - gt.fixture_pose[:2]
+    np.testing.assert_allclose(np.hypot(*sensor), math.hypot(0.0167, 0.05), atol=2e-5)
+    m_sensor = w_des[2] - (sensor[0] * w_des[1] - sensor[1] * w_des[0])
+    np.testing.assert_allclose(gt.wrench_base, [*w_des[:2], m_sensor], rtol=0.01, atol=0.05)
 
 
 def test_a_viscoelastic_sheath_creeps_under_a_held_load() -> None:

@@ -156,6 +156,8 @@ class _PlateInertia:
     izz: float  # about its centre of mass, kg m²
     com: tuple[float, float]  # in the fixture frame, m
     com_sensor: tuple[float, float, float]  # in the jr3 frame, m
+    #: where the sensor's axis (the plate's attachment) is in the fixture frame, m
+    sensor: tuple[float, float] = (0.0, 0.0)
 
 
 def _plate_inertia(arm: ArmModel) -> _PlateInertia:
@@ -186,10 +188,15 @@ def _plate_inertia(arm: ArmModel) -> _PlateInertia:
     rot = rel.rotation
     if abs(rot[2, 2] - 1.0) > 1e-9 or abs(rot[0, 1]) > 1e-9:
         raise PlantConfigError("urdf", "fixture frame must be parallel to the jr3 frame")
-    if math.hypot(rel.translation[0], rel.translation[1]) > 1e-9:
-        raise PlantConfigError("urdf", "fixture frame must lie on the jr3 z axis")
     cs = rel.act(np.array(c))
-    return _PlateInertia(m, izz, (c[0], c[1]), (float(cs[0]), float(cs[1]), float(cs[2])))
+    on_axis = rel.inverse().translation  # the jr3 origin in the fixture frame
+    return _PlateInertia(
+        m,
+        izz,
+        (c[0], c[1]),
+        (float(cs[0]), float(cs[1]), float(cs[2])),
+        (float(on_axis[0]), float(on_axis[1])),
+    )
 
 
 def _arm_without_plate(arm: ArmModel, plate: _PlateInertia) -> Any:
@@ -305,7 +312,8 @@ class Plant:
         h = p.servo_period / p.substeps
         m, izz = self._plate.mass, self._plate.izz
         cx, cy = self._plate.com
-        k_rot = p.jr3_stiffness_torque + p.jr3_stiffness_force * (cx * cx + cy * cy)
+        ox, oy = self._plate.sensor
+        k_rot = p.jr3_stiffness_torque + p.jr3_stiffness_force * ((ox - cx) ** 2 + (oy - cy) ** 2)
         k_rot += sum(p.contact_stiffness * ((x - cx) ** 2 + (y - cy) ** 2) for x, y in self._fixels)
         omegas = {
             "plate translation": math.sqrt((p.jr3_stiffness_force + 3 * p.contact_stiffness) / m),
@@ -351,8 +359,10 @@ class Plant:
         ths = math.atan2(M.rotation[1, 0], M.rotation[0, 0])
         c, s = math.cos(ths), math.sin(ths)
         cx, cy = self._plate.com
+        ox, oy = self._plate.sensor
+        dx, dy = cx - ox, cy - oy  # COM - attachment, fixture frame
         # plate at rest on the undeflected sensor
-        self.plate = [M.translation[0] + c * cx - s * cy, M.translation[1] + s * cx + c * cy, ths]
+        self.plate = [M.translation[0] + c * dx - s * dy, M.translation[1] + s * dx + c * dy, ths]
         self.plate_v = [0.0, 0.0, 0.0]
         self._meas = (0.0, 0.0, 0.0)
         self._env = (0.0, 0.0, 0.0)
@@ -436,6 +446,7 @@ class Plant:
         rad = p.fixel_radius
         mf, If = self._plate.mass, self._plate.izz
         cx, cy = self._plate.com
+        ox_s, oy_s = self._plate.sensor
         block = self.block
         push = self._push
         (t1x, t1y, b1), (t2x, t2y, b2), (t4x, t4y, b4), (tsx, tsy, bs) = self._chain
@@ -490,8 +501,9 @@ class Plant:
             wsz = u1 + u2 + u4
             # ---- JR3 spring-damper between the arm and the plate attachment point
             c, s = math.cos(th), math.sin(th)
-            rax, ray = -(c * cx - s * cy), -(s * cx + c * cy)  # attachment - COM
-            ax, ay = xc + rax, yc + ray
+            rax, ray = c * (ox_s - cx) - s * (oy_s - cy), s * (ox_s - cx) + c * (oy_s - cy)
+            fox, foy = -(c * cx - s * cy), -(s * cx + c * cy)  # fixture origin - COM
+            ax, ay = xc + rax, yc + ray  # the attachment on the sensor axis
             avx, avy = vx - w * ray, vy + w * rax
             dth = math.remainder(th - ths, 2.0 * math.pi)
             fmx = kxy * (ax - psx)
@@ -520,7 +532,7 @@ class Plant:
                     pm += rx * fy - ry * fx
                     ex_fx += fx
                     ex_fy += fy
-                    ex_m += (rx - rax) * fy - (ry - ray) * fx
+                    ex_m += (rx - fox) * fy - (ry - foy) * fx
                     cf[2 * i] = fx
                     cf[2 * i + 1] = fy
                     cn[i] = fn
@@ -539,7 +551,7 @@ class Plant:
                     pm += rx * fey - ry * fex
                     ex_fx += fex
                     ex_fy += fey
-                    ex_m += (rx - rax) * fey - (ry - ray) * fex
+                    ex_m += (rx - fox) * fey - (ry - foy) * fex
             # ---- drives: current loop, coupling
             ta1 += al[0] * (tc1 - ta1)
             ta2 += al[1] * (tc2 - ta2)
@@ -670,7 +682,9 @@ class Plant:
         xc, yc, th = self.plate
         c, s = math.cos(th), math.sin(th)
         cx, cy = self._plate.com
-        ax, ay = xc - (c * cx - s * cy), yc - (s * cx + c * cy)
+        ox, oy = self._plate.sensor
+        ax = xc + c * (ox - cx) - s * (oy - cy)
+        ay = yc + s * (ox - cx) + c * (oy - cy)
         dx, dy = ax - M.translation[0], ay - M.translation[1]
         dth = math.remainder(th - ths, 2.0 * math.pi)
         pe_s = (
