@@ -121,6 +121,13 @@ def _params() -> PlantParams:
     )
 
 
+def push_once(kind: str, *, rate: float = 0.5, peak: float = 30.0) -> tuple[Joint1Law, PushRun]:
+    """One push of law ``kind`` (module docstring) at ``rate`` N/s up to ``peak`` N."""
+    plant = build_plant(_params())
+    lw = law(kind, plant.arm)
+    return lw, push_breakaway(plant, lw, rate=rate, peak=peak)
+
+
 def run_push(
     kinds: Sequence[str] = LAWS,
     *,
@@ -134,9 +141,7 @@ def run_push(
     (:func:`write_push_bag`)."""
     rows = []
     for kind in kinds:
-        plant = build_plant(_params())
-        lw = law(kind, plant.arm)
-        run = push_breakaway(plant, lw, rate=rate, peak=peak)
+        lw, run = push_once(kind, rate=rate, peak=peak)
         bag = None
         if out_dir is not None:
             bag = write_push_bag(run, Path(out_dir) / f"{kind}_rate{rate:g}")

@@ -106,7 +106,6 @@ def run_table2(
     strategy reach its equilibrium). ``on_row`` is called after each run
     (progress). ``run`` replaces ``run_alignment`` (same signature).
     """
-    from fg_nodes.analysis import MetricSettings, compute_metrics, load_run
     from fg_nodes.experiment import run_alignment
 
     for c in controllers:
@@ -132,41 +131,45 @@ def run_table2(
                     max_time_s=max_time_s,
                     overrides={"sequencer": {"sequence": sequence}},
                 )
-                data = load_run(bag)
+                row = row_from_bag(bag, c, n, ref)
             except (RuntimeError, ValueError, OSError) as exc:  # one run failing is one row
                 row = Table2Row(n, c, f"error: {exc}", None, None, None, None, None, None, bag)
-            else:
-                m = compute_metrics(
-                    data, MetricSettings(final_window=FINAL_WINDOW_S, final_before_outcome=True)
-                )
-                # aligned: the align step's completion, the first status of the next step
-                aligned = next(
-                    (
-                        t
-                        for t, kv in data.status
-                        if kv.get("state") not in ("", "idle", "hold", "align")
-                    ),
-                    None,
-                )
-                # a run stopped by the force limit has no final force of its own: the
-                # window before the trip is the approach to it
-                tripped = m.outcome == "failed" and m.outcome_reason.startswith("force limit")
-                row = Table2Row(
-                    n=n,
-                    controller=c,
-                    outcome=_outcome_label(m.outcome, m.outcome_reason),
-                    final_fx=None if tripped else m.final_fx,
-                    final_fy=None if tripped else m.final_fy,
-                    peak_force=m.peak_force,
-                    aligned_s=aligned if m.outcome == "converged" else None,
-                    thesis_fx=None if ref is None else ref[0],
-                    thesis_fy=None if ref is None else ref[1],
-                    bag=bag,
-                )
             rows.append(row)
             if on_row is not None:
                 on_row(row)
     return rows
+
+
+def row_from_bag(
+    bag: Path, controller: str, n: int, ref: tuple[float, float] | None = None
+) -> Table2Row:
+    """The Table II row of the run recorded in ``bag`` (``ref``: the thesis' forces)."""
+    from fg_nodes.analysis import MetricSettings, compute_metrics, load_run
+
+    data = load_run(bag)
+    m = compute_metrics(
+        data, MetricSettings(final_window=FINAL_WINDOW_S, final_before_outcome=True)
+    )
+    # aligned: the align step's completion, the first status of the next step
+    aligned = next(
+        (t for t, kv in data.status if kv.get("state") not in ("", "idle", "hold", "align")),
+        None,
+    )
+    # a run stopped by the force limit has no final force of its own: the window before
+    # the trip is the approach to it
+    tripped = m.outcome == "failed" and m.outcome_reason.startswith("force limit")
+    return Table2Row(
+        n=n,
+        controller=controller,
+        outcome=_outcome_label(m.outcome, m.outcome_reason),
+        final_fx=None if tripped else m.final_fx,
+        final_fy=None if tripped else m.final_fy,
+        peak_force=m.peak_force,
+        aligned_s=aligned if m.outcome == "converged" else None,
+        thesis_fx=None if ref is None else ref[0],
+        thesis_fy=None if ref is None else ref[1],
+        bag=Path(bag),
+    )
 
 
 def _outcome_label(outcome: str, reason: str) -> str:

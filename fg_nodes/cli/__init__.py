@@ -23,6 +23,7 @@ VERBS: dict[str, tuple[str, str]] = {
     "design": ("fg_nodes.cli.design", "accommodation-matrix design for a fixel geometry"),
     "stability": ("fg_nodes.cli.stability", "force-feedback stability limits of a gain set"),
     "experiment": ("fg_nodes.cli.experiment", "run a thesis experiment end to end"),
+    "reproduce": ("fg_nodes.cli.reproduce", "rerun the thesis' families; a report from the bags"),
     "bench": ("fg_nodes.cli.bench", "print speed figures of this machine"),
 }
 

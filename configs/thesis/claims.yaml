@@ -1,0 +1,58 @@
+# The thesis' results that `fg reproduce` compares its runs against, each with where the
+# thesis states it. `agree_within` is the absolute difference, `agree_factor` the ratio
+# (either way) within which a measured value agrees with an "about" of the thesis; a
+# `value: true` claim agrees when the runs show it. `explained_in` names the page that
+# says why the emulation differs where it does. Table II's numbers are in table2.yaml.
+breakaway:
+  title: Friction breakaway under a slowly rising push
+  source: sections 3.4 and 4.2, Fig. 7-9
+  claims:
+    accommodation_over_open_loop:
+      text: under accommodation (G_v G_A at Table I's stable maximum, G_v 15 % of its maximum) the arm breaks away at about half the open-loop force
+      value: 0.5
+      agree_within: 0.15
+    nac_factor:
+      text: natural admittance control (same G_A, B_des equal to that G_v) moves at about 1/20 of accommodation's breakaway force
+      value: 20.0
+      agree_factor: 2.0
+      explained_in: docs/fidelity.md (P6)
+alignment:
+  title: Force-guided alignment from the section 5.2 misalignment
+  source: section 5.2, Fig. 16-19
+  claims:
+    first_contact_s:
+      text: first contact about 1.2 s after the align step starts
+      value: 1.2
+      agree_within: 0.3
+    nac_converges:
+      text: the additive NAC (B_des = 33) converges
+      value: true
+    nac_after_contact_s:
+      text: NAC converges about 2 s after first contact
+      value: 2.0
+      agree_within: 1.0
+    accommodation_converges:
+      text: accommodation (K_v = 126, the same A and v0) converges
+      value: true
+      explained_in: docs/fidelity.md (P2)
+    force_ratio:
+      text: accommodation's final forces are about three times NAC's
+      value: 3.0
+      agree_factor: 1.5
+      explained_in: docs/fidelity.md (P2, P3)
+gain:
+  title: Raising NAC's desired damping on the block
+  source: section 5.4, Fig. 26-29
+  claims:
+    b_des:
+      text: under NAC on the block B_des = 33 and 50 are stable, 75 chatters slightly, 100 clearly
+      value: {33: stable, 50: stable, 75: chatter, 100: chatter}
+      explained_in: docs/fidelity.md (P4)
+table2:
+  title: Nominal velocity against equilibrium force (Table II)
+  source: section 5.6, Table II
+  claims:
+    final_force:
+      text: the final endpoint force of each converged run, per controller and n (table2.yaml)
+      agree_factor: 1.5
+      explained_in: docs/fidelity.md (P3)

@@ -1,0 +1,607 @@
+"""``fg reproduce``: the thesis' experiment families rerun, judged from their bags.
+
+Each family lists the runs it needs (:class:`Job`: an alignment or a push, each writing
+one bag) and, from those bags alone, compares the runs with the thesis' claims of
+``configs/thesis/claims.yaml`` (Table II's numbers: ``configs/thesis/table2.yaml``):
+one :class:`Comparison` per claim, the thesis' value beside ours, and a verdict,
+*agrees* or *differs*, under the claim's tolerance. :func:`reproduce` runs the jobs (in
+parallel processes with ``jobs`` > 1) and writes ``REPORT.md`` with the figures;
+:func:`write_report` does the judging and writing again from bags already recorded, so
+the report always says what the bags show.
+
+Families: ``breakaway`` (sections 3.4, 4.2), ``alignment`` (5.2), ``gain`` (5.4) and
+``table2`` (5.6). ``quick`` runs the breakaway pushes and the NAC alignment only.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+__all__ = [
+    "FAMILIES",
+    "Comparison",
+    "FamilyReport",
+    "Job",
+    "ReproduceError",
+    "load_claims",
+    "plan",
+    "reproduce",
+    "run_job",
+    "write_report",
+]
+
+#: the section 5.2 nominal-velocity multiple, and each alignment run's limit (s)
+ALIGN_N = 3
+ALIGN_MAX_S = 14.0
+GAIN_B_DES = (33.0, 50.0, 75.0, 100.0)
+GAIN_MAX_S = 10.0
+TABLE2_N = (1, 2, 3, 4)
+PUSH_RATE = 0.5
+
+
+class ReproduceError(RuntimeError):
+    """A family that cannot be run or judged (names it and the cause)."""
+
+
+@dataclass(frozen=True)
+class Job:
+    """One run: ``kind`` ``alignment`` (keyword arguments of ``run_alignment``) or ``push``
+    (``law``, ``rate``), recorded at ``bag``."""
+
+    family: str
+    name: str
+    kind: str
+    bag: Path
+    kwargs: dict[str, Any] = field(default_factory=dict)
+
+
+def run_job(job: Job) -> Path:
+    """Run ``job`` and return its bag (top level, so a process pool can run it)."""
+    if job.kind == "alignment":
+        from fg_nodes.experiment import run_alignment
+
+        run_alignment(bag_path=job.bag, **job.kwargs)
+    elif job.kind == "push":
+        from fg_nodes.push import push_once, write_push_bag
+
+        _law, run = push_once(job.kwargs["law"], rate=job.kwargs["rate"])
+        write_push_bag(run, job.bag)
+    else:
+        raise ReproduceError(f"{job.family}/{job.name}: unknown job kind {job.kind!r}")
+    return job.bag
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """One claim: the thesis' value and ours (as text), the verdict and a note."""
+
+    claim: str
+    thesis: str
+    ours: str
+    verdict: str
+    note: str = ""
+
+
+@dataclass
+class FamilyReport:
+    """What one family's bags show."""
+
+    name: str
+    title: str
+    source: str
+    comparisons: list[Comparison]
+    figures: list[Path] = field(default_factory=list)
+    missing: list[str] = field(default_factory=list)
+
+
+def load_claims(path: Path | None = None) -> dict[str, Any]:
+    """The claims file (default ``configs/thesis/claims.yaml``)."""
+    from fg_nodes.paths import config_path
+
+    p = path or config_path("thesis/claims.yaml")
+    try:
+        doc = yaml.safe_load(p.read_text())
+    except (OSError, yaml.YAMLError) as exc:
+        raise ReproduceError(f"cannot read the thesis' claims from {p}: {exc}") from exc
+    if not isinstance(doc, dict):
+        raise ReproduceError(f"{p}: expected a mapping of families")
+    return doc
+
+
+def _verdict(claim: dict[str, Any], ours: float | None) -> str:
+    """agrees / differs for a numeric claim under its tolerance (differs without a value)."""
+    if ours is None or not math.isfinite(ours):
+        return "differs"
+    value = float(claim["value"])
+    if "agree_within" in claim:
+        return "agrees" if abs(ours - value) <= float(claim["agree_within"]) else "differs"
+    if "agree_factor" in claim and ours > 0 and value > 0:
+        k = float(claim["agree_factor"])
+        return "agrees" if value / k <= ours <= value * k else "differs"
+    return "agrees" if ours == value else "differs"
+
+
+def _tolerance(claim: dict[str, Any]) -> str:
+    if "agree_within" in claim:
+        return f"±{claim['agree_within']:g}"
+    if "agree_factor" in claim:
+        return f"within ×{claim['agree_factor']:g}"
+    return ""
+
+
+def _why(claim: dict[str, Any], verdict: str) -> str:
+    where = claim.get("explained_in", "")
+    return f"see {where}" if verdict == "differs" and where else ""
+
+
+def _fmt(v: float | None, unit: str = "", digits: str = ".2f") -> str:
+    return "—" if v is None else f"{format(v, digits)}{unit}"
+
+
+# -- the families ------------------------------------------------------------------------
+def _bag(out: Path, family: str, name: str) -> Path:
+    return out / "bags" / family / name
+
+
+def _alignment_job(out: Path, family: str, name: str, **kw: Any) -> Job:
+    return Job(family, name, "alignment", _bag(out, family, name), kw)
+
+
+def _breakaway_jobs(out: Path, quick: bool) -> list[Job]:
+    return [
+        Job("breakaway", law, "push", _bag(out, "breakaway", law), {"law": law, "rate": PUSH_RATE})
+        for law in ("off", "accommodation", "nac")
+    ]
+
+
+def breakaway_from_bag(bag: Path, speed: float = 2e-3, hold: float = 0.02) -> float | None:
+    """The push force (N) when joint 1 first moved faster than ``speed`` rad/s for ``hold``
+    s, read from a push bag (``/plant/true_joint_states``, ``/plant/push``); None if it
+    never did (the criterion of :func:`fg_nodes.core.rigs.push_breakaway`)."""
+    import fg_msgs_py
+    from fg_nodes.analysis.compare import messages_by_topic
+
+    topics = messages_by_topic(bag)
+    try:
+        joints = topics["/plant/true_joint_states"]
+        pushes = dict(topics["/plant/push"])
+    except KeyError as exc:
+        raise ReproduceError(f"{bag}: not a push bag (no {exc.args[0]})") from exc
+    moving_since: int | None = None
+    for t, data in joints:
+        v1 = float(fg_msgs_py.deserialize(data, "sensor_msgs/msg/JointState").velocity[0])
+        if abs(v1) > speed:
+            moving_since = t if moving_since is None else moving_since
+            if (t - moving_since) / 1e9 >= hold - 1e-9:
+                w = fg_msgs_py.deserialize(pushes[moving_since], "geometry_msgs/msg/WrenchStamped")
+                return math.hypot(w.wrench.force.x, w.wrench.force.y)
+        else:
+            moving_since = None
+    return None
+
+
+def _breakaway_report(out: Path, claims: dict[str, Any]) -> FamilyReport:
+    fam = claims["breakaway"]
+    c = fam["claims"]
+    forces = {
+        law: breakaway_from_bag(_bag(out, "breakaway", law))
+        for law in ("off", "accommodation", "nac")
+    }
+    off, acc, nac = forces["off"], forces["accommodation"], forces["nac"]
+    ratio = None if off is None or acc is None else acc / off
+    factor = None if acc is None or not nac else acc / nac
+    half, twenty = c["accommodation_over_open_loop"], c["nac_factor"]
+    rows = [
+        Comparison(
+            half["text"],
+            f"{half['value']:g} ({_tolerance(half)})",
+            f"{_fmt(ratio)} (open loop {_fmt(off, ' N')}, accommodation {_fmt(acc, ' N')})",
+            v := _verdict(half, ratio),
+            _why(half, v),
+        ),
+        Comparison(
+            twenty["text"],
+            f"{twenty['value']:g} ({_tolerance(twenty)})",
+            f"{_fmt(factor, digits='.1f')} (NAC {_fmt(nac, ' N', '.3f')}, push {PUSH_RATE:g} N/s)",
+            v := _verdict(twenty, factor),
+            _why(twenty, v),
+        ),
+    ]
+    report = FamilyReport("breakaway", fam["title"], fam["source"], rows)
+    report.figures.append(_breakaway_figure(out, forces))
+    return report
+
+
+def _breakaway_figure(out: Path, forces: dict[str, float | None]) -> Path:
+    import fg_msgs_py
+    from fg_nodes.analysis.compare import messages_by_topic
+
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for law, colour in (("off", "tab:gray"), ("accommodation", "tab:red"), ("nac", "tab:blue")):
+        topics = messages_by_topic(_bag(out, "breakaway", law))
+        pushes = dict(topics["/plant/push"])
+        f, v = [], []
+        for t, data in topics["/plant/true_joint_states"]:
+            w = fg_msgs_py.deserialize(pushes[t], "geometry_msgs/msg/WrenchStamped")
+            f.append(math.hypot(w.wrench.force.x, w.wrench.force.y))
+            v.append(float(fg_msgs_py.deserialize(data, "sensor_msgs/msg/JointState").velocity[0]))
+        label = f"{law} (breaks away at {_fmt(forces[law], ' N')})"
+        ax.plot(f, v, color=colour, label=label)
+    ax.set_xlabel("push force (N)")
+    ax.set_ylabel("joint 1 velocity (rad/s)")
+    ax.set_title("Friction breakaway under a rising push (Fig. 7-9)")
+    ax.legend()
+    return _save(fig, out / "figures" / "breakaway.png")
+
+
+def _alignment_jobs(out: Path, quick: bool) -> list[Job]:
+    ctrls = ("nac",) if quick else ("nac", "accommodation")
+    return [
+        _alignment_job(out, "alignment", c, controller=c, n=ALIGN_N, max_time_s=ALIGN_MAX_S)
+        for c in ctrls
+    ]
+
+
+def _metrics(bag: Path) -> Any:
+    from fg_nodes.analysis import compute_metrics, load_run
+
+    return compute_metrics(load_run(bag))
+
+
+def _align_start(bag: Path) -> float | None:
+    from fg_nodes.analysis import load_run
+
+    return next((t for t, kv in load_run(bag).status if kv.get("state") == "align"), None)
+
+
+def _alignment_report(out: Path, claims: dict[str, Any], quick: bool) -> FamilyReport:
+    fam = claims["alignment"]
+    c = fam["claims"]
+    runs = {}
+    missing = []
+    for ctrl in ("nac", "accommodation"):
+        bag = _bag(out, "alignment", ctrl)
+        if bag.exists():
+            runs[ctrl] = _metrics(bag)
+        else:
+            missing.append(f"alignment/{ctrl}" + (" (not run with --quick)" if quick else ""))
+    rows: list[Comparison] = []
+    nac = runs.get("nac")
+    if nac is not None:
+        start = _align_start(_bag(out, "alignment", "nac"))
+        contact = (
+            None if nac.first_contact_s is None or start is None else nac.first_contact_s - start
+        )
+        rows.append(_numeric(c["first_contact_s"], contact, " s"))
+        converged = nac.outcome == "converged"
+        rows.append(_boolean(c["nac_converges"], converged, nac.outcome_reason))
+        after = nac.outcome_s - nac.first_contact_s if converged and nac.first_contact_s else None
+        rows.append(_numeric(c["nac_after_contact_s"], after, " s"))
+    acc = runs.get("accommodation")
+    if acc is not None:
+        rows.append(
+            _boolean(
+                c["accommodation_converges"],
+                acc.outcome == "converged",
+                acc.outcome_reason or acc.outcome,
+            )
+        )
+    if (
+        nac is not None
+        and acc is not None
+        and nac.final_fx is not None
+        and acc.final_fx is not None
+    ):
+        ratio = math.hypot(acc.final_fx, acc.final_fy) / max(
+            math.hypot(nac.final_fx, nac.final_fy), 1e-9
+        )
+        note = (
+            ""
+            if acc.outcome == "converged"
+            else "accommodation did not converge: forces of where it stopped"
+        )
+        cmp = _numeric(c["force_ratio"], ratio, "")
+        rows.append(
+            Comparison(
+                cmp.claim,
+                cmp.thesis,
+                cmp.ours,
+                cmp.verdict,
+                "; ".join(x for x in (cmp.note, note) if x),
+            )
+        )
+    report = FamilyReport("alignment", fam["title"], fam["source"], rows, missing=missing)
+    if runs:
+        report.figures.append(_alignment_figure(out, sorted(runs)))
+    return report
+
+
+def _numeric(claim: dict[str, Any], ours: float | None, unit: str) -> Comparison:
+    v = _verdict(claim, ours)
+    return Comparison(
+        claim["text"],
+        f"{claim['value']:g}{unit} ({_tolerance(claim)})",
+        _fmt(ours, unit),
+        v,
+        _why(claim, v),
+    )
+
+
+def _boolean(claim: dict[str, Any], ours: bool, detail: str) -> Comparison:
+    v = "agrees" if ours == bool(claim["value"]) else "differs"
+    text = "yes" if ours else f"no ({detail})" if detail else "no"
+    return Comparison(claim["text"], "yes" if claim["value"] else "no", text, v, _why(claim, v))
+
+
+def _alignment_figure(out: Path, ctrls: Sequence[str]) -> Path:
+    from fg_nodes.analysis import load_run
+
+    plt = _pyplot()
+    fig, axes = plt.subplots(len(ctrls), 1, figsize=(7, 3 * len(ctrls)), squeeze=False)
+    for ax, ctrl in zip(axes[:, 0], ctrls, strict=True):
+        data = load_run(_bag(out, "alignment", ctrl))
+        w = data.wrench
+        if w is not None:
+            ax.plot(w.t, w.values[:, 0], label="f_x")
+            ax.plot(w.t, w.values[:, 1], label="f_y")
+        ax.set_ylabel("endpoint force (N)")
+        ax.set_title(f"{ctrl}: endpoint forces (Fig. 17, 19)")
+        ax.legend()
+    axes[-1, 0].set_xlabel("time (s)")
+    return _save(fig, out / "figures" / "alignment.png")
+
+
+def _gain_jobs(out: Path, quick: bool) -> list[Job]:
+    if quick:
+        return []
+    jobs = []
+    for b in GAIN_B_DES:
+        b_des = [b, b, 3.0]
+        over = {"sequencer": {"b_des": b_des}, "host": {"b_des": b_des}}
+        jobs.append(
+            _alignment_job(
+                out,
+                "gain",
+                f"b_des_{b:g}",
+                controller="nac",
+                n=ALIGN_N,
+                max_time_s=GAIN_MAX_S,
+                overrides=over,
+            )
+        )
+    return jobs
+
+
+def _gain_report(out: Path, claims: dict[str, Any], quick: bool) -> FamilyReport:
+    fam = claims["gain"]
+    claim = fam["claims"]["b_des"]
+    expected = {float(k): str(v) for k, v in claim["value"].items()}
+    rows, missing = [], []
+    for b in GAIN_B_DES:
+        bag = _bag(out, "gain", f"b_des_{b:g}")
+        if not bag.exists():
+            missing.append(f"gain/b_des_{b:g}" + (" (not run with --quick)" if quick else ""))
+            continue
+        m = _metrics(bag)
+        ours = "chatter" if m.chattering else "stable"
+        detail = f"{ours} ({m.contact_losses} contact losses, {m.outcome or 'running'})"
+        v = "agrees" if ours == expected[b] else "differs"
+        rows.append(
+            Comparison(f"B_des = {b:g}: {claim['text']}", expected[b], detail, v, _why(claim, v))
+        )
+    return FamilyReport("gain", fam["title"], fam["source"], rows, missing=missing)
+
+
+def _table2_jobs(out: Path, quick: bool) -> list[Job]:
+    if quick:
+        return []
+    return [
+        _alignment_job(
+            out,
+            "table2",
+            f"{c}_n{n}",
+            controller=c,
+            n=n,
+            max_time_s=20.0,
+            overrides={"sequencer": {"sequence": "alignment_equilibrium"}},
+        )
+        for c in ("nac", "accommodation")
+        for n in TABLE2_N
+    ]
+
+
+def _table2_report(out: Path, claims: dict[str, Any], quick: bool) -> FamilyReport:
+    from fg_nodes.table2 import _figure, row_from_bag, thesis_table2
+
+    fam = claims["table2"]
+    claim = fam["claims"]["final_force"]
+    thesis = thesis_table2()
+    rows, table, missing = [], [], []
+    for ctrl in ("nac", "accommodation"):
+        for n in TABLE2_N:
+            bag = _bag(out, "table2", f"{ctrl}_n{n}")
+            if not bag.exists():
+                missing.append(f"table2/{ctrl}_n{n}" + (" (not run with --quick)" if quick else ""))
+                continue
+            ref = thesis.get(n, {}).get(ctrl)
+            r = row_from_bag(bag, ctrl, n, ref)
+            table.append(r)
+            ours = r.final_force if r.outcome == "converged" else None
+            if ref is None:
+                v = "agrees" if r.outcome != "converged" else "differs"
+                rows.append(
+                    Comparison(
+                        f"{ctrl}, n = {n}",
+                        "no result (did not follow)",
+                        r.outcome,
+                        v,
+                        _why(claim, v),
+                    )
+                )
+                continue
+            want = math.hypot(*ref)
+            v = _verdict({"value": want, **claim}, ours)
+            rows.append(
+                Comparison(
+                    f"{ctrl}, n = {n}: final |f|",
+                    f"{want:.1f} N ({ref[0]:g}, {ref[1]:g}; {_tolerance(claim)})",
+                    f"{_fmt(ours, ' N', '.1f')} ({r.outcome})",
+                    v,
+                    _why(claim, v),
+                )
+            )
+    report = FamilyReport("table2", fam["title"], fam["source"], rows, missing=missing)
+    if table:
+        fig = _figure(table, out / "figures" / "table2.png")
+        if fig is not None:
+            report.figures.append(fig)
+    return report
+
+
+Planner = Callable[[Path, bool], list[Job]]
+Judge = Callable[[Path, dict[str, Any], bool], FamilyReport]
+
+#: family name -> (the jobs it needs, the judge of its bags)
+FAMILIES: dict[str, tuple[Planner, Judge]] = {
+    "breakaway": (_breakaway_jobs, lambda out, claims, quick: _breakaway_report(out, claims)),
+    "alignment": (_alignment_jobs, _alignment_report),
+    "gain": (_gain_jobs, _gain_report),
+    "table2": (_table2_jobs, _table2_report),
+}
+
+
+def _families(only: Sequence[str] | None) -> list[str]:
+    names = list(only) if only else list(FAMILIES)
+    bad = [n for n in names if n not in FAMILIES]
+    if bad:
+        raise ReproduceError(
+            f"unknown famil{'ies' if len(bad) > 1 else 'y'} {', '.join(bad)}"
+            f" (known: {', '.join(FAMILIES)})"
+        )
+    return names
+
+
+def plan(out: Path, *, quick: bool = False, only: Sequence[str] | None = None) -> list[Job]:
+    """Every job of the chosen families."""
+    return [j for name in _families(only) for j in FAMILIES[name][0](Path(out), quick)]
+
+
+# -- running and reporting ---------------------------------------------------------------
+def reproduce(
+    out: Path,
+    *,
+    quick: bool = False,
+    only: Sequence[str] | None = None,
+    jobs: int = 1,
+    progress: Callable[[str], None] | None = None,
+) -> Path:
+    """Run the families' jobs (``jobs`` processes at once), then :func:`write_report`.
+
+    A bag already in ``out`` is never overwritten: its job is skipped (delete the bag to
+    run it again)."""
+    out = Path(out)
+    todo = [j for j in plan(out, quick=quick, only=only) if not j.bag.exists()]
+    say = progress or (lambda _s: None)
+    t0 = time.monotonic()
+    failed: list[str] = []
+
+    def done(k: int, job: Job, err: BaseException | None) -> None:
+        took = time.monotonic() - t0
+        eta = took / k * (len(todo) - k)
+        what = "done" if err is None else f"FAILED: {err}"
+        say(f"[{k}/{len(todo)}] {job.family}/{job.name} {what} ({took:.0f} s, ETA {eta:.0f} s)")
+        if err is not None:
+            failed.append(f"{job.family}/{job.name}: {err}")
+
+    if jobs <= 1:
+        for k, job in enumerate(todo, 1):
+            try:
+                run_job(job)
+            except Exception as exc:  # one failed run is one missing bag, reported
+                done(k, job, exc)
+            else:
+                done(k, job, None)
+    else:
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            futures = {pool.submit(run_job, j): j for j in todo}
+            for k, fut in enumerate(as_completed(futures), 1):
+                done(k, futures[fut], fut.exception())
+    return write_report(out, quick=quick, only=only, failed=failed)
+
+
+def write_report(
+    out: Path,
+    *,
+    quick: bool = False,
+    only: Sequence[str] | None = None,
+    failed: Sequence[str] = (),
+) -> Path:
+    """Judge the bags under ``out`` and write ``out/REPORT.md``; returns its path."""
+    out = Path(out)
+    claims = load_claims()
+    reports = []
+    for name in _families(only):
+        try:
+            reports.append(FAMILIES[name][1](out, claims, quick))
+        except (OSError, KeyError, ValueError, RuntimeError) as exc:
+            raise ReproduceError(f"family {name}: cannot judge its bags: {exc}") from exc
+    lines = [
+        "# The thesis reproduced",
+        "",
+        "Each family's runs are recorded under `bags/<family>/`; every number below is read",
+        "from those bags and set beside the thesis' (`configs/thesis/claims.yaml`,",
+        "`configs/thesis/table2.yaml`).",
+        "",
+    ]
+    total = {"agrees": 0, "differs": 0}
+    for r in reports:
+        for cmp in r.comparisons:
+            total[cmp.verdict] = total.get(cmp.verdict, 0) + 1
+    lines += [f"{total['agrees']} claims agree, {total['differs']} differ.", ""]
+    for r in reports:
+        lines += [f"## {r.title}", "", f"Thesis: {r.source}.", ""]
+        if r.comparisons:
+            lines += ["| claim | thesis | ours | verdict | note |", "|---|---|---|---|---|"]
+            for cmp in r.comparisons:
+                lines.append(
+                    f"| {cmp.claim} | {cmp.thesis} | {cmp.ours} | {cmp.verdict} | {cmp.note} |"
+                )
+            lines.append("")
+        for m in r.missing:
+            lines.append(f"- not run: {m}")
+        if r.missing:
+            lines.append("")
+        for fig in r.figures:
+            lines += [f"![{r.name}]({fig.relative_to(out).as_posix()})", ""]
+    if failed:
+        lines += ["## Runs that failed", ""] + [f"- {f}" for f in failed] + [""]
+    path = out / "REPORT.md"
+    out.mkdir(parents=True, exist_ok=True)
+    path.write_text("\n".join(lines))
+    return path
+
+
+def _pyplot() -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig: Any, path: Path) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    _pyplot().close(fig)
+    return path

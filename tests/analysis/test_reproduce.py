@@ -1,0 +1,103 @@
+"""fg reproduce: families run as jobs (a process pool), judged from their bags alone."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+import fg_msgs_py
+from fg_nodes.bag import BagReader, BagWriter
+from fg_nodes.cli import main as fg_main
+from fg_nodes.reproduce import (
+    ReproduceError,
+    breakaway_from_bag,
+    plan,
+    reproduce,
+    write_report,
+)
+
+
+@pytest.fixture(scope="module")
+def breakaway_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The breakaway family run once, its three pushes in two processes."""
+    out = tmp_path_factory.mktemp("reproduce")
+    lines: list[str] = []
+    reproduce(out, only=["breakaway"], jobs=2, progress=lines.append)
+    assert len(lines) == 3 and all("done" in ln for ln in lines), lines
+    return out
+
+
+def _row(report: str, start: str) -> list[str]:
+    line = next(ln for ln in report.splitlines() if ln.startswith(f"| {start}"))
+    return [c.strip() for c in line.strip("|").split("|")]
+
+
+def test_the_breakaway_family_is_judged_from_its_bags(breakaway_run: Path) -> None:
+    text = (breakaway_run / "REPORT.md").read_text()
+    half = _row(text, "under accommodation")
+    off = breakaway_from_bag(breakaway_run / "bags" / "breakaway" / "off")
+    acc = breakaway_from_bag(breakaway_run / "bags" / "breakaway" / "accommodation")
+    assert off is not None and acc is not None
+    assert half[2].startswith(f"{acc / off:.2f}") and half[3] == "agrees"
+    assert 0.35 < acc / off < 0.55  # (1 + G_tau)^-1 = 0.44 at the stable product 1.25
+    twenty = _row(text, "natural admittance")
+    assert twenty[3] in ("agrees", "differs") and "NAC" in twenty[2]
+    assert (breakaway_run / "figures" / "breakaway.png").stat().st_size > 10_000
+    # a second call keeps the bags and only judges again
+    again: list[str] = []
+    reproduce(breakaway_run, only=["breakaway"], progress=again.append)
+    assert again == [] and (breakaway_run / "REPORT.md").read_text() == text
+
+
+def test_a_changed_bag_changes_the_report(breakaway_run: Path, tmp_path: Path) -> None:
+    out = tmp_path / "copy"
+    shutil.copytree(breakaway_run, out)
+    bag = out / "bags" / "breakaway" / "accommodation"
+    # the same run, but the push it recorded twice as strong
+    msgs = list(BagReader(bag))
+    info = BagReader(bag).info()
+    shutil.rmtree(bag)
+    with BagWriter(bag) as w:
+        for t in info.topics:
+            w.add_topic(
+                t.name, t.type, fg_msgs_py.msgdef(t.type), type_hash=fg_msgs_py.type_hash(t.type)
+            )
+        for topic, _type, ns, data in msgs:
+            if topic == "/plant/push":
+                m = fg_msgs_py.deserialize(data, "geometry_msgs/msg/WrenchStamped")
+                m.wrench.force.x *= 2.0
+                m.wrench.force.y *= 2.0
+                data = fg_msgs_py.serialize(m)
+            w.write(topic, bytes(data), ns)
+    text = write_report(out, only=["breakaway"]).read_text()
+    half = _row(text, "under accommodation")
+    assert half[3] == "differs" and half[2].startswith("0.89"), half
+
+
+def test_plans_and_bad_requests() -> None:
+    quick = plan(Path("r"), quick=True)
+    assert [(j.family, j.name) for j in quick] == [
+        ("breakaway", "off"),
+        ("breakaway", "accommodation"),
+        ("breakaway", "nac"),
+        ("alignment", "nac"),
+    ]
+    full = plan(Path("r"))
+    assert {j.family for j in full} == {"breakaway", "alignment", "gain", "table2"}
+    assert len(full) == 3 + 2 + 4 + 8
+    with pytest.raises(ReproduceError, match="unknown family nope"):
+        plan(Path("r"), only=["nope"])
+    assert fg_main(["reproduce", "--only", "nope", "--report-only"]) == 2
+    assert fg_main(["reproduce", "--jobs", "0"]) == 2
+
+
+@pytest.mark.slow
+def test_fg_reproduce_quick(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert fg_main(["reproduce", "--quick", "--jobs", "2", "--out", str(tmp_path)]) == 0
+    text = (tmp_path / "REPORT.md").read_text()
+    assert "claims agree" in capsys.readouterr().out
+    assert _row(text, "the additive NAC (B_des = 33) converges")[3] == "agrees"
+    assert "not run: alignment/accommodation (not run with --quick)" in text
+    assert (tmp_path / "figures" / "alignment.png").exists()
