@@ -59,6 +59,22 @@ _PRIMITIVES: dict[int, tuple[str, str]] = {
 }
 _NESTED, _BOUNDED_STRING = 1, 21
 _ARRAY, _BOUNDED_SEQUENCE, _SEQUENCE = 48, 96, 144
+#: how a field of each container kind is written, in fg_msgs_py's IDL-style field types
+#: and in a ``.msg`` file
+_CONTAINERS: dict[str, dict[int, str]] = {
+    "idl": {
+        0: "{inner}",
+        _ARRAY: "{inner}[{n}]",
+        _BOUNDED_SEQUENCE: "sequence<{inner}, {n}>",
+        _SEQUENCE: "sequence<{inner}>",
+    },
+    "msg": {
+        0: "{inner}",
+        _ARRAY: "{inner}[{n}]",
+        _BOUNDED_SEQUENCE: "{inner}[<={n}]",
+        _SEQUENCE: "{inner}[]",
+    },
+}
 
 
 class DynamicTypeError(ValueError):
@@ -143,14 +159,7 @@ class DynamicType:
                 f"{owner}.{f['name']}: FieldType {t['type_id']} (wide strings, long double)"
                 " cannot be carried"
             )
-        capacity = int(t["capacity"])
-        if container == _ARRAY:
-            return f"{inner}[{capacity}]"
-        if container == _BOUNDED_SEQUENCE:
-            return f"sequence<{inner}, {capacity}>"
-        if container == _SEQUENCE:
-            return f"sequence<{inner}>"
-        return inner
+        return _CONTAINERS["idl"][container].format(inner=inner, n=int(t["capacity"]))
 
     def _msg_field_type(self, f: dict[str, Any]) -> str:
         """The field's type as a ``.msg`` file writes it."""
@@ -163,14 +172,7 @@ class DynamicType:
             inner = f"string<={int(t['string_capacity'])}"
         else:
             inner = _PRIMITIVES[base][1]
-        capacity = int(t["capacity"])
-        if container == _ARRAY:
-            return f"{inner}[{capacity}]"
-        if container == _BOUNDED_SEQUENCE:
-            return f"{inner}[<={capacity}]"
-        if container == _SEQUENCE:
-            return f"{inner}[]"
-        return inner
+        return _CONTAINERS["msg"][container].format(inner=inner, n=int(t["capacity"]))
 
     def msg_text(self, name: str) -> str:
         """The ``.msg`` text of ``name``: the publisher's, else fg_msgs_py's for a type it

@@ -154,25 +154,38 @@ def _messages_before(raw: bytes, cut: int) -> int:
     return count
 
 
-def test_truncation_anywhere_recovers_every_whole_chunk(
-    tmp_path: Path, payloads: ModuleType
-) -> None:
+def _source_bag(
+    tmp_path: Path, payloads: ModuleType, count: int, chunk_size: int, compression: str
+) -> tuple[Path, list[Any], bytes]:
+    """A complete bag of ``count`` payload pairs, its messages and its MCAP file's bytes."""
     src = tmp_path / "src" / "bag"
     src.parent.mkdir()
-    msgs = payloads.stream(150)
-    with BagWriter(src, chunk_size=3000, compression="lz4") as w:
+    msgs = payloads.stream(count)
+    with BagWriter(src, chunk_size=chunk_size, compression=compression) as w:
         payloads.add_topics(w)
         for topic, data, ns in msgs:
             w.write(topic, data, ns)
-    raw = (src / "bag_0.mcap").read_bytes()
+    return src, msgs, (src / "bag_0.mcap").read_bytes()
+
+
+def _cut_and_reindex(src: Path, raw: bytes, cut: int, bag: Path) -> tuple[Path, int]:
+    """A copy of ``src`` cut at byte ``cut``, reindexed: it and its message count, which must
+    be the messages of the chunks before the cut."""
+    shutil.copytree(src, bag)
+    (bag / "bag_0.mcap").write_bytes(raw[:cut])
+    n = reindex(bag).metadata.message_count
+    assert n == _messages_before(raw, cut), f"cut at byte {cut}"
+    return bag, n
+
+
+def test_truncation_anywhere_recovers_every_whole_chunk(
+    tmp_path: Path, payloads: ModuleType
+) -> None:
+    src, msgs, raw = _source_bag(tmp_path, payloads, 150, 3000, "lz4")
     rng = random.Random(20261214)
     cuts = [*sorted(rng.randrange(16, len(raw) - 1) for _ in range(12)), len(raw) - 30]
     for k, cut in enumerate(cuts):
-        bag = tmp_path / f"cut{k}" / "bag"
-        shutil.copytree(src, bag)
-        (bag / "bag_0.mcap").write_bytes(raw[:cut])
-        n = reindex(bag).metadata.message_count
-        assert n == _messages_before(raw, cut), f"cut at byte {cut}"
+        bag, n = _cut_and_reindex(src, raw, cut, tmp_path / f"cut{k}" / "bag")
         assert [(m.topic, m.data, m.log_time_ns) for m in BagReader(bag)] == msgs[:n]
     # a cut inside the summary section keeps every message
     assert n == len(msgs)
@@ -228,14 +241,7 @@ def test_a_cut_inside_every_record_type_is_repaired_for_every_reader(
     channel, chunk, message index, metadata, the summary's records, the footer) and at the
     first and last byte of each such record: after reindex, rosbags, mcap (CRCs checked)
     and BagReader all read the messages of the chunks before the cut."""
-    src = tmp_path / "src" / "bag"
-    src.parent.mkdir()
-    msgs = payloads.stream(60)
-    with BagWriter(src, chunk_size=2000, compression="zstd") as w:
-        payloads.add_topics(w)
-        for topic, data, ns in msgs:
-            w.write(topic, data, ns)
-    raw = (src / "bag_0.mcap").read_bytes()
+    src, msgs, raw = _source_bag(tmp_path, payloads, 60, 2000, "zstd")
     records = _records(raw)
     kinds = sorted({op for op, _, _ in records})
     assert {0x01, 0x03, 0x04, 0x06, 0x07, 0x08, 0x0C, 0x0E} <= set(kinds)  # hdr..metadata
@@ -245,11 +251,7 @@ def test_a_cut_inside_every_record_type_is_repaired_for_every_reader(
         for start, end in (of_kind[0], of_kind[-1]):
             cuts |= {start + 1, (start + end) // 2, end - 1}
     for k, cut in enumerate(sorted(cuts)):
-        bag = tmp_path / f"cut{k}" / "bag"
-        shutil.copytree(src, bag)
-        (bag / "bag_0.mcap").write_bytes(raw[:cut])
-        n = reindex(bag).metadata.message_count
-        assert n == _messages_before(raw, cut), f"cut at byte {cut}"
+        bag, n = _cut_and_reindex(src, raw, cut, tmp_path / f"cut{k}" / "bag")
         _check_recovered_prefix(bag, msgs, n)
 
 
