@@ -64,7 +64,19 @@ class Job:
 
 
 def run_job(job: Job) -> Path:
-    """Run ``job`` and return its bag (top level, so a process pool can run it)."""
+    """Run ``job`` and return its bag (top level, so a process pool can run it). The nodes
+    log warnings and errors only: the report says what the runs did."""
+    from fg_nodes.runtime import logging as fg_logging
+
+    saved = fg_logging._default_level
+    fg_logging.set_default_level("warn")
+    try:
+        return _run_job(job)
+    finally:
+        fg_logging.set_default_level(saved)
+
+
+def _run_job(job: Job) -> Path:
     if job.kind == "alignment":
         from fg_nodes.experiment import run_alignment
 
@@ -88,6 +100,8 @@ class Comparison:
     ours: str
     verdict: str
     note: str = ""
+    #: the fit observation this claim is (docs/fidelity.md), "" for a prediction
+    fit: str = ""
 
 
 @dataclass
@@ -100,6 +114,8 @@ class FamilyReport:
     comparisons: list[Comparison]
     figures: list[Path] = field(default_factory=list)
     missing: list[str] = field(default_factory=list)
+    #: a sentence before the table (a claim its rows share)
+    intro: str = ""
 
 
 def load_claims(path: Path | None = None) -> dict[str, Any]:
@@ -206,6 +222,7 @@ def _breakaway_report(out: Path, claims: dict[str, Any]) -> FamilyReport:
             f"{_fmt(ratio)} (open loop {_fmt(off, ' N')}, accommodation {_fmt(acc, ' N')})",
             v := _verdict(half, ratio),
             _why(half, v),
+            half.get("fit", ""),
         ),
         Comparison(
             twenty["text"],
@@ -283,17 +300,13 @@ def _alignment_report(out: Path, claims: dict[str, Any], quick: bool) -> FamilyR
         )
         rows.append(_numeric(c["first_contact_s"], contact, " s"))
         converged = nac.outcome == "converged"
-        rows.append(_boolean(c["nac_converges"], converged, nac.outcome_reason))
+        rows.append(_boolean(c["nac_converges"], converged, _ending(nac)))
         after = nac.outcome_s - nac.first_contact_s if converged and nac.first_contact_s else None
         rows.append(_numeric(c["nac_after_contact_s"], after, " s"))
     acc = runs.get("accommodation")
     if acc is not None:
         rows.append(
-            _boolean(
-                c["accommodation_converges"],
-                acc.outcome == "converged",
-                acc.outcome_reason or acc.outcome,
-            )
+            _boolean(c["accommodation_converges"], acc.outcome == "converged", _ending(acc))
         )
     if (
         nac is not None
@@ -321,8 +334,17 @@ def _alignment_report(out: Path, claims: dict[str, Any], quick: bool) -> FamilyR
         )
     report = FamilyReport("alignment", fam["title"], fam["source"], rows, missing=missing)
     if runs:
-        report.figures.append(_alignment_figure(out, sorted(runs)))
+        report.figures.append(
+            _alignment_figure(out, [c for c in ("nac", "accommodation") if c in runs])
+        )
     return report
+
+
+def _ending(m: Any) -> str:
+    """How a run that did not converge ended: its failure, or still running at its end."""
+    if m.outcome in ("failed", "aborted") and m.outcome_reason:
+        return m.outcome_reason
+    return f"not converged in {m.duration_s:g} s, still in step {m.outcome or 'align'}"
 
 
 def _numeric(claim: dict[str, Any], ours: float | None, unit: str) -> Comparison:
@@ -333,6 +355,7 @@ def _numeric(claim: dict[str, Any], ours: float | None, unit: str) -> Comparison
         _fmt(ours, unit),
         v,
         _why(claim, v),
+        claim.get("fit", ""),
     )
 
 
@@ -393,12 +416,15 @@ def _gain_report(out: Path, claims: dict[str, Any], quick: bool) -> FamilyReport
             continue
         m = _metrics(bag)
         ours = "chatter" if m.chattering else "stable"
-        detail = f"{ours} ({m.contact_losses} contact losses, {m.outcome or 'running'})"
+        end = "converged" if m.outcome == "converged" else _ending(m)
+        detail = f"{ours} ({m.contact_losses} contact losses; {end})"
         v = "agrees" if ours == expected[b] else "differs"
         rows.append(
-            Comparison(f"B_des = {b:g}: {claim['text']}", expected[b], detail, v, _why(claim, v))
+            Comparison(f"NAC on the block, B_des = {b:g}", expected[b], detail, v, _why(claim, v))
         )
-    return FamilyReport("gain", fam["title"], fam["source"], rows, missing=missing)
+    report = FamilyReport("gain", fam["title"], fam["source"], rows, missing=missing)
+    report.intro = claim["text"]
+    return report
 
 
 def _table2_jobs(out: Path, quick: bool) -> list[Job]:
@@ -452,11 +478,12 @@ def _table2_report(out: Path, claims: dict[str, Any], quick: bool) -> FamilyRepo
             v = _verdict({"value": want, **claim}, ours)
             rows.append(
                 Comparison(
-                    f"{ctrl}, n = {n}: final |f|",
+                    f"{ctrl}, n = {n}: final force",
                     f"{want:.1f} N ({ref[0]:g}, {ref[1]:g}; {_tolerance(claim)})",
                     f"{_fmt(ours, ' N', '.1f')} ({r.outcome})",
                     v,
                     _why(claim, v),
+                    "F5" if (ctrl, n) == ("nac", 1) else "",
                 )
             )
     report = FamilyReport("table2", fam["title"], fam["source"], rows, missing=missing)
@@ -559,21 +586,37 @@ def write_report(
         "",
         "Each family's runs are recorded under `bags/<family>/`; every number below is read",
         "from those bags and set beside the thesis' (`configs/thesis/claims.yaml`,",
-        "`configs/thesis/table2.yaml`).",
+        "`configs/thesis/table2.yaml`). Written by `python -m fg_nodes reproduce"
+        + (" --quick" if quick else "")
+        + "`; run it again to rerun what is missing or judge the bags again"
+        " (`--report-only`).",
         "",
     ]
     total = {"agrees": 0, "differs": 0}
+    fitted = {"agrees": 0, "differs": 0}
     for r in reports:
         for cmp in r.comparisons:
-            total[cmp.verdict] = total.get(cmp.verdict, 0) + 1
-    lines += [f"{total['agrees']} claims agree, {total['differs']} differ.", ""]
+            tally = fitted if cmp.fit else total
+            tally[cmp.verdict] = tally.get(cmp.verdict, 0) + 1
+    lines += [
+        f"{total['agrees']} claims agree, {total['differs']} differ (predictions); of the"
+        f" observations the plant was fitted on, {fitted['agrees']} agree, {fitted['differs']}"
+        " differ (marked fit F1-F5, docs/fidelity.md).",
+        "",
+    ]
     for r in reports:
-        lines += [f"## {r.title}", "", f"Thesis: {r.source}.", ""]
+        lines += [
+            f"## {r.title}",
+            "",
+            f"Thesis: {r.source}." + (f" {r.intro[:1].upper()}{r.intro[1:]}." if r.intro else ""),
+            "",
+        ]
         if r.comparisons:
             lines += ["| claim | thesis | ours | verdict | note |", "|---|---|---|---|---|"]
             for cmp in r.comparisons:
+                note = "; ".join(x for x in (f"fit {cmp.fit}" if cmp.fit else "", cmp.note) if x)
                 lines.append(
-                    f"| {cmp.claim} | {cmp.thesis} | {cmp.ours} | {cmp.verdict} | {cmp.note} |"
+                    f"| {cmp.claim} | {cmp.thesis} | {cmp.ours} | {cmp.verdict} | {note} |"
                 )
             lines.append("")
         for m in r.missing:

@@ -2,7 +2,9 @@
 # thesis states it. `agree_within` is the absolute difference, `agree_factor` the ratio
 # (either way) within which a measured value agrees with an "about" of the thesis; a
 # `value: true` claim agrees when the runs show it. `explained_in` names the page that
-# says why the emulation differs where it does. Table II's numbers are in table2.yaml.
+# says why the emulation differs where it does; `fit` marks an observation the plant was
+# fitted on (docs/fidelity.md), which the report counts apart from the predictions.
+# Table II's numbers are in table2.yaml (its NAC n = 1 row is the fit observation F5).
 breakaway:
   title: Friction breakaway under a slowly rising push
   source: sections 3.4 and 4.2, Fig. 7-9
@@ -11,6 +13,7 @@ breakaway:
       text: under accommodation (G_v G_A at Table I's stable maximum, G_v 15 % of its maximum) the arm breaks away at about half the open-loop force
       value: 0.5
       agree_within: 0.15
+      fit: F3
     nac_factor:
       text: natural admittance control (same G_A, B_des equal to that G_v) moves at about 1/20 of accommodation's breakaway force
       value: 20.0
@@ -24,6 +27,7 @@ alignment:
       text: first contact about 1.2 s after the align step starts
       value: 1.2
       agree_within: 0.3
+      fit: F4
     nac_converges:
       text: the additive NAC (B_des = 33) converges
       value: true
