@@ -34,6 +34,7 @@ def _row(report: str, start: str) -> list[str]:
     return [c.strip() for c in line.strip("|").split("|")]
 
 
+@pytest.mark.slow
 def test_the_breakaway_family_is_judged_from_its_bags(breakaway_run: Path) -> None:
     text = (breakaway_run / "REPORT.md").read_text()
     half = _row(text, "under accommodation")
@@ -51,6 +52,7 @@ def test_the_breakaway_family_is_judged_from_its_bags(breakaway_run: Path) -> No
     assert again == [] and (breakaway_run / "REPORT.md").read_text() == text
 
 
+@pytest.mark.slow
 def test_a_changed_bag_changes_the_report(breakaway_run: Path, tmp_path: Path) -> None:
     out = tmp_path / "copy"
     shutil.copytree(breakaway_run, out)

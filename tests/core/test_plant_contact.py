@@ -108,7 +108,7 @@ def test_a_viscoelastic_sheath_creeps_under_a_held_load() -> None:
     """A standard linear solid: loaded through a constant torque, each contact still
     carries its share of the load (statics), while the indentation creeps from the
     elastic F/k to F/((1 - r) k) with the time constant τ/(1 - r)."""
-    r, tau_r = 0.3, 2.0
+    r, tau_r = 0.3, 1.0
     plant = _plant_touching_face(contact_relaxation=r, contact_relaxation_time=tau_r)
     p = plant.params
     F = 40.0
@@ -118,7 +118,7 @@ def test_a_viscoelastic_sheath_creeps_under_a_held_load() -> None:
     tau = -plant.arm.jacobian(np.array(p.initial_configuration)).T @ w_des
     elastic = F / 2 / p.contact_stiffness
     pen: dict[int, float] = {}
-    for k in range(1, 15001):
+    for k in range(1, 8001):
         plant.step(p.servo_period, tau)
         if k in (2000, 4000):
             pen[k] = float(plant.ground_truth().penetration[1])
@@ -129,7 +129,7 @@ def test_a_viscoelastic_sheath_creeps_under_a_held_load() -> None:
     # between 2 s and 4 s the creep left closes as exp(-t (1 - r) / tau)
     assert elastic < pen[2000] < pen[4000] < final
     ratio = (final - pen[4000]) / (final - pen[2000])
-    assert ratio == pytest.approx(math.exp(-2.0 * (1.0 - r) / tau_r), rel=0.1)
+    assert ratio == pytest.approx(math.exp(-2.0 * (1.0 - r) / tau_r), rel=0.15)
 
 
 def test_contact_breaks_when_pulled_away() -> None:

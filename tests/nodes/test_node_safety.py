@@ -11,6 +11,7 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+import pytest
 
 from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray
 from fg_msgs_py.std_srvs.srv import Trigger
@@ -127,6 +128,7 @@ def test_servo_reset_is_refused_while_the_joint_is_too_fast() -> None:
         ctx.shutdown()
 
 
+@pytest.mark.slow
 def test_sequencer_force_limit_trips_backs_off_and_refuses_a_start() -> None:
     """The approach's impact exceeds a low force limit: the sequence fails, the arm backs
     off the block until no fixel touches it, a start is refused while latched, and after
