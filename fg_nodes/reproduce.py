@@ -9,8 +9,9 @@ parallel processes with ``jobs`` > 1) and writes ``REPORT.md`` with the figures;
 :func:`write_report` does the judging and writing again from bags already recorded, so
 the report always says what the bags show.
 
-Families: ``breakaway`` (sections 3.4, 4.2), ``alignment`` (5.2), ``gain`` (5.4) and
-``table2`` (5.6). ``quick`` runs the breakaway pushes and the NAC alignment only.
+Families: ``stability`` (section 3.2, Table I), ``breakaway`` (3.4, 4.2), ``alignment``
+(5.2), ``gain`` (5.4) and ``table2`` (5.6). ``quick`` runs the Table I presses, the
+breakaway pushes and the NAC alignment only.
 """
 
 from __future__ import annotations
@@ -53,8 +54,8 @@ class ReproduceError(RuntimeError):
 
 @dataclass(frozen=True)
 class Job:
-    """One run: ``kind`` ``alignment`` (keyword arguments of ``run_alignment``) or ``push``
-    (``law``, ``rate``), recorded at ``bag``."""
+    """One run: ``kind`` ``alignment`` (keyword arguments of ``run_alignment``), ``push``
+    (``law``, ``rate``) or ``press`` (``g_v``, ``g_a``), recorded at ``bag``."""
 
     family: str
     name: str
@@ -81,6 +82,10 @@ def _run_job(job: Job) -> Path:
         from fg_nodes.experiment import run_alignment
 
         run_alignment(bag_path=job.bag, **job.kwargs)
+    elif job.kind == "press":
+        from fg_nodes.press import press_once, write_press_bag
+
+        write_press_bag(press_once(job.kwargs["g_v"], job.kwargs["g_a"]), job.bag)
     elif job.kind == "push":
         from fg_nodes.push import push_once, write_push_bag
 
@@ -165,6 +170,85 @@ def _fmt(v: float | None, unit: str = "", digits: str = ".2f") -> str:
 # -- the families ------------------------------------------------------------------------
 def _bag(out: Path, family: str, name: str) -> Path:
     return out / "bags" / family / name
+
+
+def _press_name(g_v: float, g_a: float) -> str:
+    return f"gv{g_v:g}_ga{g_a:g}"
+
+
+def _stability_jobs(out: Path, quick: bool) -> list[Job]:
+    from fg_nodes.press import table_one
+
+    return [
+        Job(
+            "stability",
+            _press_name(g_v, g_a),
+            "press",
+            _bag(out, "stability", _press_name(g_v, g_a)),
+            {"g_v": g_v, "g_a": g_a},
+        )
+        for g_v, g_a, _r in table_one()
+    ]
+
+
+def press_response(bag: Path) -> tuple[str, float, float]:
+    """(``stable`` | ``unstable``, the fraction of the press' second half without any
+    contact, the force ripple std/mean of |f| there) of a press bag: a contact that opens
+    once it has settled is chatter."""
+    import numpy as np
+
+    from fg_nodes.analysis import load_run
+
+    data = load_run(bag)
+    if data.contact is None or data.wrench is None or len(data.contact) < 4:
+        raise ReproduceError(f"{bag}: not a press bag (no contact forces and wrench)")
+    half = len(data.contact) // 2
+    lost = float(np.mean(np.all(data.contact.values[half:] == 0.0, axis=1)))
+    f = np.hypot(data.wrench.values[half:, 0], data.wrench.values[half:, 1])
+    ripple = float(np.std(f) / max(float(np.mean(f)), 1e-9))
+    return ("unstable" if lost > 0.0 else "stable"), lost, ripple
+
+
+def _stability_report(out: Path, claims: dict[str, Any], quick: bool) -> FamilyReport:
+    fam = claims["stability"]
+    claim = fam["claims"]["table_one"]
+    rows = []
+    for g_v, g_a, expected in claim["value"]:
+        ours, lost, ripple = press_response(_bag(out, "stability", _press_name(g_v, g_a)))
+        v = "agrees" if ours == expected else "differs"
+        rows.append(
+            Comparison(
+                f"G_v = {g_v:g}, G_A = {g_a:g} (product {g_v * g_a:g})",
+                str(expected),
+                f"{ours} (contact open {lost:.0%} of the settled half, ripple {ripple:.1%})",
+                v,
+                _why(claim, v),
+                claim.get("fit", ""),
+            )
+        )
+    report = FamilyReport("stability", fam["title"], fam["source"], rows)
+    report.intro = claim["text"]
+    report.figures.append(_stability_figure(out, claim["value"]))
+    return report
+
+
+def _stability_figure(out: Path, table: Sequence[Sequence[Any]]) -> Path:
+    import numpy as np
+
+    from fg_nodes.analysis import load_run
+
+    plt = _pyplot()
+    fig, axes = plt.subplots(2, 3, figsize=(10, 5), sharex=True, squeeze=False)
+    for ax, (g_v, g_a, expected) in zip(axes.flat, table, strict=False):
+        w = load_run(_bag(out, "stability", _press_name(g_v, g_a))).wrench
+        if w is not None:
+            ax.plot(w.t, np.hypot(w.values[:, 0], w.values[:, 1]), lw=0.8)
+        ax.set_title(f"G_v {g_v:g}, G_A {g_a:g} (thesis: {expected})", fontsize=9)
+        ax.set_ylabel("|f| (N)")
+    for ax in axes[-1]:
+        ax.set_xlabel("time (s)")
+    fig.suptitle("Table I: the press under force feedback, products 2.5 (top), 1.25 (bottom)")
+    return _save(fig, out / "figures" / "stability.png")
 
 
 def _alignment_job(out: Path, family: str, name: str, **kw: Any) -> Job:
@@ -499,6 +583,7 @@ Judge = Callable[[Path, dict[str, Any], bool], FamilyReport]
 
 #: family name -> (the jobs it needs, the judge of its bags)
 FAMILIES: dict[str, tuple[Planner, Judge]] = {
+    "stability": (_stability_jobs, _stability_report),
     "breakaway": (_breakaway_jobs, lambda out, claims, quick: _breakaway_report(out, claims)),
     "alignment": (_alignment_jobs, _alignment_report),
     "gain": (_gain_jobs, _gain_report),

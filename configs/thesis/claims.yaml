@@ -5,6 +5,22 @@
 # says why the emulation differs where it does; `fit` marks an observation the plant was
 # fitted on (docs/fidelity.md), which the report counts apart from the predictions.
 # Table II's numbers are in table2.yaml (its NAC n = 1 row is the fit observation F5).
+stability:
+  title: Torque-feedback stability limit (Table I)
+  source: section 3.2, Table I
+  claims:
+    table_one:
+      text: the sensor pressed against a stiff face, joint 1 under accommodation's force feedback
+      # [G_v (N m s/rad), G_A (rad/(N m s)), response]: a product G_v G_A of 2.5 chatters
+      # for every split, 1.25 holds
+      value:
+        - [125.0, 0.020, unstable]
+        - [500.0, 0.005, unstable]
+        - [12.5, 0.200, unstable]
+        - [125.0, 0.010, stable]
+        - [250.0, 0.005, stable]
+        - [12.5, 0.100, stable]
+      fit: F1
 breakaway:
   title: Friction breakaway under a slowly rising push
   source: sections 3.4 and 4.2, Fig. 7-9

@@ -1,4 +1,5 @@
-"""Single-joint rigs on the plant: a slowly rising push at the endpoint (thesis 3.4, 4.2).
+"""Single-joint rigs on the plant: a slowly rising push at the endpoint (thesis 3.4, 4.2),
+and the sensor pressed against a stiff face under force feedback (3.2, Table I).
 
 The thesis measures friction rejection with a hand push at the endpoint that rises until
 the arm moves: with zero motor torque (Fig. 7), under accommodation with the product
@@ -15,6 +16,10 @@ Laws on joint 1 (ω₁ measured, τ_e1 sensed, T the servo period):
 * ``accommodation`` (eq. 24 with v0 = 0): τ₁ = G_v (G_A τ_e1 − ω₁);
 * ``nac`` (eq. 59–66, joint form, v0 = 0): τ_imp = B_des (G_A τ_e1 − ω₁),
   ω_des ← ω_des + T (τ_imp + τ_e1)/H₁₁, τ₁ = τ_imp + K_v (ω_des − ω₁).
+
+:func:`force_feedback_press` runs Table I's test: joint 1 under the explicit
+force-feedback loop of accommodation, τ₁ = G_v (ω_ff + G_A τ_e1 − ω₁), pressing the
+fixture on a face; whether the contact holds or chatters comes out of the drive physics.
 
 Units: N, N·m, rad, rad/s, s.
 """
@@ -37,7 +42,9 @@ __all__ = [
     "HOLD_KD",
     "HOLD_KP",
     "Joint1Law",
+    "PressRun",
     "PushRun",
+    "force_feedback_press",
     "push_breakaway",
     "push_direction",
     "sense",
@@ -204,4 +211,62 @@ def push_breakaway(
         d,
         brk_f,
         brk_t,
+    )
+
+
+@dataclass(frozen=True)
+class PressRun:
+    """One press, a sample per servo tick: times t (s), the sensed joint-1 contact torque
+    τ_e1 (N·m), link angles q (rad, (n, 3)), the true wrench on the robot (f_x, f_y, m_z;
+    base frame, (n, 3)) and the fixels' normal contact forces (N, (n, 3)); ``expected``: the
+    accommodation equilibrium −G_v ω_ff / (1 + G_v G_A) of τ_e1 (N·m)."""
+
+    t: FloatArray
+    tau_e1: FloatArray
+    q: FloatArray
+    wrench: FloatArray
+    contact: FloatArray
+    expected: float
+
+
+def force_feedback_press(
+    plant: Plant,
+    q_hold: FloatArray,
+    *,
+    g_v: float,
+    g_a: float,
+    tau_static: float = 4.0,
+    duration: float = 0.6,
+) -> PressRun:
+    """Press ``plant`` (posed so that joint 1 drives the fixture into a face) with joint 1
+    under τ₁ = G_v (ω_ff + G_A τ_e1 − ω₁), ω_ff chosen so the equilibrium contact torque is
+    ``tau_static`` N·m, joints 2 and 4 held at ``q_hold``; one tick of board delay."""
+    for name, v in (("g_v", g_v), ("g_a", g_a), ("duration", duration)):
+        if not (math.isfinite(v) and v > 0.0):
+            raise RigError(f"{name} must be positive, got {v!r}")
+    dt = plant.params.servo_period
+    w_ff = tau_static * (1.0 + g_v * g_a) / g_v
+    prev = plant.encoder_angles()
+    pending = np.zeros(3)
+    ts, te, qs, ws, cs = [], [], [], [], []
+    for _ in range(int(round(duration / dt))):
+        qe, w, tau_e = sense(plant, prev, dt)
+        prev = qe
+        tau = -HOLD_KP * (qe - q_hold) - HOLD_KD * w
+        tau[0] = g_v * (w_ff + g_a * tau_e[0] - w[0])
+        plant.step(dt, pending)  # the torque computed last tick reaches the motors now
+        pending = tau
+        gt = plant.ground_truth()
+        ts.append(plant.time)
+        te.append(float(tau_e[0]))
+        qs.append(np.array(gt.q, dtype=np.float64))
+        ws.append(np.array(gt.contact_wrench_base, dtype=np.float64))
+        cs.append(np.array(gt.contact_normal_forces, dtype=np.float64))
+    return PressRun(
+        np.array(ts),
+        np.array(te),
+        np.array(qs),
+        np.array(ws),
+        np.array(cs),
+        -g_v * w_ff / (1.0 + g_v * g_a),
     )

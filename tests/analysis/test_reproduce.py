@@ -80,19 +80,42 @@ def test_a_changed_bag_changes_the_report(breakaway_run: Path, tmp_path: Path) -
 
 def test_plans_and_bad_requests() -> None:
     quick = plan(Path("r"), quick=True)
-    assert [(j.family, j.name) for j in quick] == [
+    assert [(j.family, j.name) for j in quick][6:] == [
         ("breakaway", "off"),
         ("breakaway", "accommodation"),
         ("breakaway", "nac"),
         ("alignment", "nac"),
     ]
     full = plan(Path("r"))
-    assert {j.family for j in full} == {"breakaway", "alignment", "gain", "table2"}
-    assert len(full) == 3 + 2 + 4 + 8
+    assert {j.family for j in full} == {"stability", "breakaway", "alignment", "gain", "table2"}
+    assert len(full) == 6 + 3 + 2 + 4 + 8
     with pytest.raises(ReproduceError, match="unknown family nope"):
         plan(Path("r"), only=["nope"])
     assert fg_main(["reproduce", "--only", "nope", "--report-only"]) == 2
     assert fg_main(["reproduce", "--jobs", "0"]) == 2
+
+
+def test_table_one_is_judged_from_the_press_bags(tmp_path: Path) -> None:
+    """Table I's six presses, run in two processes: each row's verdict comes from its bag's
+    contact forces, and a bag whose contact never opens reads as stable."""
+    reproduce(tmp_path, only=["stability"], jobs=2)
+    text = (tmp_path / "REPORT.md").read_text()
+    for label, response in (
+        ("G_v = 125, G_A = 0.02", "unstable"),
+        ("G_v = 250, G_A = 0.005", "stable"),
+    ):
+        row = _row(text, label)
+        assert row[1] == response and row[2].startswith(response) and row[3] == "agrees", row
+    # swap two bags: the report follows the bags, so both rows now differ
+    bags = tmp_path / "bags" / "stability"
+    a, b = bags / "gv125_ga0.02", bags / "gv250_ga0.005"
+    a.rename(bags / "tmp")
+    b.rename(a)
+    (bags / "tmp").rename(b)
+    text = write_report(tmp_path, only=["stability"]).read_text()
+    assert _row(text, "G_v = 125, G_A = 0.02")[3] == "differs"
+    assert _row(text, "G_v = 250, G_A = 0.005")[3] == "differs"
+    assert (tmp_path / "figures" / "stability.png").exists()
 
 
 @pytest.mark.slow
