@@ -9,9 +9,9 @@ parallel processes with ``jobs`` > 1) and writes ``REPORT.md`` with the figures;
 :func:`write_report` does the judging and writing again from bags already recorded, so
 the report always says what the bags show.
 
-Families: ``stability`` (section 3.2, Table I), ``breakaway`` (3.4, 4.2), ``alignment``
-(5.2), ``gain`` (5.4) and ``table2`` (5.6). ``quick`` runs the Table I presses, the
-breakaway pushes and the NAC alignment only.
+Families: ``stability`` (section 3.2, Table I), ``breakaway`` (3.4, 4.2), ``ideal``
+(4.4), ``alignment`` (5.2), ``gain`` (5.4) and ``table2`` (5.6). ``quick`` runs the
+Table I presses, the breakaway pushes and the NAC alignment only.
 """
 
 from __future__ import annotations
@@ -55,7 +55,8 @@ class ReproduceError(RuntimeError):
 @dataclass(frozen=True)
 class Job:
     """One run: ``kind`` ``alignment`` (keyword arguments of ``run_alignment``), ``push``
-    (``law``, ``rate``) or ``press`` (``g_v``, ``g_a``), recorded at ``bag``."""
+    (``law``, ``rate``), ``press`` (``g_v``, ``g_a``) or ``impedance`` (``law``, ``case``),
+    recorded at ``bag``."""
 
     family: str
     name: str
@@ -86,6 +87,10 @@ def _run_job(job: Job) -> Path:
         from fg_nodes.press import press_once, write_press_bag
 
         write_press_bag(press_once(job.kwargs["g_v"], job.kwargs["g_a"]), job.bag)
+    elif job.kind == "impedance":
+        from fg_nodes.impedance import impedance_once, write_impedance_bag
+
+        write_impedance_bag(impedance_once(job.kwargs["law"], job.kwargs["case"]), job.bag)
     elif job.kind == "push":
         from fg_nodes.push import push_once, write_push_bag
 
@@ -344,6 +349,104 @@ def _breakaway_figure(out: Path, forces: dict[str, float | None]) -> Path:
     return _save(fig, out / "figures" / "breakaway.png")
 
 
+def _ideal_jobs(out: Path, quick: bool) -> list[Job]:
+    from fg_nodes.impedance import CASES
+
+    if quick:
+        return []
+    return [
+        Job(
+            "ideal",
+            f"{law}_{case}",
+            "impedance",
+            _bag(out, "ideal", f"{law}_{case}"),
+            {"law": law, "case": case},
+        )
+        for case in CASES
+        for law in ("nac", "accommodation")
+    ]
+
+
+def _ideal_report(out: Path, claims: dict[str, Any], quick: bool) -> FamilyReport:
+    from fg_nodes.impedance import (
+        CASES,
+        PUSH,
+        ideal_response,
+        oscillation_frequency,
+        read_impedance_bag,
+        relative_rms,
+    )
+
+    fam = claims["ideal"]
+    c = fam["claims"]
+    rows, missing = [], []
+    traces: dict[str, tuple[Any, Any, Any]] = {}
+    ratio = None
+    for case, (k, b) in CASES.items():
+        for law, claim in (
+            ("nac", c["nac_follows"]),
+            ("accommodation", c["accommodation_deviates"]),
+        ):
+            bag = _bag(out, "ideal", f"{law}_{case}")
+            if not bag.exists():
+                missing.append(f"ideal/{law}_{case}" + (" (not run with --quick)" if quick else ""))
+                continue
+            t, q, f = read_impedance_bag(bag)
+            ideal = ideal_response(t, q, f, k, b)
+            traces[f"{law}_{case}"] = (t, q, ideal)
+            dev = relative_rms(q, ideal)
+            v = _verdict(claim, dev)
+            rows.append(
+                Comparison(
+                    f"{law}, K_des = {k:g}, B_des = {b:g}: deviation from the ideal",
+                    f"{claim['value']:g} ({_tolerance(claim)})",
+                    f"{dev:.2f}",
+                    v,
+                    _why(claim, v),
+                )
+            )
+            if law == "nac" and case == "stiffness":
+                end = PUSH.start + PUSH.peak / PUSH.rate + PUSH.hold
+                f_ideal = oscillation_frequency(t, ideal[:, 1], end)
+                f_robot = oscillation_frequency(t, q[:, 1], end)
+                if f_ideal is not None and f_robot:
+                    ratio = f_ideal / f_robot
+                rows.append(
+                    Comparison(
+                        c["frequency_ratio"]["text"],
+                        f"{c['frequency_ratio']['value']:g} ({_tolerance(c['frequency_ratio'])})",
+                        f"{_fmt(ratio, digits='.3f')} (joint 2: ideal"
+                        f" {_fmt(f_ideal, ' Hz', '.3f')}, robot {_fmt(f_robot, ' Hz', '.3f')})",
+                        v2 := _verdict(c["frequency_ratio"], ratio),
+                        _why(c["frequency_ratio"], v2),
+                    )
+                )
+    report = FamilyReport("ideal", fam["title"], fam["source"], rows, missing=missing)
+    report.intro = (
+        "Deviation: the RMS of (recorded − ideal) joint angles over the RMS of the ideal's motion"
+    )
+    if traces:
+        report.figures.append(_ideal_figure(out, traces))
+    return report
+
+
+def _ideal_figure(out: Path, traces: dict[str, tuple[Any, Any, Any]]) -> Path:
+    plt = _pyplot()
+    names = list(traces)
+    fig, axes = plt.subplots(len(names), 1, figsize=(7, 2.2 * len(names)), squeeze=False)
+    for ax, name in zip(axes[:, 0], names, strict=True):
+        t, q, ideal = traces[name]
+        for j, colour in ((0, "tab:blue"), (1, "tab:red")):
+            ax.plot(t, q[:, j] - q[0, j], color=colour, label=f"joint {j + 1}")
+            ax.plot(t, ideal[:, j] - ideal[0, j], "--", color=colour, label=f"joint {j + 1} ideal")
+        ax.set_title(name.replace("_", ", "), fontsize=9)
+        ax.set_ylabel("Δq (rad)")
+    axes[0, 0].legend(fontsize=7, ncol=4)
+    axes[-1, 0].set_xlabel("time (s)")
+    fig.suptitle("Impedance under a push: recorded (solid) against the ideal (dashed), Fig. 10-15")
+    return _save(fig, out / "figures" / "ideal.png")
+
+
 def _alignment_jobs(out: Path, quick: bool) -> list[Job]:
     ctrls = ("nac",) if quick else ("nac", "accommodation")
     return [
@@ -585,6 +688,7 @@ Judge = Callable[[Path, dict[str, Any], bool], FamilyReport]
 FAMILIES: dict[str, tuple[Planner, Judge]] = {
     "stability": (_stability_jobs, _stability_report),
     "breakaway": (_breakaway_jobs, lambda out, claims, quick: _breakaway_report(out, claims)),
+    "ideal": (_ideal_jobs, _ideal_report),
     "alignment": (_alignment_jobs, _alignment_report),
     "gain": (_gain_jobs, _gain_report),
     "table2": (_table2_jobs, _table2_report),

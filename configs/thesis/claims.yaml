@@ -35,6 +35,24 @@ breakaway:
       value: 20.0
       agree_factor: 2.0
       explained_in: docs/fidelity.md (P6)
+ideal:
+  title: NAC against the ideal response of a desired stiffness and damping
+  source: section 4.4, Fig. 10-15
+  claims:
+    # deviations: the RMS of (recorded - ideal) joint angles over the RMS of the ideal's
+    # motion, joints 1 and 2; the ideal integrated from the sensed endpoint forces
+    nac_follows:
+      text: under NAC the joints follow the ideal passive response closely (Fig. 10, 12, 14)
+      value: 0.0
+      agree_within: 0.25
+    accommodation_deviates:
+      text: under accommodation the response deviates substantially, dominated by friction (Fig. 11, 13, 15)
+      value: 1.0
+      agree_within: 0.5
+    frequency_ratio:
+      text: with stiffness only, the ideal's resonant frequency is about 15 % above the robot's, mainly on joint 2 (Fig. 14)
+      value: 1.15
+      agree_within: 0.07
 alignment:
   title: Force-guided alignment from the section 5.2 misalignment
   source: section 5.2, Fig. 16-19

@@ -41,18 +41,31 @@ FloatArray = NDArray[np.float64]
 __all__ = [
     "HOLD_KD",
     "HOLD_KP",
+    "ImpedanceLaw",
+    "ImpedanceRun",
     "Joint1Law",
     "PressRun",
     "PushRun",
     "force_feedback_press",
+    "impedance_push",
     "push_breakaway",
     "push_direction",
     "sense",
+    "sensed_wrench",
 ]
 
 #: PD gains (N·m/rad, N·m·s/rad) holding joints 2 and 4 while joint 1 is under test
 HOLD_KP = np.array([0.0, 4000.0, 40.0])
 HOLD_KD = np.array([0.0, 150.0, 1.0])
+
+
+def sensed_wrench(plant: Plant, qe: FloatArray) -> FloatArray:
+    """The decoded JR3 wrench (f_x, f_y, m_z) turned into the base frame (N, N·m) at the
+    encoder angles ``qe``."""
+    ws = plant.jr3.wrench_from_raw(plant.jr3_raw())
+    th = plant.arm.sensor_pose(qe)[2]
+    c, s = math.cos(th), math.sin(th)
+    return np.array([c * ws[0] - s * ws[1], s * ws[0] + c * ws[1], ws[5]])
 
 
 def sense(plant: Plant, prev: FloatArray, dt: float) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -61,10 +74,7 @@ def sense(plant: Plant, prev: FloatArray, dt: float) -> tuple[FloatArray, FloatA
     wrench turned into the base frame."""
     qe = plant.encoder_angles()
     w = (qe - prev) / dt
-    ws = plant.jr3.wrench_from_raw(plant.jr3_raw())
-    th = plant.arm.sensor_pose(qe)[2]
-    c, s = math.cos(th), math.sin(th)
-    fe = np.array([c * ws[0] - s * ws[1], s * ws[0] + c * ws[1], ws[5]])
+    fe = sensed_wrench(plant, qe)
     return qe, w, np.asarray(plant.arm.jacobian(qe).T @ fe, dtype=np.float64)
 
 
@@ -269,4 +279,76 @@ def force_feedback_press(
         np.array(ws),
         np.array(cs),
         -g_v * w_ff / (1.0 + g_v * g_a),
+    )
+
+
+@dataclass(frozen=True)
+class ImpedanceLaw:
+    """A desired stiffness and damping on joints 1 and 2 (N·m/rad, N·m·s/rad; joint 4 held):
+
+    * ``accommodation`` (eq. 61 on the motors): τ = −K_des (q − q0) − B_des ω;
+    * ``nac`` (eq. 64–66, 69): τ_imp = −K_des (q − q0) − B_des ω, ω_des ← ω_des +
+      T H⁻¹ (τ_imp + τ_e), τ = τ_imp + K_v (ω_des − ω), with ``inertia`` the 2×2 model H
+      of joints 1, 2 (kg·m²).
+    """
+
+    kind: Literal["accommodation", "nac"]
+    k_des: tuple[float, float]
+    b_des: tuple[float, float]
+    k_v: float = 126.0
+    inertia: tuple[tuple[float, float], tuple[float, float]] = ((1.0, 0.0), (0.0, 1.0))
+
+
+@dataclass(frozen=True)
+class ImpedanceRun:
+    """One push under an impedance law, a sample per servo tick: times t (s), encoder
+    angles q (rad, (n, 3)), the sensed wrench f_e in base (N, N·m, (n, 3)), the push
+    magnitude (N) along ``direction``, and the held pose q0 (rad)."""
+
+    t: FloatArray
+    q: FloatArray
+    sensed: FloatArray
+    push: FloatArray
+    direction: tuple[float, float]
+    q0: FloatArray
+
+
+def impedance_push(
+    plant: Plant, law: ImpedanceLaw, push: ExternalPush, *, duration: float
+) -> ImpedanceRun:
+    """Push ``plant`` with ``push`` while joints 1, 2 run ``law`` about the start pose and
+    joint 4 is held; one tick of board delay, encoder-difference velocities."""
+    if not (math.isfinite(duration) and duration > 0.0):
+        raise RigError(f"duration must be positive, got {duration!r}")
+    dt = plant.params.servo_period
+    q0 = plant.encoder_angles()
+    k = np.array(law.k_des, dtype=np.float64)
+    b = np.array(law.b_des, dtype=np.float64)
+    h_inv = np.linalg.inv(np.array(law.inertia, dtype=np.float64))
+    plant.set_external_push(push)
+    prev = q0.copy()
+    pending = np.zeros(3)
+    omega_des = np.zeros(2)
+    ts, qs, fs, ps = [], [], [], []
+    for _ in range(int(round(duration / dt))):
+        qe = plant.encoder_angles()
+        w = (qe - prev) / dt
+        prev = qe
+        fe = sensed_wrench(plant, qe)
+        tau_e = np.asarray(plant.arm.jacobian(qe).T @ fe, dtype=np.float64)
+        tau = -HOLD_KP * (qe - q0) - HOLD_KD * w
+        tau_imp = -k * (qe[:2] - q0[:2]) - b * w[:2]
+        if law.kind == "nac":
+            omega_des = omega_des + dt * (h_inv @ (tau_imp + tau_e[:2]))
+            tau[:2] = tau_imp + law.k_v * (omega_des - w[:2])
+        else:
+            tau[:2] = tau_imp
+        ts.append(plant.time)
+        qs.append(qe.copy())
+        fs.append(fe)
+        ps.append(push.magnitude(plant.time))
+        plant.step(dt, pending)  # the torque computed last tick reaches the motors now
+        pending = tau
+    return ImpedanceRun(
+        np.array(ts), np.array(qs), np.array(fs), np.array(ps), push.direction, q0.copy()
     )

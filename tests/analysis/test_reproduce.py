@@ -87,8 +87,9 @@ def test_plans_and_bad_requests() -> None:
         ("alignment", "nac"),
     ]
     full = plan(Path("r"))
-    assert {j.family for j in full} == {"stability", "breakaway", "alignment", "gain", "table2"}
-    assert len(full) == 6 + 3 + 2 + 4 + 8
+    families = {"stability", "breakaway", "ideal", "alignment", "gain", "table2"}
+    assert {j.family for j in full} == families
+    assert len(full) == 6 + 3 + 6 + 2 + 4 + 8
     with pytest.raises(ReproduceError, match="unknown family nope"):
         plan(Path("r"), only=["nope"])
     assert fg_main(["reproduce", "--only", "nope", "--report-only"]) == 2
@@ -126,3 +127,22 @@ def test_fg_reproduce_quick(tmp_path: Path, capsys: pytest.CaptureFixture[str]) 
     assert _row(text, "the additive NAC (B_des = 33) converges")[3] == "agrees"
     assert "not run: alignment/accommodation (not run with --quick)" in text
     assert (tmp_path / "figures" / "alignment.png").exists()
+
+
+def test_the_ideal_response_is_the_passive_system_under_the_sensed_forces() -> None:
+    """RK4 of H q̈ + B q̇ + K (q − q0) = Jᵀ f_e: at rest without a force, and settled at
+    q0 + K⁻¹ Jᵀ f_e under a constant one."""
+    import numpy as np
+
+    from fg_nodes.impedance import ideal_response
+    from fg_nodes.loaders import load_arm
+    from fg_nodes.push import TABLE_ONE_POSE
+
+    t = np.arange(0.0, 30.0, 0.005)
+    q = np.tile(np.array(TABLE_ONE_POSE), (len(t), 1))
+    still = ideal_response(t, q, np.zeros((len(t), 3)), 6.0, 20.0)
+    assert np.abs(still - q[:, :2]).max() == 0.0
+    f = np.tile([3.0, -2.0, 0.0], (len(t), 1))
+    moved = ideal_response(t, q, f, 6.0, 20.0)
+    tau = (load_arm().jacobian(q[0]).T @ f[0])[:2]
+    np.testing.assert_allclose(moved[-1] - q[0, :2], tau / 6.0, rtol=1e-3)
