@@ -10,7 +10,8 @@ parallel processes with ``jobs`` > 1) and writes ``REPORT.md`` with the figures;
 the report always says what the bags show.
 
 Families: ``stability`` (section 3.2, Table I), ``breakaway`` (3.4, 4.2), ``ideal``
-(4.4), ``alignment`` (5.2), ``gain`` (5.4) and ``table2`` (5.6). ``quick`` runs the
+(4.4), ``alignment`` (5.2), ``batch`` (5.2-5.3, seeded random misalignments), ``gain``
+(5.4) and ``table2`` (5.6). ``quick`` runs the
 Table I presses, the breakaway pushes and the NAC alignment only.
 """
 
@@ -103,7 +104,8 @@ def _run_job(job: Job) -> Path:
 
 @dataclass(frozen=True)
 class Comparison:
-    """One claim: the thesis' value and ours (as text), the verdict and a note."""
+    """One claim: the thesis' value and ours (as text), the verdict (``agrees``,
+    ``differs``, or ``measured`` for a row of numbers the claims rest on) and a note."""
 
     claim: str
     thesis: str
@@ -570,6 +572,125 @@ def _alignment_figure(out: Path, ctrls: Sequence[str]) -> Path:
     return _save(fig, out / "figures" / "alignment.png")
 
 
+#: the batch: runs per controller, the seed of the misalignments, and their spread about
+#: the fitted block pose (m along the block's axes, rad)
+BATCH_RUNS = 8
+BATCH_SEED = 20261218
+BATCH_SPREAD = (0.004, 0.004, 0.02)
+
+
+def batch_misalignments(count: int = BATCH_RUNS, seed: int = BATCH_SEED) -> list[list[float]]:
+    """``count`` block poses (x, y, θ in base_link, m and rad) drawn uniformly within
+    ``BATCH_SPREAD`` of the thesis configuration's block, the block's own axes."""
+    import numpy as np
+
+    from fg_nodes.paths import config_path
+
+    doc = yaml.safe_load(config_path("thesis/alignment.yaml").read_text())
+    x, y, th = (float(v) for v in doc["plant"]["ros__parameters"]["block_pose"])
+    rng = np.random.default_rng(seed)
+    poses = []
+    for _ in range(count):
+        du, dv, dth = (float(rng.uniform(-s, s)) for s in BATCH_SPREAD)
+        c, s_ = math.cos(th), math.sin(th)
+        poses.append([x + c * du - s_ * dv, y + s_ * du + c * dv, th + dth])
+    return poses
+
+
+def _batch_jobs(out: Path, quick: bool) -> list[Job]:
+    if quick:
+        return []
+    jobs = []
+    for k, pose in enumerate(batch_misalignments()):
+        for ctrl in ("nac", "accommodation"):
+            jobs.append(
+                _alignment_job(
+                    out,
+                    "batch",
+                    f"{ctrl}_{k:02d}",
+                    controller=ctrl,
+                    n=ALIGN_N,
+                    max_time_s=ALIGN_MAX_S,
+                    overrides={"plant": {"block_pose": pose}},
+                )
+            )
+    return jobs
+
+
+def _batch_report(out: Path, claims: dict[str, Any], quick: bool) -> FamilyReport:
+    import numpy as np
+
+    fam = claims["batch"]
+    c = fam["claims"]
+    poses = batch_misalignments()
+    results: dict[str, list[tuple[list[float], Any]]] = {"nac": [], "accommodation": []}
+    missing = []
+    for k, pose in enumerate(poses):
+        for ctrl in results:
+            bag = _bag(out, "batch", f"{ctrl}_{k:02d}")
+            if bag.exists():
+                results[ctrl].append((pose, _metrics(bag)))
+            else:
+                missing.append(
+                    f"batch/{ctrl}_{k:02d}" + (" (not run with --quick)" if quick else "")
+                )
+    rows = []
+    rate: dict[str, float | None] = {}
+    for ctrl, runs in results.items():
+        conv = [m for _, m in runs if m.outcome == "converged"]
+        rate[ctrl] = len(conv) / len(runs) if runs else None
+        times = [m.outcome_s - m.first_contact_s for m in conv if m.first_contact_s is not None]
+        med = float(np.median(times)) if times else None
+        rows.append(
+            Comparison(
+                f"{ctrl}: runs converged, convergence time after first contact",
+                "—",
+                f"{len(conv)} of {len(runs)}; median {_fmt(med, ' s')}"
+                + (f", {min(times):.2f}-{max(times):.2f} s" if times else ""),
+                "measured",
+                "the batch's numbers, for the claims below",
+            )
+        )
+    nac_rate, acc_rate = rate["nac"], rate["accommodation"]
+    if nac_rate is not None:
+        rows.append(_numeric(c["nac_converges_mostly"], nac_rate, ""))
+    if nac_rate is not None and acc_rate is not None:
+        rows.append(
+            _boolean(
+                c["nac_more_reliable"],
+                nac_rate >= acc_rate,
+                f"NAC {nac_rate:.0%}, accommodation {acc_rate:.0%}",
+            )
+        )
+    report = FamilyReport("batch", fam["title"], fam["source"], rows, missing=missing)
+    report.intro = (
+        f"{BATCH_RUNS} block poses per controller, seed {BATCH_SEED}, within ±"
+        f"{BATCH_SPREAD[0] * 1000:g} mm and ±{BATCH_SPREAD[2]:g} rad of the fitted block"
+    )
+    if any(results.values()):
+        report.figures.append(_batch_figure(out, results))
+    return report
+
+
+def _batch_figure(out: Path, results: dict[str, list[tuple[list[float], Any]]]) -> Path:
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(9, 4), sharey=True, squeeze=False)
+    for ax, (ctrl, runs) in zip(axes[0], results.items(), strict=True):
+        for pose, m in runs:
+            ok = m.outcome == "converged"
+            ax.scatter(
+                pose[0] * 1000,
+                pose[2],
+                marker="o" if ok else "x",
+                c="tab:green" if ok else "tab:red",
+            )
+        ax.set_title(f"{ctrl}: o converged, x not", fontsize=10)
+        ax.set_xlabel("block x (mm, base)")
+    axes[0, 0].set_ylabel("block yaw (rad)")
+    fig.suptitle("Convergence over the misalignments")
+    return _save(fig, out / "figures" / "batch.png")
+
+
 def _gain_jobs(out: Path, quick: bool) -> list[Job]:
     if quick:
         return []
@@ -690,6 +811,7 @@ FAMILIES: dict[str, tuple[Planner, Judge]] = {
     "breakaway": (_breakaway_jobs, lambda out, claims, quick: _breakaway_report(out, claims)),
     "ideal": (_ideal_jobs, _ideal_report),
     "alignment": (_alignment_jobs, _alignment_report),
+    "batch": (_batch_jobs, _batch_report),
     "gain": (_gain_jobs, _gain_report),
     "table2": (_table2_jobs, _table2_report),
 }
@@ -712,20 +834,16 @@ def plan(out: Path, *, quick: bool = False, only: Sequence[str] | None = None) -
 
 
 # -- running and reporting ---------------------------------------------------------------
-def reproduce(
-    out: Path,
+def run_jobs(
+    todo: Sequence[Job],
     *,
-    quick: bool = False,
-    only: Sequence[str] | None = None,
     jobs: int = 1,
+    scheduler: str | None = None,
     progress: Callable[[str], None] | None = None,
-) -> Path:
-    """Run the families' jobs (``jobs`` processes at once), then :func:`write_report`.
-
-    A bag already in ``out`` is never overwritten: its job is skipped (delete the bag to
-    run it again)."""
-    out = Path(out)
-    todo = [j for j in plan(out, quick=quick, only=only) if not j.bag.exists()]
+) -> list[str]:
+    """Run ``todo``: here one by one (``jobs`` 1), in a local process pool (``jobs`` > 1)
+    or on the Dask cluster whose scheduler is at ``scheduler`` (each run in a worker
+    process). Returns one line per failed run; the others' bags are written."""
     say = progress or (lambda _s: None)
     t0 = time.monotonic()
     failed: list[str] = []
@@ -738,7 +856,24 @@ def reproduce(
         if err is not None:
             failed.append(f"{job.family}/{job.name}: {err}")
 
-    if jobs <= 1:
+    if scheduler is not None:
+        try:
+            from distributed import Client
+            from distributed import as_completed as dask_completed
+        except ImportError as exc:
+            raise ReproduceError(
+                "--scheduler needs Dask distributed (pip install 'fg_nodes[cluster]')"
+            ) from exc
+        try:
+            client = Client(scheduler, timeout=30)
+        except (OSError, TimeoutError) as exc:
+            raise ReproduceError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from exc
+        with client:
+            # pure=False: each job runs, even one equal to an earlier one
+            futures = {client.submit(run_job, j, pure=False): j for j in todo}
+            for k, fut in enumerate(dask_completed(list(futures)), 1):
+                done(k, futures[fut], fut.exception())
+    elif jobs <= 1:
         for k, job in enumerate(todo, 1):
             try:
                 run_job(job)
@@ -748,9 +883,28 @@ def reproduce(
                 done(k, job, None)
     else:
         with ProcessPoolExecutor(max_workers=jobs) as pool:
-            futures = {pool.submit(run_job, j): j for j in todo}
-            for k, fut in enumerate(as_completed(futures), 1):
-                done(k, futures[fut], fut.exception())
+            pending = {pool.submit(run_job, j): j for j in todo}
+            for k, fut in enumerate(as_completed(pending), 1):
+                done(k, pending[fut], fut.exception())
+    return failed
+
+
+def reproduce(
+    out: Path,
+    *,
+    quick: bool = False,
+    only: Sequence[str] | None = None,
+    jobs: int = 1,
+    scheduler: str | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> Path:
+    """Run the families' jobs (:func:`run_jobs`), then :func:`write_report`.
+
+    A bag already in ``out`` is never overwritten: its job is skipped (delete the bag to
+    run it again)."""
+    out = Path(out)
+    todo = [j for j in plan(out, quick=quick, only=only) if not j.bag.exists()]
+    failed = run_jobs(todo, jobs=jobs, scheduler=scheduler, progress=progress)
     return write_report(out, quick=quick, only=only, failed=failed)
 
 

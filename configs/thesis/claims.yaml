@@ -78,6 +78,17 @@ alignment:
       value: 3.0
       agree_factor: 1.5
       explained_in: docs/fidelity.md (P2, P3)
+batch:
+  title: Alignment from seeded random misalignments
+  source: sections 5.2-5.3
+  claims:
+    nac_more_reliable:
+      text: NAC converges at least as often as accommodation ("the natural admittance control response could be replicated fairly easily"; accommodation "sometimes no convergence at all")
+      value: true
+    nac_converges_mostly:
+      text: NAC converges in most runs (the fraction converged)
+      value: 1.0
+      agree_within: 0.25
 gain:
   title: Raising NAC's desired damping on the block
   source: section 5.4, Fig. 26-29

@@ -25,6 +25,11 @@ def main(argv: list[str]) -> int:
         "--only", nargs="+", metavar="FAMILY", help=f"families to run ({', '.join(FAMILIES)})"
     )
     p.add_argument("--jobs", type=int, default=1, help="runs at once, each in its own process")
+    p.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run on the Dask cluster whose scheduler is at ADDRESS (tcp://host:port)",
+    )
     p.add_argument("--out", type=Path, default=Path("report"), help="report directory")
     p.add_argument(
         "--report-only", action="store_true", help="judge the bags already in OUT, run nothing"
@@ -42,6 +47,7 @@ def main(argv: list[str]) -> int:
                 quick=args.quick,
                 only=args.only,
                 jobs=args.jobs,
+                scheduler=args.scheduler,
                 progress=lambda line: print(line, flush=True),
             )
     except ReproduceError as exc:

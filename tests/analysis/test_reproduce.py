@@ -87,9 +87,9 @@ def test_plans_and_bad_requests() -> None:
         ("alignment", "nac"),
     ]
     full = plan(Path("r"))
-    families = {"stability", "breakaway", "ideal", "alignment", "gain", "table2"}
+    families = {"stability", "breakaway", "ideal", "alignment", "batch", "gain", "table2"}
     assert {j.family for j in full} == families
-    assert len(full) == 6 + 3 + 6 + 2 + 4 + 8
+    assert len(full) == 6 + 3 + 6 + 2 + 16 + 4 + 8
     with pytest.raises(ReproduceError, match="unknown family nope"):
         plan(Path("r"), only=["nope"])
     assert fg_main(["reproduce", "--only", "nope", "--report-only"]) == 2
@@ -146,3 +146,52 @@ def test_the_ideal_response_is_the_passive_system_under_the_sensed_forces() -> N
     moved = ideal_response(t, q, f, 6.0, 20.0)
     tau = (load_arm().jacobian(q[0]).T @ f[0])[:2]
     np.testing.assert_allclose(moved[-1] - q[0, :2], tau / 6.0, rtol=1e-3)
+
+
+@pytest.mark.slow
+def test_the_batch_runs_on_a_dask_cluster_as_in_the_local_pool(tmp_path: Path) -> None:
+    """Two short alignment runs of the batch's kind on a Dask LocalCluster (loopback, two
+    worker processes) record what the local process pool records."""
+    distributed = pytest.importorskip("distributed")
+    from fg_nodes.analysis import compute_metrics, load_run
+    from fg_nodes.reproduce import Job, batch_misalignments, run_jobs
+
+    poses = batch_misalignments(2)
+
+    def jobs(root: Path) -> list[Job]:
+        return [
+            Job(
+                "batch",
+                f"nac_{k:02d}",
+                "alignment",
+                root / f"nac_{k:02d}",
+                {
+                    "controller": "nac",
+                    "n": 3,
+                    "max_time_s": 2.5,
+                    "overrides": {"plant": {"block_pose": pose}},
+                },
+            )
+            for k, pose in enumerate(poses)
+        ]
+
+    assert run_jobs(jobs(tmp_path / "pool"), jobs=2) == []
+    with distributed.LocalCluster(
+        n_workers=2,
+        threads_per_worker=1,
+        processes=True,
+        host="127.0.0.1",
+        dashboard_address=None,
+    ) as cluster:
+        lines: list[str] = []
+        assert (
+            run_jobs(
+                jobs(tmp_path / "dask"), scheduler=cluster.scheduler_address, progress=lines.append
+            )
+            == []
+        )
+    assert len(lines) == 2
+    for k in range(2):
+        a = compute_metrics(load_run(tmp_path / "pool" / f"nac_{k:02d}"))
+        b = compute_metrics(load_run(tmp_path / "dask" / f"nac_{k:02d}"))
+        assert a == b and a.first_contact_s is not None
