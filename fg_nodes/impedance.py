@@ -65,8 +65,8 @@ def write_impedance_bag(run: ImpedanceRun, path: Path) -> Path:
     the fixture origin) on ``/jr3/wrench``, the push on ``/plant/push``."""
     import fg_msgs_py
     from fg_msgs_py.sensor_msgs.msg import JointState
-    from fg_nodes.bag import BagWriter
     from fg_nodes.boards._common import wrench_msg
+    from fg_nodes.push import new_rig_bag
     from fg_nodes.runtime.clock import time_msg
 
     topics = {
@@ -74,16 +74,8 @@ def write_impedance_bag(run: ImpedanceRun, path: Path) -> Path:
         "/jr3/wrench": "geometry_msgs/msg/WrenchStamped",
         "/plant/push": "geometry_msgs/msg/WrenchStamped",
     }
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
     dx, dy = run.direction
-    with BagWriter(path, custom_data={"experiment": "impedance"}) as w:
-        for topic, type_name in topics.items():
-            w.add_topic(
-                topic,
-                type_name,
-                fg_msgs_py.msgdef(type_name),
-                type_hash=fg_msgs_py.type_hash(type_name),
-            )
+    with new_rig_bag(path, topics, "impedance") as w:
         for k, t in enumerate(run.t):
             ns = int(round(float(t) * 1e9))
             js = JointState(name=["j1", "j2", "j4"], position=[float(x) for x in run.q[k]])

@@ -80,8 +80,8 @@ def write_press_bag(run: PressRun, path: Path) -> Path:
     import fg_msgs_py
     from fg_msgs_py.sensor_msgs.msg import JointState
     from fg_msgs_py.views import FixelForces
-    from fg_nodes.bag import BagWriter
     from fg_nodes.boards._common import view_msg, wrench_msg
+    from fg_nodes.push import new_rig_bag
     from fg_nodes.runtime.clock import time_msg
 
     topics = {
@@ -89,15 +89,7 @@ def write_press_bag(run: PressRun, path: Path) -> Path:
         "/plant/true_wrench": "geometry_msgs/msg/WrenchStamped",
         "/plant/contact_forces": "std_msgs/msg/Float64MultiArray",
     }
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    with BagWriter(path, custom_data={"experiment": "press"}) as w:
-        for topic, type_name in topics.items():
-            w.add_topic(
-                topic,
-                type_name,
-                fg_msgs_py.msgdef(type_name),
-                type_hash=fg_msgs_py.type_hash(type_name),
-            )
+    with new_rig_bag(path, topics, "press") as w:
         for k, t in enumerate(run.t):
             ns = int(round(float(t) * 1e9))
             js = JointState(name=["j1", "j2", "j4"], position=[float(x) for x in run.q[k]])

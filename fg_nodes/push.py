@@ -23,6 +23,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -61,25 +62,34 @@ PUSH_TOPICS = {
 }
 
 
+def new_rig_bag(path: Path, topics: dict[str, str], experiment: str) -> Any:
+    """A new :class:`fg_nodes.bag.BagWriter` at ``path`` with ``topics`` (name -> type)
+    added, their definitions and hashes from fg_msgs_py: the bag of a rig run."""
+    import fg_msgs_py
+    from fg_nodes.bag import BagWriter
+
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    w = BagWriter(path, custom_data={"experiment": experiment})
+    for topic, type_name in topics.items():
+        w.add_topic(
+            topic,
+            type_name,
+            fg_msgs_py.msgdef(type_name),
+            type_hash=fg_msgs_py.type_hash(type_name),
+        )
+    return w
+
+
 def write_push_bag(run: PushRun, path: Path) -> Path:
     """Record ``run`` as a rosbag2 MCAP bag at ``path``: link q, q̇ and motor torque on
     ``/plant/true_joint_states``, the true wrench on the robot and the push force (base
     frame, about the fixture origin) on ``/plant/true_wrench`` and ``/plant/push``."""
     import fg_msgs_py
     from fg_msgs_py.sensor_msgs.msg import JointState
-    from fg_nodes.bag import BagWriter
     from fg_nodes.boards._common import wrench_msg
     from fg_nodes.runtime.clock import time_msg
 
-    Path(path).parent.mkdir(parents=True, exist_ok=True)
-    with BagWriter(path) as w:
-        for topic, type_name in PUSH_TOPICS.items():
-            w.add_topic(
-                topic,
-                type_name,
-                fg_msgs_py.msgdef(type_name),
-                type_hash=fg_msgs_py.type_hash(type_name),
-            )
+    with new_rig_bag(path, PUSH_TOPICS, "push") as w:
         dx, dy = run.direction
         for k, t in enumerate(run.t):
             ns = int(round(float(t) * 1e9))

@@ -17,8 +17,6 @@ a gain limit.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 
@@ -28,10 +26,10 @@ from fg_nodes.core.control import (
     NACController,
     NACParams,
 )
-from fg_nodes.core.plant import Plant, PlantParams
 from fg_nodes.core.rigs import HOLD_KD, HOLD_KP, sense
 from fg_nodes.core.stability import designed_nac_gain
-from fg_nodes.loaders import build_plant, drive_model
+from fg_nodes.loaders import drive_model
+from fg_nodes.press import table_one_plant
 
 # bisections of the chatter onset on the plant: minutes of simulation, the slow tier
 pytestmark = pytest.mark.slow
@@ -42,28 +40,9 @@ B_J1 = 9.0  # N·m·s/rad: Jᵀ B_des J on joint 1 for B_des = 33 N·s/m at the 
 B_J4 = 0.33  # N·m·s/rad: B_des on the rotation
 
 
-def _plant() -> tuple[Plant, np.ndarray]:
-    base = PlantParams()
-    q0 = np.array([0.0, math.pi / 2, -math.pi])
-    changes: dict[str, object] = dict(
-        initial_configuration=tuple(q0),
-        friction_coulomb=ZERO3,
-        friction_static=ZERO3,
-        friction_viscous=ZERO3,
-        fixel_positions=(0.05, 0.0, 0.0, -0.05, 0.0, 0.05),
-        block_size=(0.1, 0.16),
-        block_pose=(5.0, 5.0, 0.0),
-    )
-    x, y, th = build_plant(base.replace(**changes)).ground_truth().fixture_pose
-    lx, ly = -base.fixel_radius - 1e-4, -0.08  # the face 0.1 mm from fixels 2, 3
-    c, s = math.cos(th), math.sin(th)
-    changes["block_pose"] = (x + c * lx - s * ly, y + s * lx + c * ly, th)
-    return build_plant(base.replace(**changes)), q0
-
-
 def _lost_fraction(G: float, joint: int, law: str, tau_c: float, k_v: float) -> float:
     """Fraction of the second half of the run with a fixel off the face."""
-    plant, q0 = _plant()
+    plant, q0 = table_one_plant()
     i = {1: 0, 4: 2}[joint]
     b = B_J1 if joint == 1 else B_J4
     g = G / b  # the per-joint accommodation, rad/(N·m·s)
@@ -116,7 +95,7 @@ def _predicted_onset(
     joint: int, law: str, tau_c: float, k_v: float, limit: float, correction: bool = True
 ) -> float:
     """The G_add at which designed_nac_gain's P on ``joint`` reaches ``limit``."""
-    plant, q0 = _plant()
+    plant, q0 = table_one_plant()
     i = {1: 0, 4: 2}[joint]
     b = B_J1 if joint == 1 else B_J4
     H = np.diag([1.0, 1.0, 1.0])
