@@ -49,15 +49,15 @@ def impedance_law(kind: str, case: str, inertia: FloatArray) -> ImpedanceLaw:
     return ImpedanceLaw(kind, (k, k), (b, b), inertia=h)  # type: ignore[arg-type]
 
 
-def impedance_once(kind: str, case: str) -> ImpedanceRun:
-    """One push of ``case`` under law ``kind``."""
+def impedance_once(kind: str, case: str, *, duration: float = DURATION_S) -> ImpedanceRun:
+    """One push of ``case`` under law ``kind``, ``duration`` s long."""
     plant = build_plant(
         load_thesis_plant_params().replace(
             initial_configuration=TABLE_ONE_POSE, block_pose=CLEAR_BLOCK
         )
     )
     inertia = plant.arm.inertia(np.array(TABLE_ONE_POSE))[:2, :2]
-    return impedance_push(plant, impedance_law(kind, case, inertia), PUSH, duration=DURATION_S)
+    return impedance_push(plant, impedance_law(kind, case, inertia), PUSH, duration=duration)
 
 
 def write_impedance_bag(run: ImpedanceRun, path: Path) -> Path:
