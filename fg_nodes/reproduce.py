@@ -735,10 +735,18 @@ def _gain_report(out: Path, claims: dict[str, Any], quick: bool) -> FamilyReport
     return report
 
 
+def _doubled_a() -> list[float]:
+    """The thesis' n = 6 row: the accommodation matrix doubled (configs/thesis/table2.yaml)."""
+    from fg_nodes.runtime.schema import board_schema
+
+    return [2.0 * float(x) for x in board_schema("sequencer").defaults()["accommodation_matrix"]]
+
+
 def _table2_jobs(out: Path, quick: bool) -> list[Job]:
     if quick:
         return []
-    return [
+    seq = {"sequence": "alignment_equilibrium"}
+    jobs = [
         _alignment_job(
             out,
             "table2",
@@ -746,11 +754,27 @@ def _table2_jobs(out: Path, quick: bool) -> list[Job]:
             controller=c,
             n=n,
             max_time_s=20.0,
-            overrides={"sequencer": {"sequence": "alignment_equilibrium"}},
+            overrides={"sequencer": seq},
         )
         for c in ("nac", "accommodation")
         for n in TABLE2_N
     ]
+    a2 = _doubled_a()
+    jobs.append(
+        _alignment_job(
+            out,
+            "table2",
+            "nac_n6",
+            controller="nac",
+            n=6,
+            max_time_s=20.0,
+            overrides={
+                "sequencer": {**seq, "accommodation_matrix": a2},
+                "host": {"accommodation_matrix": a2},
+            },
+        )
+    )
+    return jobs
 
 
 def _table2_report(out: Path, claims: dict[str, Any], quick: bool) -> FamilyReport:
@@ -760,40 +784,40 @@ def _table2_report(out: Path, claims: dict[str, Any], quick: bool) -> FamilyRepo
     claim = fam["claims"]["final_force"]
     thesis = thesis_table2()
     rows, table, missing = [], [], []
-    for ctrl in ("nac", "accommodation"):
-        for n in TABLE2_N:
-            bag = _bag(out, "table2", f"{ctrl}_n{n}")
-            if not bag.exists():
-                missing.append(f"table2/{ctrl}_n{n}" + (" (not run with --quick)" if quick else ""))
-                continue
-            ref = thesis.get(n, {}).get(ctrl)
-            r = row_from_bag(bag, ctrl, n, ref)
-            table.append(r)
-            ours = r.final_force if r.outcome == "converged" else None
-            if ref is None:
-                v = "agrees" if r.outcome != "converged" else "differs"
-                rows.append(
-                    Comparison(
-                        f"{ctrl}, n = {n}",
-                        "no result (did not follow)",
-                        r.outcome,
-                        v,
-                        _why(claim, v),
-                    )
-                )
-                continue
-            want = math.hypot(*ref)
-            v = _verdict({"value": want, **claim}, ours)
+    runs = [(c, n) for c in ("nac", "accommodation") for n in TABLE2_N] + [("nac", 6)]
+    for ctrl, n in runs:
+        bag = _bag(out, "table2", f"{ctrl}_n{n}")
+        if not bag.exists():
+            missing.append(f"table2/{ctrl}_n{n}" + (" (not run with --quick)" if quick else ""))
+            continue
+        ref = thesis.get(n, {}).get(ctrl)
+        r = row_from_bag(bag, ctrl, n, ref)
+        table.append(r)
+        ours = r.final_force if r.outcome == "converged" else None
+        if ref is None:
+            v = "agrees" if r.outcome != "converged" else "differs"
             rows.append(
                 Comparison(
-                    f"{ctrl}, n = {n}: final force",
-                    f"{want:.1f} N ({ref[0]:g}, {ref[1]:g}; {_tolerance(claim)})",
-                    f"{_fmt(ours, ' N', '.1f')} ({r.outcome})",
+                    f"{ctrl}, n = {n}",
+                    "no result (did not follow)",
+                    r.outcome,
                     v,
                     _why(claim, v),
-                    "F5" if (ctrl, n) == ("nac", 1) else "",
                 )
             )
+            continue
+        want = math.hypot(*ref)
+        v = _verdict({"value": want, **claim}, ours)
+        rows.append(
+            Comparison(
+                f"{ctrl}, n = {n}{' (A doubled)' if n == 6 else ''}: final force",
+                f"{want:.1f} N ({ref[0]:g}, {ref[1]:g}; {_tolerance(claim)})",
+                f"{_fmt(ours, ' N', '.1f')} ({r.outcome})",
+                v,
+                _why(claim, v),
+                "F5" if (ctrl, n) == ("nac", 1) else "",
+            )
+        )
     report = FamilyReport("table2", fam["title"], fam["source"], rows, missing=missing)
     if table:
         fig = _figure(table, out / "figures" / "table2.png")

@@ -83,7 +83,7 @@ def main(argv: list[str]) -> int:
 def _echo(node: Any, args: argparse.Namespace) -> int:
     import fg_msgs_py
     from fg_msgs_py.yaml_text import message_to_yaml
-    from fg_nodes.runtime.qos import subscription_qos
+    from fg_nodes.runtime.qos import HistoryPolicy, QoSProfile, subscription_qos
 
     topic = node.resolve_topic_name(args.topic)
     if args.truncate_length < 0:
@@ -112,8 +112,16 @@ def _echo(node: Any, args: argparse.Namespace) -> int:
             print(f"fg topic echo: {topic} carries {types[0]}: {exc}", file=sys.stderr)
             return 1
     offered = [i.qos_profile for i in node.get_publishers_info_by_topic(topic)]
+    served = subscription_qos(offered)
+    # keep the last 100: a fast topic outruns the terminal, and ros2 topic echo drops too
+    qos = QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=100,
+        reliability=served.reliability,
+        durability=served.durability,
+    )
     received: list[Any] = []
-    node.create_subscription(msg_type, topic, received.append, subscription_qos(offered))
+    node.create_subscription(msg_type, topic, received.append, qos)
     limit = 1 if args.once else args.count
     truncate = None if args.full_length else args.truncate_length
     shown = 0
