@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import importlib
 import struct
+from collections.abc import Callable, Iterable
 from typing import Any
 
 from fg_msgs_py._backend import rosidl_enabled
@@ -224,19 +225,29 @@ def msgdef(ros_type: str) -> str:
     index = _registry()
     if full in index.SERVICES:
         raise UnknownTypeError(f"{full} is a service; ask for {full}_Request or {full}_Response")
+    return _render_msgdef(full, index.TEXT.__getitem__, index.DEPS.__getitem__)
+
+
+def _render_msgdef(
+    root: str, text: Callable[[str], str], deps: Callable[[str], Iterable[str]]
+) -> str:
+    """The ``ros2msg`` text of ``root`` (``pkg/msg/Name``) from ``text(name)``, a type's own
+    definition, and ``deps(name)``, the full names of the types it refers to: depth first,
+    each dependency once, those of one definition sorted by ``pkg/Name``."""
     seen: set[str] = set()
 
     def render(name: str) -> str:
-        text: str = index.TEXT[name]
-        for dep in sorted({f"{d.split('/')[0]}/{d.split('/')[2]}": d for d in index.DEPS[name]}):
-            full_dep = f"{dep.split('/')[0]}/msg/{dep.split('/')[1]}"
-            if full_dep in seen:
+        out = text(name)
+        by_short = {f"{d.split('/')[0]}/{d.split('/')[2]}": d for d in deps(name)}
+        for short in sorted(by_short):
+            dep = by_short[short]
+            if dep in seen:
                 continue
-            seen.add(full_dep)
-            text += "\n" + _MSGDEF_DELIMITER + f"MSG: {dep}\n" + render(full_dep)
-        return text
+            seen.add(dep)
+            out += "\n" + _MSGDEF_DELIMITER + f"MSG: {short}\n" + render(dep)
+        return out
 
-    return render(full)
+    return render(root)
 
 
 def type_hash(ros_type: str) -> str:
@@ -256,6 +267,11 @@ def dds_type_name(ros_type: str) -> str:
         raise UnknownTypeError(
             f"{full} is a service; its DDS types are those of {full}_Request and {full}_Response"
         )
+    return _dds_name(full)
+
+
+def _dds_name(full: str) -> str:
+    """The DDS type name of the full ROS type name ``pkg/iface/Name``."""
     pkg, iface, name = full.split("/")
     return f"{pkg}::{iface}::dds_::{name}_"
 

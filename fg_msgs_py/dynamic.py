@@ -26,6 +26,7 @@ import struct
 from dataclasses import dataclass, field
 from typing import Any
 
+from fg_msgs_py import _dds_name, _render_msgdef
 from fg_msgs_py.description import (
     description_from_msg,
     parse_fields,
@@ -35,7 +36,6 @@ from fg_msgs_py.description import (
 
 __all__ = ["DynamicType", "DynamicTypeError", "from_msg_texts", "from_response"]
 
-_MSGDEF_DELIMITER = "=" * 80 + "\n"
 _TYPE_NAME = re.compile(r"^[A-Za-z][\w]*/msg/[A-Za-z][\w]*$")
 _HEADER = "std_msgs/msg/Header"
 _STAMP = struct.Struct("<iI")
@@ -125,11 +125,6 @@ class DynamicType:
         """The RIHS01 hash of the description (``RIHS01_<64 hex>``)."""
         return rihs01_of(self.description)
 
-    @property
-    def dds_type_name(self) -> str:
-        """The DDS type name, e.g. ``pkg::msg::dds_::Name_``."""
-        return _dds_name(self.name)
-
     def individual(self, name: str) -> dict[str, Any]:
         """The description of ``name`` (the type or one it refers to)."""
         for d in (
@@ -192,27 +187,30 @@ class DynamicType:
 
     def msgdef(self) -> str:
         """The ``ros2msg`` schema text: the type's definition, then each type it refers to
-        once, after a line of 80 ``=`` and ``MSG: pkg/Name``, depth first."""
-        seen: set[str] = set()
+        once, after a line of 80 ``=`` and ``MSG: pkg/Name``, depth first (as
+        :func:`fg_msgs_py.msgdef` writes a known type's)."""
+        return _render_msgdef(self.name, self.msg_text, self._nested_types)
 
-        def render(name: str) -> str:
-            text = self.msg_text(name)
-            nested = sorted(
-                {
-                    str(f["type"]["nested_type_name"])
-                    for f in self.individual(name)["fields"]
-                    if _split(int(f["type"]["type_id"]))[0] == _NESTED
-                }
-            )
-            for dep in nested:
-                if dep in seen:
-                    continue
-                seen.add(dep)
-                pkg, _, short = dep.split("/")
-                text += "\n" + _MSGDEF_DELIMITER + f"MSG: {pkg}/{short}\n" + render(dep)
-            return text
+    def _nested_types(self, name: str) -> list[str]:
+        """The full names of the types the fields of ``name`` refer to."""
+        return [
+            str(f["type"]["nested_type_name"])
+            for f in self.individual(name)["fields"]
+            if _split(int(f["type"]["type_id"]))[0] == _NESTED
+        ]
 
-        return render(self.name)
+    def type_sources(self) -> list[Any]:
+        """The ``.msg`` text of the type and of each type it refers to, as
+        ``type_description_interfaces/TypeSource``\\ s (encoding ``msg``)."""
+        from fg_msgs_py.type_description_interfaces.msg import TypeSource
+
+        names = [self.name] + [
+            r["type_name"] for r in self.description["referenced_type_descriptions"]
+        ]
+        return [
+            TypeSource(type_name=n, encoding="msg", raw_file_contents=self.msg_text(n))
+            for n in names
+        ]
 
     def log_time_ns(self, data: bytes | bytearray | memoryview) -> int | None:
         """``header.stamp`` (ns) of the serialized message ``data`` when the type's first
@@ -266,11 +264,6 @@ class DynamicType:
             return cls
 
         return build(self.name)
-
-
-def _dds_name(name: str) -> str:
-    pkg, iface, short = name.split("/")
-    return f"{pkg}::{iface}::dds_::{short}_"
 
 
 def from_response(response: Any) -> DynamicType:

@@ -46,7 +46,6 @@ class TypeDescriptionService:
 
     def _describe(self, request: Any, response: Any) -> Any:
         from fg_msgs_py.description import description_msg, type_description_msg, type_sources
-        from fg_msgs_py.type_description_interfaces.msg import TypeSource
 
         cls = self._classes_in_use().get(request.type_hash)
         name = None if cls is None else cls.__ros_type__
@@ -62,13 +61,7 @@ class TypeDescriptionService:
         if dynamic is not None:
             response.type_description = description_msg(dynamic.description)
             if request.include_type_sources:
-                names = [name] + [
-                    r["type_name"] for r in dynamic.description["referenced_type_descriptions"]
-                ]
-                response.type_sources = [
-                    TypeSource(type_name=n, encoding="msg", raw_file_contents=dynamic.msg_text(n))
-                    for n in names
-                ]
+                response.type_sources = dynamic.type_sources()
         else:
             response.type_description = type_description_msg(name)
             if request.include_type_sources:
