@@ -159,6 +159,12 @@ class TopicState:
     #: a type fg_msgs_py does not provide, as its publisher described it (messages are bytes)
     dynamic: DynamicType | None = None
 
+    def definition(self) -> tuple[str, str]:
+        """The topic's ``ros2msg`` schema text and RIHS01 hash: its type's, or as described."""
+        if self.dynamic is not None:
+            return self.dynamic.msgdef(), self.dynamic.type_hash
+        return fg_msgs_py.msgdef(self.type_name), fg_msgs_py.type_hash(self.type_name)
+
 
 #: how long (s, wall clock) a publisher's node has to describe a type fg_msgs_py lacks
 DESCRIBE_TIMEOUT_S = 10.0
@@ -338,15 +344,30 @@ class Recorder(Node):
                 else:
                     self._ask_description(topic, types[0], infos)
                 continue
-            offered = [i.qos_profile for i in infos]
-            state = TopicState(topic, type_name, [bag_qos_dict(q) for q in offered])
-            self.topics[topic] = state
-            state.subscription = self.create_subscription(
-                cls, topic, functools.partial(self._on_message, state), subscription_qos(offered)
-            )
+            self._subscribe(topic, type_name, cls, [i.qos_profile for i in infos])
             added += 1
             self.get_logger().debug(f"recording {topic} [{type_name}]")
         return added
+
+    def _subscribe(
+        self,
+        topic: str,
+        type_name: str,
+        cls: type,
+        offered: list[QoSProfile],
+        dynamic: DynamicType | None = None,
+    ) -> None:
+        """Record ``topic`` from now on, with a QoS its publishers' ``offered`` profiles
+        serve (a described type's messages come as their CDR bytes)."""
+        state = TopicState(topic, type_name, [bag_qos_dict(q) for q in offered], dynamic=dynamic)
+        self.topics[topic] = state
+        state.subscription = self.create_subscription(
+            cls,
+            topic,
+            functools.partial(self._on_message, state),
+            subscription_qos(offered),
+            raw=dynamic is not None,
+        )
 
     # -- types fg_msgs_py does not provide ----------------------------------------------------
     def _ask_description(self, topic: str, type_name: str, infos: list[Any]) -> None:
@@ -416,17 +437,7 @@ class Recorder(Node):
         except Exception as exc:  # a peer's bad answer costs this topic only
             self._skip(topic, f"type {pending.type_name} is unknown and its description: {exc}")
             return
-        state = TopicState(
-            topic, dynamic.name, [bag_qos_dict(q) for q in pending.qos], dynamic=dynamic
-        )
-        self.topics[topic] = state
-        state.subscription = self.create_subscription(
-            cls,
-            topic,
-            functools.partial(self._on_message, state),
-            subscription_qos(pending.qos),
-            raw=True,
-        )
+        self._subscribe(topic, dynamic.name, cls, pending.qos, dynamic)
         self.get_logger().info(f"recording {topic} [{dynamic.name}] from its description")
 
     def _end_description(self, topic: str, pending: _Describing) -> None:
@@ -550,15 +561,13 @@ class Recorder(Node):
                 continue
             if not state.in_bag:
                 try:
-                    dyn = state.dynamic
+                    msgdef, type_hash = state.definition()
                     w.add_topic(
                         topic,
                         state.type_name,
-                        fg_msgs_py.msgdef(state.type_name) if dyn is None else dyn.msgdef(),
+                        msgdef,
                         qos=state.qos,  # type: ignore[arg-type]
-                        type_hash=(
-                            fg_msgs_py.type_hash(state.type_name) if dyn is None else dyn.type_hash
-                        ),
+                        type_hash=type_hash,
                     )
                 except (BagError, fg_msgs_py.UnknownTypeError, ValueError) as exc:
                     state.failed = True
