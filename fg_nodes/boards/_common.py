@@ -184,6 +184,38 @@ class Diagnostics:
         self._pub.publish(arr)
         return True
 
+    def report_trip(self, trip: Any, reaction: str, stamp_ns: int) -> None:
+        """Report a latched safety trip (``fg_nodes.core.safety.Trip``) as ERROR with its
+        cause, detail and time, and log it, once per trip; ``reaction`` says what the board
+        does meanwhile."""
+        text = f"safety trip: {trip.describe()}; {reaction}"
+        if self.report(
+            ERROR, text, stamp_ns, trip=trip.cause, detail=trip.detail, trip_time=f"{trip.t:.6f}"
+        ):
+            self._node.get_logger().error(text)
+
+
+def serve_safety_reset(
+    node: Any,
+    latch: Any,
+    reset: Callable[[], tuple[bool, str]],
+    on_cleared: Callable[[], object] | None = None,
+) -> None:
+    """``~/reset_safety`` (std_srvs/Trigger) on ``node``: answers with ``reset()``'s
+    (granted, message); a trip of ``latch`` it clears is logged and ``on_cleared`` called."""
+    from fg_msgs_py.std_srvs.srv import Trigger
+
+    def handle(request: Any, response: Any) -> Any:
+        was_tripped = latch.tripped
+        response.success, response.message = reset()
+        if response.success and was_tripped:
+            node.get_logger().info(f"safety reset: {response.message}")
+            if on_cleared is not None:
+                on_cleared()
+        return response
+
+    node.create_service(Trigger, "~/reset_safety", handle)
+
 
 class StallWatchdog:
     """Steady-clock watchdog: reports when ``lockstep`` fired no tick for ``timeout`` s.

@@ -60,7 +60,15 @@ from fg_msgs_py.sensor_msgs.msg import JointState
 from fg_msgs_py.std_msgs.msg import Float64MultiArray
 from fg_msgs_py.std_srvs.srv import Trigger
 from fg_msgs_py.views import FixelForces, ServoCommand
-from fg_nodes.boards._common import ERROR, OK, Diagnostics, PeerWatch, make_lockstep, view_msg
+from fg_nodes.boards._common import (
+    ERROR,
+    OK,
+    Diagnostics,
+    PeerWatch,
+    make_lockstep,
+    serve_safety_reset,
+    view_msg,
+)
 from fg_nodes.core.control import (
     AccommodationController,
     ControlError,
@@ -152,7 +160,7 @@ class Sequencer(Node):
         self.create_service(Trigger, "~/start", self._on_start)
         self.create_service(Trigger, "~/step", self._on_step)
         self.create_service(Trigger, "~/abort", self._on_abort)
-        self.create_service(Trigger, "~/reset_safety", self._on_reset_safety)
+        serve_safety_reset(self, self._core.latch, self._core.reset_safety)
         self.sync = make_lockstep(
             self,
             values,
@@ -299,13 +307,6 @@ class Sequencer(Node):
         response.message = "aborted; holding the current pose"
         return response
 
-    def _on_reset_safety(self, request: Any, response: Any) -> Any:
-        was_tripped = self._core.latch.tripped
-        response.success, response.message = self._core.reset_safety()
-        if response.success and was_tripped:
-            self.get_logger().info(f"safety reset: {response.message}")
-        return response
-
     # ------------------------------------------------------------------ tick
     def _tick(self, k: int, t_ns: int, inputs: Mapping[str, Any]) -> None:
         self._t_ns = t_ns
@@ -333,11 +334,7 @@ class Sequencer(Node):
         if trip is None:
             self.diagnostics.report(OK, "ok", t_ns)
         else:
-            text = f"safety trip: {trip.describe()}; backed off, holding until ~/reset_safety"
-            if self.diagnostics.report(
-                ERROR, text, t_ns, trip=trip.cause, detail=trip.detail, trip_time=f"{trip.t:.6f}"
-            ):
-                self.get_logger().error(text)
+            self.diagnostics.report_trip(trip, "backed off, holding until ~/reset_safety", t_ns)
         self._publish_command(t_ns, out.reference)
         self._pub_ff.publish(view_msg(FixelForces, t_ns, out.fixel_forces.tolist()))
         self._publish_status(t_ns, p.controller, p.status_period)

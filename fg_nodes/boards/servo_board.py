@@ -50,7 +50,6 @@ from typing import Any
 
 from fg_msgs_py.sensor_msgs.msg import JointState
 from fg_msgs_py.std_msgs.msg import Float64MultiArray
-from fg_msgs_py.std_srvs.srv import Trigger
 from fg_msgs_py.views import MotorTorques, ServoCommand, ServoMode, ViewError
 from fg_nodes.boards._common import (
     ERROR,
@@ -60,6 +59,7 @@ from fg_nodes.boards._common import (
     PeerWatch,
     StallWatchdog,
     make_lockstep,
+    serve_safety_reset,
     view_msg,
     view_stamp,
 )
@@ -112,7 +112,14 @@ class ServoBoard(Node):
         self.guard = JointGuard(p.limits())
         self._last_q: list[float] | None = None
         self._last_omega: list[float] | None = None
-        self.create_service(Trigger, "~/reset_safety", self._on_reset_safety)
+        serve_safety_reset(
+            self,
+            self.guard.latch,
+            lambda: self.guard.reset(self._last_q, self._last_omega),
+            lambda: self.diagnostics.report(
+                OK, "safety trip reset", self.sync.tick_time_ns(self.sync.next_tick)
+            ),
+        )
 
         self._pub_tau = self.create_publisher(
             Float64MultiArray, "/servo/motor_torques", qos_profile_lockstep
@@ -160,17 +167,6 @@ class ServoBoard(Node):
     def _apply_params(self, p: ServoBoardParams, names: frozenset[str]) -> None:
         self.servo.set_gains(p.gains())
         self.guard.limits = p.limits()
-
-    def _on_reset_safety(self, request: Any, response: Any) -> Any:
-        was_tripped = self.guard.latch.tripped
-        granted, message = self.guard.reset(self._last_q, self._last_omega)
-        response.success, response.message = granted, message
-        if granted and was_tripped:
-            self.get_logger().info(f"safety reset: {message}")
-            self.diagnostics.report(
-                OK, "safety trip reset", self.sync.tick_time_ns(self.sync.next_tick)
-            )
-        return response
 
     # ------------------------------------------------------------------ tick
     def _tick(self, k: int, t_ns: int, inputs: Mapping[str, Any]) -> None:
@@ -260,16 +256,7 @@ class ServoBoard(Node):
         """Zero torque while a safety trip is latched (reported and logged once per trip)."""
         trip = self.guard.latch.trip
         assert trip is not None
-        text = f"safety trip: {trip.describe()}; zero torque until ~/reset_safety"
-        if self.diagnostics.report(
-            ERROR,
-            text,
-            t_ns,
-            trip=trip.cause,
-            detail=trip.detail,
-            trip_time=f"{trip.t:.6f}",
-        ):
-            self.get_logger().error(text)
+        self.diagnostics.report_trip(trip, "zero torque until ~/reset_safety", t_ns)
         self.servo.hold_zero()
         self._publish(t_ns, q, omega, [0.0, 0.0, 0.0])
 
