@@ -63,11 +63,7 @@ def impedance_once(kind: str, case: str, *, duration: float = DURATION_S) -> Imp
 def write_impedance_bag(run: ImpedanceRun, path: Path) -> Path:
     """Record ``run``: encoder angles on ``/joint_states``, the sensed wrench (base, about
     the fixture origin) on ``/jr3/wrench``, the push on ``/plant/push``."""
-    import fg_msgs_py
-    from fg_msgs_py.sensor_msgs.msg import JointState
-    from fg_nodes.boards._common import wrench_msg
-    from fg_nodes.push import new_rig_bag
-    from fg_nodes.runtime.clock import time_msg
+    from fg_nodes.push import new_rig_bag, write_joint_state, write_planar_wrench
 
     topics = {
         "/joint_states": "sensor_msgs/msg/JointState",
@@ -78,15 +74,10 @@ def write_impedance_bag(run: ImpedanceRun, path: Path) -> Path:
     with new_rig_bag(path, topics, "impedance") as w:
         for k, t in enumerate(run.t):
             ns = int(round(float(t) * 1e9))
-            js = JointState(name=["j1", "j2", "j4"], position=[float(x) for x in run.q[k]])
-            js.header.stamp = time_msg(ns)
-            w.write("/joint_states", fg_msgs_py.serialize(js), ns)
-            fx, fy, mz = (float(x) for x in run.sensed[k])
-            ws = wrench_msg(js.header.stamp, "base_link", (fx, fy, 0.0, 0.0, 0.0, mz))
-            w.write("/jr3/wrench", fg_msgs_py.serialize(ws), ns)
+            stamp = write_joint_state(w, "/joint_states", ns, run.q[k])
+            write_planar_wrench(w, "/jr3/wrench", stamp, ns, run.sensed[k])
             p = float(run.push[k])
-            pm = wrench_msg(js.header.stamp, "base_link", (dx * p, dy * p, 0.0, 0.0, 0.0, 0.0))
-            w.write("/plant/push", fg_msgs_py.serialize(pm), ns)
+            write_planar_wrench(w, "/plant/push", stamp, ns, (dx * p, dy * p, 0.0))
     return Path(path)
 
 

@@ -78,11 +78,9 @@ def write_press_bag(run: PressRun, path: Path) -> Path:
     true wrench on the robot on ``/plant/true_wrench``, the fixels' normal forces on
     ``/plant/contact_forces`` (a FixelForces view), as the plant node publishes them."""
     import fg_msgs_py
-    from fg_msgs_py.sensor_msgs.msg import JointState
     from fg_msgs_py.views import FixelForces
-    from fg_nodes.boards._common import view_msg, wrench_msg
-    from fg_nodes.push import new_rig_bag
-    from fg_nodes.runtime.clock import time_msg
+    from fg_nodes.boards._common import view_msg
+    from fg_nodes.push import new_rig_bag, write_joint_state, write_planar_wrench
 
     topics = {
         "/plant/true_joint_states": "sensor_msgs/msg/JointState",
@@ -92,12 +90,8 @@ def write_press_bag(run: PressRun, path: Path) -> Path:
     with new_rig_bag(path, topics, "press") as w:
         for k, t in enumerate(run.t):
             ns = int(round(float(t) * 1e9))
-            js = JointState(name=["j1", "j2", "j4"], position=[float(x) for x in run.q[k]])
-            js.header.stamp = time_msg(ns)
-            w.write("/plant/true_joint_states", fg_msgs_py.serialize(js), ns)
-            fx, fy, mz = (float(x) for x in run.wrench[k])
-            ws = wrench_msg(js.header.stamp, "base_link", (fx, fy, 0.0, 0.0, 0.0, mz))
-            w.write("/plant/true_wrench", fg_msgs_py.serialize(ws), ns)
+            stamp = write_joint_state(w, "/plant/true_joint_states", ns, run.q[k])
+            write_planar_wrench(w, "/plant/true_wrench", stamp, ns, run.wrench[k])
             ff = view_msg(FixelForces, ns, [float(x) for x in run.contact[k]])
             w.write("/plant/contact_forces", fg_msgs_py.serialize(ff), ns)
     return Path(path)

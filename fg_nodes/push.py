@@ -80,33 +80,55 @@ def new_rig_bag(path: Path, topics: dict[str, str], experiment: str) -> Any:
     return w
 
 
+def write_joint_state(
+    w: Any,
+    topic: str,
+    ns: int,
+    q: Sequence[float],
+    qdot: Sequence[float] = (),
+    effort: Sequence[float] = (),
+) -> Any:
+    """Write a rig's joints (j1, j2, j4: rad, rad/s, N·m) at ``ns`` as a JointState on
+    ``topic`` of the bag writer ``w``; returns the stamp, for the tick's other messages."""
+    import fg_msgs_py
+    from fg_msgs_py.sensor_msgs.msg import JointState
+    from fg_nodes.runtime.clock import time_msg
+
+    js = JointState(
+        name=["j1", "j2", "j4"],
+        position=[float(x) for x in q],
+        velocity=[float(x) for x in qdot],
+        effort=[float(x) for x in effort],
+    )
+    js.header.stamp = time_msg(ns)
+    w.write(topic, fg_msgs_py.serialize(js), ns)
+    return js.header.stamp
+
+
+def write_planar_wrench(w: Any, topic: str, stamp: Any, ns: int, f: Sequence[float]) -> None:
+    """Write the planar wrench (f_x, f_y, m_z; base_link, N, N·m) on ``topic`` of ``w``."""
+    import fg_msgs_py
+    from fg_nodes.boards._common import wrench_msg
+
+    fx, fy, mz = (float(x) for x in f)
+    ws = wrench_msg(stamp, "base_link", (fx, fy, 0.0, 0.0, 0.0, mz))
+    w.write(topic, fg_msgs_py.serialize(ws), ns)
+
+
 def write_push_bag(run: PushRun, path: Path) -> Path:
     """Record ``run`` as a rosbag2 MCAP bag at ``path``: link q, q̇ and motor torque on
     ``/plant/true_joint_states``, the true wrench on the robot and the push force (base
     frame, about the fixture origin) on ``/plant/true_wrench`` and ``/plant/push``."""
-    import fg_msgs_py
-    from fg_msgs_py.sensor_msgs.msg import JointState
-    from fg_nodes.boards._common import wrench_msg
-    from fg_nodes.runtime.clock import time_msg
-
     with new_rig_bag(path, PUSH_TOPICS, "push") as w:
         dx, dy = run.direction
         for k, t in enumerate(run.t):
             ns = int(round(float(t) * 1e9))
-            js = JointState(
-                name=["j1", "j2", "j4"],
-                position=[float(x) for x in run.q[k]],
-                velocity=[float(x) for x in run.qdot[k]],
-                effort=[float(x) for x in run.torque[k]],
+            stamp = write_joint_state(
+                w, "/plant/true_joint_states", ns, run.q[k], run.qdot[k], run.torque[k]
             )
-            js.header.stamp = time_msg(ns)
-            w.write("/plant/true_joint_states", fg_msgs_py.serialize(js), ns)
-            for topic, (fx, fy, mz) in (
-                ("/plant/true_wrench", run.wrench[k]),
-                ("/plant/push", (dx * run.push[k], dy * run.push[k], 0.0)),
-            ):
-                ws = wrench_msg(js.header.stamp, "base_link", (fx, fy, 0.0, 0.0, 0.0, mz))
-                w.write(topic, fg_msgs_py.serialize(ws), ns)
+            write_planar_wrench(w, "/plant/true_wrench", stamp, ns, run.wrench[k])
+            p = float(run.push[k])
+            write_planar_wrench(w, "/plant/push", stamp, ns, (dx * p, dy * p, 0.0))
     return Path(path)
 
 

@@ -72,10 +72,18 @@ def sense(plant: Plant, prev: FloatArray, dt: float) -> tuple[FloatArray, FloatA
     """What a joint loop on the boards sees: the encoder angles q (rad), their difference
     velocity over ``dt`` from ``prev`` (rad/s) and τ_e = Jᵀ f_e (N·m) of the decoded JR3
     wrench turned into the base frame."""
+    qe, w, _fe, tau_e = _sense_with_wrench(plant, prev, dt)
+    return qe, w, tau_e
+
+
+def _sense_with_wrench(
+    plant: Plant, prev: FloatArray, dt: float
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """:func:`sense` and the base-frame wrench f_e it computed τ_e from."""
     qe = plant.encoder_angles()
     w = (qe - prev) / dt
     fe = sensed_wrench(plant, qe)
-    return qe, w, np.asarray(plant.arm.jacobian(qe).T @ fe, dtype=np.float64)
+    return qe, w, fe, np.asarray(plant.arm.jacobian(qe).T @ fe, dtype=np.float64)
 
 
 class RigError(ValueError):
@@ -331,11 +339,8 @@ def impedance_push(
     omega_des = np.zeros(2)
     ts, qs, fs, ps = [], [], [], []
     for _ in range(int(round(duration / dt))):
-        qe = plant.encoder_angles()
-        w = (qe - prev) / dt
+        qe, w, fe, tau_e = _sense_with_wrench(plant, prev, dt)
         prev = qe
-        fe = sensed_wrench(plant, qe)
-        tau_e = np.asarray(plant.arm.jacobian(qe).T @ fe, dtype=np.float64)
         tau = -HOLD_KP * (qe - q0) - HOLD_KD * w
         tau_imp = -k * (qe[:2] - q0[:2]) - b * w[:2]
         if law.kind == "nac":
