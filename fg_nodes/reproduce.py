@@ -17,6 +17,7 @@ Table I presses, the breakaway pushes and the NAC alignment only.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable, Sequence
@@ -187,13 +188,7 @@ def _stability_jobs(out: Path, quick: bool) -> list[Job]:
     from fg_nodes.press import table_one
 
     return [
-        Job(
-            "stability",
-            _press_name(g_v, g_a),
-            "press",
-            _bag(out, "stability", _press_name(g_v, g_a)),
-            {"g_v": g_v, "g_a": g_a},
-        )
+        _job(out, "stability", _press_name(g_v, g_a), "press", g_v=g_v, g_a=g_a)
         for g_v, g_a, _r in table_one()
     ]
 
@@ -202,11 +197,14 @@ def press_response(bag: Path) -> tuple[str, float, float]:
     """(``stable`` | ``unstable``, the fraction of the press' second half without any
     contact, the force ripple std/mean of |f| there) of a press bag: a contact that opens
     once it has settled is chatter."""
-    import numpy as np
-
     from fg_nodes.analysis import load_run
 
-    data = load_run(bag)
+    return _press_response(load_run(bag), bag)
+
+
+def _press_response(data: Any, bag: Path) -> tuple[str, float, float]:
+    import numpy as np
+
     if data.contact is None or data.wrench is None or len(data.contact) < 4:
         raise ReproduceError(f"{bag}: not a press bag (no contact forces and wrench)")
     half = len(data.contact) // 2
@@ -217,11 +215,17 @@ def press_response(bag: Path) -> tuple[str, float, float]:
 
 
 def _stability_report(out: Path, claims: dict[str, Any], quick: bool) -> FamilyReport:
+    from fg_nodes.analysis import load_run
+
     fam = claims["stability"]
     claim = fam["claims"]["table_one"]
     rows = []
+    panels = []
     for g_v, g_a, expected in claim["value"]:
-        ours, lost, ripple = press_response(_bag(out, "stability", _press_name(g_v, g_a)))
+        bag = _bag(out, "stability", _press_name(g_v, g_a))
+        data = load_run(bag)
+        ours, lost, ripple = _press_response(data, bag)
+        panels.append((f"G_v {g_v:g}, G_A {g_a:g} (thesis: {expected})", data.wrench))
         v = "agrees" if ours == expected else "differs"
         rows.append(
             Comparison(
@@ -235,22 +239,18 @@ def _stability_report(out: Path, claims: dict[str, Any], quick: bool) -> FamilyR
         )
     report = FamilyReport("stability", fam["title"], fam["source"], rows)
     report.intro = claim["text"]
-    report.figures.append(_stability_figure(out, claim["value"]))
+    report.figures.append(_stability_figure(out, panels))
     return report
 
 
-def _stability_figure(out: Path, table: Sequence[Sequence[Any]]) -> Path:
+def _stability_figure(out: Path, panels: Sequence[tuple[str, Any]]) -> Path:
     import numpy as np
-
-    from fg_nodes.analysis import load_run
 
     plt = _pyplot()
     fig, axes = plt.subplots(2, 3, figsize=(10, 5), sharex=True, squeeze=False)
-    for ax, (g_v, g_a, expected) in zip(axes.flat, table, strict=False):
-        w = load_run(_bag(out, "stability", _press_name(g_v, g_a))).wrench
-        if w is not None:
-            ax.plot(w.t, np.hypot(w.values[:, 0], w.values[:, 1]), lw=0.8)
-        ax.set_title(f"G_v {g_v:g}, G_A {g_a:g} (thesis: {expected})", fontsize=9)
+    for ax, (title, w) in zip(axes.flat, panels, strict=False):
+        ax.plot(w.t, np.hypot(w.values[:, 0], w.values[:, 1]), lw=0.8)
+        ax.set_title(title, fontsize=9)
         ax.set_ylabel("|f| (N)")
     for ax in axes[-1]:
         ax.set_xlabel("time (s)")
@@ -258,21 +258,29 @@ def _stability_figure(out: Path, table: Sequence[Sequence[Any]]) -> Path:
     return _save(fig, out / "figures" / "stability.png")
 
 
+def _job(out: Path, family: str, name: str, kind: str, **kw: Any) -> Job:
+    return Job(family, name, kind, _bag(out, family, name), kw)
+
+
 def _alignment_job(out: Path, family: str, name: str, **kw: Any) -> Job:
-    return Job(family, name, "alignment", _bag(out, family, name), kw)
+    return _job(out, family, name, "alignment", **kw)
+
+
+def _not_run(name: str, quick: bool) -> str:
+    """A family's run whose bag is not there (``--quick`` leaves some out)."""
+    return name + (" (not run with --quick)" if quick else "")
 
 
 def _breakaway_jobs(out: Path, quick: bool) -> list[Job]:
     return [
-        Job("breakaway", law, "push", _bag(out, "breakaway", law), {"law": law, "rate": PUSH_RATE})
+        _job(out, "breakaway", law, "push", law=law, rate=PUSH_RATE)
         for law in ("off", "accommodation", "nac")
     ]
 
 
-def breakaway_from_bag(bag: Path, speed: float = 2e-3, hold: float = 0.02) -> float | None:
-    """The push force (N) when joint 1 first moved faster than ``speed`` rad/s for ``hold``
-    s, read from a push bag (``/plant/true_joint_states``, ``/plant/push``); None if it
-    never did (the criterion of :func:`fg_nodes.core.rigs.push_breakaway`)."""
+def _push_series(bag: Path) -> tuple[list[int], list[float], list[float]]:
+    """A push bag's ticks: log times (ns), push force (N) and joint 1's velocity (rad/s)
+    (``/plant/push``, ``/plant/true_joint_states``)."""
     import fg_msgs_py
     from fg_nodes.analysis.compare import messages_by_topic
 
@@ -282,26 +290,44 @@ def breakaway_from_bag(bag: Path, speed: float = 2e-3, hold: float = 0.02) -> fl
         pushes = dict(topics["/plant/push"])
     except KeyError as exc:
         raise ReproduceError(f"{bag}: not a push bag (no {exc.args[0]})") from exc
-    moving_since: int | None = None
+    ts, force, v1 = [], [], []
     for t, data in joints:
-        v1 = float(fg_msgs_py.deserialize(data, "sensor_msgs/msg/JointState").velocity[0])
-        if abs(v1) > speed:
-            moving_since = t if moving_since is None else moving_since
-            if (t - moving_since) / 1e9 >= hold - 1e-9:
-                w = fg_msgs_py.deserialize(pushes[moving_since], "geometry_msgs/msg/WrenchStamped")
-                return math.hypot(w.wrench.force.x, w.wrench.force.y)
+        w = fg_msgs_py.deserialize(pushes[t], "geometry_msgs/msg/WrenchStamped").wrench
+        ts.append(t)
+        force.append(math.hypot(w.force.x, w.force.y))
+        v1.append(float(fg_msgs_py.deserialize(data, "sensor_msgs/msg/JointState").velocity[0]))
+    return ts, force, v1
+
+
+def _onset(
+    series: tuple[list[int], list[float], list[float]], speed: float, hold: float
+) -> float | None:
+    """The push force when joint 1 first moved faster than ``speed`` for ``hold`` s."""
+    ts, force, v1 = series
+    since: int | None = None
+    for k, (t, v) in enumerate(zip(ts, v1, strict=True)):
+        if abs(v) > speed:
+            since = k if since is None else since
+            if (t - ts[since]) / 1e9 >= hold - 1e-9:
+                return force[since]
         else:
-            moving_since = None
+            since = None
     return None
 
 
-def _breakaway_report(out: Path, claims: dict[str, Any]) -> FamilyReport:
+def breakaway_from_bag(bag: Path, speed: float = 2e-3, hold: float = 0.02) -> float | None:
+    """The push force (N) when joint 1 first moved faster than ``speed`` rad/s for ``hold``
+    s, read from a push bag (``/plant/true_joint_states``, ``/plant/push``); None if it
+    never did (the criterion of :func:`fg_nodes.core.rigs.push_breakaway`)."""
+    return _onset(_push_series(bag), speed, hold)
+
+
+def _breakaway_report(out: Path, claims: dict[str, Any], quick: bool) -> FamilyReport:
     fam = claims["breakaway"]
     c = fam["claims"]
-    forces = {
-        law: breakaway_from_bag(_bag(out, "breakaway", law))
-        for law in ("off", "accommodation", "nac")
-    }
+    laws = ("off", "accommodation", "nac")
+    series = {law: _push_series(_bag(out, "breakaway", law)) for law in laws}
+    forces = {law: _onset(series[law], 2e-3, 0.02) for law in laws}
     off, acc, nac = forces["off"], forces["accommodation"], forces["nac"]
     ratio = None if off is None or acc is None else acc / off
     factor = None if acc is None or not nac else acc / nac
@@ -324,24 +350,19 @@ def _breakaway_report(out: Path, claims: dict[str, Any]) -> FamilyReport:
         ),
     ]
     report = FamilyReport("breakaway", fam["title"], fam["source"], rows)
-    report.figures.append(_breakaway_figure(out, forces))
+    report.figures.append(_breakaway_figure(out, series, forces))
     return report
 
 
-def _breakaway_figure(out: Path, forces: dict[str, float | None]) -> Path:
-    import fg_msgs_py
-    from fg_nodes.analysis.compare import messages_by_topic
-
+def _breakaway_figure(
+    out: Path,
+    series: dict[str, tuple[list[int], list[float], list[float]]],
+    forces: dict[str, float | None],
+) -> Path:
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(6, 4))
     for law, colour in (("off", "tab:gray"), ("accommodation", "tab:red"), ("nac", "tab:blue")):
-        topics = messages_by_topic(_bag(out, "breakaway", law))
-        pushes = dict(topics["/plant/push"])
-        f, v = [], []
-        for t, data in topics["/plant/true_joint_states"]:
-            w = fg_msgs_py.deserialize(pushes[t], "geometry_msgs/msg/WrenchStamped")
-            f.append(math.hypot(w.wrench.force.x, w.wrench.force.y))
-            v.append(float(fg_msgs_py.deserialize(data, "sensor_msgs/msg/JointState").velocity[0]))
+        _ts, f, v = series[law]
         label = f"{law} (breaks away at {_fmt(forces[law], ' N')})"
         ax.plot(f, v, color=colour, label=label)
     ax.set_xlabel("push force (N)")
@@ -357,13 +378,7 @@ def _ideal_jobs(out: Path, quick: bool) -> list[Job]:
     if quick:
         return []
     return [
-        Job(
-            "ideal",
-            f"{law}_{case}",
-            "impedance",
-            _bag(out, "ideal", f"{law}_{case}"),
-            {"law": law, "case": case},
-        )
+        _job(out, "ideal", f"{law}_{case}", "impedance", law=law, case=case)
         for case in CASES
         for law in ("nac", "accommodation")
     ]
@@ -391,7 +406,7 @@ def _ideal_report(out: Path, claims: dict[str, Any], quick: bool) -> FamilyRepor
         ):
             bag = _bag(out, "ideal", f"{law}_{case}")
             if not bag.exists():
-                missing.append(f"ideal/{law}_{case}" + (" (not run with --quick)" if quick else ""))
+                missing.append(_not_run(f"ideal/{law}_{case}", quick))
                 continue
             t, q, f = read_impedance_bag(bag)
             ideal = ideal_response(t, q, f, k, b)
@@ -463,27 +478,25 @@ def _metrics(bag: Path) -> Any:
     return compute_metrics(load_run(bag))
 
 
-def _align_start(bag: Path) -> float | None:
-    from fg_nodes.analysis import load_run
-
-    return next((t for t, kv in load_run(bag).status if kv.get("state") == "align"), None)
-
-
 def _alignment_report(out: Path, claims: dict[str, Any], quick: bool) -> FamilyReport:
+    from fg_nodes.analysis import compute_metrics, load_run
+
     fam = claims["alignment"]
     c = fam["claims"]
-    runs = {}
+    data: dict[str, Any] = {}
+    runs: dict[str, Any] = {}
     missing = []
     for ctrl in ("nac", "accommodation"):
         bag = _bag(out, "alignment", ctrl)
         if bag.exists():
-            runs[ctrl] = _metrics(bag)
+            data[ctrl] = load_run(bag)
+            runs[ctrl] = compute_metrics(data[ctrl])
         else:
-            missing.append(f"alignment/{ctrl}" + (" (not run with --quick)" if quick else ""))
+            missing.append(_not_run(f"alignment/{ctrl}", quick))
     rows: list[Comparison] = []
     nac = runs.get("nac")
     if nac is not None:
-        start = _align_start(_bag(out, "alignment", "nac"))
+        start = next((t for t, kv in data["nac"].status if kv.get("state") == "align"), None)
         contact = (
             None if nac.first_contact_s is None or start is None else nac.first_contact_s - start
         )
@@ -512,20 +525,10 @@ def _alignment_report(out: Path, claims: dict[str, Any], quick: bool) -> FamilyR
             else "accommodation did not converge: forces of where it stopped"
         )
         cmp = _numeric(c["force_ratio"], ratio, "")
-        rows.append(
-            Comparison(
-                cmp.claim,
-                cmp.thesis,
-                cmp.ours,
-                cmp.verdict,
-                "; ".join(x for x in (cmp.note, note) if x),
-            )
-        )
+        rows.append(dataclasses.replace(cmp, note="; ".join(x for x in (cmp.note, note) if x)))
     report = FamilyReport("alignment", fam["title"], fam["source"], rows, missing=missing)
-    if runs:
-        report.figures.append(
-            _alignment_figure(out, [c for c in ("nac", "accommodation") if c in runs])
-        )
+    if data:
+        report.figures.append(_alignment_figure(out, data))
     return report
 
 
@@ -554,14 +557,11 @@ def _boolean(claim: dict[str, Any], ours: bool, detail: str) -> Comparison:
     return Comparison(claim["text"], "yes" if claim["value"] else "no", text, v, _why(claim, v))
 
 
-def _alignment_figure(out: Path, ctrls: Sequence[str]) -> Path:
-    from fg_nodes.analysis import load_run
-
+def _alignment_figure(out: Path, data: dict[str, Any]) -> Path:
     plt = _pyplot()
-    fig, axes = plt.subplots(len(ctrls), 1, figsize=(7, 3 * len(ctrls)), squeeze=False)
-    for ax, ctrl in zip(axes[:, 0], ctrls, strict=True):
-        data = load_run(_bag(out, "alignment", ctrl))
-        w = data.wrench
+    fig, axes = plt.subplots(len(data), 1, figsize=(7, 3 * len(data)), squeeze=False)
+    for ax, (ctrl, run) in zip(axes[:, 0], data.items(), strict=True):
+        w = run.wrench
         if w is not None:
             ax.plot(w.t, w.values[:, 0], label="f_x")
             ax.plot(w.t, w.values[:, 1], label="f_y")
@@ -631,9 +631,7 @@ def _batch_report(out: Path, claims: dict[str, Any], quick: bool) -> FamilyRepor
             if bag.exists():
                 results[ctrl].append((pose, _metrics(bag)))
             else:
-                missing.append(
-                    f"batch/{ctrl}_{k:02d}" + (" (not run with --quick)" if quick else "")
-                )
+                missing.append(_not_run(f"batch/{ctrl}_{k:02d}", quick))
     rows = []
     rate: dict[str, float | None] = {}
     for ctrl, runs in results.items():
@@ -720,7 +718,7 @@ def _gain_report(out: Path, claims: dict[str, Any], quick: bool) -> FamilyReport
     for b in GAIN_B_DES:
         bag = _bag(out, "gain", f"b_des_{b:g}")
         if not bag.exists():
-            missing.append(f"gain/b_des_{b:g}" + (" (not run with --quick)" if quick else ""))
+            missing.append(_not_run(f"gain/b_des_{b:g}", quick))
             continue
         m = _metrics(bag)
         ours = "chatter" if m.chattering else "stable"
@@ -788,7 +786,7 @@ def _table2_report(out: Path, claims: dict[str, Any], quick: bool) -> FamilyRepo
     for ctrl, n in runs:
         bag = _bag(out, "table2", f"{ctrl}_n{n}")
         if not bag.exists():
-            missing.append(f"table2/{ctrl}_n{n}" + (" (not run with --quick)" if quick else ""))
+            missing.append(_not_run(f"table2/{ctrl}_n{n}", quick))
             continue
         ref = thesis.get(n, {}).get(ctrl)
         r = row_from_bag(bag, ctrl, n, ref)
@@ -832,7 +830,7 @@ Judge = Callable[[Path, dict[str, Any], bool], FamilyReport]
 #: family name -> (the jobs it needs, the judge of its bags)
 FAMILIES: dict[str, tuple[Planner, Judge]] = {
     "stability": (_stability_jobs, _stability_report),
-    "breakaway": (_breakaway_jobs, lambda out, claims, quick: _breakaway_report(out, claims)),
+    "breakaway": (_breakaway_jobs, _breakaway_report),
     "ideal": (_ideal_jobs, _ideal_report),
     "alignment": (_alignment_jobs, _alignment_report),
     "batch": (_batch_jobs, _batch_report),
