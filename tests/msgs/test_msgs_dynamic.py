@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import dataclasses
 import json
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import pytest
-from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 import fg_msgs_py
 from fg_msgs_py import _registry
@@ -45,23 +45,16 @@ def test_a_known_type_described_hashes_as_jazzy() -> None:
     assert checked >= 40
 
 
-def test_the_schema_reads_back_in_rosbags_and_carries_the_publishers_texts() -> None:
+def test_the_schema_reads_back_in_rosbags_and_carries_the_publishers_texts(
+    schema_typestore: Callable[[str, str], Any],
+) -> None:
     dyn = from_msg_texts(READING, TEXTS)
     text = dyn.msgdef()
     assert text.startswith(TEXTS[READING])  # comments and constants kept, as rosbag2 does
     assert "MSG: fg_test_msgs/Pair\nint32 a\nfloat32[2] b\n" in text
     assert "MSG: std_msgs/Header\n" in text and "MSG: builtin_interfaces/Time\n" in text
     # rosbags parses the schema as a reader of the bag would, and the field layout is ours
-    store = get_typestore(Stores.ROS2_JAZZY)
-    parts = text.split("=" * 80 + "\n")
-    types: dict[str, Any] = {}
-    types.update(get_types_from_msg(parts[0], READING))
-    for part in parts[1:]:
-        head, _, body = part.partition("\n")
-        pkg, short = head.removeprefix("MSG: ").split("/")
-        types.update(get_types_from_msg(body, f"{pkg}/msg/{short}"))
-    store.register(types)
-    cls = store.types[READING]
+    cls = schema_typestore(text, READING).types[READING]
     assert [f.name for f in dataclasses.fields(cls)][:4] == [
         "header",
         "values",

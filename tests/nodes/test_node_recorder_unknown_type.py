@@ -5,6 +5,7 @@ came, with the publisher's ``.msg`` texts as the schema."""
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -12,7 +13,6 @@ import numpy as np
 import pytest
 from mcap.reader import make_reader
 from rosbags.rosbag2 import Reader as RosbagsReader
-from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from fg_msgs_py.dynamic import from_msg_texts
 from fg_nodes.bag import BagReader
@@ -37,19 +37,6 @@ TEXTS = {
 TOPIC, FORGED = "/instrument/reading", "/instrument/forged"
 
 
-def store_of(schema: str, name: str) -> Any:
-    """A rosbags type store knowing ``name`` from a bag schema text alone."""
-    store = get_typestore(Stores.ROS2_JAZZY)
-    parts = schema.split("=" * 80 + "\n")
-    types = dict(get_types_from_msg(parts[0], name))
-    for part in parts[1:]:
-        head, _, body = part.partition("\n")
-        pkg, short = head.removeprefix("MSG: ").split("/")
-        types.update(get_types_from_msg(body, f"{pkg}/msg/{short}"))
-    store.register(types)
-    return store
-
-
 def reading(store: Any, i: int) -> bytes:
     s = store.types
     msg = s[READING](
@@ -72,9 +59,11 @@ def dds_domain(monkeypatch: pytest.MonkeyPatch) -> int:
     return domain
 
 
-def test_a_described_type_is_recorded_byte_for_byte(tmp_path: Path, dds_domain: int) -> None:
+def test_a_described_type_is_recorded_byte_for_byte(
+    tmp_path: Path, dds_domain: int, schema_typestore: Callable[[str, str], Any]
+) -> None:
     dyn = from_msg_texts(READING, TEXTS)
-    store = store_of(dyn.msgdef(), READING)
+    store = schema_typestore(dyn.msgdef(), READING)
     ctx = create_context([], backend="dds")
     try:
         instrument = Node("instrument", context=ctx)
@@ -126,7 +115,7 @@ def test_a_described_type_is_recorded_byte_for_byte(tmp_path: Path, dds_domain: 
     assert FORGED not in {c.topic for c in summary.channels.values()}
     with RosbagsReader(bag) as reader:
         conns = [c for c in reader.connections if c.topic == TOPIC]
-        reader_store = store_of(schema.data.decode(), READING)
+        reader_store = schema_typestore(schema.data.decode(), READING)
         first = next(iter(reader.messages(connections=conns)))
         msg = reader_store.deserialize_cdr(first[2], READING)
         i = msg.pair.a

@@ -147,12 +147,8 @@ def test_sequencer_force_limit_trips_backs_off_and_refuses_a_start() -> None:
                 "back_off_distance:=0.005",
             ],
         )
-        k_v = seq.get_parameter("k_v").value
         plant = PlantNode(context=ctx, cli_args=["--ros-args", "-p", "max_ticks:=6000"])
-        servo = ServoBoard(
-            context=ctx,
-            cli_args=["--ros-args", "-p", "velocity_gain:=[" + ",".join(map(str, k_v)) + "]"],
-        )
+        servo = ServoBoard(context=ctx)  # the velocity-loop gain comes in each command
         diag = Diagnostics(context=ctx)
         ex = SingleThreadedExecutor(context=ctx)
         for n in (plant, servo, Jr3Board(context=ctx), seq, diag):

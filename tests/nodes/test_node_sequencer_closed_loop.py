@@ -34,12 +34,8 @@ def test_nac_approach_contact_and_fixel_forces_against_the_plant() -> None:
     ctx = create_context([])
     try:
         seq = Sequencer(context=ctx, cli_args=["--ros-args", "-p", "controller:=nac"])
-        k_v = seq.get_parameter("k_v").value
         plant = PlantNode(context=ctx, cli_args=["--ros-args", "-p", "max_ticks:=3400"])
-        servo = ServoBoard(
-            context=ctx,
-            cli_args=["--ros-args", "-p", "velocity_gain:=[" + ",".join(map(str, k_v)) + "]"],
-        )
+        servo = ServoBoard(context=ctx)  # the velocity-loop gain comes in each command
         jr3 = Jr3Board(context=ctx)
         states: list[tuple[int, str]] = []
 
