@@ -17,8 +17,8 @@ fixture origin, N and N·m). Outputs, stamped t_k:
   ``fixel_friction`` > 0, the smallest forces that explain f_e with that friction:
   :func:`fg_nodes.core.sequence.fixel_force_lower_bounds`);
 * ``/sequencer/status`` (``DiagnosticArray``, one status ``sequencer``, keys
-  ``state`` (step name or idle/failed/aborted), ``step`` (index), ``elapsed`` (s
-  since start), ``controller``, ``fixel_forces`` (N, comma separated),
+  ``state`` (step name or idle/paused/failed/aborted), ``step`` (index), ``elapsed``
+  (s run since start, pauses left out), ``controller``, ``fixel_forces`` (N, comma separated),
   ``outcome`` ("" / converged / failed / aborted), ``reason``), published on every
   change of state or outcome and every ``status_period`` s;
 * ``/diagnostics``: missing or non-finite inputs, rejected commands, lost peers.
@@ -37,7 +37,8 @@ is latched: it is reported as ERROR ``safety trip: <cause> ...`` on ``/diagnosti
 ``~/start`` is refused until ``~/reset_safety`` clears it, which it refuses while the
 force is still above the limit.
 
-Services (std_srvs/Trigger): ``~/start``, ``~/step`` (advance to the next step),
+Services (std_srvs/Trigger): ``~/start`` (or resume a paused sequence), ``~/step``
+(advance to the next step), ``~/pause`` (hold the current pose; the step's clock stops),
 ``~/abort``, ``~/reset_safety``. The parameters are
 :class:`fg_nodes.params.sequencer.SequencerParams`: a set is validated whole (the
 model's rules, then the strategy and stability check at the arm's current
@@ -160,6 +161,7 @@ class Sequencer(Node):
         self.create_service(Trigger, "~/start", self._on_start)
         self.create_service(Trigger, "~/step", self._on_step)
         self.create_service(Trigger, "~/abort", self._on_abort)
+        self.create_service(Trigger, "~/pause", self._on_pause)
         serve_safety_reset(self, self._core.latch, self._core.reset_safety)
         self.sync = make_lockstep(
             self,
@@ -238,8 +240,8 @@ class Sequencer(Node):
 
     def _check_params(self, p: SequencerParams, names: frozenset[str]) -> str:
         """The rules on the board's state; the strategy check at the current configuration."""
-        running = self.machine.phase is Phase.RUNNING
-        live = running and self._ctrl is not None
+        running = self.machine.active
+        live = self.machine.phase is Phase.RUNNING and self._ctrl is not None
         if names & STRATEGY_PARAMETERS and live and not names <= LIVE_GAINS:
             return (
                 "the force strategy cannot change during an align step; abort"
@@ -274,6 +276,11 @@ class Sequencer(Node):
                 f"a safety trip is latched ({trip.describe()}): call ~/reset_safety first"
             )
             return response
+        if core.machine.phase is Phase.PAUSED:
+            core.resume(self._t_ns / 1e9)
+            response.success = True
+            response.message = f"sequence {self.machine.spec.name} resumed in {self.machine.state}"
+            return response
         if core.machine.phase is Phase.RUNNING or core.start_requested:
             response.success = False
             response.message = f"the sequence is already {core.machine.phase.value}"
@@ -294,6 +301,18 @@ class Sequencer(Node):
             return response
         response.success = True
         response.message = f"stepped to {name}"
+        return response
+
+    def _on_pause(self, request: Any, response: Any) -> Any:
+        try:
+            self._core.pause(self._t_ns / 1e9)
+        except SequenceError as exc:
+            response.success = False
+            response.message = str(exc)
+            return response
+        response.success = True
+        response.message = f"paused in {self.machine.current.name if self.machine.current else '-'}"
+        response.message += "; holding the current pose (~/start resumes)"
         return response
 
     def _on_abort(self, request: Any, response: Any) -> Any:

@@ -534,6 +534,7 @@ class Phase(enum.Enum):
 
     IDLE = "idle"
     RUNNING = "running"
+    PAUSED = "paused"
     DONE = "done"
     FAILED = "failed"
     ABORTED = "aborted"
@@ -557,8 +558,11 @@ class SequenceMachine:
 
     ``start(t)`` begins step 0; ``update(t, ...)`` (once per tick) moves on when a
     hold's duration is over, an align step completes, or fails; ``step(t)``
-    advances by hand; ``abort(reason)`` stops. ``outcome`` is "" while running,
-    "converged" (a ``done`` step reached), "failed" or "aborted".
+    advances by hand; ``abort(reason)`` stops. ``pause(t)`` stops the clock of the
+    running step (no detector runs, no step ends) until ``resume(t)``; the time paused
+    counts neither towards a step's duration or timeout nor towards ``elapsed``.
+    ``outcome`` is "" while running or paused, "converged" (a ``done`` step reached),
+    "failed" or "aborted".
     """
 
     spec: SequenceSpec
@@ -578,6 +582,7 @@ class SequenceMachine:
     #: ∫ fixel forces dt (N·s) and the time (s) summed over the current step
     _step_forces: NDArray[np.float64] = field(default_factory=lambda: np.zeros(3), repr=False)
     _step_time: float = field(default=0.0, repr=False)
+    _paused_at: float = field(default=0.0, repr=False)
 
     def __post_init__(self) -> None:
         """Validate the failure limits (s, N)."""
@@ -594,14 +599,22 @@ class SequenceMachine:
     @property
     def state(self) -> str:
         """Status ``state``: the current step's name, or the phase when not in a step."""
-        if self.phase in (Phase.IDLE, Phase.FAILED, Phase.ABORTED) or self.current is None:
+        if (
+            self.phase in (Phase.IDLE, Phase.PAUSED, Phase.FAILED, Phase.ABORTED)
+            or self.current is None
+        ):
             return self.phase.value
         return self.current.name
 
+    @property
+    def active(self) -> bool:
+        """True while running or paused (a sequence under way)."""
+        return self.phase in (Phase.RUNNING, Phase.PAUSED)
+
     def start(self, t: float) -> None:
-        """Begin the sequence at time ``t`` (s); SequenceError if it is already running."""
-        if self.phase is Phase.RUNNING:
-            raise SequenceError("the sequence is already running")
+        """Begin the sequence at time ``t`` (s); SequenceError if it is already under way."""
+        if self.active:
+            raise SequenceError(f"the sequence is already {self.phase.value}")
         self.phase = Phase.RUNNING
         self.outcome = ""
         self.reason = ""
@@ -631,9 +644,27 @@ class SequenceMachine:
         self._enter(self.index + 1, t)
         return self.spec.steps[self.index].name
 
-    def abort(self, reason: str = "aborted") -> None:
-        """Stop the sequence (outcome "aborted"); SequenceError unless running."""
+    def pause(self, t: float) -> None:
+        """Stop the running step's clock at time ``t`` (s); SequenceError unless running."""
         if self.phase is not Phase.RUNNING:
+            raise SequenceError(f"cannot pause: the sequence is {self.phase.value}")
+        self.phase = Phase.PAUSED
+        self._paused_at = float(t)
+
+    def resume(self, t: float) -> None:
+        """Run the paused step on from time ``t`` (s); SequenceError unless paused."""
+        if self.phase is not Phase.PAUSED:
+            raise SequenceError(f"cannot resume: the sequence is {self.phase.value}")
+        dt = max(0.0, float(t) - self._paused_at)
+        self.step_start += dt
+        self.start_time += dt
+        self.phase = Phase.RUNNING
+        self.completion.reset()
+        self.chatter.reset()
+
+    def abort(self, reason: str = "aborted") -> None:
+        """Stop the sequence (outcome "aborted"); SequenceError unless running or paused."""
+        if not self.active:
             raise SequenceError(f"cannot abort: the sequence is {self.phase.value}")
         self.phase = Phase.ABORTED
         self.outcome = "aborted"
@@ -721,8 +752,12 @@ class SequenceMachine:
         return TickResult(self.phase, self.current, self.index, entered, self.outcome, self.reason)
 
     def elapsed(self, t: float) -> float:
-        """Time (s) since the sequence started (0 before)."""
-        return 0.0 if self.index < 0 else float(t) - self.start_time
+        """Time (s) the sequence has run since it started, pauses left out (0 before)."""
+        if self.index < 0:
+            return 0.0
+        if self.phase is Phase.PAUSED:
+            t = self._paused_at
+        return float(t) - self.start_time
 
 
 def single_b_des(b: float, fixel_positions: ArrayLike) -> list[float]:

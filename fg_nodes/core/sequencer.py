@@ -164,6 +164,18 @@ class SequencerCore:
         self.controller = None
         self.q_hold = self.q_last
 
+    def pause(self, t: float) -> None:
+        """Pause the running sequence at time ``t`` (s) and hold the current pose."""
+        self.machine.pause(t)
+        self.controller = None
+        self.q_hold = self.q_last
+
+    def resume(self, t: float) -> None:
+        """Run a paused sequence on from time ``t`` (s); an align step gets a new
+        controller (its state starts again from the measured motion)."""
+        self.machine.resume(t)
+        self._enter_step()
+
     def fail(self, reason: str) -> None:
         """Fail the sequence (a lost peer); the controller stops."""
         self.machine.fail(reason)

@@ -202,6 +202,46 @@ def test_machine_step_and_abort() -> None:
         m.abort()
 
 
+def test_a_paused_step_keeps_its_clock_and_detectors_stopped() -> None:
+    m = _machine(timeout=0.3)
+    with pytest.raises(SequenceError, match="cannot pause"):
+        m.pause(0.0)
+    m.start(0.0)
+    dt = 0.001
+    for k in range(1, 600):  # into the align step (the hold lasts 0.5 s)
+        m.update(k * dt, dt, np.zeros(3), np.zeros(3), 0.0)
+    assert m.state == "align"
+    m.pause(0.6)
+    assert m.state == "paused" and m.outcome == "" and m.active
+    with pytest.raises(SequenceError, match="already paused"):
+        m.start(0.7)
+    with pytest.raises(SequenceError, match="cannot step"):
+        m.step(0.7)
+    # 5 s paused: far past the 0.3 s timeout, and a force past the limit; neither counts
+    for k in range(600, 5600):
+        m.update(k * dt, dt, np.array([90.0, 0.0, 0.0]), np.zeros(3), 0.0)
+    assert m.phase is Phase.PAUSED and m.outcome == ""
+    assert m.elapsed(5.6) == pytest.approx(0.6)
+    m.resume(5.6)
+    assert m.state == "align" and m.elapsed(5.7) == pytest.approx(0.7)
+    with pytest.raises(SequenceError, match="cannot resume"):
+        m.resume(5.7)
+    t = 5.6
+    while not m.outcome:
+        t += dt
+        m.update(t, dt, np.zeros(3), np.zeros(3), 0.0)
+    # the step had run 0.1 s before the pause: its timeout ends 0.2 s after the resume
+    assert "timeout" in m.reason and t == pytest.approx(5.8, abs=2e-3)
+
+
+def test_a_paused_sequence_can_be_aborted() -> None:
+    m = _machine()
+    m.start(0.0)
+    m.pause(0.1)
+    m.abort("operator")
+    assert m.outcome == "aborted" and m.state == "aborted"
+
+
 @pytest.mark.parametrize(
     ("doc", "match"),
     [

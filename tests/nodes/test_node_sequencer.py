@@ -292,6 +292,28 @@ def test_services_start_step_abort(rig_factory: Callable[..., Rig]) -> None:
     assert r.last_status()["state"] == "hold" and r.last_status()["outcome"] == ""
 
 
+def test_pause_holds_the_pose_and_start_resumes_the_step(rig_factory: Callable[..., Rig]) -> None:
+    r = rig_factory(["controller:=accommodation", "autostart:=false", *FAST])
+    r.run(5)
+    assert not r.call("pause").success  # nothing to pause
+    assert r.call("start").success
+    r.run(505)
+    assert r.last_status()["state"] == "align" and r.cmds[-1].mode[0] == ServoMode.VELOCITY
+    resp = r.call("pause")
+    assert resp.success and "holding" in resp.message
+    r.run(2000)  # longer than the align step's timeout: the paused step's clock stands
+    st = r.last_status()
+    assert st["state"] == "paused" and st["outcome"] == "" and st["step"] == "1"
+    assert r.cmds[-1].mode == (ServoMode.PD,) * 3
+    elapsed = float(st["elapsed"])
+    resp = r.call("start")
+    assert resp.success and "resumed in align" in resp.message
+    r.run(3)
+    st = r.last_status()
+    assert st["state"] == "align" and r.cmds[-1].mode == (ServoMode.VELOCITY,) * 3
+    assert float(st["elapsed"]) == pytest.approx(elapsed, abs=2e-3)  # not the 2 s paused
+
+
 def test_status_is_published_on_change_and_at_its_period(rig_factory: Callable[..., Rig]) -> None:
     r = rig_factory(["status_period:=0.05"])
     r.run(300)
