@@ -41,7 +41,10 @@ def alignment(
 
     Launch arguments: ``controller:=nac|accommodation`` (default nac), ``n:=1..6``
     (nominal-twist multiple, default 3: section 5.2), ``seed:=S`` (plant noise seed),
-    ``bag_path:=DIR``, ``max_time:=SECONDS`` (simulated-time limit, default 20). Each node reads
+    ``bag_path:=DIR``, ``max_time:=SECONDS`` (simulated-time limit; 0 or absent: until
+    shut down; the Jazzy launch file's default is 20),
+    ``gui:=true`` (the host serves its GUI and the sequencer waits for Start on the page;
+    ``gui_port:=N``, default 8765, 0 for a free port). Each node reads
     ``configs/thesis/alignment.yaml`` and then
     ``configs/thesis/alignment_<controller>.yaml`` (the thesis' laws on the fitted
     setup, docs/fidelity.md); ``overrides`` adds
@@ -71,7 +74,15 @@ def alignment(
         # bags identical
         "recorder": {"exclude": ["/parameter_events", "/rosout"]},
     }
-    if "max_time" in args:
+    if _flag(args, "gui"):
+        # the page starts the run: the sequencer waits for ~/start, the plant runs on
+        per_node["host"].update({"gui": True, "gui_port": int(args.get("gui_port", "8765"))})
+        per_node["sequencer"]["autostart"] = False
+    try:
+        max_time = float(args.get("max_time", "0") or "0")
+    except ValueError as exc:
+        raise ValueError(f"max_time must be seconds, got {args['max_time']!r}") from exc
+    if max_time > 0.0:
         per_node["plant"]["max_ticks"] = _ticks(float(args["max_time"]))
         # what the boards say while the graph shuts down after the last tick is not the run's
         per_node["recorder"]["end_time"] = float(args["max_time"])
@@ -87,6 +98,14 @@ def alignment(
     )
 
 
+def _flag(args: Mapping[str, str], name: str) -> bool:
+    """A true/false launch argument (ValueError names anything else)."""
+    text = args.get(name, "false").strip().lower()
+    if text not in ("true", "false"):
+        raise ValueError(f"{name} must be true or false, got {args[name]!r}")
+    return text == "true"
+
+
 def _ticks(seconds: float, tick_period: float = 0.001) -> int:
     return int(round(seconds / tick_period))
 
@@ -100,7 +119,7 @@ GRAPHS: dict[str, Callable[[Mapping[str, str]], Graph]] = {
 
 #: the launch arguments each graph reads
 GRAPH_ARGS: dict[str, tuple[str, ...]] = {
-    "alignment": ("controller", "n", "seed", "bag_path", "max_time"),
+    "alignment": ("controller", "n", "seed", "bag_path", "max_time", "gui", "gui_port"),
     "talker_listener": ("message",),
     "toy_lockstep": ("ticks",),
 }

@@ -31,6 +31,11 @@ and is logged, published on ``/diagnostics`` and kept in
 
 Status: ``/sequencer/status`` and ``/diagnostics`` are followed and one line
 is logged per change (sequencer state/step/outcome, a board's level/message).
+
+GUI: with ``gui`` true the host serves a local web page at ``gui_address``:``gui_port``
+(loopback by default; :mod:`fg_nodes.gui`, docs/gui.md): every board's parameters with
+their schema, the live stability margin of the gains being typed, sequence controls,
+F/T calibration, live plots, a recorded bag's plots and the graph's health.
 """
 
 from __future__ import annotations
@@ -164,6 +169,19 @@ class Host(Node):
         self._poll_timer = self.create_timer(float(p["poll_period"]), self._poll, clock=self._wall)
         self._publish_diag(OK, "ready")
         self._poll()  # boards started before the host get the configuration at once
+        #: the GUI (``gui``: true), a local web page served from this node
+        self.gui: Any = None
+        if bool(p["gui"]):
+            from fg_nodes.gui.bridge import GuiBridge
+
+            self.gui = GuiBridge(self, p)
+
+    def destroy_node(self) -> None:
+        """Stop the GUI, then remove the node's entities."""
+        if self.gui is not None:
+            self.gui.close()
+            self.gui = None
+        super().destroy_node()
 
     # -- pushing parameters -----------------------------------------------------------------
     def experiment_config(self) -> dict[str, Any]:

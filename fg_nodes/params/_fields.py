@@ -536,6 +536,32 @@ class HostFields(BoardParams):
     read-only]
     """
 
+    gui: bool
+    """serve the host's GUI, a local web page (gains with their stability margin, sequence
+    controls, F/T calibration, live plots, board health) [read-only]
+    """
+
+    gui_address: str
+    """address the GUI listens on; loopback by default, any other address is logged as a
+    warning (the page has no authentication) [read-only]
+    """
+
+    gui_port: int
+    """TCP port of the GUI; 0 takes a free one (the log line says which) [read-only]"""
+
+    gui_boards: tuple[str, ...]
+    """fully qualified names of the boards whose parameters and presence the GUI shows (each
+    with the schema of its base name) [read-only]
+    """
+
+    gui_plot_rate: float
+    """samples per simulated second kept for the GUI's live plots (decimated in the host) [Hz]"""
+
+    gui_period: float
+    """wall-clock period at which the GUI's requests are served and its plots and graph health
+    are sent [s; read-only]
+    """
+
 
 @dataclass(frozen=True)
 class RecorderFields(BoardParams):
