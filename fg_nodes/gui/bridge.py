@@ -242,9 +242,7 @@ class GuiBridge:
             self.hub.set("q", list(self._q))
 
     def _watch_graph(self) -> None:
-        names = {
-            (ns.rstrip("/") + "/" + n) for n, ns in self.node.get_node_names_and_namespaces()
-        }
+        names = {(ns.rstrip("/") + "/" + n) for n, ns in self.node.get_node_names_and_namespaces()}
         for b in self.boards:
             present = b in names
             if self._present.get(b) != present:

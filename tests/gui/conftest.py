@@ -29,6 +29,7 @@ class GuiGraph:
         self.cwd = cwd
         env = dict(os.environ, ROS_DOMAIN_ID=str(1 + (os.getpid() * 17 + len(args)) % 200))
         env.pop("FG_BACKEND", None)
+        self.env = env
         cmd = [sys.executable, "-m", "fg_nodes", "launch", "alignment", "gui:=true"]
         cmd += ["gui_port:=0", "bag_path:=bags/run", *args]
         if processes:
@@ -149,9 +150,13 @@ class Page:
 
 def sequencer_state(name: str) -> Callable[[dict[str, Any]], bool]:
     """An event predicate: the sequencer's status with ``state`` (or ``outcome``) ``name``."""
-    return lambda e: e.get("type") == "sequencer" and name in (
-        e["status"].get("state"),
-        e["status"].get("outcome"),
+    return lambda e: (
+        e.get("type") == "sequencer"
+        and name
+        in (
+            e["status"].get("state"),
+            e["status"].get("outcome"),
+        )
     )
 
 

@@ -18,8 +18,10 @@ import pytest
 from tests.gui.conftest import GuiGraph
 
 CHROMIUM = os.environ.get("FG_CHROMIUM", shutil.which("chromium") or "/usr/bin/chromium")
+#: CI sets FG_REQUIRE_BROWSER=1: a missing Chromium fails the tests instead of skipping them
+REQUIRED = os.environ.get("FG_REQUIRE_BROWSER", "").strip() not in ("", "0")
 pytestmark = pytest.mark.skipif(
-    not Path(CHROMIUM).exists(),
+    not Path(CHROMIUM).exists() and not REQUIRED,
     reason=f"no Chromium at {CHROMIUM} (Debian's package chromium; .ci/run installs it)",
 )
 #: Chromium as a root process in a container, with nothing reaching beyond loopback
@@ -101,10 +103,10 @@ def test_a_gain_changed_on_the_page_changes_the_nodes_parameter(
     f = _field(page, "/sequencer", "b_des")
     f.fill("[36, 36, 0.36]")
     f.press("Enter")
+    row = "document.querySelector('[data-row=\"/sequencer:b_des\"]')"
+    field = 'document.querySelector(\'[data-node="/sequencer"][data-name="b_des"]\')'
     page.wait_for_function(
-        "() => !document.querySelector('[data-row=\"/sequencer:b_des\"]').classList.contains('refused')"
-        " && !document.querySelector('[data-node=\"/sequencer\"][data-name=\"b_des\"]')"
-        ".classList.contains('dirty')"
+        f"() => !{row}.classList.contains('refused') && !{field}.classList.contains('dirty')"
     )
     # the node's value, as its own parameter event reported it to the host
     end_values = gui_graph.get("/api/state")["boards"]["/sequencer"]["values"]
@@ -144,9 +146,7 @@ def test_abort_a_run_from_the_page(page: Any) -> None:
     page.click("#btn-pause")
     page.wait_for_function("() => document.querySelector('#seq-state').textContent === 'paused'")
     page.click("#btn-abort")
-    page.wait_for_function(
-        "() => document.querySelector('#seq-outcome').textContent === 'aborted'"
-    )
+    page.wait_for_function("() => document.querySelector('#seq-outcome').textContent === 'aborted'")
     assert "aborted" in page.text_content("#seq-message")
 
 

@@ -87,7 +87,8 @@ def test_the_margin_is_the_sequencers_check_and_sends_nothing(gui_graph: GuiGrap
     at = page.request("check", edits={"accommodation_matrix": str([0.9 * scale * a for a in A])})
     assert at["margin"]["ok"], at
     # nothing was sent: the sequencer's A is what it was
-    assert gui_graph.get("/api/state")["boards"]["/sequencer"]["values"]["accommodation_matrix"] == A
+    values = gui_graph.get("/api/state")["boards"]["/sequencer"]["values"]
+    assert values["accommodation_matrix"] == A
     page.close()
 
 
