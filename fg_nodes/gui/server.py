@@ -209,12 +209,12 @@ class GuiServer:
         self._sock.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         try:
             self._sock.bind((address, port))
+            self._sock.listen(64)
         except OSError as exc:
             self._sock.close()
             raise GuiError(
                 f"gui_address/gui_port: cannot listen on {address}:{port}: {exc.strerror}"
             ) from exc
-        self._sock.listen(64)
         self.address, self.port = self._sock.getsockname()[:2]
         config = uvicorn.Config(app, log_level="warning", lifespan="off", ws="auto")
         self._server = uvicorn.Server(config)

@@ -33,6 +33,7 @@ from __future__ import annotations
 import contextlib
 import os
 import signal
+import sys
 import threading
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
@@ -321,8 +322,11 @@ class RclpyContext(Context):
         self._rcl = rclpy.context.Context()
         with loopback_environment() as env:
             self.environment = env
+            # the seam parses the command line itself (the rcl nodes take no global
+            # arguments); rcl given the process's arguments would warn about every
+            # launch argument (``gui:=true``) as a deprecated remap rule
             rclpy.init(
-                args=None,
+                args=[sys.argv[0] if sys.argv else "fg"],
                 context=self._rcl,
                 domain_id=self.domain_id,
                 signal_handler_options=SignalHandlerOptions.NO,
