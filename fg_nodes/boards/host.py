@@ -177,9 +177,11 @@ class Host(Node):
             self.gui = GuiBridge(self, p)
 
     def destroy_node(self) -> None:
-        """Stop the GUI, then remove the node's entities."""
-        if self.gui is not None:
-            self.gui.close()
+        """Stop the GUI, then remove the node's entities (also of a host that failed to
+        start: its GUI may not exist)."""
+        gui = getattr(self, "gui", None)
+        if gui is not None:
+            gui.close()
             self.gui = None
         super().destroy_node()
 
