@@ -1,0 +1,417 @@
+"""A planar 3-DOF arm on a vehicle with compliant suspension, and dynamic disturbance
+compensation (the second seed: a manipulator on a mobile field robot).
+
+Model (the seed's Fig. 3, planar): the vehicle's centre of gravity moves in the vertical
+plane, ``d = (x_v, y_v, θ_v)`` (m, m, rad; y up), held by its suspension: springs and
+dampers at each tire (per-tire stiffness and damping along x and y) between the vehicle and
+the ground beneath it. The ground moves as imposed (an oscillation of its angle about the
+vehicle's rest point, the seed's artificial base oscillation). The arm's three revolute
+joints ``Θ = (θ1, θ2, θ3)`` stand on the vehicle at ``mount``; each link's centroid is at
+its middle; an end-point payload is a point mass at the tip. The dynamics of arm and
+vehicle together (the seed's eq. 2–8, generalised coordinates ``q = (x_v, y_v, θ_v, θ1,
+θ2, θ3)``, eq. 7) come from pinocchio (two prismatic joints and a revolute joint carry
+the vehicle).
+
+Suspension (eq. 1): for small motions the tires' springs sum to a 3×3 stiffness at the
+centre of gravity, :func:`suspension_matrix`: tire n at (dx_n, dy_n) from the centre with
+stiffnesses (k_xn, k_yn) gives K_xx = Σ k_x, K_yy = Σ k_y, K_θθ = Σ (k_x dy² + k_y dx²),
+K_xθ = −Σ k_x dy, K_yθ = Σ k_y dx; the damping likewise.
+
+Control (eq. 9, 16): a PID on the joint errors through the arm's own inertia (computed
+torque: the PID output is a joint acceleration, s⁻², s⁻¹, s⁻³) with the Coriolis,
+centrifugal and gravity terms. Without dynamic disturbance compensation (DDC) the model
+holds the vehicle still at its rest attitude (the arm's own H_M, h_M and G: gravity
+compensation as on a fixed base). With DDC the vehicle's measured motion (d, ḋ and the
+acceleration predicted from it) enters the same inverse dynamics, which adds the terms
+F_v d̈ + f_v ḋ of the augmented H and h (eq. 10) and gravity at the measured attitude.
+
+Units: m, rad, kg, s, N, N·m.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
+
+FloatArray = NDArray[np.float64]
+
+__all__ = [
+    "BaseOscillation",
+    "DDCController",
+    "MobileArm",
+    "MobileParams",
+    "MobileRun",
+    "VehicleSensor",
+    "simulate",
+    "suspension_matrix",
+]
+
+
+@dataclass(frozen=True)
+class MobileParams:
+    """The vehicle, its suspension and the arm (the seed's section "Simulation Results").
+
+    Defaults: Table 1's arm; the seed's suspension, 200 kN/m and 1.0 kN/(m/s) in each
+    linear direction, shared by two tires 0.8 m apart, 0.3 m below the centre of gravity;
+    vehicle inertia 1.0 kg·m². The seed's vehicle mass is unreadable ("assumed to g 1@ith
+    moment of inertia 1.0"): 100 kg is taken, the heaviest reading, since 10 kg would put
+    a vehicle lighter than the arm and its 8 kg payload (19 kg) under them.
+    """
+
+    link_lengths: tuple[float, float, float] = (0.813, 0.508, 0.508)
+    link_masses: tuple[float, float, float] = (5.0, 3.0, 3.0)
+    link_inertias: tuple[float, float, float] = (0.523, 0.360, 0.360)
+    vehicle_mass: float = 100.0
+    vehicle_inertia: float = 1.0
+    #: tire positions (dx, dy) from the vehicle's centre of gravity, m
+    tires: tuple[tuple[float, float], ...] = ((-0.4, -0.3), (0.4, -0.3))
+    #: per-tire stiffness (k_x, k_y), N/m
+    tire_stiffness: tuple[float, float] = (100e3, 100e3)
+    #: per-tire damping (c_x, c_y), N·s/m
+    tire_damping: tuple[float, float] = (500.0, 500.0)
+    #: the arm's first joint, from the vehicle's centre of gravity, m
+    mount: tuple[float, float] = (0.0, 0.2)
+    payload: float = 8.0
+    gravity: float = 9.81
+
+    def __post_init__(self) -> None:
+        """Reject non-physical values, naming the field."""
+        for name in ("vehicle_mass", "vehicle_inertia"):
+            if not getattr(self, name) > 0.0:
+                raise ValueError(f"{name} must be positive, got {getattr(self, name)}")
+        for name in ("link_lengths", "link_masses", "link_inertias"):
+            v = getattr(self, name)
+            if len(v) != 3 or not all(x > 0.0 and math.isfinite(x) for x in v):
+                raise ValueError(f"{name} must be three positive numbers, got {v}")
+        if not self.tires:
+            raise ValueError("the vehicle needs at least one tire")
+        if self.payload < 0.0:
+            raise ValueError(f"payload must be ≥ 0 kg, got {self.payload}")
+
+
+def suspension_matrix(tires: ArrayLike, per_tire: ArrayLike) -> FloatArray:
+    """The 3×3 stiffness (or damping) of springs at ``tires`` (n×2, m) with per-tire
+    (k_x, k_y), about the centre of gravity, over (x, y, θ) (eq. 1 for small motions)."""
+    P = np.asarray(tires, dtype=np.float64).reshape(-1, 2)
+    kx, ky = (float(k) for k in np.asarray(per_tire, dtype=np.float64).reshape(2))
+    K = np.zeros((3, 3))
+    for dx, dy in P:
+        # a tire at (dx, dy) moves by (x − θ dy, y + θ dx) for a small vehicle motion
+        G = np.array([[1.0, 0.0, -dy], [0.0, 1.0, dx]])
+        K += G.T @ np.diag([kx, ky]) @ G
+    return K
+
+
+@dataclass(frozen=True)
+class BaseOscillation:
+    """The ground's angle about the vehicle's rest point, A sin(2π f t) rad, brought in over
+    ``ramp`` s (a half-cosine on the amplitude, so the start kicks no mode of the system)."""
+
+    amplitude: float = math.radians(2.0)
+    frequency: float = 1.0
+    ramp: float = 1.0
+
+    def __call__(self, t: float) -> tuple[FloatArray, FloatArray]:
+        """(d_g, ḋ_g): the ground's pose and velocity (x, y, θ) at time t (s)."""
+        w = 2.0 * math.pi * self.frequency
+        if self.ramp > 0.0 and t < self.ramp:
+            g = 0.5 * (1.0 - math.cos(math.pi * t / self.ramp))
+            dg = 0.5 * math.pi / self.ramp * math.sin(math.pi * t / self.ramp)
+        else:
+            g, dg = 1.0, 0.0
+        th = self.amplitude * g * math.sin(w * t)
+        dth = self.amplitude * (g * w * math.cos(w * t) + dg * math.sin(w * t))
+        return np.array([0.0, 0.0, th]), np.array([0.0, 0.0, dth])
+
+
+class MobileArm:
+    """The pinocchio model of vehicle and arm, and its forward dynamics."""
+
+    def __init__(self, params: MobileParams | None = None) -> None:
+        self.params = p = params or MobileParams()
+        m = pin.Model()
+        m.gravity.linear = np.array([0.0, -p.gravity, 0.0])
+        j = m.addJoint(0, pin.JointModelPX(), pin.SE3.Identity(), "vehicle_x")
+        j = m.addJoint(j, pin.JointModelPY(), pin.SE3.Identity(), "vehicle_y")
+        j = m.addJoint(j, pin.JointModelRZ(), pin.SE3.Identity(), "vehicle_theta")
+        inertia = np.diag([p.vehicle_inertia, p.vehicle_inertia, p.vehicle_inertia])
+        m.appendBodyToJoint(
+            j, pin.Inertia(p.vehicle_mass, np.zeros(3), inertia), pin.SE3.Identity()
+        )
+        place = pin.SE3(np.eye(3), np.array([p.mount[0], p.mount[1], 0.0]))
+        for i, (ell, mass, izz) in enumerate(
+            zip(p.link_lengths, p.link_masses, p.link_inertias, strict=True)
+        ):
+            j = m.addJoint(j, pin.JointModelRZ(), place, f"theta{i + 1}")
+            I3 = np.diag([izz, izz, izz])
+            m.appendBodyToJoint(
+                j, pin.Inertia(mass, np.array([ell / 2.0, 0.0, 0.0]), I3), pin.SE3.Identity()
+            )
+            place = pin.SE3(np.eye(3), np.array([ell, 0.0, 0.0]))
+        if p.payload > 0.0:
+            m.appendBodyToJoint(
+                j,
+                pin.Inertia(p.payload, np.array([p.link_lengths[2], 0.0, 0.0]), np.zeros((3, 3))),
+                pin.SE3.Identity(),
+            )
+        tip = pin.Frame("tip", j, 0, place, pin.FrameType.OP_FRAME)
+        self.tip_frame = m.addFrame(tip)
+        self.model = m
+        self.data = m.createData()
+        self.K = suspension_matrix(p.tires, p.tire_stiffness)
+        self.C = suspension_matrix(p.tires, p.tire_damping)
+
+    def mass_matrix(self, q: ArrayLike) -> FloatArray:
+        """The augmented inertia H(q), 6×6 (eq. 3)."""
+        H = pin.crba(self.model, self.data, np.asarray(q, dtype=np.float64))
+        return np.asarray(np.triu(H) + np.triu(H, 1).T, dtype=np.float64)
+
+    def inverse_dynamics(self, q: ArrayLike, v: ArrayLike, a: ArrayLike) -> FloatArray:
+        """Generalised forces H a + h(q, v) v + G(q) (eq. 2)."""
+        return np.asarray(
+            pin.rnea(
+                self.model,
+                self.data,
+                np.asarray(q, dtype=np.float64),
+                np.asarray(v, dtype=np.float64),
+                np.asarray(a, dtype=np.float64),
+            ),
+            dtype=np.float64,
+        )
+
+    def acceleration(
+        self, q: FloatArray, v: FloatArray, tau_arm: FloatArray, d_g: FloatArray, dd_g: FloatArray
+    ) -> FloatArray:
+        """q̈ under the arm's joint torques and the suspension's forces on the vehicle."""
+        f = np.zeros(6)
+        f[:3] = -self.K @ (q[:3] - d_g) - self.C @ (v[:3] - dd_g)
+        f[3:] = tau_arm
+        return np.asarray(pin.aba(self.model, self.data, q, v, f), dtype=np.float64)
+
+    def tip_in_vehicle(self, theta: ArrayLike) -> FloatArray:
+        """The tip's (x, y) in the vehicle frame for joint angles Θ (rad), m."""
+        q = np.concatenate([np.zeros(3), np.asarray(theta, dtype=np.float64)])
+        pin.forwardKinematics(self.model, self.data, q)
+        pin.updateFramePlacement(self.model, self.data, self.tip_frame)
+        return np.array(self.data.oMf[self.tip_frame].translation[:2], dtype=np.float64)
+
+    def zmp(self, q: ArrayLike, v: ArrayLike, a: ArrayLike) -> float:
+        """The zero-moment point's x on the ground line (eq. 21, planar), world frame, m.
+
+        The point of the ground (y = the tires' rest height) about which gravity and the
+        inertial forces of every body have no moment: x_c + (L̇ − (y_c − y_g) M c̈_x) /
+        (M (c̈_y + g)), with c the centre of mass and L̇ the rate of the angular momentum
+        about it (pinocchio's centroidal momentum).
+        """
+        qa, va, aa = (np.asarray(x, dtype=np.float64) for x in (q, v, a))
+        pin.computeCentroidalMomentumTimeVariation(self.model, self.data, qa, va, aa)
+        mass = float(self.data.mass[0])
+        c = self.data.com[0]
+        dh = self.data.dhg
+        normal = float(dh.linear[1]) + mass * self.params.gravity
+        if normal <= 0.0:
+            return math.nan  # the vehicle leaves the ground
+        y_g = min(dy for _, dy in self.params.tires)
+        return float(c[0] + (float(dh.angular[2]) - (c[1] - y_g) * float(dh.linear[0])) / normal)
+
+    def footprint(self, q: ArrayLike) -> tuple[float, float]:
+        """The tires' x extent (min, max) in the world frame at the vehicle's pose, m."""
+        x_v, _, th = (float(x) for x in np.asarray(q, dtype=np.float64)[:3])
+        xs = [x_v + dx * math.cos(th) - dy * math.sin(th) for dx, dy in self.params.tires]
+        return min(xs), max(xs)
+
+    def rest_pose(self, theta: ArrayLike) -> FloatArray:
+        """The vehicle's static deflection d under the arm held at Θ: K d balances the
+        weight on the vehicle at d itself (a fixed point, a few iterations)."""
+        th = np.asarray(theta, dtype=np.float64)
+        d = np.zeros(3)
+        for _ in range(50):
+            g = self.inverse_dynamics(np.concatenate([d, th]), np.zeros(6), np.zeros(6))[:3]
+            new = np.asarray(np.linalg.solve(self.K, -g), dtype=np.float64)
+            if np.abs(new - d).max() < 1e-15:
+                break
+            d = new
+        return new
+
+
+@dataclass
+class VehicleSensor:
+    """The IMU-like measurement of the vehicle's motion: (d, ḋ, d̈) each with white noise of
+    standard deviation ``noise`` and rounded to ``resolution`` (per component x, y, θ)."""
+
+    noise: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    resolution: tuple[float, float, float] = (1e-5, 1e-5, 1e-5)
+    seed: int = 0
+    rng: np.random.Generator = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        """Seed the noise."""
+        self.rng = np.random.default_rng(self.seed)
+
+    def measure(self, x: FloatArray) -> FloatArray:
+        """One reading of the 3-vector ``x``."""
+        r = np.asarray(self.resolution, dtype=np.float64)
+        y = x + np.asarray(self.noise, dtype=np.float64) * self.rng.standard_normal(3)
+        return np.where(r > 0.0, np.round(y / np.where(r > 0, r, 1.0)) * r, y)
+
+
+@dataclass
+class DDCController:
+    """PID through the arm's inertia, gravity at the measured attitude, optional DDC (eq. 16).
+
+    Gains per joint (Table 1): K_p (s⁻²), K_d (s⁻¹), K_i (s⁻³).
+    """
+
+    arm: MobileArm
+    theta_d: FloatArray
+    kp: FloatArray = field(default_factory=lambda: np.array([80.0, 110.0, 150.0]))
+    kd: FloatArray = field(default_factory=lambda: np.array([7.0, 6.0, 9.0]))
+    ki: FloatArray = field(default_factory=lambda: np.array([1.0, 1.0, 1.0]))
+    ddc: bool = True
+    #: the vehicle's attitude the controller assumes without DDC (its static rest), rad
+    rest_attitude: float = 0.0
+    integral: FloatArray = field(default_factory=lambda: np.zeros(3))
+
+    def torque(
+        self,
+        dt: float,
+        theta: FloatArray,
+        omega: FloatArray,
+        alpha: FloatArray,
+        d: FloatArray,
+        dd: FloatArray,
+        ddd: FloatArray,
+    ) -> FloatArray:
+        """Joint torques (N·m) from the joints' angles, velocities and accelerations (the
+        last period's) and the measured vehicle motion (d, ḋ, d̈).
+
+        With DDC the vehicle's acceleration over the coming period is predicted, not
+        taken as measured: the suspension's force on the vehicle is recovered from the
+        last measurements through the model (the vehicle rows of H q̈ + h), and the
+        vehicle's acceleration under that force and the commanded joint acceleration
+        follows from the same rows. The measured d̈ holds the reaction of the arm's own
+        last torques, so feeding it forward would close a loop through the vehicle's
+        inertia that a light vehicle cannot carry.
+        """
+        e = self.theta_d - theta
+        self.integral = self.integral + dt * e
+        a_cmd = self.kp * e - self.kd * omega + self.ki * self.integral
+        if not self.ddc:
+            # the vehicle taken at its rest attitude and at rest: gravity as it stands there
+            q0 = np.concatenate([np.array([0.0, 0.0, self.rest_attitude]), theta])
+            v0 = np.concatenate([np.zeros(3), omega])
+            return self.arm.inverse_dynamics(q0, v0, np.concatenate([np.zeros(3), a_cmd]))[3:]
+        q = np.concatenate([np.array([0.0, 0.0, d[2]]), theta])
+        v = np.concatenate([dd, omega])
+        force = self.arm.inverse_dynamics(q, v, np.concatenate([ddd, alpha]))[:3]
+        H = self.arm.mass_matrix(q)
+        bias = self.arm.inverse_dynamics(q, v, np.zeros(6))[:3]
+        d_pred = np.linalg.solve(H[:3, :3], force - bias - H[:3, 3:] @ a_cmd)
+        return self.arm.inverse_dynamics(q, v, np.concatenate([d_pred, a_cmd]))[3:]
+
+
+@dataclass
+class MobileRun:
+    """A simulated run: times (s), vehicle and arm states, torques and the tip in the
+    vehicle frame."""
+
+    t: FloatArray
+    q: FloatArray
+    v: FloatArray
+    tau: FloatArray
+    tip: FloatArray
+    tip_d: FloatArray
+    #: the ZMP's x and the footprint (min, max) per record, world frame, m (NaN: the
+    #: vehicle would leave the ground)
+    zmp: FloatArray = field(default_factory=lambda: np.zeros(0))
+    footprint: FloatArray = field(default_factory=lambda: np.zeros((0, 2)))
+    #: the IMU's readings (d, ḋ, d̈) per record
+    imu: FloatArray = field(default_factory=lambda: np.zeros((0, 9)))
+
+    def amplitude(self, settle: float) -> FloatArray:
+        """Half the peak-to-peak of the tip's (x, y) error after ``settle`` s, m."""
+        sel = self.t >= settle
+        err = self.tip[sel] - self.tip_d
+        return np.asarray(0.5 * (err.max(axis=0) - err.min(axis=0)), dtype=np.float64)
+
+
+def simulate(
+    arm: MobileArm,
+    controller: DDCController,
+    ground: Callable[[float], tuple[FloatArray, FloatArray]],
+    duration: float,
+    *,
+    control_period: float = 1e-3,
+    substeps: int = 10,
+    sensor: VehicleSensor | None = None,
+    record_every: int = 1,
+    trajectory: Callable[[float], FloatArray] | None = None,
+    theta0: ArrayLike | None = None,
+) -> MobileRun:
+    """Run arm and vehicle for ``duration`` s from rest at joint angles ``theta0`` (default
+    the controller's set point), the vehicle in its static rest under the arm.
+
+    The plant steps semi-implicitly ``substeps`` times per control period; the controller
+    reads the joints and the vehicle sensor once per period and holds its torques.
+    ``trajectory(t)`` moves the set point (rad). The zero-moment point and the footprint
+    are recorded every period.
+    """
+    sensor = sensor or VehicleSensor()
+    set_point = np.asarray(controller.theta_d, dtype=np.float64)
+    start = set_point if theta0 is None else np.asarray(theta0, dtype=np.float64)
+    q = np.concatenate([arm.rest_pose(start), start])
+    controller.rest_attitude = float(q[2])
+    v = np.zeros(6)
+    a_prev = np.zeros(6)
+    h = control_period / substeps
+    n = int(round(duration / control_period))
+    rows: dict[str, list[Any]] = {k: [] for k in ("t", "q", "v", "tau", "tip", "zmp", "fp", "imu")}
+    for k in range(n):
+        t = k * control_period
+        if trajectory is not None:
+            controller.theta_d = np.asarray(trajectory(t), dtype=np.float64)
+        imu = np.concatenate(
+            [sensor.measure(q[:3]), sensor.measure(v[:3]), sensor.measure(a_prev[:3])]
+        )
+        tau = controller.torque(
+            control_period,
+            q[3:].copy(),
+            v[3:].copy(),
+            a_prev[3:].copy(),
+            imu[:3],
+            imu[3:6],
+            imu[6:],
+        )
+        for s in range(substeps):
+            d_g, dd_g = ground(t + s * h)
+            a_prev = arm.acceleration(q, v, tau, d_g, dd_g)
+            v = v + h * a_prev
+            q = q + h * v
+        x_zmp = arm.zmp(q, v, a_prev)
+        fp = arm.footprint(q)
+        if k % record_every == 0:
+            rows["t"].append(t + control_period)
+            rows["q"].append(q.copy())
+            rows["v"].append(v.copy())
+            rows["tau"].append(tau.copy())
+            rows["tip"].append(arm.tip_in_vehicle(q[3:]))
+            rows["zmp"].append(x_zmp)
+            rows["fp"].append(fp)
+            rows["imu"].append(imu)
+    return MobileRun(
+        np.array(rows["t"]),
+        np.array(rows["q"]),
+        np.array(rows["v"]),
+        np.array(rows["tau"]),
+        np.array(rows["tip"]),
+        arm.tip_in_vehicle(controller.theta_d if trajectory is None else set_point),
+        np.array(rows["zmp"]),
+        np.array(rows["fp"]),
+        np.array(rows["imu"]),
+    )
