@@ -17,6 +17,11 @@ beside the thesis' (``configs/thesis/table2.yaml``), with ``table2.md``,
 
 ``fg experiment push`` runs the thesis' friction-rejection push (Fig. 7-9) on one joint
 of the plant and prints the push force at which the arm breaks away under each law.
+
+``fg experiment ddc --freq F ... --ddc on|off ...`` runs the second seed's Table 2: the
+arm on its compliant vehicle holding a pose under base oscillation, with and without
+dynamic disturbance compensation (``fg_nodes.ddc``); each run ends its summary with
+``end-effector amplitude: x X mm, y Y mm``, read from its bag.
 """
 
 from __future__ import annotations
@@ -127,7 +132,55 @@ def _parser() -> argparse.ArgumentParser:
     u.add_argument(
         "--out", type=Path, default=None, help="bag directory (default bags/push_<time>)"
     )
+    d = sub.add_parser(
+        "ddc",
+        help="the second seed's Table 2: a mobile arm's tip under base oscillation, DDC on/off",
+    )
+    d.add_argument(
+        "--freq",
+        type=float,
+        nargs="+",
+        default=[1.0],
+        metavar="HZ",
+        help="base oscillation frequencies, Hz (the seed's: 0.06 0.1 0.5 1 100)",
+    )
+    d.add_argument("--ddc", nargs="+", choices=("on", "off"), default=["on"])
+    d.add_argument(
+        "--pitch", type=float, default=None, help="in-plane base amplitude, degrees (default 2)"
+    )
+    d.add_argument("--out", type=Path, default=None, help="bag directory (default bags/ddc_<time>)")
     return p
+
+
+def _ddc(args: argparse.Namespace) -> int:
+    import time
+
+    from fg_nodes.bag import BagError
+    from fg_nodes.ddc import PITCH_DEG, plot_traces, run_ddc, table_markdown
+    from fg_nodes.paths import bags_dir
+
+    out = args.out or bags_dir() / time.strftime("ddc_%Y%m%dT%H%M%SZ", time.gmtime())
+    pitch = PITCH_DEG if args.pitch is None else args.pitch
+    rows = []
+    for f in args.freq:
+        for mode in args.ddc:
+            bag = Path(out) / f"ddc_{mode}_{f:g}Hz"
+            print(f"running {f:g} Hz, DDC {mode} ...", file=sys.stderr, flush=True)
+            try:
+                row = run_ddc(f, mode == "on", bag, pitch_deg=pitch)
+            except (OSError, ValueError, BagError) as exc:
+                print(f"fg experiment ddc: {exc}", file=sys.stderr)
+                return 2
+            rows.append(row)
+            print(f"wrote {row.bag}")
+    (Path(out) / "ddc_table2.md").write_text(table_markdown(rows))
+    fig = plot_traces(rows, Path(out) / "ddc_traces.png")
+    if fig is not None:
+        print(f"wrote {fig}")
+    print(table_markdown(rows), end="")
+    for row in rows:
+        print(f"{row.frequency:g} Hz, DDC {'on' if row.ddc else 'off'}: {row.summary()}")
+    return 0
 
 
 def _push(args: argparse.Namespace) -> int:
@@ -210,6 +263,8 @@ def main(argv: list[str]) -> int:
         return _table2(args)
     if args.name == "push":
         return _push(args)
+    if args.name == "ddc":
+        return _ddc(args)
     allowed = ("dds", "rclpy") if args.processes else ("inproc", "rclpy")
     env = os.environ.get("FG_BACKEND", "").strip().lower()
     backend = args.backend or (env if env in allowed else allowed[0])
