@@ -1,14 +1,14 @@
-"""``fg experiment ddc``: the second seed's position control on a mobile base (its Table 2).
+"""``fg experiment ddc``: the mobile field robot paper's position control (its Table 2).
 
 The arm of Table 1 on its compliant vehicle (:mod:`fg_nodes.core.mobile`) holds a fixed
 pose while the ground oscillates under the vehicle; the end effector's excursion in the
 vehicle frame is measured with and without dynamic disturbance compensation (DDC), at the
-seed's base frequencies 0.06, 0.1, 0.5, 1 and 100 Hz, with its 8 kg end-point payload.
+paper's base frequencies 0.06, 0.1, 0.5, 1 and 100 Hz, with its 8 kg end-point payload.
 
-The seed's base oscillation has a roll of 11° and a pitch of 2°; the planar model has one
+The paper's base oscillation has a roll of 11° and a pitch of 2°; the planar model has one
 base angle, the one in the arm's plane, and takes the pitch (``PITCH_DEG``): a roll turns
 the arm's plane about its own horizontal axis, out of the planar model. The pose held,
-``POSE``, is not given in the seed (Fig. 13 shows no arm): shoulder up 45°, elbow −90°,
+``POSE``, is not given in the paper (Fig. 13 shows no arm): shoulder up 45°, elbow −90°,
 wrist 45°, the tip 1.44 m out and 0.42 m above the shoulder.
 
 Each run writes a rosbag2 MCAP bag: ``/mobile/joint_states`` (θ1–θ3, rad, rad/s, N·m),
@@ -31,24 +31,39 @@ import numpy as np
 
 from fg_nodes.core.mobile import BaseOscillation, DDCController, MobileArm, MobileParams, simulate
 
-#: the seed's base frequencies (Table 2), Hz
+#: the paper's base frequencies (Table 2), Hz
 FREQUENCIES = (0.06, 0.1, 0.5, 1.0, 100.0)
-#: the in-plane base oscillation: the seed's pitch amplitude, degrees
+#: the in-plane base oscillation: the paper's pitch amplitude, degrees
 PITCH_DEG = 2.0
 #: the pose held (rad): shoulder, elbow, wrist
 POSE = (math.pi / 4, -math.pi / 2, math.pi / 4)
 #: time for the ramp-in (1 s) and the controller's own transients to pass, s
 SETTLE_S = 4.0
 
-#: the seed's Table 2: base frequency -> ((x, y) without DDC, (x, y) with DDC or None:
-#: "down to simulated sensor resolution"), mm
-SEED_TABLE2: dict[float, tuple[tuple[float, float], tuple[float, float] | None]] = {
-    0.06: ((5.0, 5.0), None),
-    0.1: ((6.0, 6.0), None),
-    0.5: ((15.0, 13.0), (0.5, 0.5)),
-    1.0: ((52.0, 41.0), (2.0, 1.5)),
-    100.0: ((2.0, 2.0), (0.6, 0.5)),
-}
+
+def paper_table2(
+    path: Path | str | None = None,
+) -> dict[float, tuple[tuple[float, float], tuple[float, float] | None]]:
+    """The paper's Table 2 (``configs/mobile/table2.yaml``): base frequency (Hz) -> ((x, y)
+    without DDC, (x, y) with DDC or None: "down to simulated sensor resolution"), mm."""
+    import yaml
+
+    from fg_nodes.paths import config_path
+
+    p = Path(path) if path is not None else config_path("mobile/table2.yaml")
+    try:
+        doc = yaml.safe_load(p.read_text())["table2"]
+        out = {}
+        for f, row in doc.items():
+            on, off = row.get("with_ddc"), row["without_ddc"]
+            out[float(f)] = (
+                (float(off[0]), float(off[1])),
+                None if on is None else (float(on[0]), float(on[1])),
+            )
+    except (OSError, yaml.YAMLError, KeyError, TypeError, IndexError, ValueError) as exc:
+        raise ValueError(f"cannot read the paper's Table 2 from {p}: {exc}") from exc
+    return out
+
 
 DDC_TOPICS = {
     "/mobile/joint_states": "sensor_msgs/msg/JointState",
@@ -165,7 +180,7 @@ def tip_error_from_bag(path: Path) -> tuple[Any, Any]:
 
 
 def plot_traces(rows: Sequence[DdcRow], path: Path) -> Path | None:
-    """The seed's Fig. 13: the tip's x and y error against time, DDC off and on, one row
+    """The paper's Fig. 13: the tip's x and y error against time, DDC off and on, one row
     of plots per base frequency run both ways (None if there is none)."""
     freqs = sorted(
         {
@@ -242,17 +257,18 @@ def run_ddc(
 
 
 def table_markdown(rows: Sequence[DdcRow]) -> str:
-    """The runs beside the seed's Table 2 (mm)."""
+    """The runs beside the paper's Table 2 (mm)."""
     lines = [
-        "| base Hz | DDC | x (mm) | y (mm) | seed x (mm) | seed y (mm) |",
+        "| base Hz | DDC | x (mm) | y (mm) | paper x (mm) | paper y (mm) |",
         "|---|---|---|---|---|---|",
     ]
+    paper = paper_table2()
     for r in rows:
-        seed = SEED_TABLE2.get(r.frequency)
-        ref = None if seed is None else seed[1 if r.ddc else 0]
+        ref_row = paper.get(r.frequency)
+        ref = None if ref_row is None else ref_row[1 if r.ddc else 0]
         sx, sy = (
             ("resolution", "resolution")
-            if seed is not None and ref is None
+            if ref_row is not None and ref is None
             else (("–", "–") if ref is None else (f"{ref[0]:g}", f"{ref[1]:g}"))
         )
         lines.append(

@@ -57,8 +57,8 @@ class ReproduceError(RuntimeError):
 @dataclass(frozen=True)
 class Job:
     """One run: ``kind`` ``alignment`` (keyword arguments of ``run_alignment``), ``push``
-    (``law``, ``rate``), ``press`` (``g_v``, ``g_a``) or ``impedance`` (``law``, ``case``),
-    recorded at ``bag``."""
+    (``law``, ``rate``), ``press`` (``g_v``, ``g_a``), ``impedance`` (``law``, ``case``) or
+    ``ddc`` (``frequency``, ``ddc``), recorded at ``bag``."""
 
     family: str
     name: str
@@ -98,6 +98,10 @@ def _run_job(job: Job) -> Path:
 
         _law, run = push_once(job.kwargs["law"], rate=job.kwargs["rate"])
         write_push_bag(run, job.bag)
+    elif job.kind == "ddc":
+        from fg_nodes.ddc import run_ddc
+
+        run_ddc(job.kwargs["frequency"], job.kwargs["ddc"], job.bag)
     else:
         raise ReproduceError(f"{job.family}/{job.name}: unknown job kind {job.kind!r}")
     return job.bag
@@ -129,6 +133,8 @@ class FamilyReport:
     missing: list[str] = field(default_factory=list)
     #: a sentence before the table (a claim its rows share)
     intro: str = ""
+    #: whose results the family is set beside: the thesis, or the mobile robot paper
+    reference: str = "thesis"
 
 
 def load_claims(path: Path | None = None) -> dict[str, Any]:
@@ -824,6 +830,78 @@ def _table2_report(out: Path, claims: dict[str, Any], quick: bool) -> FamilyRepo
     return report
 
 
+def _ddc_jobs(out: Path, quick: bool) -> list[Job]:
+    from fg_nodes.ddc import FREQUENCIES
+
+    freqs = () if quick else FREQUENCIES
+    return [
+        _job(out, "ddc", f"{mode}_{f:g}Hz", "ddc", frequency=f, ddc=mode == "on")
+        for f in freqs
+        for mode in ("off", "on")
+    ]
+
+
+def _ddc_report(out: Path, claims: dict[str, Any], quick: bool) -> FamilyReport:
+    from fg_nodes.ddc import DdcRow, amplitude_from_bag, paper_table2, plot_traces
+
+    fam = claims["ddc"]
+    amp_claim, red_claim = fam["claims"]["amplitude"], fam["claims"]["reduction"]
+    paper = paper_table2()
+    rows, missing, runs = [], [], []
+    for f, (off_ref, on_ref) in sorted(paper.items()):
+        got: dict[str, tuple[float, float]] = {}
+        for mode, ref in (("off", off_ref), ("on", on_ref)):
+            bag = _bag(out, "ddc", f"{mode}_{f:g}Hz")
+            if not bag.exists():
+                missing.append(_not_run(f"ddc/{mode}_{f:g}Hz", quick))
+                continue
+            x, y = amplitude_from_bag(bag)
+            got[mode] = (x, y)
+            runs.append(DdcRow(f, mode == "on", x, y, bag))
+            ours = f"{x:.3g}, {y:.3g} mm"
+            if ref is None:
+                # "down to simulated sensor resolution": a hundredth of the run without DDC
+                off = got.get("off")
+                v = "agrees" if off is not None and max(x, y) < 0.01 * max(off) else "differs"
+                paper_text = "down to sensor resolution"
+            else:
+                vx = _verdict({"value": ref[0], **amp_claim}, x)
+                vy = _verdict({"value": ref[1], **amp_claim}, y)
+                v = "agrees" if vx == vy == "agrees" else "differs"
+                paper_text = f"{ref[0]:g}, {ref[1]:g} mm ({_tolerance(amp_claim)})"
+            rows.append(
+                Comparison(
+                    f"{f:g} Hz, DDC {mode}: tip amplitude x, y",
+                    paper_text,
+                    ours,
+                    v,
+                    _why(amp_claim, v),
+                )
+            )
+        if "off" in got and "on" in got and f in (0.5, 1.0):
+            ratio = min(a / b for a, b in zip(got["off"], got["on"], strict=True) if b > 0)
+            ref_ratio = min(a / b for a, b in zip(off_ref, on_ref or off_ref, strict=True))
+            v = "agrees" if ratio >= float(red_claim["value"]) else "differs"
+            rows.append(
+                Comparison(
+                    f"{f:g} Hz: DDC's reduction of the amplitude",
+                    f"{ref_ratio:.0f}× (≥ {red_claim['value']:g}×: an order of magnitude)",
+                    f"{ratio:.0f}×",
+                    v,
+                    _why(red_claim, v),
+                )
+            )
+    report = FamilyReport(
+        "ddc", fam["title"], fam["source"], rows, missing=missing, reference="paper"
+    )
+    shown = [r for r in runs if r.frequency in (0.06, 0.5)]
+    if shown:
+        fig = plot_traces(shown, out / "figures" / "ddc_traces.png")
+        if fig is not None:
+            report.figures.append(fig)
+    return report
+
+
 Planner = Callable[[Path, bool], list[Job]]
 Judge = Callable[[Path, dict[str, Any], bool], FamilyReport]
 
@@ -836,6 +914,7 @@ FAMILIES: dict[str, tuple[Planner, Judge]] = {
     "batch": (_batch_jobs, _batch_report),
     "gain": (_gain_jobs, _gain_report),
     "table2": (_table2_jobs, _table2_report),
+    "ddc": (_ddc_jobs, _ddc_report),
 }
 
 
@@ -951,7 +1030,8 @@ def write_report(
         "",
         "Each family's runs are recorded under `bags/<family>/`; every number below is read",
         "from those bags and set beside the thesis' (`configs/thesis/claims.yaml`,",
-        "`configs/thesis/table2.yaml`). Written by `python -m fg_nodes reproduce"
+        "`configs/thesis/table2.yaml`), or the mobile field robot paper's for its family",
+        "(`configs/mobile/table2.yaml`). Written by `python -m fg_nodes reproduce"
         + (" --quick" if quick else "")
         + "`; run it again to rerun what is missing or judge the bags again"
         " (`--report-only`).",
@@ -973,11 +1053,15 @@ def write_report(
         lines += [
             f"## {r.title}",
             "",
-            f"Thesis: {r.source}." + (f" {r.intro[:1].upper()}{r.intro[1:]}." if r.intro else ""),
+            f"{r.reference.capitalize()}: {r.source}."
+            + (f" {r.intro[:1].upper()}{r.intro[1:]}." if r.intro else ""),
             "",
         ]
         if r.comparisons:
-            lines += ["| claim | thesis | ours | verdict | note |", "|---|---|---|---|---|"]
+            lines += [
+                f"| claim | {r.reference} | ours | verdict | note |",
+                "|---|---|---|---|---|",
+            ]
             for cmp in r.comparisons:
                 note = "; ".join(x for x in (f"fit {cmp.fit}" if cmp.fit else "", cmp.note) if x)
                 lines.append(

@@ -105,3 +105,16 @@ table2:
       text: the final endpoint force of each converged run, per controller and n (table2.yaml)
       agree_factor: 1.5
       explained_in: docs/fidelity.md (P3)
+ddc:
+  # the mobile field robot paper, not the thesis (its Table 2 is configs/mobile/table2.yaml)
+  title: A mobile arm holding its pose under base oscillation, with and without DDC
+  source: the mobile field robot paper's Table 2 and Fig. 13 (docs/mobile.md)
+  claims:
+    amplitude:
+      text: the end effector's x, y amplitude in the vehicle frame per base frequency, DDC off and on
+      agree_factor: 2.0
+      explained_in: docs/mobile.md
+    reduction:
+      text: DDC takes the amplitude down by an order of magnitude at 0.5 and 1 Hz
+      value: 10.0
+      explained_in: docs/mobile.md

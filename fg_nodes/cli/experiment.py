@@ -18,7 +18,7 @@ beside the thesis' (``configs/thesis/table2.yaml``), with ``table2.md``,
 ``fg experiment push`` runs the thesis' friction-rejection push (Fig. 7-9) on one joint
 of the plant and prints the push force at which the arm breaks away under each law.
 
-``fg experiment ddc --freq F ... --ddc on|off ...`` runs the second seed's Table 2: the
+``fg experiment ddc --freq F ... --ddc on|off ...`` runs the mobile field robot paper's Table 2: the
 arm on its compliant vehicle holding a pose under base oscillation, with and without
 dynamic disturbance compensation (``fg_nodes.ddc``); each run ends its summary with
 ``end-effector amplitude: x X mm, y Y mm``, read from its bag.
@@ -134,7 +134,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     d = sub.add_parser(
         "ddc",
-        help="the second seed's Table 2: a mobile arm's tip under base oscillation, DDC on/off",
+        help="the mobile robot paper's Table 2: an arm's tip under base oscillation, DDC on/off",
     )
     d.add_argument(
         "--freq",
@@ -142,7 +142,7 @@ def _parser() -> argparse.ArgumentParser:
         nargs="+",
         default=[1.0],
         metavar="HZ",
-        help="base oscillation frequencies, Hz (the seed's: 0.06 0.1 0.5 1 100)",
+        help="base oscillation frequencies, Hz (the paper's: 0.06 0.1 0.5 1 100)",
     )
     d.add_argument("--ddc", nargs="+", choices=("on", "off"), default=["on"])
     d.add_argument(

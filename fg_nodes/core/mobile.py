@@ -1,14 +1,14 @@
 """A planar 3-DOF arm on a vehicle with compliant suspension, and dynamic disturbance
-compensation (the second seed: a manipulator on a mobile field robot).
+compensation (the mobile field robot paper: a manipulator on a mobile field robot).
 
-Model (the seed's Fig. 3, planar): the vehicle's centre of gravity moves in the vertical
+Model (the paper's Fig. 3, planar): the vehicle's centre of gravity moves in the vertical
 plane, ``d = (x_v, y_v, θ_v)`` (m, m, rad; y up), held by its suspension: springs and
 dampers at each tire (per-tire stiffness and damping along x and y) between the vehicle and
 the ground beneath it. The ground moves as imposed (an oscillation of its angle about the
-vehicle's rest point, the seed's artificial base oscillation). The arm's three revolute
+vehicle's rest point, the paper's artificial base oscillation). The arm's three revolute
 joints ``Θ = (θ1, θ2, θ3)`` stand on the vehicle at ``mount``; each link's centroid is at
 its middle; an end-point payload is a point mass at the tip. The dynamics of arm and
-vehicle together (the seed's eq. 2–8, generalised coordinates ``q = (x_v, y_v, θ_v, θ1,
+vehicle together (the paper's eq. 2–8, generalised coordinates ``q = (x_v, y_v, θ_v, θ1,
 θ2, θ3)``, eq. 7) come from pinocchio (two prismatic joints and a revolute joint carry
 the vehicle).
 
@@ -55,11 +55,11 @@ __all__ = [
 
 @dataclass(frozen=True)
 class MobileParams:
-    """The vehicle, its suspension and the arm (the seed's section "Simulation Results").
+    """The vehicle, its suspension and the arm (the paper's section "Simulation Results").
 
-    Defaults: Table 1's arm; the seed's suspension, 200 kN/m and 1.0 kN/(m/s) in each
+    Defaults: Table 1's arm; the paper's suspension, 200 kN/m and 1.0 kN/(m/s) in each
     linear direction, shared by two tires 0.8 m apart, 0.3 m below the centre of gravity;
-    vehicle inertia 1.0 kg·m². The seed's vehicle mass is unreadable ("assumed to g 1@ith
+    vehicle inertia 1.0 kg·m². The paper's vehicle mass is unreadable ("assumed to g 1@ith
     moment of inertia 1.0"): 100 kg is taken, the heaviest reading, since 10 kg would put
     a vehicle lighter than the arm and its 8 kg payload (19 kg) under them.
     """

@@ -1,4 +1,4 @@
-"""``fg experiment ddc``: the second seed's Table 2 run, its bag and its summary line."""
+"""``fg experiment ddc``: the mobile robot paper's Table 2 run, its bag and its summary line."""
 
 from __future__ import annotations
 
@@ -31,7 +31,7 @@ def test_a_ddc_run_writes_its_bag_and_ends_with_the_amplitude(
         x, y = amplitude_from_bag(tmp_path / f"ddc_{mode}_1Hz")
         assert found[mode] == pytest.approx((x, y), rel=5e-3)
     assert found["on"][1] < found["off"][1] / 8.0
-    assert "| 1 | off |" in out and "| 52 | 41 |" in out  # the seed's row beside ours
+    assert "| 1 | off |" in out and "| 52 | 41 |" in out  # the paper's row beside ours
 
 
 def test_the_bag_is_a_rosbag2_bag_with_the_mobile_topics(tmp_path: Path) -> None:

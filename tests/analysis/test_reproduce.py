@@ -87,9 +87,9 @@ def test_plans_and_bad_requests() -> None:
         ("alignment", "nac"),
     ]
     full = plan(Path("r"))
-    families = {"stability", "breakaway", "ideal", "alignment", "batch", "gain", "table2"}
+    families = {"stability", "breakaway", "ideal", "alignment", "batch", "gain", "table2", "ddc"}
     assert {j.family for j in full} == families
-    assert len(full) == 6 + 3 + 6 + 2 + 16 + 4 + 9
+    assert len(full) == 6 + 3 + 6 + 2 + 16 + 4 + 9 + 10
     with pytest.raises(ReproduceError, match="unknown family nope"):
         plan(Path("r"), only=["nope"])
     assert fg_main(["reproduce", "--only", "nope", "--report-only"]) == 2

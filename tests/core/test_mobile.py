@@ -1,4 +1,4 @@
-"""The mobile arm of the second seed: suspension (eq. 1), dynamics, the closed loop's
+"""The mobile arm of the mobile field robot paper: suspension (eq. 1), dynamics, the closed loop's
 Lyapunov function (eq. 17–20), dynamic disturbance compensation and the ZMP (eq. 21)."""
 
 from __future__ import annotations
@@ -49,7 +49,7 @@ def test_the_suspension_is_the_tires_springs_seen_at_the_centre_of_gravity() -> 
             )
     np.testing.assert_allclose(K, H, rtol=1e-4, atol=1.0)
     assert K[0, 0] == 2 * k[0] and K[1, 1] == 2 * k[1]
-    # the seed's 200 kN/m in each linear direction from two tires
+    # the paper's 200 kN/m in each linear direction from two tires
     K0 = MobileArm().K
     assert K0[0, 0] == pytest.approx(200e3) and K0[1, 1] == pytest.approx(200e3)
 
