@@ -264,6 +264,124 @@ def _stability_figure(out: Path, panels: Sequence[tuple[str, Any]]) -> Path:
     return _save(fig, out / "figures" / "stability.png")
 
 
+#: the stability map's grid: G_v (N·m·s/rad) and products G_v·G_A
+MAP_G_V = (12.5, 25.0, 50.0, 125.0, 250.0, 500.0)
+MAP_PRODUCTS = (0.5, 1.0, 1.25, 1.5, 1.75, 2.0, 2.5, 3.5)
+
+
+def _map_points() -> list[tuple[float, float, float]]:
+    """(G_v, G_A, product) of every press of the map."""
+    return [(g_v, p / g_v, p) for g_v in MAP_G_V for p in MAP_PRODUCTS]
+
+
+def _stability_map_jobs(out: Path, quick: bool) -> list[Job]:
+    if quick:
+        return []
+    return [
+        _job(out, "stability_map", _press_name(g_v, g_a), "press", g_v=g_v, g_a=g_a)
+        for g_v, g_a, _p in _map_points()
+    ]
+
+
+def _stability_map_report(out: Path, claims: dict[str, Any], quick: bool) -> FamilyReport:
+    """Each G_v's boundary product (between its largest stable and smallest chattering
+    press) beside the thesis' bracket, and whether the boundary is one product for all."""
+    from fg_nodes.analysis import load_run
+    from fg_nodes.runtime.schema import board_schema
+
+    fam = claims["stability_map"]
+    bracket = fam["claims"]["boundary"]["value"]
+    lo_t, hi_t = float(bracket[0]), float(bracket[1])
+    spread_max = float(fam["claims"]["product"]["value"])
+    predicted = float(board_schema("sequencer").params["max_stable_gain"].default)
+    table_one_g_v = {float(row[0]) for row in claims["stability"]["claims"]["table_one"]["value"]}
+    points: list[tuple[float, float, str]] = []
+    missing: list[str] = []
+    for g_v, g_a, _p in _map_points():
+        bag = _bag(out, "stability_map", _press_name(g_v, g_a))
+        if not bag.exists():
+            missing.append(_not_run(f"stability_map/{_press_name(g_v, g_a)}", quick))
+            continue
+        points.append((g_v, g_a, _press_response(load_run(bag), bag)[0]))
+    rows: list[Comparison] = []
+    bounds: list[tuple[float, float]] = []
+    for g_v in MAP_G_V:
+        mine = sorted((g_v * g_a, r) for gv, g_a, r in points if gv == g_v)
+        if not mine:
+            continue
+        stable = [p for p, r in mine if r == "stable"]
+        chatter = [p for p, r in mine if r == "unstable"]
+        top = max(stable) if stable else None
+        bottom = min(chatter) if chatter else None
+        ordered = top is not None and bottom is not None and top < bottom
+        if top is not None and bottom is not None and top < bottom:
+            bounds.append((top, bottom))
+        ours = f"stable up to {_fmt(top, '', 'g')}, chatters from {_fmt(bottom, '', 'g')}"
+        inside = bool(bounds) and ordered and lo_t <= bounds[-1][0] and bounds[-1][1] <= hi_t
+        v = "agrees" if inside else "differs"
+        rows.append(
+            Comparison(
+                f"G_v = {g_v:g}: the product at the chatter boundary",
+                f"between {lo_t:g} (stable) and {hi_t:g} (chatters)",
+                ours + ("" if ordered else " (not one boundary)"),
+                v,
+                _why(fam["claims"]["boundary"], v),
+                # Table I's own G_v are what the drives were fitted on; the others predict
+                "F1" if g_v in table_one_g_v else "",
+            )
+        )
+    if bounds:
+        mids = [0.5 * (a + b) for a, b in bounds]
+        spread = max(mids) / min(mids)
+        v = "agrees" if len(bounds) == len(MAP_G_V) and spread <= spread_max else "differs"
+        rows.append(
+            Comparison(
+                "the limit is a product: one boundary G_v·G_A for every G_v",
+                f"one product (Table I: every split of 2.5 chatters, of 1.25 holds;"
+                f" ×{spread_max:g})",
+                f"boundary midpoints {min(mids):.3g}–{max(mids):.3g} (×{spread:.2f});"
+                f" the sequencer's check: {predicted:g}",
+                v,
+                _why(fam["claims"]["product"], v),
+            )
+        )
+    report = FamilyReport("stability_map", fam["title"], fam["source"], rows, missing=missing)
+    if points:
+        report.figures.append(_stability_map_figure(out, points, predicted, lo_t, hi_t))
+    return report
+
+
+def _stability_map_figure(
+    out: Path, points: Sequence[tuple[float, float, str]], predicted: float, lo: float, hi: float
+) -> Path:
+    import numpy as np
+
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.5, 4.8))
+    for resp, marker, color in (("stable", "o", "tab:green"), ("unstable", "x", "tab:red")):
+        sel = [(gv, ga) for gv, ga, r in points if r == resp]
+        if sel:
+            ax.scatter(*zip(*sel, strict=True), marker=marker, color=color, label=resp, zorder=3)
+    gv = np.geomspace(min(MAP_G_V) / 1.5, max(MAP_G_V) * 1.5, 50)
+    ax.plot(gv, predicted / gv, "k-", lw=1.2, label=f"the check's limit G_v G_A = {predicted:g}")
+    for p, style in ((lo, ":"), (hi, "--")):
+        ax.plot(
+            gv,
+            p / gv,
+            "k",
+            ls=style,
+            lw=0.8,
+            label=f"thesis: {p:g} ({'holds' if p == lo else 'chatters'})",
+        )
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("G_v (N·m·s/rad)")
+    ax.set_ylabel("G_A (rad/(N·m·s))")
+    ax.set_title("The press under force feedback: stable and chattering gains")
+    ax.legend(fontsize=8, loc="upper right")
+    return _save(fig, out / "figures" / "stability_map.png")
+
+
 def _job(out: Path, family: str, name: str, kind: str, **kw: Any) -> Job:
     return Job(family, name, kind, _bag(out, family, name), kw)
 
@@ -908,6 +1026,7 @@ Judge = Callable[[Path, dict[str, Any], bool], FamilyReport]
 #: family name -> (the jobs it needs, the judge of its bags)
 FAMILIES: dict[str, tuple[Planner, Judge]] = {
     "stability": (_stability_jobs, _stability_report),
+    "stability_map": (_stability_map_jobs, _stability_map_report),
     "breakaway": (_breakaway_jobs, _breakaway_report),
     "ideal": (_ideal_jobs, _ideal_report),
     "alignment": (_alignment_jobs, _alignment_report),

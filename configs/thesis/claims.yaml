@@ -21,6 +21,20 @@ stability:
         - [250.0, 0.005, stable]
         - [12.5, 0.100, stable]
       fit: F1
+stability_map:
+  title: The stability limit over a G_v x G_A grid
+  source: section 3.2, Table I (a product of the two gains, between 1.25 and 2.5)
+  claims:
+    boundary:
+      text: for each G_v, the product G_v G_A at which the press starts to chatter
+      # Table I: products of 1.25 hold for every split, 2.5 chatter for every split
+      value: [1.25, 2.5]
+      explained_in: docs/fidelity.md (F1)
+    product:
+      text: the limit is a product, one boundary for every G_v
+      # the largest ratio between two G_v's boundary midpoints still read as one product
+      value: 1.25
+      explained_in: docs/fidelity.md (F1)
 breakaway:
   title: Friction breakaway under a slowly rising push
   source: sections 3.4 and 4.2, Fig. 7-9

@@ -88,8 +88,8 @@ def test_plans_and_bad_requests() -> None:
     ]
     full = plan(Path("r"))
     families = {"stability", "breakaway", "ideal", "alignment", "batch", "gain", "table2", "ddc"}
-    assert {j.family for j in full} == families
-    assert len(full) == 6 + 3 + 6 + 2 + 16 + 4 + 9 + 10
+    assert {j.family for j in full} == families | {"stability_map"}
+    assert len(full) == 6 + 48 + 3 + 6 + 2 + 16 + 4 + 9 + 10
     with pytest.raises(ReproduceError, match="unknown family nope"):
         plan(Path("r"), only=["nope"])
     assert fg_main(["reproduce", "--only", "nope", "--report-only"]) == 2
@@ -117,6 +117,26 @@ def test_table_one_is_judged_from_the_press_bags(tmp_path: Path) -> None:
     assert _row(text, "G_v = 125, G_A = 0.02")[3] == "differs"
     assert _row(text, "G_v = 250, G_A = 0.005")[3] == "differs"
     assert (tmp_path / "figures" / "stability.png").exists()
+
+
+@pytest.mark.slow
+def test_the_stability_map_shows_one_product(tmp_path: Path) -> None:
+    """48 presses over G_v x G_A: each G_v's chatter boundary is judged from its bags, and a
+    bag swapped across the boundary breaks the single product."""
+    reproduce(tmp_path, only=["stability_map"], jobs=2)
+    text = (tmp_path / "REPORT.md").read_text()
+    row = _row(text, "the limit is a product")
+    assert row[3] == "agrees", row
+    assert _row(text, "G_v = 50: the product at the chatter boundary")[3] == "agrees"
+    assert (tmp_path / "figures" / "stability_map.png").exists()
+    bags = tmp_path / "bags" / "stability_map"
+    stable, chatter = bags / "gv50_ga0.01", bags / "gv50_ga0.07"  # products 0.5 and 3.5
+    stable.rename(bags / "tmp")
+    chatter.rename(stable)
+    (bags / "tmp").rename(chatter)
+    text = write_report(tmp_path, only=["stability_map"]).read_text()
+    assert _row(text, "G_v = 50: the product at the chatter boundary")[3] == "differs"
+    assert _row(text, "the limit is a product")[3] == "differs"
 
 
 @pytest.mark.slow
