@@ -50,7 +50,7 @@ The state machine, the detectors and the fixel forces are in
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -112,6 +112,7 @@ _DETECTOR_PARAMETERS = frozenset(
 
 #: which node of the alignment graph produces each lock-step input
 _INPUT_PRODUCERS = {"joints": "servo_board", "wrench": "jr3_board"}
+
 
 class SequencerError(ValueError):
     """The sequencer cannot start with its parameters (the message names the test or value)."""
@@ -292,39 +293,37 @@ class Sequencer(Node):
         response.message = f"sequence {self.machine.spec.name} starts at the next tick"
         return response
 
-    def _on_step(self, request: Any, response: Any) -> Any:
+    @staticmethod
+    def _answer(response: Any, action: Callable[[], str]) -> Any:
+        """Run a machine request: its message on success, the SequenceError's otherwise."""
         try:
-            name = self._core.advance(self._t_ns / 1e9)
+            message = action()
         except SequenceError as exc:
-            response.success = False
-            response.message = str(exc)
+            response.success, response.message = False, str(exc)
             return response
-        response.success = True
-        response.message = f"stepped to {name}"
+        response.success, response.message = True, message
         return response
+
+    def _on_step(self, request: Any, response: Any) -> Any:
+        def step() -> str:
+            return f"stepped to {self._core.advance(self._t_ns / 1e9)}"
+
+        return self._answer(response, step)
 
     def _on_pause(self, request: Any, response: Any) -> Any:
-        try:
+        def pause() -> str:
             self._core.pause(self._t_ns / 1e9)
-        except SequenceError as exc:
-            response.success = False
-            response.message = str(exc)
-            return response
-        response.success = True
-        response.message = f"paused in {self.machine.current.name if self.machine.current else '-'}"
-        response.message += "; holding the current pose (~/start resumes)"
-        return response
+            step = self.machine.current.name if self.machine.current else "-"
+            return f"paused in {step}; holding the current pose (~/start resumes)"
+
+        return self._answer(response, pause)
 
     def _on_abort(self, request: Any, response: Any) -> Any:
-        try:
+        def abort() -> str:
             self._core.abort("aborted by request")
-        except SequenceError as exc:
-            response.success = False
-            response.message = str(exc)
-            return response
-        response.success = True
-        response.message = "aborted; holding the current pose"
-        return response
+            return "aborted; holding the current pose"
+
+        return self._answer(response, abort)
 
     # ------------------------------------------------------------------ tick
     def _tick(self, k: int, t_ns: int, inputs: Mapping[str, Any]) -> None:

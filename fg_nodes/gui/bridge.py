@@ -19,7 +19,9 @@ from __future__ import annotations
 
 import contextlib
 import math
+import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -56,6 +58,9 @@ _STATUS_QOS = QoSProfile(
     durability=DurabilityPolicy.TRANSIENT_LOCAL,
 )
 _EVENTS_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+
+#: the interpreter's thread switch interval while the GUI serves, s
+SWITCH_INTERVAL_S = 5e-4
 
 #: the Trigger services the page may call, per board base name
 SERVICES = {
@@ -171,6 +176,8 @@ class GuiBridge:
             "fixels": _Series("fixels", ["fixel 1", "fixel 2", "fixel 3"], rate),
         }
         self._q: list[float] | None = None
+        self._status: dict[str, str] | None = None  # the last status not yet sent
+        self._status_key: tuple[str, ...] = ()
         node.create_subscription(JointState, "/joint_states", self._on_joints, _SAMPLES_QOS)
         node.create_subscription(WrenchStamped, "/jr3/wrench", self._on_wrench, _SAMPLES_QOS)
         node.create_subscription(
@@ -189,6 +196,10 @@ class GuiBridge:
                 f"GUI: listening on {address}, not loopback: anyone who reaches this address"
                 " can change gains and move the robot (the page has no authentication)"
             )
+        # the server's thread does I/O while the node thread runs the graph flat out: each
+        # system call it returns from waits for the interpreter lock for up to the switch
+        # interval (5 ms by default), which starves the page; 0.5 ms keeps it served
+        sys.setswitchinterval(min(sys.getswitchinterval(), SWITCH_INTERVAL_S))
         self.server.start()
         self.url = self.server.url
         self.hub.publish(
@@ -229,7 +240,8 @@ class GuiBridge:
             if fut.done():
                 continue
             if now - sent > self._timeout:
-                req.reply({"ok": False, "reason": f"no reply within {self._timeout:g} s"})
+                why = f"no reply within {self._timeout:g} s"
+                req.reply({"ok": False, "reason": why, "message": why})
             else:
                 keep.append((fut, sent, req))
         self._pending = keep
@@ -238,6 +250,7 @@ class GuiBridge:
             ev = s.take()
             if ev is not None:
                 self.hub.publish(ev)
+        self._flush_status()
         if self._q is not None:
             self.hub.set("q", list(self._q))
 
@@ -314,18 +327,27 @@ class GuiBridge:
         if not client.services_ready():
             req.reply({"ok": False, "reason": f"node {board} is not available"})
             return
-        fut = client.set_parameters([Parameter(name, value=value)])
+
+        def answer(res: Any) -> dict[str, Any]:
+            results = list(res.results)
+            ok = bool(results and results[0].successful)
+            reason = str(results[0].reason) if results else "the reply has no result"
+            current = self.hub.values(board).get(name)
+            return {"ok": ok, "reason": reason, "node": board, "name": name, "value": current}
+
+        self._await(client.set_parameters([Parameter(name, value=value)]), req, answer)
+
+    def _await(self, fut: Any, req: Request, answer: Callable[[Any], dict[str, Any]]) -> None:
+        """Answer ``req`` from the reply ``fut`` brings (or its error); the periodic check
+        answers it if no reply comes within ``reply_timeout``."""
         self._pending.append((fut, time.monotonic(), req))
 
         def done(f: Any) -> None:
             if f.exception() is not None:
-                req.reply({"ok": False, "reason": f"no reply: {f.exception()}"})
+                why = f"no reply: {f.exception()}"
+                req.reply({"ok": False, "reason": why, "message": why})
                 return
-            results = list(f.result().results)
-            ok = bool(results and results[0].successful)
-            reason = str(results[0].reason) if results else "the reply has no result"
-            current = self.hub.values(board).get(name)
-            req.reply({"ok": ok, "reason": reason, "node": board, "name": name, "value": current})
+            req.reply(answer(f.result()))
 
         fut.add_done_callback(done)
 
@@ -337,17 +359,11 @@ class GuiBridge:
         if not cli.service_is_ready():
             req.reply({"ok": False, "message": f"{service} is not available"})
             return
-        fut = cli.call_async(Trigger.Request())
-        self._pending.append((fut, time.monotonic(), req))
 
-        def done(f: Any) -> None:
-            if f.exception() is not None:
-                req.reply({"ok": False, "message": f"no reply: {f.exception()}"})
-                return
-            res = f.result()
-            req.reply({"ok": bool(res.success), "message": str(res.message), "service": service})
+        def answer(res: Any) -> dict[str, Any]:
+            return {"ok": bool(res.success), "message": str(res.message), "service": service}
 
-        fut.add_done_callback(done)
+        self._await(cli.call_async(Trigger.Request()), req, answer)
 
     # -- topics ---------------------------------------------------------------------------
     def _on_joints(self, msg: Any) -> None:
@@ -370,12 +386,23 @@ class GuiBridge:
         self.series["fixels"].add(view.stamp_ns * 1e-9, [float(f) for f in view.forces])
 
     def _on_status(self, msg: Any) -> None:
+        """A change of state, step, outcome or safety goes to the pages at once; the rest
+        of the status (elapsed time, fixel forces) with the next periodic send."""
         for st in msg.status:
             kv = {k.key: k.value for k in st.values}
             kv["level"] = str(_level(st.level))
             kv["message"] = str(st.message)
             kv["time"] = f"{_stamp_s(msg.header.stamp):.3f}"
-            self.hub.publish({"type": "sequencer", "status": kv})
+            key = tuple(kv.get(k, "") for k in ("state", "step", "outcome", "safety"))
+            self._status = kv
+            if key != self._status_key:
+                self._status_key = key
+                self._flush_status()
+
+    def _flush_status(self) -> None:
+        if self._status is not None:
+            self.hub.publish({"type": "sequencer", "status": self._status})
+            self._status = None
 
     def _on_diag(self, msg: Any) -> None:
         for st in msg.status:

@@ -20,6 +20,8 @@ from typing import Any
 
 #: plot samples kept per series for a page that connects later (the live window)
 HISTORY = 2000
+#: events waiting for one page beyond which new ones are not queued for it
+PAGE_BACKLOG = 1000
 
 
 @dataclass
@@ -48,6 +50,8 @@ class Hub:
         self._series_labels: dict[str, list[str]] = {}
         self._subscribers: list[tuple[asyncio.AbstractEventLoop, asyncio.Queue[Any]]] = []
         self.requests: queue.Queue[Request] = queue.Queue()
+        #: events not queued for a page that had PAGE_BACKLOG waiting
+        self.dropped = 0
 
     # -- node side ------------------------------------------------------------------------
     def set(self, key: str, value: Any) -> None:
@@ -61,6 +65,11 @@ class Hub:
             self._fold(event)
             subs = list(self._subscribers)
         for loop, q in subs:
+            if q.qsize() >= PAGE_BACKLOG:
+                # the page (or its connection) cannot keep up: it misses this event, and
+                # a reload gets the whole state from the snapshot
+                self.dropped += 1
+                continue
             try:
                 loop.call_soon_threadsafe(q.put_nowait, event)
             except RuntimeError:  # the loop has closed: the page is gone

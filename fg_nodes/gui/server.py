@@ -216,7 +216,11 @@ class GuiServer:
                 f"gui_address/gui_port: cannot listen on {address}:{port}: {exc.strerror}"
             ) from exc
         self.address, self.port = self._sock.getsockname()[:2]
-        config = uvicorn.Config(app, log_level="warning", lifespan="off", ws="auto")
+        # no per-message compression: small messages on loopback, and zlib under a busy
+        # node thread (the GIL) made the sender fall behind the events for good
+        config = uvicorn.Config(
+            app, log_level="warning", lifespan="off", ws="auto", ws_per_message_deflate=False
+        )
         self._server = uvicorn.Server(config)
         logging.getLogger("uvicorn.error").propagate = False
         self._thread = threading.Thread(target=self._run, name="fg-gui", daemon=True)

@@ -119,10 +119,15 @@ def test_table_one_is_judged_from_the_press_bags(tmp_path: Path) -> None:
     assert (tmp_path / "figures" / "stability.png").exists()
 
 
-@pytest.mark.slow
-def test_the_stability_map_shows_one_product(tmp_path: Path) -> None:
-    """48 presses over G_v x G_A: each G_v's chatter boundary is judged from its bags, and a
-    bag swapped across the boundary breaks the single product."""
+def test_the_stability_map_shows_one_product(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Presses over G_v x G_A (a 2 x 4 corner of the map's grid): each G_v's chatter
+    boundary is judged from its bags, and a bag swapped across it breaks the product."""
+    import fg_nodes.reproduce as rep
+
+    monkeypatch.setattr(rep, "MAP_G_V", (12.5, 50.0))
+    monkeypatch.setattr(rep, "MAP_PRODUCTS", (0.5, 1.25, 2.5, 3.5))
     reproduce(tmp_path, only=["stability_map"], jobs=2)
     text = (tmp_path / "REPORT.md").read_text()
     row = _row(text, "the limit is a product")
@@ -130,7 +135,7 @@ def test_the_stability_map_shows_one_product(tmp_path: Path) -> None:
     assert _row(text, "G_v = 50: the product at the chatter boundary")[3] == "agrees"
     assert (tmp_path / "figures" / "stability_map.png").exists()
     bags = tmp_path / "bags" / "stability_map"
-    stable, chatter = bags / "gv50_ga0.01", bags / "gv50_ga0.07"  # products 0.5 and 3.5
+    stable, chatter = bags / "gv50_ga0.025", bags / "gv50_ga0.07"  # products 1.25 and 3.5
     stable.rename(bags / "tmp")
     chatter.rename(stable)
     (bags / "tmp").rename(chatter)

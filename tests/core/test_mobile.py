@@ -97,9 +97,8 @@ def _amplitude(f: float, ddc: bool) -> np.ndarray:
     return r.amplitude(settle)
 
 
-@pytest.mark.parametrize("f", [0.5, 1.0])
-def test_ddc_cuts_the_tips_oscillation_by_an_order_of_magnitude(f: float) -> None:
-    off, on = _amplitude(f, False), _amplitude(f, True)
+def test_ddc_cuts_the_tips_oscillation_by_an_order_of_magnitude() -> None:
+    off, on = _amplitude(0.5, False), _amplitude(0.5, True)  # 1 Hz: tests/analysis
     assert np.all(off > 1e-3)  # millimetres without DDC: the tip wanders with the base
     assert np.all(on < off / 8.0), (off, on)
 
