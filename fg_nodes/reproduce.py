@@ -286,7 +286,6 @@ def _stability_map_jobs(out: Path, quick: bool) -> list[Job]:
 def _stability_map_report(out: Path, claims: dict[str, Any], quick: bool) -> FamilyReport:
     """Each G_v's boundary product (between its largest stable and smallest chattering
     press) beside the thesis' bracket, and whether the boundary is one product for all."""
-    from fg_nodes.analysis import load_run
     from fg_nodes.runtime.schema import board_schema
 
     fam = claims["stability_map"]
@@ -302,7 +301,7 @@ def _stability_map_report(out: Path, claims: dict[str, Any], quick: bool) -> Fam
         if not bag.exists():
             missing.append(_not_run(f"stability_map/{_press_name(g_v, g_a)}", quick))
             continue
-        points.append((g_v, g_a, _press_response(load_run(bag), bag)[0]))
+        points.append((g_v, g_a, press_response(bag)[0]))
     rows: list[Comparison] = []
     bounds: list[tuple[float, float]] = []
     for g_v in MAP_G_V:

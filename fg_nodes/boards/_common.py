@@ -62,6 +62,13 @@ WARN = 1
 ERROR = 2
 
 
+def diagnostic_level(value: Any) -> int:
+    """A DiagnosticStatus level as an int (the field is a byte)."""
+    if isinstance(value, bytes | bytearray):
+        return value[0] if value else 0
+    return int(value)
+
+
 def view_stamp(view: type[View]) -> Callable[[Any], int]:
     """Stamp getter (ns) for messages carrying ``view``; -1 for a malformed message."""
 

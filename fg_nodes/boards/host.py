@@ -47,7 +47,7 @@ from typing import Any
 
 from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from fg_msgs_py.std_srvs.srv import Trigger
-from fg_nodes.boards._common import QOS_DIAGNOSTICS
+from fg_nodes.boards._common import QOS_DIAGNOSTICS, diagnostic_level
 from fg_nodes.runtime import (
     Clock,
     ClockType,
@@ -406,7 +406,7 @@ class Host(Node):
         for st in msg.status:
             if st.name == "host":
                 continue
-            level = _level(st.level)
+            level = diagnostic_level(st.level)
             key = (level, str(st.message))
             if self._board_states.get(st.name) != key:
                 self._board_states[st.name] = key
@@ -427,13 +427,6 @@ class Host(Node):
     def board_states(self) -> dict[str, tuple[int, str]]:
         """The last (level, message) of every board status seen on ``/diagnostics``."""
         return dict(self._board_states)
-
-
-def _level(value: Any) -> int:
-    """A DiagnosticStatus level as an int (the field is a byte)."""
-    if isinstance(value, bytes | bytearray):
-        return value[0] if value else 0
-    return int(value)
 
 
 _LEVEL_IS_BYTES = isinstance(DiagnosticStatus().level, bytes | bytearray)

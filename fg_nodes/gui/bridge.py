@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import contextlib
 import math
+import queue
 import sys
 import time
 from collections.abc import Callable
@@ -32,6 +33,7 @@ from fg_msgs_py.sensor_msgs.msg import JointState
 from fg_msgs_py.std_msgs.msg import Float64MultiArray
 from fg_msgs_py.std_srvs.srv import Trigger
 from fg_msgs_py.views import FixelForces
+from fg_nodes.boards._common import diagnostic_level
 from fg_nodes.gui.hub import Hub, Request
 from fg_nodes.gui.margin import parse_text
 from fg_nodes.gui.server import GuiServer, is_loopback, make_app
@@ -160,7 +162,6 @@ class GuiBridge:
         self._clients = {b: ParameterClient(node, b) for b in self.boards}
         self._fetch: dict[str, str] = dict.fromkeys(self.boards, "")  # "", "pending", "done"
         self._present: dict[str, bool] = {}
-        self._seen: set[str] = set()
         self._pending: list[tuple[Any, float, Request]] = []
         self._triggers: dict[str, Any] = {}
         jr3 = str(params["jr3_node"])
@@ -231,7 +232,7 @@ class GuiBridge:
         while True:
             try:
                 req = self.hub.requests.get_nowait()
-            except Exception:  # queue.Empty
+            except queue.Empty:
                 break
             self._serve(req)
         now = time.monotonic()
@@ -258,7 +259,8 @@ class GuiBridge:
         names = {(ns.rstrip("/") + "/" + n) for n, ns in self.node.get_node_names_and_namespaces()}
         for b in self.boards:
             present = b in names
-            if self._present.get(b) != present:
+            was = self._present.get(b)
+            if was != present:
                 self._present[b] = present
                 schema = self._schemas.get(b)
                 self.hub.publish(
@@ -271,9 +273,8 @@ class GuiBridge:
                 )
                 if not present:
                     self._fetch[b] = ""
-                    if b in self._seen:
+                    if was:
                         self.node.get_logger().warning(f"GUI: {b} left the graph")
-                self._seen.add(b)
             if present and not self._fetch[b] and self._clients[b].services_ready():
                 self._fetch[b] = "pending"
                 fut = self._clients[b].list_parameters()
@@ -390,7 +391,7 @@ class GuiBridge:
         of the status (elapsed time, fixel forces) with the next periodic send."""
         for st in msg.status:
             kv = {k.key: k.value for k in st.values}
-            kv["level"] = str(_level(st.level))
+            kv["level"] = str(diagnostic_level(st.level))
             kv["message"] = str(st.message)
             kv["time"] = f"{_stamp_s(msg.header.stamp):.3f}"
             key = tuple(kv.get(k, "") for k in ("state", "step", "outcome", "safety"))
@@ -410,7 +411,7 @@ class GuiBridge:
                 {
                     "type": "diagnostic",
                     "name": str(st.name),
-                    "level": _level(st.level),
+                    "level": diagnostic_level(st.level),
                     "message": str(st.message),
                     "hardware_id": str(st.hardware_id),
                     "values": {k.key: k.value for k in st.values},
@@ -425,12 +426,6 @@ class GuiBridge:
         for p in [*msg.new_parameters, *msg.changed_parameters]:
             value = _jsonable(Parameter.from_parameter_msg(p).value)
             self.hub.publish({"type": "param", "node": node, "name": str(p.name), "value": value})
-
-
-def _level(value: Any) -> int:
-    if isinstance(value, bytes | bytearray):
-        return value[0] if value else 0
-    return int(value)
 
 
 def _sequence_names() -> list[str]:
