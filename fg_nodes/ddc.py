@@ -113,8 +113,8 @@ def _pose_msg(stamp: Any, frame: str, x: float, y: float) -> Any:
 def write_ddc_bag(run: Any, path: Path, frequency: float, ddc: bool) -> Path:
     """Record a :class:`fg_nodes.core.mobile.MobileRun` as a bag at ``path``."""
     import fg_msgs_py
-    from fg_msgs_py.sensor_msgs.msg import Imu, JointState
-    from fg_nodes.push import new_rig_bag
+    from fg_msgs_py.sensor_msgs.msg import Imu
+    from fg_nodes.push import new_rig_bag, write_joint_state
     from fg_nodes.runtime.clock import time_msg
 
     experiment = f"ddc {'on' if ddc else 'off'} {frequency:g} Hz"
@@ -124,22 +124,23 @@ def write_ddc_bag(run: Any, path: Path, frequency: float, ddc: bool) -> Path:
         w.write("/mobile/tip_desired", fg_msgs_py.serialize(tip_d), 0)
         for k, t in enumerate(run.t):
             ns = int(round(float(t) * 1e9))
-            stamp = time_msg(ns)
-            js = JointState(
-                name=["theta1", "theta2", "theta3"],
-                position=[float(x) for x in run.q[k, 3:]],
-                velocity=[float(x) for x in run.v[k, 3:]],
-                effort=[float(x) for x in run.tau[k]],
+            stamp = write_joint_state(
+                w,
+                "/mobile/joint_states",
+                ns,
+                run.q[k, 3:],
+                run.v[k, 3:],
+                run.tau[k],
+                names=("theta1", "theta2", "theta3"),
             )
-            js.header.stamp = stamp
-            w.write("/mobile/joint_states", fg_msgs_py.serialize(js), ns)
-            veh = JointState(
-                name=["x_v", "y_v", "theta_v"],
-                position=[float(x) for x in run.q[k, :3]],
-                velocity=[float(x) for x in run.v[k, :3]],
+            write_joint_state(
+                w,
+                "/mobile/vehicle",
+                ns,
+                run.q[k, :3],
+                run.v[k, :3],
+                names=("x_v", "y_v", "theta_v"),
             )
-            veh.header.stamp = stamp
-            w.write("/mobile/vehicle", fg_msgs_py.serialize(veh), ns)
             d, dd, ddd = run.imu[k, :3], run.imu[k, 3:6], run.imu[k, 6:]
             imu = Imu()
             imu.header.stamp = stamp

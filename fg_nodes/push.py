@@ -87,15 +87,16 @@ def write_joint_state(
     q: Sequence[float],
     qdot: Sequence[float] = (),
     effort: Sequence[float] = (),
+    names: Sequence[str] = ("j1", "j2", "j4"),
 ) -> Any:
-    """Write a rig's joints (j1, j2, j4: rad, rad/s, N·m) at ``ns`` as a JointState on
-    ``topic`` of the bag writer ``w``; returns the stamp, for the tick's other messages."""
+    """Write a rig's joints (default j1, j2, j4: rad, rad/s, N·m) at ``ns`` as a JointState
+    on ``topic`` of the bag writer ``w``; returns the stamp, for the tick's other messages."""
     import fg_msgs_py
     from fg_msgs_py.sensor_msgs.msg import JointState
     from fg_nodes.runtime.clock import time_msg
 
     js = JointState(
-        name=["j1", "j2", "j4"],
+        name=list(names),
         position=[float(x) for x in q],
         velocity=[float(x) for x in qdot],
         effort=[float(x) for x in effort],

@@ -309,10 +309,10 @@ class DDCController:
             return self.arm.inverse_dynamics(q0, v0, np.concatenate([np.zeros(3), a_cmd]))[3:]
         q = np.concatenate([np.array([0.0, 0.0, d[2]]), theta])
         v = np.concatenate([dd, omega])
-        force = self.arm.inverse_dynamics(q, v, np.concatenate([ddd, alpha]))[:3]
+        # the vehicle rows: H_vv d̈ + H_va Θ̈ + h_v = suspension force, which the last
+        # measurements (d̈, Θ̈) give; the same force under the commanded Θ̈ predicts d̈
         H = self.arm.mass_matrix(q)
-        bias = self.arm.inverse_dynamics(q, v, np.zeros(6))[:3]
-        d_pred = np.linalg.solve(H[:3, :3], force - bias - H[:3, 3:] @ a_cmd)
+        d_pred = ddd + np.linalg.solve(H[:3, :3], H[:3, 3:] @ (alpha - a_cmd))
         return self.arm.inverse_dynamics(q, v, np.concatenate([d_pred, a_cmd]))[3:]
 
 
