@@ -54,8 +54,10 @@ def parse_text(spec: ParamSpec | None, text: str) -> Any:
             value = yaml.safe_load(text)
         except yaml.YAMLError:
             return text
-        if isinstance(value, bool) or value is None or isinstance(value, dict):
-            return text if value is None or isinstance(value, dict) else value
+        if value is None or isinstance(value, dict):
+            return text  # as parse_value_string: YAML cannot type it
+        if isinstance(value, bool):
+            return value
         if isinstance(value, int):
             return float(value)
         if isinstance(value, list) and all(

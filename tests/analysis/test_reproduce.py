@@ -96,6 +96,14 @@ def test_plans_and_bad_requests() -> None:
     assert fg_main(["reproduce", "--jobs", "0"]) == 2
 
 
+def _swap(a: Path, b: Path) -> None:
+    """Exchange two bag directories."""
+    tmp = a.with_name(a.name + ".swap")
+    a.rename(tmp)
+    b.rename(a)
+    tmp.rename(b)
+
+
 def test_table_one_is_judged_from_the_press_bags(tmp_path: Path) -> None:
     """Table I's six presses, run in two processes: each row's verdict comes from its bag's
     contact forces, and a bag whose contact never opens reads as stable."""
@@ -109,10 +117,7 @@ def test_table_one_is_judged_from_the_press_bags(tmp_path: Path) -> None:
         assert row[1] == response and row[2].startswith(response) and row[3] == "agrees", row
     # swap two bags: the report follows the bags, so both rows now differ
     bags = tmp_path / "bags" / "stability"
-    a, b = bags / "gv125_ga0.02", bags / "gv250_ga0.005"
-    a.rename(bags / "tmp")
-    b.rename(a)
-    (bags / "tmp").rename(b)
+    _swap(bags / "gv125_ga0.02", bags / "gv250_ga0.005")
     text = write_report(tmp_path, only=["stability"]).read_text()
     assert _row(text, "G_v = 125, G_A = 0.02")[3] == "differs"
     assert _row(text, "G_v = 250, G_A = 0.005")[3] == "differs"
@@ -135,10 +140,7 @@ def test_the_stability_map_shows_one_product(
     assert _row(text, "G_v = 50: the product at the chatter boundary")[3] == "agrees"
     assert (tmp_path / "figures" / "stability_map.png").exists()
     bags = tmp_path / "bags" / "stability_map"
-    stable, chatter = bags / "gv50_ga0.025", bags / "gv50_ga0.07"  # products 1.25 and 3.5
-    stable.rename(bags / "tmp")
-    chatter.rename(stable)
-    (bags / "tmp").rename(chatter)
+    _swap(bags / "gv50_ga0.025", bags / "gv50_ga0.07")  # products 1.25 and 3.5
     text = write_report(tmp_path, only=["stability_map"]).read_text()
     assert _row(text, "G_v = 50: the product at the chatter boundary")[3] == "differs"
     assert _row(text, "the limit is a product")[3] == "differs"
