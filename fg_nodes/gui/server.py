@@ -60,14 +60,9 @@ def list_bags(root: Path) -> list[dict[str, Any]]:
         return []
     found = []
     for mcap in root.rglob("*.mcap"):
-        bag = mcap.parent
-        found.append(
-            {
-                "path": str(bag.relative_to(root)),
-                "mtime": mcap.stat().st_mtime,
-                "bytes": mcap.stat().st_size,
-            }
-        )
+        st = mcap.stat()
+        rel = str(mcap.parent.relative_to(root))
+        found.append({"path": rel, "mtime": st.st_mtime, "bytes": st.st_size})
     unique = {b["path"]: b for b in found}
     return sorted(unique.values(), key=lambda b: -float(b["mtime"]))
 
