@@ -20,6 +20,8 @@ _rclpy_importable: bool | None = None
 #: the pure-Python classes already resolved, (pkg, iface, name) -> class: they do not depend
 #: on the environment, only whether they are chosen does
 _pure: dict[tuple[str, str, str], Any] = {}
+#: what :func:`classes` returned, by (pkg, iface, names, rosidl)
+_classes: dict[tuple[str, str, tuple[str, ...], bool], tuple[Any, ...]] = {}
 
 
 def _rclpy_available() -> bool:
@@ -70,7 +72,12 @@ def classes(pkg: str, iface: str, *names: str) -> tuple[Any, ...]:
     """Several classes of ``<pkg>/<iface>`` (names fg_msgs_py provides) for the active
     backend, with one backend check for all of them (for code that builds messages on
     every tick)."""
-    return _lookup(pkg, iface, names, rosidl_enabled())
+    rosidl = rosidl_enabled()
+    key = (pkg, iface, names, rosidl)
+    found = _classes.get(key)
+    if found is None:
+        found = _classes[key] = _lookup(pkg, iface, names, rosidl)
+    return found
 
 
 def _lookup(pkg: str, iface: str, names: tuple[str, ...], rosidl: bool) -> tuple[Any, ...]:

@@ -57,6 +57,7 @@ __all__ = [
     "View",
     "ViewError",
     "decode_view",
+    "view_stamp_ns",
     "view_types",
 ]
 
@@ -162,11 +163,47 @@ class View:
         cls.__fg_labels__ = result  # type: ignore[attr-defined]
         return result
 
+    @classmethod
+    def _plan(cls) -> tuple[tuple[tuple[str, int, int, int, type], ...], int]:
+        """``((field, start, end, size, elem), ...)`` over ``data`` and the value count."""
+        cached = cls.__dict__.get("__fg_plan__")
+        if cached is not None:
+            return cached
+        rows = []
+        i = 0
+        for s in cls._spec():
+            rows.append((s.name, i, i + s.count, s.size, s.elem))
+            i += s.count
+        result = (tuple(rows), i)
+        cls.__fg_plan__ = result  # type: ignore[attr-defined]
+        return result
+
+    @classmethod
+    def _dims(cls) -> tuple[tuple[str, int], ...]:
+        """``((label, size), ...)``: the layout every message of this view carries."""
+        cached = cls.__dict__.get("__fg_dims__")
+        if cached is not None:
+            return cached
+        result = tuple(
+            (label, s.count) for label, s in zip(cls._labels(), cls._spec(), strict=True)
+        )
+        cls.__fg_dims__ = result  # type: ignore[attr-defined]
+        return result
+
     def __post_init__(self) -> None:
         """Check and normalise the field values (tuples of the declared length, exact ints)."""
+        owner = type(self).__name__
         for s in type(self)._spec():
             value = getattr(self, s.name)
-            object.__setattr__(self, s.name, _check_value(type(self).__name__, s, value))
+            if s.elem is float and (
+                type(value) is float
+                if not s.size
+                else type(value) is tuple
+                and len(value) == s.size
+                and all(type(v) is float for v in value)
+            ):
+                continue  # already normalised (what from_msg builds)
+            object.__setattr__(self, s.name, _check_value(owner, s, value))
 
     def to_values(self) -> list[float]:
         """The concatenated float64 values, in field order."""
@@ -182,23 +219,35 @@ class View:
     def to_msg(self) -> Any:
         """Return the ``std_msgs/Float64MultiArray`` carrying this view."""
         dim_cls, layout_cls, array_cls = _array_classes()
-        dims = [
-            dim_cls(label=label, size=s.count, stride=s.count)
-            for label, s in zip(type(self).labels(), type(self)._spec(), strict=True)
-        ]
+        dims = [dim_cls(label=label, size=n, stride=n) for label, n in type(self)._dims()]
         layout = layout_cls(dim=dims, data_offset=0)
         return array_cls(layout=layout, data=self.to_values())
 
     @classmethod
     def check_msg(cls, msg: Any) -> None:
         """Raise :class:`ViewError` naming the first mismatch between ``msg`` and the schema."""
-        name = cls.__name__
         try:
-            dims = list(msg.layout.dim)
-            offset = msg.layout.data_offset
+            layout = msg.layout
+            dims = layout.dim
+            offset = layout.data_offset
             data = msg.data
         except AttributeError as exc:
-            raise ViewError(f"{name}: expected a std_msgs/Float64MultiArray, got {msg!r}") from exc
+            raise ViewError(
+                f"{cls.__name__}: expected a std_msgs/Float64MultiArray, got {msg!r}"
+            ) from exc
+        expected = cls._dims()
+        if offset == 0 and len(dims) == len(expected) and len(data) == cls._plan()[1]:
+            for dim, (label, n) in zip(dims, expected, strict=True):
+                if dim.label != label or dim.size != n or dim.stride != n:
+                    break
+            else:
+                return  # the layout every well-formed message carries
+        cls._mismatch(list(dims), offset, data)
+
+    @classmethod
+    def _mismatch(cls, dims: list[Any], offset: Any, data: Any) -> None:
+        """Raise :class:`ViewError` naming the first way the layout differs from the schema."""
+        name = cls.__name__
         spec = cls._spec()
         labels = cls._labels()
         if dims and dims[0].label.partition(":")[0] != cls.schema_id():
@@ -226,16 +275,25 @@ class View:
     def from_msg(cls, msg: Any) -> Any:
         """Decode a ``std_msgs/Float64MultiArray``; raises :class:`ViewError` on mismatch."""
         cls.check_msg(msg)
-        data = list(msg.data)
+        data = msg.data
+        if type(data) is not list:
+            data = list(data)
+        owner = cls.__name__
         kwargs: dict[str, Any] = {}
-        i = 0
-        for s in cls._spec():
-            chunk = data[i : i + s.count]
-            i += s.count
-            if s.elem is int:
-                chunk = [_exact_int(cls.__name__, s.name, v) for v in chunk]
-            kwargs[s.name] = tuple(chunk) if s.size else chunk[0]
+        for name, a, b, size, elem in cls._plan()[0]:
+            if elem is int:
+                chunk = [_exact_int(owner, name, v) for v in data[a:b]]
+                kwargs[name] = tuple(chunk) if size else chunk[0]
+            else:
+                kwargs[name] = tuple(data[a:b]) if size else data[a]
         return cls(**kwargs)
+
+    @classmethod
+    def stamp_of(cls, msg: Any) -> int:
+        """The ``stamp_ns`` of a message of this view, checked as :meth:`from_msg` checks it,
+        without decoding the other fields."""
+        cls.check_msg(msg)
+        return _exact_int(cls.__name__, "stamp_ns", msg.data[0])
 
 
 def _array_classes() -> tuple[Any, ...]:
@@ -320,8 +378,8 @@ def view_types() -> dict[str, type[View]]:
     return dict(_REGISTRY)
 
 
-def decode_view(msg: Any) -> View:
-    """Decode a Float64MultiArray into the view named by its first dim label."""
+def _view_class(msg: Any) -> type[View]:
+    """The view a Float64MultiArray names in its first dim label."""
     try:
         first = msg.layout.dim[0].label
     except (AttributeError, IndexError) as exc:
@@ -330,11 +388,24 @@ def decode_view(msg: Any) -> View:
     cls = _REGISTRY.get(schema)
     if cls is None:
         raise ViewError(f"unknown view schema {schema!r}; known: {sorted(_REGISTRY)}")
-    result: View = cls.from_msg(msg)
+    return cls
+
+
+def decode_view(msg: Any) -> View:
+    """Decode a Float64MultiArray into the view named by its first dim label."""
+    result: View = _view_class(msg).from_msg(msg)
     return result
 
 
+def view_stamp_ns(msg: Any) -> int:
+    """The ``stamp_ns`` of the view a Float64MultiArray carries (its layout checked as
+    :func:`decode_view` checks it; the other fields are not decoded)."""
+    return _view_class(msg).stamp_of(msg)
+
+
 Vec3 = Annotated[tuple[float, ...], Size(3)]
+
+_SERVO_MODES: dict[int, ServoMode] = {int(m): m for m in ServoMode}
 
 
 @dataclass(frozen=True)
@@ -358,8 +429,8 @@ class ServoCommand(View, schema="ServoCommand", version=2):
         """Validate the fields and that every mode is a :class:`ServoMode` code."""
         super().__post_init__()
         try:
-            modes = tuple(ServoMode(m) for m in self.mode)
-        except ValueError as exc:
+            modes = tuple(_SERVO_MODES[m] for m in self.mode)
+        except (KeyError, TypeError) as exc:
             raise ViewError(f"ServoCommand.mode: {self.mode} holds an unknown ServoMode") from exc
         object.__setattr__(self, "mode", modes)
 

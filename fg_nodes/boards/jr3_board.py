@@ -43,6 +43,7 @@ from fg_nodes.boards._common import (
     view_stamp,
     wrench_msg,
 )
+from fg_nodes.core.checks import all_finite
 from fg_nodes.core.jr3 import CHANNELS, Jr3Error, Jr3Processor
 from fg_nodes.core.jr3_station import Jr3Station
 from fg_nodes.loaders import load_arm
@@ -151,7 +152,7 @@ class Jr3Board(Node):
         if msg is None or len(msg.position) < 3:
             return None
         q = np.asarray(msg.position[:3], dtype=np.float64)
-        return q if np.all(np.isfinite(q)) else None
+        return q if all_finite(q) else None
 
     def _tick(self, k: int, t_ns: int, inputs: Mapping[str, Any]) -> None:
         raw_msg = inputs["raw"]
@@ -163,7 +164,7 @@ class Jr3Board(Node):
         except ViewError as exc:
             self._refuse(t_ns, f"malformed /plant/jr3_raw: {exc}")
             return
-        if not np.all(np.isfinite(raw)):
+        if not all_finite(raw):
             self._refuse(t_ns, "non-finite raw JR3 channel")
             return
         q = self._joint_q(inputs["joints"])

@@ -83,7 +83,7 @@ from typing import Any
 
 import fg_msgs_py
 from fg_msgs_py.dynamic import DynamicType, DynamicTypeError, from_response
-from fg_msgs_py.views import ViewError, decode_view
+from fg_msgs_py.views import ViewError, view_stamp_ns
 from fg_nodes.bag import BagError, BagWriter
 from fg_nodes.boards._common import ERROR, OK, WARN, Diagnostics
 from fg_nodes.params import declare_params
@@ -126,7 +126,7 @@ def message_log_time_ns(msg: Any) -> int | None:
         return stamp_ns(msg.transforms[0].header.stamp) if msg.transforms else None
     if type_name == "std_msgs/msg/Float64MultiArray":
         try:
-            return int(getattr(decode_view(msg), "stamp_ns"))  # noqa: B009
+            return view_stamp_ns(msg)
         except (ViewError, ValueError, TypeError, IndexError):
             return None
     return None

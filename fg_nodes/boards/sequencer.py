@@ -70,6 +70,7 @@ from fg_nodes.boards._common import (
     serve_safety_reset,
     view_msg,
 )
+from fg_nodes.core.checks import all_finite
 from fg_nodes.core.control import (
     AccommodationController,
     ControlError,
@@ -342,7 +343,7 @@ class Sequencer(Node):
         q = np.asarray(js.position[:3], dtype=np.float64)
         w = np.asarray(js.velocity[:3], dtype=np.float64)
         f_e = np.array([wr.wrench.force.x, wr.wrench.force.y, wr.wrench.torque.z])
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(w)) and np.all(np.isfinite(f_e))):
+        if not (all_finite(q) and all_finite(w) and all_finite(f_e)):
             self.diagnostics.report(ERROR, "non-finite joint state or wrench; holding", t_ns)
             self._publish_command(t_ns, self._core.hold_reference())
             return

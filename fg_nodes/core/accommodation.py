@@ -59,7 +59,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fg_nodes.core.checks import as_vector
+from fg_nodes.core.checks import all_finite, as_vector
 from fg_nodes.core.fixels import (
     DEFAULT_TOLERANCE,
     FixelError,
@@ -305,7 +305,7 @@ def check_accommodation(
     """Run the three Appendix A tests on a given W (3×3), A (3×3) and v0 (3)."""
     Warr = require_deterministic(W, tol)
     Aarr = np.asarray(A, dtype=np.float64)
-    if Aarr.shape != (3, 3) or not np.all(np.isfinite(Aarr)):
+    if Aarr.shape != (3, 3) or not all_finite(Aarr):
         raise AccommodationDesignError(f"accommodation matrix must be finite 3×3, got {Aarr}")
     v = np.asarray(v0, dtype=np.float64).reshape(-1)
     try:
@@ -405,7 +405,7 @@ def design(
     a = _alpha(alpha)
     A = rsoh(accommodation_basis(Warr, tol) @ a)
     v = np.asarray(v0, dtype=np.float64).reshape(-1)
-    if v.shape != (3,) or not np.all(np.isfinite(v)):
+    if v.shape != (3,) or not all_finite(v):
         raise AccommodationDesignError(f"nominal twist v0 must be 3 finite numbers, got {v0!r}")
     # v0 is given in SI; in geometry units the translations are per fixel spacing.
     v_unit = np.array([v[0] / spacing, v[1] / spacing, v[2]])
@@ -723,7 +723,7 @@ def single_contact_motion(
         raise AccommodationDesignError(
             "single_contact_motion needs A 3×3, v0 (3,), lever (2,) and normal (2,)"
         )
-    if not (np.all(np.isfinite(Aarr)) and np.all(np.isfinite(v)) and np.all(np.isfinite(r))):
+    if not (all_finite(Aarr) and all_finite(v) and all_finite(r)):
         raise AccommodationDesignError("single_contact_motion: non-finite input")
     norm = float(np.hypot(n[0], n[1]))
     if not (math.isfinite(norm) and norm > 0.0):

@@ -6,12 +6,18 @@ bad measurement is reported in the words of the law that refuses it.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 FloatArray = NDArray[np.float64]
 
-__all__ = ["as_matrix", "as_vector", "read_only"]
+__all__ = ["all_finite", "as_matrix", "as_vector", "cross3", "read_only"]
+
+_SMALL = 32
+"""Arrays up to this size are checked element by element in Python: on a handful of
+values that is several times faster than a numpy reduction, with the same answer."""
 
 
 def as_vector(
@@ -43,7 +49,7 @@ def as_vector(
         want = f"({n},)" if n is not None else "a vector"
         alt = " or be a scalar" if broadcast else ""
         raise error(f"{name} must have shape {want}{alt}, got {arr.shape}")
-    if not np.isfinite(arr).all():
+    if not all_finite(arr):
         raise error(f"{name} must be finite, got {arr}")
     if positive and (arr <= 0.0).any():
         raise error(f"{name} must be > 0, got {arr}")
@@ -64,9 +70,25 @@ def as_matrix(
         arr = arr.reshape(rows, cols)
     if arr.shape != (rows, cols):
         raise error(f"{name} must have shape ({rows}, {cols}), got {arr.shape}")
-    if not np.isfinite(arr).all():
+    if not all_finite(arr):
         raise error(f"{name} must be finite")
     return arr
+
+
+def all_finite(value: ArrayLike) -> bool:
+    """True when every entry of ``value`` (a number or an array of numbers) is finite."""
+    arr = value if isinstance(value, np.ndarray) else np.asarray(value, dtype=np.float64)
+    if arr.size <= _SMALL:
+        return all(map(math.isfinite, arr.ravel().tolist()))
+    return bool(np.isfinite(arr).all())
+
+
+def cross3(a: FloatArray, b: FloatArray) -> FloatArray:
+    """The cross product of two 3-vectors: the products and differences ``np.cross`` forms,
+    in the same order (so the same bits), without its axis handling."""
+    a0, a1, a2 = a.tolist()
+    b0, b1, b2 = b.tolist()
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
 
 
 def read_only(arr: FloatArray) -> FloatArray:

@@ -60,6 +60,7 @@ away while the motor is at its limit.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -139,10 +140,21 @@ def _limits(torque_limit: ArrayLike | None, n: int) -> FloatArray:
     return arr.copy()
 
 
+def condition_number(M: FloatArray) -> float:
+    """The 2-norm condition number σ_max/σ_min of a square matrix, as ``np.linalg.cond``
+    gives it (inf when singular or not finite), from one singular value decomposition."""
+    try:
+        sv = np.linalg.svd(M, compute_uv=False)
+    except np.linalg.LinAlgError:
+        return math.inf
+    smax, smin = float(sv[0]), float(sv[-1])
+    return smax / smin if smin > 0.0 and math.isfinite(smax) else math.inf
+
+
 def _solve(M: FloatArray, b: FloatArray, name: str) -> FloatArray:
     """Solve M x = b, raising SingularJacobianError naming ``name`` when M is singular."""
-    cond = np.linalg.cond(M)
-    if not np.isfinite(cond) or cond > MAX_JACOBIAN_CONDITION:
+    cond = condition_number(M)
+    if not math.isfinite(cond) or cond > MAX_JACOBIAN_CONDITION:
         raise SingularJacobianError(f"{name} is singular (condition number {cond:.3g})")
     try:
         return np.asarray(np.linalg.solve(M, b), dtype=np.float64)

@@ -41,7 +41,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from fg_nodes.core.checks import as_vector, read_only
+from fg_nodes.core.checks import all_finite, as_vector, cross3, read_only
 
 FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
@@ -129,7 +129,7 @@ class Jr3Params:
             raise Jr3Error("decoupling_matrix must be numeric") from exc
         if D.ndim == 1 and D.size == 36:
             D = D.reshape(6, 6)
-        if D.shape != (6, 6) or not np.all(np.isfinite(D)):
+        if D.shape != (6, 6) or not all_finite(D):
             raise Jr3Error(f"decoupling_matrix must be a finite 6x6 matrix, got shape {D.shape}")
         cond = np.linalg.cond(D)
         if not np.isfinite(cond) or cond > 1e6:
@@ -328,7 +328,7 @@ class Jr3Processor:
         arr = np.asarray(raw_samples, dtype=np.float64)
         if arr.ndim != 2 or arr.shape[1] != 6 or arr.shape[0] < 1:
             raise Jr3Error(f"raw_samples must have shape (N, 6) with N >= 1, got {arr.shape}")
-        if not np.all(np.isfinite(arr)):
+        if not all_finite(arr):
             raise Jr3Error("raw_samples must be finite")
         if np.any(np.abs(arr) >= self.params.full_scale_counts - 1):
             raise Jr3Error("cannot tare on saturated raw samples")
@@ -365,8 +365,8 @@ def _point(p: ArrayLike | None, name: str) -> FloatArray:
         return np.zeros(3)
     arr = np.asarray(p, dtype=np.float64)
     if arr.shape == (2,):
-        arr = np.append(arr, 0.0)
-    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
+        arr = np.array([arr[0], arr[1], 0.0])
+    if arr.shape != (3,) or not all_finite(arr):
         raise Jr3Error(f"{name} must be a finite (2,) or (3,) point in m, got {arr.shape}")
     return arr
 
@@ -388,7 +388,7 @@ def wrench_sensor_to_base(
     R = _rot_z(float(sensor_yaw))
     r = _point(sensor_origin, "sensor_origin") - _point(ref_point, "ref_point")
     f = R @ w[:3]
-    m = R @ w[3:] + np.cross(r, f)
+    m = R @ w[3:] + cross3(r, f)
     return np.concatenate([f, m])
 
 
@@ -408,7 +408,7 @@ def twist_sensor_to_base(
     R = _rot_z(float(sensor_yaw))
     r = _point(sensor_origin, "sensor_origin") - _point(ref_point, "ref_point")
     w = R @ t[3:]
-    v = R @ t[:3] - np.cross(w, r)
+    v = R @ t[:3] - cross3(w, r)
     return np.concatenate([v, w])
 
 

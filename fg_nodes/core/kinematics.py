@@ -36,6 +36,8 @@ FIXTURE_FRAME: str = "fixture"
 SENSOR_FRAME: str = "jr3"
 #: Root frame of the planar task space.
 BASE_FRAME: str = "base_link"
+#: Below-diagonal (row, column) entries of the 3×3 joint-space inertia.
+_LOWER: tuple[tuple[int, int], ...] = ((1, 0), (2, 0), (2, 1))
 
 
 class KinematicsError(ValueError):
@@ -72,6 +74,7 @@ class ArmModel:
     __slots__ = (
         "_data",
         "_fixture_id",
+        "_frame_ids",
         "_sensor_id",
         "full_model",
         "joint3_position",
@@ -88,6 +91,7 @@ class ArmModel:
     _data: Any
     _fixture_id: int
     _sensor_id: int
+    _frame_ids: dict[str, int]
 
     def __init__(
         self, full_model: Any, joint3_position: float, urdf_xml: str, source: str = "<urdf>"
@@ -123,6 +127,7 @@ class ArmModel:
             )
         object.__setattr__(self, "full_model", full_model)
         object.__setattr__(self, "model", reduced)
+        object.__setattr__(self, "_frame_ids", {})
         object.__setattr__(self, "joint3_position", float(joint3_position))
         object.__setattr__(self, "urdf_xml", urdf_xml)
         object.__setattr__(self, "source", source)
@@ -156,10 +161,15 @@ class ArmModel:
     # ------------------------------------------------------------------ frames
     def frame_id(self, frame: str) -> int:
         """Return the pinocchio frame index of ``frame`` in the reduced model."""
+        ids = self._frame_ids
+        fid = ids.get(frame)
+        if fid is not None:
+            return fid
         if not self.model.existFrame(frame):
             known = sorted({f.name for f in self.model.frames})
             raise KinematicsError(f"unknown frame {frame!r}; known frames: {known}")
-        return int(self.model.getFrameId(frame))
+        fid = ids[frame] = int(self.model.getFrameId(frame))
+        return fid
 
     def frame_placement(self, q: npt.ArrayLike, frame: str) -> Any:
         """Return the full pinocchio SE3 placement of ``frame`` in ``base_link`` at ``q`` (rad)."""
@@ -204,9 +214,11 @@ class ArmModel:
         but no motor rotor inertia (that belongs to the drives of the plant).
         """
         qa = _as_q(q)
-        M = pin.crba(self.model, self._data, qa)
-        M = np.array(M, dtype=np.float64)
-        return np.triu(M) + np.triu(M, 1).T
+        # crba fills the upper triangle: mirror it (+ 0.0 as triu(M) + triu(M, 1)ᵀ adds it)
+        S = np.asarray(pin.crba(self.model, self._data, qa), dtype=np.float64) + 0.0
+        for i, j in _LOWER:
+            S[i, j] = S[j, i]
+        return S
 
     def bias_torques(self, q: npt.ArrayLike, qdot: npt.ArrayLike) -> FloatArray:
         """Coriolis, centrifugal and gravity torques C(q, q̇)q̇ + g(q) in N·m at q (rad), q̇ (rad/s).

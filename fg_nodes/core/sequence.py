@@ -36,6 +36,7 @@ Pure numpy; no middleware. The sequencer board (VME board 3) calls into this.
 from __future__ import annotations
 
 import enum
+import functools
 import itertools
 import math
 from collections import deque
@@ -46,6 +47,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from fg_nodes.core.accommodation import check_eigenvalues
+from fg_nodes.core.checks import all_finite, read_only
 from fg_nodes.core.fixels import check_nominal_twist
 from fg_nodes.core.stability import DriveModel, StabilityError, StabilityReport, stability_report
 
@@ -111,6 +113,23 @@ def fixel_wrench_matrix(
     rotated into base axes (the moment is unchanged by the rotation). For a
     circular fixel the contact point is p − r n, whose moment equals p's.
     """
+    try:  # a board's fixed layout (tuples of numbers): checked once
+        P, N = _cached_fixel_geometry(positions, normals)  # type: ignore[arg-type]
+    except TypeError:  # not hashable
+        P, N = _fixel_geometry(positions, normals)
+    c, s = math.cos(fixture_yaw), math.sin(fixture_yaw)
+    R = np.array([[c, -s], [s, c]])
+    Pb = P @ R.T
+    Nb = N @ R.T
+    W = np.empty((3, P.shape[0]))
+    W[0] = Nb[:, 0]
+    W[1] = Nb[:, 1]
+    W[2] = Pb[:, 0] * Nb[:, 1] - Pb[:, 1] * Nb[:, 0]
+    return W
+
+
+def _fixel_geometry(positions: ArrayLike, normals: ArrayLike) -> tuple[FloatArray, FloatArray]:
+    """Fixel positions (n×2, m) and unit normals (n×2), checked; SequenceError."""
     try:
         P = np.asarray(positions, dtype=np.float64).reshape(-1, 2)
         N = np.asarray(normals, dtype=np.float64).reshape(-1, 2)
@@ -120,18 +139,21 @@ def fixel_wrench_matrix(
         raise SequenceError(
             f"fixel positions {P.shape} and normals {N.shape} must both be n×2 with n ≥ 1"
         )
-    if not (np.all(np.isfinite(P)) and np.all(np.isfinite(N))):
+    if not (all_finite(P) and all_finite(N)):
         raise SequenceError("fixel positions and normals must be finite")
     norms = np.linalg.norm(N, axis=1)
     if np.any(norms < 1e-12):
         raise SequenceError(f"fixel normal {int(np.argmin(norms)) + 1} is zero")
-    N = N / norms[:, None]
-    c, s = math.cos(fixture_yaw), math.sin(fixture_yaw)
-    R = np.array([[c, -s], [s, c]])
-    Pb = P @ R.T
-    Nb = N @ R.T
-    mz = Pb[:, 0] * Nb[:, 1] - Pb[:, 1] * Nb[:, 0]
-    return np.asarray(np.vstack([Nb[:, 0], Nb[:, 1], mz]), dtype=np.float64)
+    return P, N / norms[:, None]
+
+
+@functools.lru_cache(maxsize=64)
+def _cached_fixel_geometry(
+    positions: tuple[float, ...], normals: tuple[float, ...]
+) -> tuple[FloatArray, FloatArray]:
+    """:func:`_fixel_geometry` of a layout given as tuples, computed once (read-only)."""
+    P, N = _fixel_geometry(positions, normals)
+    return read_only(P.copy()), read_only(N)
 
 
 def resolve_fixel_forces(W: ArrayLike, f_e: ArrayLike) -> FloatArray:
@@ -238,7 +260,7 @@ def check_design_tests(
     on the arm's configuration.
     """
     Am = np.asarray(A, dtype=np.float64)
-    if Am.size != 9 or not np.all(np.isfinite(Am)):
+    if Am.size != 9 or not all_finite(Am):
         raise SequenceError(f"accommodation_matrix: expected 9 finite values, got {Am.size}")
     Am = Am.reshape(3, 3)
     if np.asarray(v0, dtype=np.float64).size != 3:
@@ -375,7 +397,7 @@ class CompletionDetector:
         f = np.asarray(fixel_forces, dtype=np.float64).reshape(-1)
         v = np.asarray(speed, dtype=np.float64).reshape(-1)
         d = float(dt)
-        if not (np.all(np.isfinite(f)) and np.all(np.isfinite(v))):
+        if not (all_finite(f) and all_finite(v)):
             self.reset()
             return False
         if f.shape != self._sum_f.shape or v.shape != self._sum_v.shape:
@@ -427,17 +449,35 @@ class ChatterDetector:
         self.hold = h
         self._hold_n = int(round(h / self.dt))
         self._buf: deque[FloatArray] = deque(maxlen=self.n)
+        # the window's first differences, their signs and the reversals between
+        # consecutive ones, kept as samples arrive (the reversal counts exactly)
+        self._diffs: deque[FloatArray] = deque(maxlen=self.n - 1)
+        self._last_sign: FloatArray | None = None
+        self._flags: deque[NDArray[np.bool_]] = deque(maxlen=self.n - 2)
+        self._reversals: NDArray[np.int64] | None = None
         #: consecutive samples whose window showed chatter
         self.persisted = 0
         self.reversal_rate: FloatArray = np.zeros(0)
-        self.diff_rms: FloatArray = np.zeros(0)
+        self._rms: FloatArray | None = np.zeros(0)
 
     def reset(self) -> None:
         """Empty the window."""
         self._buf.clear()
+        self._diffs.clear()
+        self._flags.clear()
+        self._last_sign = None
+        self._reversals = None
         self.persisted = 0
         self.reversal_rate = np.zeros(0)
-        self.diff_rms = np.zeros(0)
+        self._rms = np.zeros(0)
+
+    @property
+    def diff_rms(self) -> FloatArray:
+        """RMS of the first differences per component over the last full window (N, N·m)."""
+        if self._rms is None:
+            d = np.asarray(self._diffs)
+            self._rms = np.asarray(np.sqrt(np.mean(d * d, axis=0)), dtype=np.float64)
+        return self._rms
 
     def mean(self) -> FloatArray | None:
         """The mean wrench over the window (the load the chattering contact carries on
@@ -448,17 +488,30 @@ class ChatterDetector:
 
     def update(self, f_e: ArrayLike) -> bool:
         """Add one wrench sample (N, N·m); True if the full window shows chatter."""
-        self._buf.append(np.asarray(f_e, dtype=np.float64).reshape(-1).copy())
-        if len(self._buf) < self.n:
+        x = np.asarray(f_e, dtype=np.float64).reshape(-1).copy()
+        if self._buf and self._buf[-1].shape != x.shape:
+            self.reset()
+        if self._buf:
+            d = x - self._buf[-1]
+            sign = np.sign(d)
+            if self._last_sign is not None:
+                flag = sign * self._last_sign < 0
+                if self._reversals is None:
+                    self._reversals = np.zeros(x.shape, dtype=np.int64)
+                if len(self._flags) == self._flags.maxlen:
+                    self._reversals -= self._flags[0]
+                self._flags.append(flag)
+                self._reversals += flag
+            self._diffs.append(d)
+            self._last_sign = sign
+        self._buf.append(x)
+        if len(self._buf) < self.n or self._reversals is None:
             return False
-        X = np.asarray(self._buf)
-        d = np.diff(X, axis=0)
-        sg = np.sign(d)
-        rev = np.sum(sg[1:] * sg[:-1] < 0, axis=0)
-        span = (len(d) - 1) * self.dt
-        self.reversal_rate = np.asarray(rev / span, dtype=np.float64)
-        self.diff_rms = np.asarray(np.sqrt(np.mean(d * d, axis=0)), dtype=np.float64)
-        hit = bool(np.any((self.reversal_rate >= self.rate) & (self.diff_rms > self.amplitude)))
+        span = (len(self._diffs) - 1) * self.dt
+        self.reversal_rate = np.asarray(self._reversals / span, dtype=np.float64)
+        self._rms = None
+        fast = self.reversal_rate >= self.rate
+        hit = bool(fast.any()) and bool(np.any(fast & (self.diff_rms > self.amplitude)))
         self.persisted = self.persisted + 1 if hit else 0
         return hit and self.persisted > self._hold_n
 
@@ -704,7 +757,7 @@ class SequenceMachine:
                 ff = np.full(3, np.nan) if fixel_forces is None else fixel_forces
                 limit = st.timeout if st.timeout is not None else self.timeout
                 fmag = float(np.hypot(fe[0], fe[1]))
-                if not np.all(np.isfinite(fe)):
+                if not all_finite(fe):
                     self._fail(f"non-finite wrench in step {st.name}")
                 elif fmag > self.force_limit:
                     self._fail(
@@ -726,7 +779,7 @@ class SequenceMachine:
                     if elapsed >= st.duration - 1e-9:
                         # the forces the contact held over the step, on average
                         ffa = self._step_forces / max(self._step_time, 1e-12)
-                        if np.all(np.isfinite(ffa)) and np.all(ffa >= self.completion.force):
+                        if all_finite(ffa) and np.all(ffa >= self.completion.force):
                             self._enter(self.index + 1, t)
                         else:
                             lost = [
@@ -768,7 +821,7 @@ def single_b_des(b: float, fixel_positions: ArrayLike) -> list[float]:
     (N·m·s/rad).
     """
     xy = np.asarray(fixel_positions, dtype=np.float64).reshape(-1, 2)
-    if not (np.isfinite(b) and xy.size and np.all(np.isfinite(xy))):
+    if not (np.isfinite(b) and xy.size and all_finite(xy)):
         raise SequenceError(f"b_des: cannot expand {b!r} with fixel positions {xy.tolist()}")
     lever = float(np.max(np.hypot(xy[:, 0], xy[:, 1])))
     return [float(b), float(b), float(b) * lever**2]

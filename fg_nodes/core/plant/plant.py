@@ -44,6 +44,7 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
+from fg_nodes.core.checks import all_finite
 from fg_nodes.core.kinematics import FIXTURE_FRAME, SENSOR_FRAME, ArmModel
 from fg_nodes.core.plant.contact import Block, contact_force
 from fg_nodes.core.plant.friction import friction_velocity_update
@@ -342,7 +343,7 @@ class Plant:
             q0 = np.array(p.initial_configuration if q is None else q, dtype=np.float64).reshape(3)
         except (TypeError, ValueError) as exc:
             raise PlantError(f"reset q must be 3 joint angles in rad, got {q!r}") from exc
-        if not np.all(np.isfinite(q0)):
+        if not all_finite(q0):
             raise PlantError(f"reset q must be finite, got {q0.tolist()}")
         self.time = 0.0
         self.q = q0.copy()
@@ -372,7 +373,8 @@ class Plant:
         self._dv = [0.0, 0.0, 0.0]
         self._last_pen = self._fixel_penetrations()
         self._f_ext = (0.0, 0.0)
-        self._raw = self.jr3.raw(self._sensor_wrench6(), self._rng)
+        self._sw6 = self._sensor_wrench6()  # q and the JR3 deflection change only here
+        self._raw = self.jr3.raw(self._sw6, self._rng)
         if q is not None and max(self._last_pen) > 0.0:
             pen = [round(x, 6) for x in self._last_pen]
             self.reset()
@@ -412,7 +414,7 @@ class Plant:
             raise PlantError(
                 f"motor_torques must be 3 numbers (N·m, joints 1, 2, 4), got {motor_torques!r}"
             ) from exc
-        if not np.all(np.isfinite(tau)):
+        if not all_finite(tau):
             raise PlantError(f"motor_torques must be finite, got {tau.tolist()}")
         p = self.params
         lim = np.array(p.torque_limit)
@@ -421,7 +423,8 @@ class Plant:
         n = max(1, round(dt / h_nom))
         h = dt / n
         self._integrate(n, h)
-        self._raw = self.jr3.raw(self._sensor_wrench6(), self._rng)
+        self._sw6 = self._sensor_wrench6()  # q and the JR3 deflection change only here
+        self._raw = self.jr3.raw(self._sw6, self._rng)
 
     def _integrate(self, n: int, h: float) -> None:
         p = self.params
@@ -658,7 +661,7 @@ class Plant:
             fixture_pose=np.array([xc + rax, yc + ray, th]),
             fixture_twist=np.array([vx - w * ray, vy + w * rax, w]),
             sensor_pose=self.arm.sensor_pose(self.q),
-            sensor_wrench=self._sensor_wrench6(),
+            sensor_wrench=self._sw6.copy(),
             wrench_base=np.array(self._meas),
             contact_wrench_base=np.array(self._env),
             contact_forces=self._cf.reshape(3, 2).copy(),
