@@ -1,12 +1,14 @@
 """Print one-way latency (p50/p99, µs) of a JointState between two processes over Cyclone DDS.
 
-Two cases, each a sender and a receiver process on loopback (their own ROS_DOMAIN_ID):
+Three cases, each a sender and a receiver process on loopback (their own ROS_DOMAIN_ID):
 
 - ``fg``: two ``fg_nodes.runtime`` dds nodes: ``Publisher.publish`` ->
   ``fg_msgs_py.serialize`` -> raw write; listener take -> ``deserialize`` ->
   executor queue -> subscription callback;
 - ``bare``: two plain cyclonedds-python ``IdlStruct`` endpoints (its pure-Python
-  CDR on both sides, a listener calling ``take``).
+  CDR on both sides, a listener calling ``take``);
+- ``rclpy``: the same two nodes on the rclpy backend (rmw_fastrtps_cpp, loopback
+  only), when rclpy is installed.
 
 The sender builds the message, then puts ``time.monotonic_ns()`` (system-wide on
 Linux) in the header stamp and publishes; the receiver subtracts the stamp from its
@@ -18,6 +20,7 @@ the user callback. Run:
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import os
 import subprocess
@@ -27,6 +30,8 @@ import time
 from typing import Any
 
 import numpy as np
+
+from fg_nodes.cli.bench import record_figure
 
 TOPIC = "/bench/joints"
 
@@ -49,13 +54,13 @@ def _joint_state(t_ns: int) -> Any:
 # -- fg runtime -----------------------------------------------------------------------
 
 
-def fg_send(count: int, rate: float) -> None:
+def fg_send(count: int, rate: float, backend: str = "dds") -> None:
     """Publish ``count`` JointStates at ``rate`` Hz once a subscriber is matched."""
     from fg_msgs_py.sensor_msgs.msg import JointState
     from fg_nodes.runtime.context import create_context
     from fg_nodes.runtime.node import Node
 
-    ctx = create_context([], backend="dds")
+    ctx = create_context([], backend=backend)
     node = Node("bench_sender", context=ctx, start_parameter_services=False)
     pub = node.create_publisher(JointState, TOPIC, 100)
     _wait(lambda: pub.get_subscription_count() > 0, 10)
@@ -71,14 +76,14 @@ def fg_send(count: int, rate: float) -> None:
     ctx.shutdown()
 
 
-def fg_recv(count: int) -> list[float]:
+def fg_recv(count: int, backend: str = "dds") -> list[float]:
     """Receive ``count`` JointStates; return one-way latencies (µs)."""
     from fg_msgs_py.sensor_msgs.msg import JointState
     from fg_nodes.runtime.context import create_context
     from fg_nodes.runtime.executors import SingleThreadedExecutor
     from fg_nodes.runtime.node import Node
 
-    ctx = create_context([], backend="dds")
+    ctx = create_context([], backend=backend)
     node = Node("bench_receiver", context=ctx, start_parameter_services=False)
     lat: list[float] = []
 
@@ -187,9 +192,16 @@ def _wait(pred: Any, timeout: float) -> None:
 
 def _child(role: str, mode: str, count: int, rate: float) -> int:
     if role == "send":
-        (fg_send if mode == "fg" else bare_send)(count, rate)
+        if mode == "bare":
+            bare_send(count, rate)
+        else:
+            fg_send(count, rate, "rclpy" if mode == "rclpy" else "dds")
         return 0
-    lat = (fg_recv if mode == "fg" else bare_recv)(count)
+    lat = (
+        bare_recv(count)
+        if mode == "bare"
+        else fg_recv(count, "rclpy" if mode == "rclpy" else "dds")
+    )
     print(json.dumps(lat))
     return 0
 
@@ -197,6 +209,8 @@ def _child(role: str, mode: str, count: int, rate: float) -> int:
 def run_case(mode: str, count: int, rate: float, domain: int) -> np.ndarray:
     """Start a receiver and a sender process; return the receiver's latencies (µs)."""
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain))
+    if mode == "rclpy":
+        env["FG_BACKEND"] = "rclpy"  # the rosidl message classes
     me = [sys.executable, __file__, "--child"]
     recv = subprocess.Popen(
         [*me, "recv", mode, "--count", str(count)], env=env, stdout=subprocess.PIPE, text=True
@@ -221,12 +235,23 @@ def main(argv: list[str] | None = None) -> int:
     base = 200 + os.getpid() % 30
     print(f"one-way JointState latency, 2 processes, loopback, {ns.count} msgs at {ns.rate:g} Hz")
     print(f"{'case':<34} {'n':>6} {'p50 µs':>8} {'p99 µs':>8} {'max µs':>8}")
-    for i, (mode, label) in enumerate(
-        [("fg", "fg_nodes dds (raw CDR)"), ("bare", "bare cyclonedds IdlStruct")]
-    ):
+    cases = [("fg", "fg_nodes dds (raw CDR)"), ("bare", "bare cyclonedds IdlStruct")]
+    if importlib.util.find_spec("rclpy") is not None:
+        cases.append(("rclpy", "rclpy (rmw_fastrtps_cpp)"))
+    p50s: dict[str, float] = {}
+    for i, (mode, label) in enumerate(cases):
         lat = run_case(mode, ns.count, ns.rate, base + i)
         p50, p99 = np.percentile(lat, [50, 99])
+        p50s[mode] = float(p50)
+        record_figure(f"latency_{mode}_p50_us", float(p50), "µs")
+        record_figure(f"latency_{mode}_p99_us", float(p99), "µs")
         print(f"{label:<34} {lat.size:>6} {p50:>8.1f} {p99:>8.1f} {lat.max():>8.1f}")
+    ratio = p50s["fg"] / p50s["bare"]
+    record_figure("hop_ratio_fg_bare", ratio, "x")
+    print(f"fg_nodes dds / bare cyclonedds (p50): {ratio:.2f}x")
+    if "rclpy" in p50s:
+        record_figure("hop_ratio_fg_rclpy", p50s["fg"] / p50s["rclpy"], "x")
+        print(f"fg_nodes dds / rclpy (p50): {p50s['fg'] / p50s['rclpy']:.2f}x")
     return 0
 
 

@@ -1,14 +1,20 @@
 """Runtime seam speed: lock-step ticks per second (toy graph, the full alignment graph), inproc
-and over dds, and message dispatch on inproc.
+and over dds, message dispatch on inproc, and what recording costs.
 
-Prints figures, asserts nothing: ``python benchmarks/bench_runtime.py`` or ``fg bench runtime``.
+The alignment graph's figures are the median of ``--repeat`` runs (min and max beside it)
+and its real-time factor at the 1 kHz servo. Prints figures, asserts nothing:
+``python benchmarks/bench_runtime.py [--repeat N] [--seconds S] [--no-dds]`` or
+``fg bench runtime``.
 """
 
 from __future__ import annotations
 
+import argparse
+import statistics
 import time
 
 from fg_msgs_py.std_msgs.msg import String
+from fg_nodes.cli.bench import record_figure
 from fg_nodes.examples.toy_lockstep import ToyController, ToyPlant
 from fg_nodes.runtime.context import create_context
 from fg_nodes.runtime.executors import SingleThreadedExecutor
@@ -94,8 +100,11 @@ def dds_lockstep_ticks_per_second(ticks: int = 2000) -> float:
     return n / (stamps[-1] - stamps[0]) if n > 0 else 0.0
 
 
-def alignment_ticks_per_second(processes: bool, sim_s: float = 3.0) -> float:
-    """Plant ticks per second of the whole alignment graph (NAC), after its first 0.5 s.
+def alignment_ticks_per_second(
+    processes: bool, sim_s: float = 3.0, controller: str = "nac"
+) -> float:
+    """Plant ticks per second of the whole alignment graph, after its first 0.5 s
+    (the boards' start-up), with the recorder writing its bag.
 
     ``processes``: six dds processes (``fg experiment alignment --processes``), else inproc.
     """
@@ -113,12 +122,18 @@ def alignment_ticks_per_second(processes: bool, sim_s: float = 3.0) -> float:
 
     with tempfile.TemporaryDirectory() as tmp:
         run_alignment(
-            "nac",
+            controller,
             bag_path=Path(tmp) / "bag",
             max_time_s=sim_s,
             processes=processes,
             progress=progress,
         )
+    return _steady_rate(marks)
+
+
+def _steady_rate(marks: list[tuple[float, float]]) -> float:
+    """Ticks (1 ms) per wall second between the first and last (wall s, sim s) mark after
+    0.5 s of simulated time."""
     steady = [(w, t) for w, t in marks if t >= 0.5]
     if len(steady) < 2:
         return 0.0
@@ -126,11 +141,78 @@ def alignment_ticks_per_second(processes: bool, sim_s: float = 3.0) -> float:
     return (t1 - t0) / 1e-3 / (w1 - w0)
 
 
+def unrecorded_alignment_ticks_per_second(sim_s: float = 3.0, controller: str = "nac") -> float:
+    """As :func:`alignment_ticks_per_second` in one process, without the recorder node."""
+    from fg_msgs_py.rosgraph_msgs.msg import Clock
+    from fg_nodes.graphs import alignment
+    from fg_nodes.runtime.clock import stamp_ns
+    from fg_nodes.runtime.compose import build_nodes
+
+    graph = alignment({"controller": controller, "max_time": str(sim_s), "bag_path": "unused"})
+    specs = [s for s in graph.nodes if s.executable != "recorder"]
+    ctx = create_context([])
+    marks: list[tuple[float, float]] = []
+    try:
+        nodes = build_nodes(specs, ctx)
+        watch = Node("bench_watch", context=ctx, start_parameter_services=False)
+        watch.create_subscription(
+            Clock,
+            "/clock",
+            lambda m: marks.append((time.perf_counter(), stamp_ns(m.clock) / 1e9)),
+            10,
+        )
+        ex = SingleThreadedExecutor(context=ctx)
+        for node in [*nodes, watch]:
+            ex.add_node(node)
+        ex.spin_until_idle()
+    finally:
+        ctx.shutdown()
+    return _steady_rate(marks)
+
+
+def _stats(values: list[float]) -> str:
+    """``median (min–max, ×RTF)`` of ticks/s figures: the real-time factor at the 1 kHz servo."""
+    values = sorted(values)
+    med = statistics.median(values)
+    return (
+        f"{med:,.0f} ticks/s (min {values[0]:,.0f}, max {values[-1]:,.0f} over {len(values)};"
+        f" {med / 1000.0:.2f}x real time)"
+    )
+
+
+def main() -> int:
+    """Print the figures (median of ``--repeat`` runs, min and max); returns 0."""
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--repeat", type=int, default=3, help="runs per figure (median reported)")
+    ap.add_argument("--seconds", type=float, default=3.0, help="simulated s per graph run")
+    ap.add_argument("--no-dds", action="store_true", help="skip the multi-process figures")
+    args = ap.parse_args()
+    k = max(1, args.repeat)
+    toy = lockstep_ticks_per_second()
+    record_figure("inproc_toy_ticks_s", toy, "ticks/s")
+    print(f"inproc lock-step toy graph: {toy:,.0f} ticks/s")
+    if not args.no_dds:
+        toy = dds_lockstep_ticks_per_second()
+        record_figure("dds_toy_ticks_s", toy, "ticks/s")
+        print(f"dds lock-step toy graph (2 processes): {toy:,.0f} ticks/s")
+    rate = dispatch_per_second()
+    record_figure("inproc_dispatch_s", rate, "messages/s")
+    print(f"inproc publish -> callback: {rate:,.0f} messages/s")
+    rec = [alignment_ticks_per_second(False, args.seconds) for _ in range(k)]
+    bare = [unrecorded_alignment_ticks_per_second(args.seconds) for _ in range(k)]
+    record_figure("inproc_alignment_ticks_s", statistics.median(rec), "ticks/s", rec)
+    record_figure("inproc_unrecorded_ticks_s", statistics.median(bare), "ticks/s", bare)
+    print(f"inproc alignment graph (6 nodes, 1 process): {_stats(rec)}")
+    print(f"inproc alignment graph without the recorder (5 nodes): {_stats(bare)}")
+    cost = 100.0 * (1.0 - statistics.median(rec) / statistics.median(bare))
+    record_figure("recording_cost_pct", cost, "%")
+    print(f"recording costs {cost:.0f} % of the in-process graph's throughput")
+    if not args.no_dds:
+        dds = [alignment_ticks_per_second(True, args.seconds) for _ in range(k)]
+        record_figure("dds_alignment_ticks_s", statistics.median(dds), "ticks/s", dds)
+        print(f"dds alignment graph (6 processes): {_stats(dds)}")
+    return 0
+
+
 if __name__ == "__main__":
-    print(f"inproc lock-step toy graph: {lockstep_ticks_per_second():,.0f} ticks/s")
-    print(f"dds lock-step toy graph (2 processes): {dds_lockstep_ticks_per_second():,.0f} ticks/s")
-    print(f"inproc publish -> callback: {dispatch_per_second():,.0f} messages/s")
-    inproc = alignment_ticks_per_second(processes=False)
-    print(f"inproc alignment graph (6 nodes, 1 process): {inproc:,.0f} ticks/s")
-    dds = alignment_ticks_per_second(processes=True)
-    print(f"dds alignment graph (6 processes): {dds:,.0f} ticks/s")
+    raise SystemExit(main())

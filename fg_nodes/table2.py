@@ -99,8 +99,12 @@ def run_table2(
     sequence: str = "alignment_equilibrium",
     on_row: Callable[[Table2Row], None] | None = None,
     run: Callable[..., Any] | None = None,
+    jobs: int = 1,
 ) -> list[Table2Row]:
     """Run every (controller, n); bags in ``out_dir/<controller>_n<n>``; the rows in run order.
+
+    ``jobs`` > 1 runs that many at once, each in a process of its own (the bags are the
+    same as one by one: each run is deterministic).
 
     ``sequence``: the sequencer program (its ``settle`` step, if any, lets the
     strategy reach its equilibrium). ``on_row`` is called after each run
@@ -114,30 +118,69 @@ def run_table2(
             if reason:
                 raise Table2Error(reason)
     thesis = thesis_table2()
-    runner = run or run_alignment
     out_dir = Path(out_dir)
-    rows: list[Table2Row] = []
     unique_ns = list(dict.fromkeys(int(n) for n in ns))
-    for c in controllers:
-        for n in unique_ns:
-            bag = out_dir / f"{c}_n{n}"
-            ref = thesis.get(n, {}).get(c)
-            try:
-                runner(
+    todo = [(c, n) for c in controllers for n in unique_ns]
+    rows: list[Table2Row] = []
+    if jobs > 1 and run is None and len(todo) > 1:
+        from concurrent.futures import ProcessPoolExecutor
+
+        with ProcessPoolExecutor(max_workers=jobs) as pool:
+            futures = [
+                pool.submit(
+                    _table2_row,
+                    run_alignment,
                     c,
-                    n=n,
-                    seed=seed,
-                    bag_path=bag,
-                    max_time_s=max_time_s,
-                    overrides={"sequencer": {"sequence": sequence}},
+                    n,
+                    seed,
+                    out_dir,
+                    max_time_s,
+                    sequence,
+                    thesis.get(n, {}).get(c),
                 )
-                row = row_from_bag(bag, c, n, ref)
-            except (RuntimeError, ValueError, OSError) as exc:  # one run failing is one row
-                row = Table2Row(n, c, f"error: {exc}", None, None, None, None, None, None, bag)
-            rows.append(row)
-            if on_row is not None:
-                on_row(row)
+                for c, n in todo
+            ]
+            for fut in futures:  # rows in run order, each reported as soon as it is next
+                row = fut.result()
+                rows.append(row)
+                if on_row is not None:
+                    on_row(row)
+        return rows
+    runner = run or run_alignment
+    for c, n in todo:
+        row = _table2_row(
+            runner, c, n, seed, out_dir, max_time_s, sequence, thesis.get(n, {}).get(c)
+        )
+        rows.append(row)
+        if on_row is not None:
+            on_row(row)
     return rows
+
+
+def _table2_row(
+    runner: Callable[..., Any],
+    c: str,
+    n: int,
+    seed: int,
+    out_dir: Path,
+    max_time_s: float,
+    sequence: str,
+    ref: tuple[float, float] | None,
+) -> Table2Row:
+    """Run one (controller, n) into ``out_dir/<controller>_n<n>`` and read its row."""
+    bag = out_dir / f"{c}_n{n}"
+    try:
+        runner(
+            c,
+            n=n,
+            seed=seed,
+            bag_path=bag,
+            max_time_s=max_time_s,
+            overrides={"sequencer": {"sequence": sequence}},
+        )
+        return row_from_bag(bag, c, n, ref)
+    except (RuntimeError, ValueError, OSError) as exc:  # one run failing is one row
+        return Table2Row(n, c, f"error: {exc}", None, None, None, None, None, None, bag)
 
 
 def row_from_bag(

@@ -111,6 +111,13 @@ def _parser() -> argparse.ArgumentParser:
     t.add_argument(
         "--out", type=Path, default=None, help="output directory (default bags/table2_<time>)"
     )
+    t.add_argument(
+        "--jobs",
+        type=int,
+        default=1,
+        metavar="N",
+        help="runs at once, each in its own process (default 1; the bags do not change)",
+    )
     u = sub.add_parser(
         "push", help="the thesis' friction-rejection push (Fig. 7-9): force at breakaway per law"
     )
@@ -242,6 +249,7 @@ def _table2(args: argparse.Namespace) -> int:
             seed=args.seed,
             max_time_s=args.max_time,
             on_row=on_row,
+            jobs=max(1, args.jobs),
         )
     except (Table2Error, ValueError, FileNotFoundError) as exc:
         print(f"fg experiment: {exc}", file=sys.stderr)

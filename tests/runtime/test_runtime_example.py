@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import ast
 import inspect
+from pathlib import Path
 from collections.abc import Iterator
 
 import pytest
@@ -177,3 +178,32 @@ def test_fg_bench_lists_and_rejects(capsys: pytest.CaptureFixture[str]) -> None:
     names = capsys.readouterr().out.split()
     assert "runtime" in names and "plant" in names
     assert fg_main(["bench", "nonexistent"]) == 2
+
+
+def test_fg_bench_results_judges_the_goals_from_the_figures(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from fg_nodes.cli import bench
+
+    benches = tmp_path / "benchmarks"
+    benches.mkdir()
+    (benches / "bench_fake.py").write_text(
+        "from fg_nodes.cli.bench import record_figure\n"
+        "record_figure('inproc_alignment_ticks_s', 250.0, 'ticks/s', [240.0, 250.0, 260.0])\n"
+        "record_figure('recording_cost_pct', 7.5, '%')\n"
+        "print('fake figures printed')\n"
+    )
+    monkeypatch.setattr(bench, "benchmarks_dir", lambda: benches)
+    out = tmp_path / "RESULTS.md"
+    assert fg_main(["bench", "--results", str(out)]) == 0
+    text = out.read_text()
+    rows = {line.split("|")[1].strip(): line for line in text.splitlines() if line.count("|") == 4}
+    inproc = next(v for k, v in rows.items() if k.startswith("in-process alignment graph"))
+    assert "250.00 ticks/s" in inproc and "| not met |" in inproc
+    recording = next(v for k, v in rows.items() if k.startswith("recording costs"))
+    assert "7.50 %" in recording and "| met |" in recording
+    dds = next(v for k, v in rows.items() if k.startswith("six dds processes"))
+    assert "not measured" in dds
+    assert "fake figures printed" in text and "machine:" in text
+    assert not (tmp_path / "RESULTS.figures.jsonl").exists()
+    capsys.readouterr()

@@ -14,7 +14,7 @@ Lengths m, forces N, velocities m/s.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 
 @dataclass(frozen=True)
@@ -26,6 +26,13 @@ class Block:
     theta: float
     length_x: float
     length_y: float
+    _cos: float = field(init=False, repr=False, compare=False)
+    _sin: float = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        """Keep the corner frame's cos θ and sin θ (the block never moves)."""
+        object.__setattr__(self, "_cos", math.cos(self.theta))
+        object.__setattr__(self, "_sin", math.sin(self.theta))
 
     def penetration(self, px: float, py: float, radius: float) -> tuple[float, float, float]:
         """Return (penetration m, normal_x, normal_y) for a circle at (px, py) in base_link.
@@ -33,7 +40,7 @@ class Block:
         The normal (unit, base_link) points out of the block towards the circle, i.e.
         along the force the block exerts on the circle.  Penetration ≤ 0 means no contact.
         """
-        c, s = math.cos(self.theta), math.sin(self.theta)
+        c, s = self._cos, self._sin
         dxw, dyw = px - self.x, py - self.y
         ux = c * dxw + s * dyw
         uy = -s * dxw + c * dyw
