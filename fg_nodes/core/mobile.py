@@ -30,6 +30,7 @@ Units: m, rad, kg, s, N, N·m.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -47,7 +48,9 @@ __all__ = [
     "MobileArm",
     "MobileParams",
     "MobileRun",
+    "TipOverError",
     "VehicleSensor",
+    "ZmpGuard",
     "simulate",
     "suspension_matrix",
 ]
@@ -278,6 +281,16 @@ class DDCController:
     rest_attitude: float = 0.0
     integral: FloatArray = field(default_factory=lambda: np.zeros(3))
 
+    def command(
+        self, dt: float, theta_d: FloatArray, theta: FloatArray, omega: FloatArray
+    ) -> FloatArray:
+        """The joint acceleration (rad/s²) the next :meth:`torque` would command for the set
+        point ``theta_d``, without changing the controller's state."""
+        e = np.asarray(theta_d, dtype=np.float64) - theta
+        return np.asarray(
+            self.kp * e - self.kd * omega + self.ki * (self.integral + dt * e), dtype=np.float64
+        )
+
     def torque(
         self,
         dt: float,
@@ -314,6 +327,142 @@ class DDCController:
         H = self.arm.mass_matrix(q)
         d_pred = ddd + np.linalg.solve(H[:3, :3], H[:3, 3:] @ (alpha - a_cmd))
         return self.arm.inverse_dynamics(q, v, np.concatenate([d_pred, a_cmd]))[3:]
+
+
+class TipOverError(ValueError):
+    """A tip-over guard cannot work with the margin it is given."""
+
+
+@dataclass
+class ZmpGuard:
+    """The tip-over guard (eq. 21): it paces a planned motion so that the zero-moment
+    point stays inside the footprint less a ``margin`` (m) on either side, slowing the
+    motion and, where no pace is safe, stopping it.
+
+    The guard owns the motion's clock: it advances the time ``s`` at which the planned
+    trajectory Θ(s) is read by ``rate`` × period, ``rate`` ∈ [0, 1], and chooses the rate
+    every ``replan`` s. Of the rates it may take next (faster by replan / ``ramp_time``,
+    the same, half, and zero: a stop) it takes the fastest after which a stop is still
+    safe: from the measured motion, the set point moved along the plan for one replan
+    period at that rate and then held, the joint servo (``controller``, a copy of it) and
+    the model of arm and vehicle (the ground at rest) are run ahead for ``horizon`` s, and
+    the ZMP must stay in the band all along; so must the centre of mass at the set point
+    (the static ZMP). With no rate safe it stops at once. A motion starts from rest.
+
+    ``trips`` counts the replans where the guard slowed the motion, ``first_trip`` (s) is
+    the first; ``stopped``: the guard holds the motion still; ``predicted_zmp``: the ZMP's
+    extreme (m, farthest from the band's middle) over the last accepted run ahead.
+    """
+
+    arm: MobileArm
+    controller: DDCController
+    margin: float = 0.05
+    ramp_time: float = 0.2
+    replan: float = 0.02
+    horizon: float = 0.3
+    rollout_step: float = 1e-3
+    s: float = 0.0
+    rate: float = 0.0
+    trips: int = 0
+    first_trip: float | None = None
+    last_zmp: float = math.nan
+    predicted_zmp: float = math.nan
+    _next_plan: float = field(default=-math.inf, repr=False)
+
+    def __post_init__(self) -> None:
+        """Check that the band is not empty and the times are positive."""
+        xs = [dx for dx, _ in self.arm.params.tires]
+        half = 0.5 * (max(xs) - min(xs))
+        if not (math.isfinite(self.margin) and 0.0 <= self.margin < half):
+            raise TipOverError(
+                f"zmp margin must be ≥ 0 m and less than half the footprint ({half:g} m),"
+                f" got {self.margin!r}"
+            )
+        for name in ("ramp_time", "replan", "horizon", "rollout_step"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise TipOverError(f"{name} must be > 0 s, got {value!r}")
+
+    @property
+    def stopped(self) -> bool:
+        """The guard holds the motion still."""
+        return self.rate == 0.0 and self.trips > 0
+
+    def static_zmp(self, d: FloatArray, theta: FloatArray) -> float:
+        """The centre of mass's x (world frame) with the vehicle at ``d`` and the arm at Θ."""
+        q = np.concatenate([np.asarray(d, dtype=np.float64), np.asarray(theta, dtype=np.float64)])
+        return float(pin.centerOfMass(self.arm.model, self.arm.data, q)[0])
+
+    def _band(self, q: FloatArray) -> tuple[float, float]:
+        lo, hi = self.arm.footprint(q)
+        return lo + self.margin, hi - self.margin
+
+    def _safe_stop(
+        self,
+        trajectory: Callable[[float], FloatArray],
+        rate: float,
+        q: FloatArray,
+        v: FloatArray,
+        a: FloatArray,
+    ) -> tuple[bool, float]:
+        """Whether moving on at ``rate`` for one replan period and then holding keeps the
+        ZMP in the band over the horizon; and the ZMP's extreme on the way."""
+        ctl = dataclasses.replace(self.controller, integral=self.controller.integral.copy())
+        h = self.rollout_step
+        q, v, a = q.copy(), v.copy(), a.copy()
+        zero = np.zeros(3)
+        worst, mid = 0.0, 0.5 * sum(self._band(q))
+        for k in range(max(1, round((self.replan + self.horizon) / h))):
+            t = k * h
+            ctl.theta_d = np.asarray(trajectory(self.s + rate * min(t, self.replan)))
+            tau = ctl.torque(h, q[3:], v[3:], a[3:], q[:3], v[:3], a[:3])
+            a = self.arm.acceleration(q, v, tau, zero, zero)
+            v = v + h * a
+            q = q + h * v
+            if k % 2:
+                continue  # the ZMP every other step: its swings last tens of steps
+            x = self.arm.zmp(q, v, a)
+            lo, hi = self._band(q)
+            if not lo <= x <= hi:  # NaN (leaving the ground) fails too
+                return False, x
+            if abs(x - mid) > abs(worst - mid):
+                worst = x
+        return True, worst
+
+    def step(
+        self,
+        t: float,
+        dt: float,
+        trajectory: Callable[[float], FloatArray],
+        q: FloatArray,
+        v: FloatArray,
+        a: FloatArray,
+    ) -> FloatArray:
+        """The set point (rad) for the period starting at ``t`` (s), from the measured state
+        q, q̇, q̈ of vehicle and arm (the IMU's d, ḋ, d̈ and the joints)."""
+        self.last_zmp = self.arm.zmp(q, v, a)
+        if t >= self._next_plan:
+            self._next_plan = t + self.replan - 1e-12
+            faster = min(1.0, self.rate + self.replan / self.ramp_time)
+            chosen = None
+            for rate in dict.fromkeys((faster, self.rate, 0.5 * self.rate, 0.0)):
+                lo, hi = self._band(q)
+                x_static = self.static_zmp(q[:3], trajectory(self.s + rate * self.replan))
+                if not lo <= x_static <= hi:
+                    continue
+                safe, worst = self._safe_stop(trajectory, rate, q, v, a)
+                if safe:
+                    chosen, self.predicted_zmp = rate, worst
+                    break
+            if chosen is None:
+                chosen = 0.0  # nothing is safe: stop where the plan is
+            if chosen < self.rate:
+                self.trips += 1
+                if self.first_trip is None:
+                    self.first_trip = t
+            self.rate = chosen
+        self.s += self.rate * dt
+        return np.asarray(trajectory(self.s), dtype=np.float64)
 
 
 @dataclass
@@ -353,14 +502,16 @@ def simulate(
     record_every: int = 1,
     trajectory: Callable[[float], FloatArray] | None = None,
     theta0: ArrayLike | None = None,
+    guard: ZmpGuard | None = None,
 ) -> MobileRun:
     """Run arm and vehicle for ``duration`` s from rest at joint angles ``theta0`` (default
     the controller's set point), the vehicle in its static rest under the arm.
 
     The plant steps semi-implicitly ``substeps`` times per control period; the controller
     reads the joints and the vehicle sensor once per period and holds its torques.
-    ``trajectory(t)`` moves the set point (rad). The zero-moment point and the footprint
-    are recorded every period.
+    ``trajectory(t)`` moves the set point (rad); with a ``guard`` the trajectory is read
+    at the guard's time, from the measured motion (:class:`ZmpGuard`). The zero-moment
+    point and the footprint are recorded every period.
     """
     sensor = sensor or VehicleSensor()
     set_point = np.asarray(controller.theta_d, dtype=np.float64)
@@ -374,11 +525,18 @@ def simulate(
     rows: dict[str, list[Any]] = {k: [] for k in ("t", "q", "v", "tau", "tip", "zmp", "fp", "imu")}
     for k in range(n):
         t = k * control_period
-        if trajectory is not None:
-            controller.theta_d = np.asarray(trajectory(t), dtype=np.float64)
         imu = np.concatenate(
             [sensor.measure(q[:3]), sensor.measure(v[:3]), sensor.measure(a_prev[:3])]
         )
+        if trajectory is not None and guard is not None:
+            measured = (
+                np.concatenate([imu[:3], q[3:]]),
+                np.concatenate([imu[3:6], v[3:]]),
+                np.concatenate([imu[6:], a_prev[3:]]),
+            )
+            controller.theta_d = guard.step(t, control_period, trajectory, *measured)
+        elif trajectory is not None:
+            controller.theta_d = np.asarray(trajectory(t), dtype=np.float64)
         tau = controller.torque(
             control_period,
             q[3:].copy(),

@@ -13,7 +13,9 @@ from fg_nodes.core.mobile import (
     DDCController,
     MobileArm,
     MobileParams,
+    TipOverError,
     VehicleSensor,
+    ZmpGuard,
     simulate,
     suspension_matrix,
 )
@@ -129,3 +131,62 @@ def test_the_vehicle_sensor_rounds_to_its_resolution() -> None:
     np.testing.assert_allclose(s.measure(np.array([0.123, 0.4567, 0.0044])), [0.12, 0.4567, 0.004])
     with pytest.raises(ValueError, match="vehicle_mass"):
         MobileParams(vehicle_mass=0.0)
+
+
+UP = np.array([math.pi / 2, 0.0, 0.0])  # the arm upright
+OUT = np.zeros(3)  # the arm stretched out along the vehicle's +x
+
+
+def _swing(duration: float):  # type: ignore[no-untyped-def]
+    """Upright to stretched out in ``duration`` s (a smoothstep)."""
+
+    def trajectory(t: float) -> np.ndarray:
+        s = min(max(t / duration, 0.0), 1.0)
+        return UP + (OUT - UP) * (s * s * (3.0 - 2.0 * s))
+
+    return trajectory
+
+
+def _guarded(params: MobileParams, swing: float, duration: float, guard: bool):  # type: ignore[no-untyped-def]
+    arm = MobileArm(params)
+    ctl = DDCController(arm, UP.copy(), ddc=False)
+    g = ZmpGuard(arm, ctl, margin=0.05) if guard else None
+    run = simulate(
+        arm, ctl, _still, duration, trajectory=_swing(swing), theta0=UP, guard=g, record_every=5
+    )
+    outside = (run.zmp < run.footprint[:, 0]) | (run.zmp > run.footprint[:, 1])
+    return run, g, outside | np.isnan(run.zmp)
+
+
+def test_the_zmp_guard_stops_a_reach_that_would_tip_the_vehicle() -> None:
+    # a light vehicle and a heavy payload: stretched out, the centre of mass is beyond
+    # the front tire, and reaching there tips the vehicle over
+    p = MobileParams(vehicle_mass=50.0, payload=25.0)
+    run, _, tipped = _guarded(p, 2.0, 2.5, guard=False)
+    assert tipped.any() and run.zmp.max() > run.footprint[0, 1] + 0.2
+    run, guard, tipped = _guarded(p, 2.0, 2.5, guard=True)
+    assert guard is not None
+    assert not tipped.any()  # the ZMP never left the footprint
+    assert run.zmp.max() < run.footprint[0, 1] - 0.02  # nor the guard's 5 cm margin, nearly
+    assert guard.trips > 0 and guard.first_trip is not None
+    assert math.degrees(run.q[-1, 3]) > 45.0  # the reach stopped well short of stretched out
+
+
+@pytest.mark.slow
+def test_the_zmp_guard_slows_a_swing_too_fast_for_the_vehicle_and_then_completes_it() -> None:
+    p = MobileParams()
+    run, _, tipped = _guarded(p, 0.5, 3.0, guard=False)
+    assert tipped.mean() > 0.1  # the reaction of the swing lifts a tire
+    run, guard, tipped = _guarded(p, 0.5, 3.0, guard=True)
+    assert guard is not None and guard.trips > 0
+    assert not tipped.any()
+    assert abs(math.degrees(run.q[-1, 3])) < 5.0  # the swing got there, later
+
+
+def test_the_zmp_guard_refuses_an_empty_band() -> None:
+    arm = MobileArm()
+    ctl = DDCController(arm, UP.copy(), ddc=False)
+    with pytest.raises(TipOverError, match="margin"):
+        ZmpGuard(arm, ctl, margin=0.4)
+    with pytest.raises(TipOverError, match="horizon"):
+        ZmpGuard(arm, ctl, horizon=0.0)
