@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import importlib.metadata
 import io
 import json
 import os
@@ -152,12 +153,18 @@ def machine_description() -> list[str]:
         f"- Python {platform.python_version()} ({sys.executable})",
     ]
     versions = []
-    for mod in ("numpy", "pinocchio", "cyclonedds", "mcap", "mujoco", "rclpy"):
+    for label, dist in (
+        ("numpy", "numpy"),
+        ("pinocchio", "pin"),
+        ("cyclonedds", "cyclonedds"),
+        ("mcap", "mcap"),
+        ("mujoco", "mujoco"),
+        ("rclpy", "ros-rclpy"),
+    ):
         try:
-            m = __import__(mod)
-        except ImportError:
+            versions.append(f"{label} {importlib.metadata.version(dist)}")
+        except importlib.metadata.PackageNotFoundError:
             continue
-        versions.append(f"{mod} {getattr(m, '__version__', '?')}")
     lines.append("- " + ", ".join(versions))
     with contextlib.suppress(OSError):
         load = os.getloadavg()
@@ -172,7 +179,7 @@ def write_results(
     out = [
         "# Benchmark results",
         "",
-        f"Written by `fg bench --results {path.name}` on {started} (UTC). Figures are of this",
+        f"Written by `fg bench --results {path}` on {started} (UTC). Figures are of this",
         "machine only; the goals are those of the speed issue, judged from the figures below.",
         "",
         *machine_description(),

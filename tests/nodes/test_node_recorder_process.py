@@ -97,4 +97,8 @@ def test_sigint_sigterm_close_cleanly(tmp_path: Path, sig: signal.Signals) -> No
     assert states == [k * 1_000_000 for k in range(len(states))]
     # the controller's tick k*5 is written with the plant's ticks: nothing buffered was lost
     assert forces == [k * 5_000_000 for k in range(len(forces))]
-    assert len(forces) >= (len(states) - 1) // 5
+    # the plant's last state needed the controller's force of the tick before it
+    assert len(forces) >= (len(states) - 1) // 5, (
+        f"states up to {states[-1] // 1_000_000} ms, forces up to {forces[-1] // 1_000_000} ms"
+        f" ({len(states)} and {len(forces)})"
+    )
