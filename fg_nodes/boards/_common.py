@@ -148,6 +148,12 @@ def make_lockstep(
     )
 
 
+#: the name of a board's wall-clock timing status on /diagnostics, after the node's
+TIMING_STATUS = "tick timing"
+#: how often (s of wall time) a board in wallclock timing reports its ticks' timing
+TIMING_REPORT_S = 1.0
+
+
 class Diagnostics:
     """The board's health status on ``/diagnostics``, published on change.
 
@@ -190,6 +196,32 @@ class Diagnostics:
         arr.status = [st]
         self._pub.publish(arr)
         return True
+
+    def report_timing(self, timing: Any, stamp_ns: int) -> None:
+        """Publish how the board's wall-clock ticks kept their deadlines
+        (``fg_nodes.runtime.lockstep.WallTiming``) as a status of its own,
+        ``<node>: tick timing``: WARN once a tick was missed, else OK. The board's
+        health status is left as it is."""
+        arr = DiagnosticArray()
+        arr.header.stamp = time_msg(int(stamp_ns))
+        level = WARN if timing.missed else OK
+        values = {
+            "ticks": timing.ticks,
+            "missed_ticks": timing.missed,
+            "lateness_p50_us": f"{timing.lateness_p50_us:.1f}",
+            "lateness_p99_us": f"{timing.lateness_p99_us:.1f}",
+            "lateness_max_us": f"{timing.lateness_max_us:.1f}",
+        }
+        arr.status = [
+            DiagnosticStatus(
+                level=bytes([level]) if isinstance(DiagnosticStatus.OK, bytes) else level,
+                name=f"{self._name}: {TIMING_STATUS}",
+                message=timing.describe(),
+                hardware_id=self._hw,
+                values=[KeyValue(key=k, value=str(v)) for k, v in values.items()],
+            )
+        ]
+        self._pub.publish(arr)
 
     def report_trip(self, trip: Any, reaction: str, stamp_ns: int) -> None:
         """Report a latched safety trip (``fg_nodes.core.safety.Trip``) as ERROR with its
@@ -285,6 +317,20 @@ class StallWatchdog:
                 self._lockstep.tick_time_ns(self._lockstep.next_tick),
                 next_tick=self._lockstep.next_tick,
             )
+
+
+def report_wall_timing(node: Any, lockstep: LockStep, diagnostics: Diagnostics) -> None:
+    """In ``wallclock`` timing, publish the board's tick timing (lateness, missed ticks)
+    on ``/diagnostics`` every ``TIMING_REPORT_S`` s of wall time; nothing in lock-step."""
+    if lockstep.mode != "wallclock":
+        return
+
+    def report() -> None:
+        timing = lockstep.wall_timing()
+        if timing is not None:
+            diagnostics.report_timing(timing, lockstep.tick_time_ns(lockstep.next_tick))
+
+    node.create_timer(TIMING_REPORT_S, report, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
 
 class PeerWatch:

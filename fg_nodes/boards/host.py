@@ -47,7 +47,7 @@ from typing import Any
 
 from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from fg_msgs_py.std_srvs.srv import Trigger
-from fg_nodes.boards._common import QOS_DIAGNOSTICS, diagnostic_level
+from fg_nodes.boards._common import QOS_DIAGNOSTICS, TIMING_STATUS, diagnostic_level
 from fg_nodes.runtime import (
     Clock,
     ClockType,
@@ -408,6 +408,10 @@ class Host(Node):
                 continue
             level = diagnostic_level(st.level)
             key = (level, str(st.message))
+            timing = st.name.endswith(f": {TIMING_STATUS}")  # figures every second
+            if timing and self._board_states.get(st.name, (None,))[0] == level:
+                self._board_states[st.name] = key  # logged when its level changes only
+                continue
             if self._board_states.get(st.name) != key:
                 self._board_states[st.name] = key
                 self._status_line(f"{st.name}: level {level}: {st.message}")

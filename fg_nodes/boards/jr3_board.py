@@ -40,6 +40,7 @@ from fg_nodes.boards._common import (
     Diagnostics,
     PeerWatch,
     make_lockstep,
+    report_wall_timing,
     view_stamp,
     wrench_msg,
 )
@@ -101,6 +102,7 @@ class Jr3Board(Node):
             ],
             self._tick,
         )
+        report_wall_timing(self, self.sync, self.diagnostics)
         # a lost producer (plant, servo board) is reported; the board has no actuator
         self.peers = PeerWatch.for_board(self, values, self.diagnostics, self.sync)
 

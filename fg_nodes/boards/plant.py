@@ -57,6 +57,7 @@ from fg_nodes.boards._common import (
     PeerWatch,
     StallWatchdog,
     make_lockstep,
+    report_wall_timing,
     view_msg,
     view_stamp,
     wrench_msg,
@@ -307,6 +308,7 @@ class PlantNode(Node):
         self.peers = PeerWatch.for_board(
             self, values, self.diagnostics, self.sync, self._on_peer_lost
         )
+        report_wall_timing(self, self.sync, self.diagnostics)
         self.sync.start()
 
     def _on_peer_lost(self, peer: str) -> None:

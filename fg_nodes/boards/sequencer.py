@@ -67,6 +67,7 @@ from fg_nodes.boards._common import (
     Diagnostics,
     PeerWatch,
     make_lockstep,
+    report_wall_timing,
     serve_safety_reset,
     view_msg,
 )
@@ -179,6 +180,7 @@ class Sequencer(Node):
         self.peers = PeerWatch.for_board(
             self, values, self.diagnostics, self.sync, self._on_peer_lost
         )
+        report_wall_timing(self, self.sync, self.diagnostics)
         self.sync.start()
 
     def _on_peer_lost(self, peer: str) -> None:

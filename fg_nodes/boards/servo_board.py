@@ -59,6 +59,7 @@ from fg_nodes.boards._common import (
     PeerWatch,
     StallWatchdog,
     make_lockstep,
+    report_wall_timing,
     serve_safety_reset,
     view_msg,
     view_stamp,
@@ -149,6 +150,7 @@ class ServoBoard(Node):
         self.peers = PeerWatch.for_board(
             self, values, self.diagnostics, self.sync, self._on_peer_lost
         )
+        report_wall_timing(self, self.sync, self.diagnostics)
         self.sync.start()
 
     def _on_peer_lost(self, peer: str) -> None:

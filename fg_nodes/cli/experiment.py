@@ -27,10 +27,11 @@ dynamic disturbance compensation (``fg_nodes.ddc``); each run ends its summary w
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from fg_nodes.params.sequencer import ALIGNMENT_MULTIPLE, CONTROLLERS, twist_multiples
 
@@ -76,6 +77,19 @@ def _parser() -> argparse.ArgumentParser:
         "--processes",
         action="store_true",
         help="one process per node (as ros2 launch) on ROS_DOMAIN_ID; same bag as inproc",
+    )
+    a.add_argument(
+        "--realtime",
+        action="store_true",
+        help="hardware-like: one process per node, the boards on wall-clock timers with the"
+        " latest inputs instead of lock-step; reports tick lateness and missed ticks",
+    )
+    a.add_argument(
+        "--rtf",
+        type=float,
+        default=1.0,
+        metavar="F",
+        help="with --realtime: simulated seconds per wall second (default 1: the 1 kHz servo)",
     )
     a.add_argument(
         "--backend",
@@ -273,6 +287,11 @@ def main(argv: list[str]) -> int:
         return _push(args)
     if args.name == "ddc":
         return _ddc(args)
+    if args.realtime:
+        if not (math.isfinite(args.rtf) and 1e-3 <= args.rtf <= 1e3):
+            print(f"fg experiment: --rtf must be in [0.001, 1000], got {args.rtf}", file=sys.stderr)
+            return 2
+        args.processes = True  # a wall-clock run is a run of processes
     allowed = ("dds", "rclpy") if args.processes else ("inproc", "rclpy")
     env = os.environ.get("FG_BACKEND", "").strip().lower()
     backend = args.backend or (env if env in allowed else allowed[0])
@@ -306,6 +325,7 @@ def main(argv: list[str]) -> int:
                 progress=progress,
                 processes=args.processes,
                 backend=backend,
+                overrides=realtime_overrides(args.rtf) if args.realtime else None,
             )
         if bar is not None:
             bar.finish(f"t={result.sim_time_s:6.2f} s: ended")
@@ -321,7 +341,33 @@ def main(argv: list[str]) -> int:
     print(f"bag: {result.bag_path}")
     print(f"simulated {result.sim_time_s:.3f} s in {result.wall_time_s:.1f} s wall")
     m = _summary(result.bag_path, plots=not args.no_plots)
+    if args.realtime:
+        for board, text in wall_timing_from_bag(result.bag_path).items():
+            print(f"{board + ':':<19}{text}")
     return 0 if m.outcome == "converged" else 1
+
+
+#: the boards that tick on wall-clock timers in a --realtime run
+REALTIME_BOARDS = ("plant", "jr3_board", "sequencer", "servo_board")
+
+
+def realtime_overrides(rtf: float) -> dict[str, dict[str, Any]]:
+    """The parameters that put the ticking boards on wall-clock timers at ``rtf``."""
+    return {b: {"timing": "wallclock", "real_time_factor": float(rtf)} for b in REALTIME_BOARDS}
+
+
+def wall_timing_from_bag(bag: Path) -> dict[str, str]:
+    """Each board's last tick-timing report on ``/diagnostics`` in ``bag``: board -> text."""
+    import fg_msgs_py
+    from fg_nodes.bag import BagReader
+    from fg_nodes.boards._common import TIMING_STATUS
+
+    out: dict[str, str] = {}
+    for _topic, type_name, _t, data in BagReader(bag).messages(["/diagnostics"]):
+        for st in fg_msgs_py.deserialize(data, type_name).status:
+            if st.name.endswith(f": {TIMING_STATUS}"):
+                out[st.name.removesuffix(f": {TIMING_STATUS}")] = str(st.message)
+    return out
 
 
 def _summary(bag: Path, plots: bool) -> RunMetrics:

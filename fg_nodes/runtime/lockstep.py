@@ -29,6 +29,8 @@ Only the rclpy API subset is used here, so this runs under rclpy too.
 
 from __future__ import annotations
 
+import time
+from collections import deque
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -84,6 +86,35 @@ class TickInput:
 TickCallback = Callable[[int, int, Mapping[str, Any]], None]
 
 
+@dataclass(frozen=True)
+class WallTiming:
+    """How a board's wall-clock ticks kept their deadlines.
+
+    Each tick's slot starts at a multiple of the tick's wall period from the first
+    tick (steady clock); its lateness is how far into its slot it ran, and a slot
+    without a tick is a missed tick. ``ticks`` and ``missed`` count from the start;
+    the percentiles (µs) are of the last ``WALL_TIMING_WINDOW`` ticks.
+    """
+
+    ticks: int
+    missed: int
+    lateness_p50_us: float
+    lateness_p99_us: float
+    lateness_max_us: float
+
+    def describe(self) -> str:
+        """``tick lateness p50 X µs, p99 Y µs; missed N of M ticks``."""
+        slots = self.ticks + self.missed
+        return (
+            f"tick lateness p50 {self.lateness_p50_us:.0f} µs, p99 {self.lateness_p99_us:.0f} µs;"
+            f" missed {self.missed} of {slots} ticks"
+        )
+
+
+#: ticks whose lateness the percentiles of :class:`WallTiming` are taken over
+WALL_TIMING_WINDOW = 5000
+
+
 class LockStep:
     """Fires ``on_tick(k, t_k_ns, inputs)`` for k = phase, phase+period, ... in order."""
 
@@ -132,11 +163,25 @@ class LockStep:
             node.create_subscription(i.msg_type, i.topic, self._make_cb(i), i.qos) for i in inputs
         ]
         self._timer = None
+        self._wall_period_ns = max(
+            1, int(round(self.period * self.base_period_ns / max(real_time_factor, 1e-12)))
+        )
+        self._wall_t0: int | None = None
+        self._wall_slot = 0
+        self._wall_ticks = 0
+        self._wall_missed = 0
+        self._lateness: deque[int] = deque(maxlen=WALL_TIMING_WINDOW)
         if mode == "wallclock":
             if real_time_factor <= 0:
                 raise LockStepError(f"real_time_factor must be positive, got {real_time_factor}")
+            from fg_nodes.runtime import Clock, ClockType
+
+            # the steady clock: a board on sim time would otherwise wait for the /clock
+            # that the plant's own ticks publish
             self._timer = node.create_timer(
-                self.period * self.base_period_ns / 1e9 / real_time_factor, self._wall_tick
+                self.period * self.base_period_ns / 1e9 / real_time_factor,
+                self._wall_tick,
+                clock=Clock(clock_type=ClockType.STEADY_TIME),
             )
         if autostart:
             self.start()
@@ -283,8 +328,29 @@ class LockStep:
             for t in [t for t in buf if t < keep_from]:
                 del buf[t]
 
+    def wall_timing(self) -> WallTiming | None:
+        """The wall-clock ticks' lateness and missed ticks (None before the first, or when
+        not in ``wallclock`` timing)."""
+        if not self._lateness:
+            return None
+        late = sorted(self._lateness)
+
+        def pct(q: float) -> float:
+            return late[min(len(late) - 1, int(q * (len(late) - 1) + 0.5))] / 1e3
+
+        return WallTiming(self._wall_ticks, self._wall_missed, pct(0.5), pct(0.99), late[-1] / 1e3)
+
     def _wall_tick(self) -> None:
         if not self._started or self._stopped:
             return
+        now = time.monotonic_ns()
+        if self._wall_t0 is None:
+            self._wall_t0, slot = now, 0
+        else:
+            slot = max(self._wall_slot + 1, (now - self._wall_t0) // self._wall_period_ns)
+            self._wall_missed += slot - self._wall_slot - 1
+        self._wall_slot = slot
+        self._wall_ticks += 1
+        self._lateness.append(max(0, now - self._wall_t0 - slot * self._wall_period_ns))
         k = self._advance()
         self._on_tick(k, self._node.get_clock().now().nanoseconds, dict(self._latest))

@@ -222,3 +222,65 @@ def test_release_of_every_input_with_free_run_ticks_on_a_steady_timer() -> None:
     ex.spin_until(lambda: False, timeout_sec=0.05)
     assert len(fired) == n
     ctx.shutdown()
+
+
+def _wall_board(ticks: int, slow_tick: int | None = None) -> tuple[LockStep, list[int]]:
+    """A board on a 2 ms wall-clock timer (on sim time, so its own clock never runs); the
+    tick ``slow_tick`` takes 10 ms. Returns the lock-step after ``ticks`` ticks."""
+    import time
+
+    from fg_nodes.runtime.node import Node
+
+    ctx = create_context([])
+    node = Node("wall_board", context=ctx, cli_args=["--ros-args", "-p", "use_sim_time:=true"])
+    fired: list[int] = []
+
+    def on_tick(k: int, t_ns: int, inputs: object) -> None:
+        fired.append(k)
+        if k == slow_tick:
+            time.sleep(0.010)  # a tick that overruns its 2 ms slot five times over
+
+    sync = LockStep(
+        node,
+        base_period_ns=1_000_000,
+        inputs=[TickInput("state", "/x/state", JointState)],
+        on_tick=on_tick,
+        mode="wallclock",
+        real_time_factor=0.5,
+    )
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(node)
+    assert ex.spin_until(lambda: len(fired) >= ticks, timeout_sec=60.0)
+    ctx.shutdown()
+    return sync, fired
+
+
+def test_wallclock_ticks_run_on_the_steady_clock_and_report_their_lateness() -> None:
+    sync, fired = _wall_board(40)
+    timing = sync.wall_timing()
+    assert timing is not None and timing.ticks == len(fired) >= 40
+    assert 0.0 <= timing.lateness_p50_us <= timing.lateness_p99_us <= timing.lateness_max_us
+    assert "tick lateness p50" in timing.describe() and "missed" in timing.describe()
+
+
+def test_a_tick_that_overruns_its_slots_counts_them_missed() -> None:
+    sync, _ = _wall_board(40, slow_tick=10)
+    timing = sync.wall_timing()
+    assert timing is not None
+    assert timing.missed >= 4  # the 10 ms tick covered at least four more 2 ms slots
+    assert timing.lateness_max_us < 2_000.0  # each tick is counted late within its own slot
+
+
+def test_lockstep_boards_keep_no_wall_timing() -> None:
+    ctx = create_context([])
+    from fg_nodes.runtime.node import Node
+
+    node = Node("ls_board", context=ctx)
+    sync = LockStep(
+        node,
+        base_period_ns=1_000_000,
+        inputs=[TickInput("state", "/x/state", JointState)],
+        on_tick=lambda *a: None,
+    )
+    assert sync.wall_timing() is None
+    ctx.shutdown()

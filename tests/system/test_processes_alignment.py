@@ -227,3 +227,38 @@ def test_tune_then_kill_the_sequencer_process(domain: int, tmp_path: Path) -> No
     assert any(any(m.tau) for m in torques)
     assert len(torques) >= n_after + 200 and not any(torques[-1].tau)
     assert len(topics["/sequencer/command"]) < len(torques)
+
+
+def test_realtime_run_reports_each_boards_tick_timing(domain: int, tmp_path: Path) -> None:
+    """``fg experiment alignment --realtime``: the boards tick on wall-clock timers (they
+    run on sim time, so a timer on their own clock would never fire), and the summary
+    reports each board's tick lateness and missed ticks from the bag's /diagnostics."""
+    bag = tmp_path / "rt"
+    res = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "fg_nodes",
+            "experiment",
+            "alignment",
+            "--realtime",
+            "--rtf",
+            "0.2",
+            "--max-time",
+            "1.0",
+            "--bag",
+            str(bag),
+            "--no-plots",
+            "--quiet",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=240,
+        env={**os.environ, "FG_BACKEND": "dds"},
+    )
+    assert res.returncode in (0, 1), res.stderr[-2000:]  # converged or not: it ran
+    lines = {ln.split(":", 1)[0]: ln for ln in res.stdout.splitlines() if "tick lateness" in ln}
+    assert set(lines) == {"plant", "jr3_board", "sequencer", "servo_board"}, res.stdout
+    for line in lines.values():
+        assert " µs, p99 " in line and " ticks" in line.split("missed", 1)[1]
+    assert "simulated 1.000 s" in res.stdout
