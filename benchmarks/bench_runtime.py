@@ -10,6 +10,7 @@ and its real-time factor at the 1 kHz servo. Prints figures, asserts nothing:
 from __future__ import annotations
 
 import argparse
+import math
 import statistics
 import time
 
@@ -170,6 +171,30 @@ def unrecorded_alignment_ticks_per_second(sim_s: float = 3.0, controller: str = 
     return _steady_rate(marks)
 
 
+def realtime_plant_timing(rtf: float = 1.0, sim_s: float = 2.0) -> tuple[float, str]:
+    """``fg experiment alignment --realtime --rtf RTF`` (six processes on wall-clock
+    timers): the share of the plant's tick slots it missed (%) and its timing line."""
+    import os
+    import re
+    import subprocess
+    import sys
+    import tempfile
+    from pathlib import Path
+
+    with tempfile.TemporaryDirectory() as tmp:
+        cmd = [
+            sys.executable, "-m", "fg_nodes", "experiment", "alignment", "--realtime",
+            "--rtf", str(rtf), "--max-time", str(sim_s), "--bag", str(Path(tmp) / "rt"),
+            "--no-plots", "--quiet",
+        ]  # fmt: skip
+        env = {**os.environ, "FG_BACKEND": "dds"}
+        out = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=600).stdout
+    line = next((ln for ln in out.splitlines() if ln.startswith("plant:")), "")
+    m = re.search(r"missed (\d+) of (\d+) ticks", line)
+    missed = 100.0 * int(m.group(1)) / int(m.group(2)) if m and int(m.group(2)) else math.nan
+    return missed, line.removeprefix("plant:").strip()
+
+
 def _stats(values: list[float]) -> str:
     """``median (min–max, ×RTF)`` of ticks/s figures: the real-time factor at the 1 kHz servo."""
     values = sorted(values)
@@ -211,6 +236,9 @@ def main() -> int:
         dds = [alignment_ticks_per_second(True, args.seconds) for _ in range(k)]
         record_figure("dds_alignment_ticks_s", statistics.median(dds), "ticks/s", dds)
         print(f"dds alignment graph (6 processes): {_stats(dds)}")
+        missed, line = realtime_plant_timing()
+        record_figure("realtime_plant_missed_pct", missed, "%")
+        print(f"realtime alignment graph at 1 kHz (6 processes), the plant: {line}")
     return 0
 
 

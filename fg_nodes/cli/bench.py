@@ -106,6 +106,13 @@ GOALS: tuple[Goal, ...] = (
         at_most=True,
     ),
     Goal("`fg experiment table2` under a minute", "table2_wall_s", 60.0, "s", at_most=True),
+    Goal(
+        "`--realtime` six processes keep the 1 kHz deadlines: the plant's missed ticks",
+        "realtime_plant_missed_pct",
+        0.0,
+        "%",
+        at_most=True,
+    ),
 )
 
 
