@@ -243,7 +243,7 @@ def test_realtime_run_reports_each_boards_tick_timing(domain: int, tmp_path: Pat
             "alignment",
             "--realtime",
             "--rtf",
-            "0.2",
+            "0.5",
             "--max-time",
             "1.0",
             "--bag",
