@@ -80,7 +80,11 @@ def _select_message_classes(args: Sequence[str]) -> None:
 
 
 def entry() -> int:
-    """Console-script entry: ``main()`` that exits quietly when stdout is closed (``| head``)."""
+    """Console-script entry: ``main()`` that exits quietly when stdout is closed (``| head``),
+    and stops on SIGINT even when started with it ignored (a background job)."""
+    from fg_nodes.runtime.entry import restore_sigint
+
+    restore_sigint()
     try:
         return main()
     except BrokenPipeError:

@@ -27,13 +27,10 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> i
     def _terminate(signum: int, frame: object) -> None:
         raise KeyboardInterrupt  # SIGTERM ends the node as Ctrl-C does: cleanly
 
-    if threading.current_thread() is threading.main_thread():
-        if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:
-            signal.signal(signal.SIGTERM, _terminate)  # unless the node installed its own
-        if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
-            # a shell starts background jobs with SIGINT ignored; a node still stops on
-            # Ctrl-C / kill -INT (as an rclpy node does), and its runner's watch works
-            signal.signal(signal.SIGINT, signal.default_int_handler)
+    main = threading.current_thread() is threading.main_thread()
+    if main and signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:
+        signal.signal(signal.SIGTERM, _terminate)  # unless the node installed its own
+    restore_sigint()
     argv = list(args) if args is not None else sys.argv[1:]
     if help_requested(argv):
         print(node_usage(factory))
@@ -69,6 +66,21 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> i
         if runtime.ok():
             runtime.shutdown()
     return 0
+
+
+def restore_sigint() -> None:
+    """Stop on SIGINT (``KeyboardInterrupt``) even when it was inherited ignored.
+
+    A shell starts background jobs with SIGINT ignored, and so does everything they
+    start; a node or a graph still stops on Ctrl-C / ``kill -INT`` (as an rclpy node
+    does), so the one that stops it need not wait and kill. Main thread only.
+    """
+    import signal
+    import threading
+
+    main = threading.current_thread() is threading.main_thread()
+    if main and signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 def help_requested(args: Sequence[str]) -> bool:

@@ -54,11 +54,20 @@ def test_node_process_exits_cleanly(sig: signal.Signals) -> None:
     assert b"Traceback" not in err
 
 
-def test_a_node_started_with_sigint_ignored_still_stops_on_it() -> None:
-    """A shell starts background jobs with SIGINT ignored; ``kill -INT`` must still stop a node."""
+@pytest.mark.parametrize(
+    ("command", "ready"),
+    [
+        (["run", "--backend", "inproc", "talker"], b"running on the inproc backend"),
+        # a whole graph in one process (fg launch): up once the listener hears the talker
+        (["launch", "talker_listener"], b"I heard"),
+    ],
+)
+def test_started_with_sigint_ignored_it_still_stops_on_it(command: list[str], ready: bytes) -> None:
+    """A shell starts background jobs with SIGINT ignored; ``kill -INT`` must still stop a
+    node, and a graph ``fg launch`` runs."""
     env = dict(os.environ, FG_BACKEND="inproc")
     proc = subprocess.Popen(
-        [sys.executable, "-m", "fg_nodes", "run", "--backend", "inproc", "talker"],
+        [sys.executable, "-m", "fg_nodes", *command],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
         env=env,
@@ -73,7 +82,7 @@ def test_a_node_started_with_sigint_ignored_still_stops_on_it() -> None:
 
     threading.Thread(target=read, daemon=True).start()
     deadline = time.monotonic() + 120
-    while not any(b"running on the inproc backend" in x for x in seen):
+    while not any(ready in x for x in seen):
         assert time.monotonic() < deadline and proc.poll() is None, b"".join(seen)[-2000:]
         time.sleep(0.05)
     proc.send_signal(signal.SIGINT)
