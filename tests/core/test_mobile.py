@@ -158,6 +158,7 @@ def _guarded(params: MobileParams, swing: float, duration: float, guard: bool): 
     return run, g, outside | np.isnan(run.zmp)
 
 
+@pytest.mark.slow
 def test_the_zmp_guard_stops_a_reach_that_would_tip_the_vehicle() -> None:
     # a light vehicle and a heavy payload: stretched out, the centre of mass is beyond
     # the front tire, and reaching there tips the vehicle over

@@ -150,6 +150,7 @@ def test_abort_a_run_from_the_page(page: Any) -> None:
     assert "aborted" in page.text_content("#seq-message")
 
 
+@pytest.mark.slow
 def test_start_the_alignment_and_watch_it_converge(fresh_page: Any) -> None:
     page = fresh_page
     t0 = float(page.get_attribute("#plot-joints", "data-tmax") or "0")

@@ -703,6 +703,7 @@ def test_late_joiner_gets_the_whole_transient_local_history(domain: int) -> None
         c2.shutdown()
 
 
+@pytest.mark.slow
 def test_alignment_graph_in_six_processes_records_what_inproc_records(
     domain: int, ctx: dds.DdsContext, procs: list[Proc], tmp_path: Path
 ) -> None:
