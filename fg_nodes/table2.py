@@ -12,10 +12,12 @@ fitted to the thesis: its numbers are only printed next to the simulated ones.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -122,10 +124,10 @@ def run_table2(
     unique_ns = list(dict.fromkeys(int(n) for n in ns))
     todo = [(c, n) for c in controllers for n in unique_ns]
     rows: list[Table2Row] = []
-    if jobs > 1 and run is None and len(todo) > 1:
-        from concurrent.futures import ProcessPoolExecutor
-
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
+    with contextlib.ExitStack() as stack:
+        results: Iterable[Table2Row]
+        if jobs > 1 and run is None and len(todo) > 1:
+            pool = stack.enter_context(ProcessPoolExecutor(max_workers=jobs))
             futures = [
                 pool.submit(
                     _table2_row,
@@ -140,20 +142,19 @@ def run_table2(
                 )
                 for c, n in todo
             ]
-            for fut in futures:  # rows in run order, each reported as soon as it is next
-                row = fut.result()
-                rows.append(row)
-                if on_row is not None:
-                    on_row(row)
-        return rows
-    runner = run or run_alignment
-    for c, n in todo:
-        row = _table2_row(
-            runner, c, n, seed, out_dir, max_time_s, sequence, thesis.get(n, {}).get(c)
-        )
-        rows.append(row)
-        if on_row is not None:
-            on_row(row)
+            results = (fut.result() for fut in futures)  # in run order, each as it is next
+        else:
+            runner = run or run_alignment
+            results = (
+                _table2_row(
+                    runner, c, n, seed, out_dir, max_time_s, sequence, thesis.get(n, {}).get(c)
+                )
+                for c, n in todo
+            )
+        for row in results:
+            rows.append(row)
+            if on_row is not None:
+                on_row(row)
     return rows
 
 

@@ -184,27 +184,31 @@ class Diagnostics:
             return False
         self._last = key
         self.history.append(key)
+        self._publish(key[0], self._name, key[1], stamp_ns, values)
+        return True
+
+    def _publish(
+        self, level: int, name: str, message: str, stamp_ns: int, values: Mapping[str, Any]
+    ) -> None:
+        """Publish one DiagnosticStatus of this board in a DiagnosticArray stamped ``stamp_ns``."""
         arr = DiagnosticArray()
         arr.header.stamp = time_msg(int(stamp_ns))
-        st = DiagnosticStatus(
-            level=bytes([key[0]]) if isinstance(DiagnosticStatus.OK, bytes) else key[0],
-            name=self._name,
-            message=key[1],
-            hardware_id=self._hw,
-            values=[KeyValue(key=str(k), value=str(v)) for k, v in values.items()],
-        )
-        arr.status = [st]
+        arr.status = [
+            DiagnosticStatus(
+                level=bytes([level]) if isinstance(DiagnosticStatus.OK, bytes) else level,
+                name=name,
+                message=message,
+                hardware_id=self._hw,
+                values=[KeyValue(key=str(k), value=str(v)) for k, v in values.items()],
+            )
+        ]
         self._pub.publish(arr)
-        return True
 
     def report_timing(self, timing: Any, stamp_ns: int) -> None:
         """Publish how the board's wall-clock ticks kept their deadlines
         (``fg_nodes.runtime.lockstep.WallTiming``) as a status of its own,
         ``<node>: tick timing``: WARN once a tick was missed, else OK. The board's
         health status is left as it is."""
-        arr = DiagnosticArray()
-        arr.header.stamp = time_msg(int(stamp_ns))
-        level = WARN if timing.missed else OK
         values = {
             "ticks": timing.ticks,
             "missed_ticks": timing.missed,
@@ -212,16 +216,9 @@ class Diagnostics:
             "lateness_p99_us": f"{timing.lateness_p99_us:.1f}",
             "lateness_max_us": f"{timing.lateness_max_us:.1f}",
         }
-        arr.status = [
-            DiagnosticStatus(
-                level=bytes([level]) if isinstance(DiagnosticStatus.OK, bytes) else level,
-                name=f"{self._name}: {TIMING_STATUS}",
-                message=timing.describe(),
-                hardware_id=self._hw,
-                values=[KeyValue(key=k, value=str(v)) for k, v in values.items()],
-            )
-        ]
-        self._pub.publish(arr)
+        level = WARN if timing.missed else OK
+        name = f"{self._name}: {TIMING_STATUS}"
+        self._publish(level, name, timing.describe(), stamp_ns, values)
 
     def report_trip(self, trip: Any, reaction: str, stamp_ns: int) -> None:
         """Report a latched safety trip (``fg_nodes.core.safety.Trip``) as ERROR with its

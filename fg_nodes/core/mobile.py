@@ -445,8 +445,8 @@ class ZmpGuard:
             self._next_plan = t + self.replan - 1e-12
             faster = min(1.0, self.rate + self.replan / self.ramp_time)
             chosen = None
+            lo, hi = self._band(q)
             for rate in dict.fromkeys((faster, self.rate, 0.5 * self.rate, 0.0)):
-                lo, hi = self._band(q)
                 x_static = self.static_zmp(q[:3], trajectory(self.s + rate * self.replan))
                 if not lo <= x_static <= hi:
                     continue

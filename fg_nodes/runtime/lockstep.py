@@ -154,7 +154,6 @@ class LockStep:
         self._stopped = False
         self._firing = False
         self._released: set[str] = set()
-        self._real_time_factor = float(real_time_factor)
         self._pace_timer: Any = None
         self.ticks_fired = 0
         #: messages dropped because their stamp was off the tick grid
@@ -163,6 +162,7 @@ class LockStep:
             node.create_subscription(i.msg_type, i.topic, self._make_cb(i), i.qos) for i in inputs
         ]
         self._timer = None
+        #: a tick's length in wall time (the wallclock timer's, and a free run's, period)
         self._wall_period_ns = max(
             1, int(round(self.period * self.base_period_ns / max(real_time_factor, 1e-12)))
         )
@@ -179,7 +179,7 @@ class LockStep:
             # the steady clock: a board on sim time would otherwise wait for the /clock
             # that the plant's own ticks publish
             self._timer = node.create_timer(
-                self.period * self.base_period_ns / 1e9 / real_time_factor,
+                self._wall_period_ns / 1e9,
                 self._wall_tick,
                 clock=Clock(clock_type=ClockType.STEADY_TIME),
             )
@@ -241,9 +241,10 @@ class LockStep:
         elif self._pace_timer is None and not self._stopped:
             from fg_nodes.runtime import Clock, ClockType
 
-            period_s = self.period * self.base_period_ns / 1e9 / self._real_time_factor
             self._pace_timer = self._node.create_timer(
-                period_s, self._paced_tick, clock=Clock(clock_type=ClockType.STEADY_TIME)
+                self._wall_period_ns / 1e9,
+                self._paced_tick,
+                clock=Clock(clock_type=ClockType.STEADY_TIME),
             )
 
     def _advance(self) -> int:
