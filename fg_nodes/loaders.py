@@ -9,7 +9,8 @@ a file; the boards, the CLI and the tools load the files through these functions
 - :func:`plant_drive`: the plant's drive model (the designed NAC law's stability check);
 - :func:`load_jr3_params`: the JR3 board's calibration (``configs/jr3.yaml``);
 - :func:`load_sequence`: a step sequence (``configs/sequences/<name>.yaml`` or a path);
-- :func:`load_geometry`: a fixel geometry (default ``configs/geometry/thesis.yaml``).
+- :func:`load_geometry`: a fixel geometry (default ``configs/geometry/thesis.yaml``);
+- :func:`load_mobile_params`: the mobile field robot (default ``configs/mobile/robot.yaml``).
 
 Each raises the error type of the core object it builds, naming the file.
 """
@@ -26,6 +27,7 @@ import yaml
 from fg_nodes.core.fixels import FixelGeometry, GeometryFileError, geometry_from_dict
 from fg_nodes.core.jr3 import Jr3Error, Jr3Params
 from fg_nodes.core.kinematics import ArmModel, KinematicsError
+from fg_nodes.core.mobile import MobileParams, mobile_params_from_mapping
 from fg_nodes.core.plant import Plant, PlantConfigError, PlantParams, plant_params_from_mapping
 from fg_nodes.core.sequence import SequenceError, SequenceSpec, sequence_from_dict
 from fg_nodes.core.stability import DriveModel
@@ -43,6 +45,7 @@ __all__ = [
     "load_arm",
     "load_geometry",
     "load_jr3_params",
+    "load_mobile_params",
     "load_plant",
     "load_plant_params",
     "load_sequence",
@@ -159,3 +162,16 @@ def load_geometry(path: str | Path | None = None) -> FixelGeometry:
     except yaml.YAMLError as exc:
         raise GeometryFileError(f"geometry file {p} is not valid YAML: {exc}") from exc
     return geometry_from_dict(data, str(p))
+
+
+def load_mobile_params(path: str | Path | None = None) -> MobileParams:
+    """The mobile robot's MobileParams from a YAML file's ``robot`` mapping (default
+    ``configs/mobile/robot.yaml``). ValueError names the file and what is wrong in it."""
+    p = Path(path) if path else config_path("mobile/robot.yaml")
+    try:
+        doc = yaml.safe_load(p.read_text(encoding="utf-8"))
+        if not isinstance(doc, dict) or not isinstance(doc.get("robot"), dict):
+            raise ValueError("no 'robot' mapping")
+        return mobile_params_from_mapping(doc["robot"])
+    except (OSError, yaml.YAMLError, ValueError, TypeError) as exc:
+        raise ValueError(f"cannot read the mobile robot from {p}: {exc}") from exc

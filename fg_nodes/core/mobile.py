@@ -47,10 +47,13 @@ __all__ = [
     "DDCController",
     "MobileArm",
     "MobileParams",
+    "MobilePlant",
     "MobileRun",
+    "MobileServo",
     "TipOverError",
     "VehicleSensor",
     "ZmpGuard",
+    "mobile_params_from_mapping",
     "simulate",
     "suspension_matrix",
 ]
@@ -96,6 +99,41 @@ class MobileParams:
             raise ValueError("the vehicle needs at least one tire")
         if self.payload < 0.0:
             raise ValueError(f"payload must be ≥ 0 kg, got {self.payload}")
+
+
+def _mobile_value(name: str, value: Any) -> Any:
+    """A mapping's value as the MobileParams field's type (ValueError naming the field)."""
+    try:
+        if name == "tires":
+            tires = tuple((float(x), float(y)) for x, y in value)
+            if not all(math.isfinite(c) for t in tires for c in t):
+                raise ValueError("not finite")
+            return tires
+        if isinstance(value, list | tuple):
+            out = tuple(float(x) for x in value)
+            if not all(math.isfinite(x) for x in out):
+                raise ValueError("not finite")
+            return out
+        out_f = float(value)
+        if not math.isfinite(out_f):
+            raise ValueError("not finite")
+        return out_f
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name}: {value!r} is not a valid value ({exc})") from exc
+
+
+def mobile_params_from_mapping(values: dict[str, Any]) -> MobileParams:
+    """MobileParams from a mapping of its fields (``tires`` a list of (dx, dy) pairs);
+    ValueError names an unknown field or a bad value."""
+    fields = {f.name: f for f in dataclasses.fields(MobileParams)}
+    unknown = sorted(set(values) - set(fields))
+    if unknown:
+        raise ValueError(f"unknown mobile robot parameter(s) {unknown}; known: {sorted(fields)}")
+    kwargs = {k: _mobile_value(k, v) for k, v in values.items()}
+    for k in ("tire_stiffness", "tire_damping", "mount"):
+        if k in kwargs and len(kwargs[k]) != 2:
+            raise ValueError(f"{k} must hold two numbers, got {values[k]!r}")
+    return MobileParams(**kwargs)
 
 
 def suspension_matrix(tires: ArrayLike, per_tire: ArrayLike) -> FloatArray:
@@ -490,6 +528,118 @@ class MobileRun:
         return np.asarray(0.5 * (err.max(axis=0) - err.min(axis=0)), dtype=np.float64)
 
 
+class MobilePlant:
+    """Arm and vehicle stepped one control period at a time under held joint torques (the
+    ``mobile_plant`` board's core and :func:`simulate`'s).
+
+    It starts at rest at joint angles ``theta0`` (rad) with the vehicle in its static rest
+    under the arm. :meth:`step` integrates semi-implicitly ``substeps`` times per period
+    with the ground moving as ``ground(t)`` gives; :meth:`measure` is the vehicle sensor's
+    reading (d, ḋ, d̈) at the start of the next period, the acceleration being the last
+    substep's.
+    """
+
+    def __init__(
+        self,
+        arm: MobileArm,
+        ground: Callable[[float], tuple[FloatArray, FloatArray]],
+        theta0: ArrayLike,
+        *,
+        control_period: float = 1e-3,
+        substeps: int = 10,
+        sensor: VehicleSensor | None = None,
+    ) -> None:
+        """Place the plant at rest at ``theta0``; ValueError for a bad period or substeps."""
+        if not (math.isfinite(control_period) and control_period > 0.0):
+            raise ValueError(f"control_period must be > 0 s, got {control_period!r}")
+        if int(substeps) < 1:
+            raise ValueError(f"substeps must be ≥ 1, got {substeps!r}")
+        self.arm = arm
+        self.ground = ground
+        self.period = float(control_period)
+        self.substeps = int(substeps)
+        self.sensor = sensor or VehicleSensor()
+        start = np.asarray(theta0, dtype=np.float64).reshape(3)
+        self.q = np.concatenate([arm.rest_pose(start), start])
+        self.v = np.zeros(6)
+        self.a = np.zeros(6)
+        #: periods stepped
+        self.k = 0
+
+    @property
+    def t(self) -> float:
+        """The plant's time, s."""
+        return self.k * self.period
+
+    def measure(self) -> FloatArray:
+        """The vehicle sensor's reading (d, ḋ, d̈), 9 values."""
+        q, v, a = self.q, self.v, self.a
+        m = self.sensor.measure
+        return np.concatenate([m(q[:3]), m(v[:3]), m(a[:3])])
+
+    def step(self, tau: ArrayLike) -> None:
+        """One period under the joint torques ``tau`` (N·m), held."""
+        tau = np.asarray(tau, dtype=np.float64)
+        h = self.period / self.substeps
+        t = self.t
+        q, v, a = self.q, self.v, self.a
+        for s in range(self.substeps):
+            d_g, dd_g = self.ground(t + s * h)
+            a = self.arm.acceleration(q, v, tau, d_g, dd_g)
+            v = v + h * a
+            q = q + h * v
+        self.q, self.v, self.a = q, v, a
+        self.k += 1
+
+    def zmp(self) -> float:
+        """The zero-moment point's x on the ground line now, world frame, m (NaN: the
+        vehicle would leave the ground)."""
+        return self.arm.zmp(self.q, self.v, self.a)
+
+    def footprint(self) -> tuple[float, float]:
+        """The tires' x extent (min, max) now, world frame, m."""
+        return self.arm.footprint(self.q)
+
+    def tip(self) -> FloatArray:
+        """The tip's (x, y) in the vehicle frame now, m."""
+        return self.arm.tip_in_vehicle(self.q[3:])
+
+
+class MobileServo:
+    """The mobile arm's joint servo (the ``mobile_servo_board``'s core and
+    :func:`simulate`'s): :class:`DDCController` fed once per period with the joint angles,
+    velocities and accelerations and the vehicle sensor's reading.
+
+    The joint accelerations are the plant's at the end of the last period, the instant the
+    vehicle sensor's acceleration belongs to: the controller's prediction of the vehicle's
+    acceleration (:meth:`DDCController.torque`) balances the two through the vehicle rows
+    of the model, and accelerations of different instants (velocities differenced over the
+    period, say) unbalance it: the loop through the vehicle's inertia then diverges.
+    """
+
+    def __init__(self, controller: DDCController, period: float) -> None:
+        """``period``: the control period, s."""
+        self.controller = controller
+        self.period = float(period)
+
+    def torque(
+        self, theta: ArrayLike, omega: ArrayLike, alpha: ArrayLike, motion: ArrayLike
+    ) -> FloatArray:
+        """Joint torques (N·m) for joint angles ``theta`` (rad), velocities ``omega``
+        (rad/s), accelerations ``alpha`` (rad/s²) and the vehicle's measured (d, ḋ, d̈)
+        ``motion`` (9 values)."""
+        m = np.asarray(motion, dtype=np.float64)
+        return self.controller.torque(
+            self.period,
+            np.array(theta, dtype=np.float64),
+            np.array(omega, dtype=np.float64),
+            np.array(alpha, dtype=np.float64),
+            m[:3],
+            m[3:6],
+            m[6:],
+        )
+
+
 def simulate(
     arm: MobileArm,
     controller: DDCController,
@@ -507,60 +657,46 @@ def simulate(
     """Run arm and vehicle for ``duration`` s from rest at joint angles ``theta0`` (default
     the controller's set point), the vehicle in its static rest under the arm.
 
-    The plant steps semi-implicitly ``substeps`` times per control period; the controller
-    reads the joints and the vehicle sensor once per period and holds its torques.
-    ``trajectory(t)`` moves the set point (rad); with a ``guard`` the trajectory is read
-    at the guard's time, from the measured motion (:class:`ZmpGuard`). The zero-moment
-    point and the footprint are recorded every period.
+    The plant (:class:`MobilePlant`) steps semi-implicitly ``substeps`` times per control
+    period; the servo (:class:`MobileServo`) reads the joints and the vehicle sensor once
+    per period and holds its torques. ``trajectory(t)`` moves the set point (rad); with a
+    ``guard`` the trajectory is read at the guard's time, from the measured motion
+    (:class:`ZmpGuard`). The zero-moment point and the footprint are recorded every
+    period. The ``ddc`` graph (``fg experiment ddc``) runs the same plant and servo as
+    boards.
     """
-    sensor = sensor or VehicleSensor()
     set_point = np.asarray(controller.theta_d, dtype=np.float64)
     start = set_point if theta0 is None else np.asarray(theta0, dtype=np.float64)
-    q = np.concatenate([arm.rest_pose(start), start])
-    controller.rest_attitude = float(q[2])
-    v = np.zeros(6)
-    a_prev = np.zeros(6)
-    h = control_period / substeps
+    plant = MobilePlant(
+        arm, ground, start, control_period=control_period, substeps=substeps, sensor=sensor
+    )
+    controller.rest_attitude = float(plant.q[2])
+    servo = MobileServo(controller, control_period)
     n = int(round(duration / control_period))
     rows: dict[str, list[Any]] = {k: [] for k in ("t", "q", "v", "tau", "tip", "zmp", "fp", "imu")}
     for k in range(n):
         t = k * control_period
-        imu = np.concatenate(
-            [sensor.measure(q[:3]), sensor.measure(v[:3]), sensor.measure(a_prev[:3])]
-        )
+        imu = plant.measure()
+        q, v = plant.q, plant.v
         if trajectory is not None and guard is not None:
             measured = (
                 np.concatenate([imu[:3], q[3:]]),
                 np.concatenate([imu[3:6], v[3:]]),
-                np.concatenate([imu[6:], a_prev[3:]]),
+                np.concatenate([imu[6:], plant.a[3:]]),
             )
             controller.theta_d = guard.step(t, control_period, trajectory, *measured)
         elif trajectory is not None:
             controller.theta_d = np.asarray(trajectory(t), dtype=np.float64)
-        tau = controller.torque(
-            control_period,
-            q[3:].copy(),
-            v[3:].copy(),
-            a_prev[3:].copy(),
-            imu[:3],
-            imu[3:6],
-            imu[6:],
-        )
-        for s in range(substeps):
-            d_g, dd_g = ground(t + s * h)
-            a_prev = arm.acceleration(q, v, tau, d_g, dd_g)
-            v = v + h * a_prev
-            q = q + h * v
-        x_zmp = arm.zmp(q, v, a_prev)
-        fp = arm.footprint(q)
+        tau = servo.torque(q[3:], v[3:], plant.a[3:], imu)
+        plant.step(tau)
         if k % record_every == 0:
-            rows["t"].append(t + control_period)
-            rows["q"].append(q.copy())
-            rows["v"].append(v.copy())
+            rows["t"].append(plant.t)
+            rows["q"].append(plant.q.copy())
+            rows["v"].append(plant.v.copy())
             rows["tau"].append(tau.copy())
-            rows["tip"].append(arm.tip_in_vehicle(q[3:]))
-            rows["zmp"].append(x_zmp)
-            rows["fp"].append(fp)
+            rows["tip"].append(plant.tip())
+            rows["zmp"].append(plant.zmp())
+            rows["fp"].append(plant.footprint())
             rows["imu"].append(imu)
     return MobileRun(
         np.array(rows["t"]),
