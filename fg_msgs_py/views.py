@@ -31,6 +31,12 @@ Jr3Raw         ``stamp_ns`` (1), ``channels`` (6, raw JR3 A/D counts, Fx Fy Fz M
                order of the sensor's channels) — 7 values
 MotorTorques   ``stamp_ns`` (1), ``tau`` (3, N·m, joints q1, q2, q4) — 4 values
 FixelForces    ``stamp_ns`` (1), ``forces`` (3, N, one per fixel contact) — 4 values
+MobileSensors  ``stamp_ns`` (1), ``theta``, ``omega``, ``alpha`` (3 each: the mobile arm's
+               joint angles rad, velocities rad/s, accelerations rad/s²), ``pose``,
+               ``velocity``, ``acceleration`` (3 each: the vehicle sensor's (x_v, y_v,
+               θ_v) m, m, rad and derivatives) — 19 values
+JointSetPoint  ``stamp_ns`` (1), ``q_des`` (3, rad, the mobile arm's θ1–θ3), ``kp``, ``kd``,
+               ``ki`` (3 each, s⁻², s⁻¹, s⁻³), ``ddc`` (1: 0 off, 1 on) — 14 values
 ============== ======================================================================
 """
 
@@ -49,7 +55,9 @@ __all__ = [
     "MAX_EXACT_INT",
     "SCHEMA_PREFIX",
     "FixelForces",
+    "JointSetPoint",
     "Jr3Raw",
+    "MobileSensors",
     "MotorTorques",
     "ServoCommand",
     "ServoMode",
@@ -457,3 +465,34 @@ class FixelForces(View, schema="FixelForces", version=1):
 
     stamp_ns: int
     forces: Vec3
+
+
+@dataclass(frozen=True)
+class MobileSensors(View, schema="MobileSensors", version=1):
+    """Mobile plant → mobile servo board: one reading of the mobile robot's sensors — the
+    arm's joints (angles, velocities, accelerations; rad, s) and the vehicle sensor (the
+    vehicle's (x_v, y_v, θ_v) and its first two derivatives; m, rad, s, with the sensor's
+    noise and resolution)."""
+
+    stamp_ns: int
+    theta: Vec3
+    omega: Vec3
+    alpha: Vec3
+    pose: Vec3
+    velocity: Vec3
+    acceleration: Vec3
+
+
+@dataclass(frozen=True)
+class JointSetPoint(View, schema="JointSetPoint", version=1):
+    """Mobile sequencer → mobile servo board: the joint set point θ1–θ3 (rad) and the servo
+    law it is to be held with — the PID gains ``kp``, ``kd``, ``ki`` (s⁻², s⁻¹, s⁻³) and
+    ``ddc`` (1: dynamic disturbance compensation on, 0: off). The sequencer owns the law:
+    its tip-over guard predicts the motion under it."""
+
+    stamp_ns: int
+    q_des: Vec3
+    kp: Vec3
+    kd: Vec3
+    ki: Vec3
+    ddc: int

@@ -4,19 +4,24 @@ The arm of Table 1 on its compliant vehicle (:mod:`fg_nodes.core.mobile`) holds 
 pose while the ground oscillates under the vehicle; the end effector's excursion in the
 vehicle frame is measured with and without dynamic disturbance compensation (DDC), at the
 paper's base frequencies 0.06, 0.1, 0.5, 1 and 100 Hz, with its 8 kg end-point payload.
+Each run is the ``ddc`` node graph (``fg_nodes.graphs.ddc``: ``mobile_plant``,
+``mobile_servo_board`` with its ``ddc`` parameter, and the recorder) run in one process
+in lock-step, as ``fg launch ddc`` runs it.
 
 The paper's base oscillation has a roll of 11° and a pitch of 2°; the planar model has one
 base angle, the one in the arm's plane, and takes the pitch (``PITCH_DEG``): a roll turns
 the arm's plane about its own horizontal axis, out of the planar model. The pose held,
 ``POSE``, is not given in the paper (Fig. 13 shows no arm): shoulder up 45°, elbow −90°,
-wrist 45°, the tip 1.44 m out and 0.42 m above the shoulder.
+wrist 45°, the tip 1.44 m out and 0.42 m above the shoulder (the boards' default).
 
-Each run writes a rosbag2 MCAP bag: ``/mobile/joint_states`` (θ1–θ3, rad, rad/s, N·m),
-``/mobile/vehicle`` (the vehicle's true x_v, y_v, θ_v, m, rad), ``/mobile/imu``
-(sensor_msgs/Imu: the vehicle sensor's attitude, angular rate and linear acceleration),
-``/mobile/tip`` and ``/mobile/tip_desired`` (geometry_msgs/PoseStamped, vehicle frame)
-and ``/mobile/zmp`` (PoseStamped, world frame: the ZMP's x on the ground line). The
-amplitudes are read back from the bag.
+The recorder's bag holds the boards' topics (``DDC_TOPICS``, and ``/diagnostics`` once a
+board has something to report; docs/graph.md): among them
+``/mobile/joint_states`` (θ1–θ3, rad, rad/s, N·m), ``/mobile/vehicle`` (the vehicle's
+true x_v, y_v, θ_v, m, rad), ``/mobile/imu`` (sensor_msgs/Imu: the vehicle sensor's
+attitude, angular rate and linear acceleration), ``/mobile/tip`` and
+``/mobile/tip_desired`` (geometry_msgs/PoseStamped, vehicle frame) and ``/mobile/zmp``
+(PoseStamped, world frame: the ZMP's x on the ground line, the footprint's ends in y, z).
+The amplitudes are read back from the bag.
 """
 
 from __future__ import annotations
@@ -28,8 +33,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-
-from fg_nodes.core.mobile import BaseOscillation, DDCController, MobileArm, MobileParams, simulate
 
 #: the paper's base frequencies (Table 2), Hz
 FREQUENCIES = (0.06, 0.1, 0.5, 1.0, 100.0)
@@ -66,6 +69,9 @@ def paper_table2(
 
 
 DDC_TOPICS = {
+    "/clock": "rosgraph_msgs/msg/Clock",
+    "/mobile/sensors": "std_msgs/msg/Float64MultiArray",
+    "/mobile/motor_torques": "std_msgs/msg/Float64MultiArray",
     "/mobile/joint_states": "sensor_msgs/msg/JointState",
     "/mobile/vehicle": "sensor_msgs/msg/JointState",
     "/mobile/imu": "sensor_msgs/msg/Imu",
@@ -99,85 +105,40 @@ def duration_for(frequency: float, periods: float = 2.0) -> float:
     return SETTLE_S + max(periods / frequency, 1.0)
 
 
-def _pose_msg(stamp: Any, frame: str, x: float, y: float) -> Any:
-    from fg_msgs_py.geometry_msgs.msg import PoseStamped
-
-    m = PoseStamped()
-    m.header.stamp = stamp
-    m.header.frame_id = frame
-    m.pose.position.x, m.pose.position.y = float(x), float(y)
-    m.pose.orientation.w = 1.0
-    return m
-
-
-def write_ddc_bag(run: Any, path: Path, frequency: float, ddc: bool) -> Path:
-    """Record a :class:`fg_nodes.core.mobile.MobileRun` as a bag at ``path``."""
-    import fg_msgs_py
-    from fg_msgs_py.sensor_msgs.msg import Imu
-    from fg_nodes.push import new_rig_bag, write_joint_state
-    from fg_nodes.runtime.clock import time_msg
-
-    experiment = f"ddc {'on' if ddc else 'off'} {frequency:g} Hz"
-    with new_rig_bag(path, DDC_TOPICS, experiment) as w:
-        first = time_msg(0)
-        tip_d = _pose_msg(first, "vehicle", *run.tip_d)
-        w.write("/mobile/tip_desired", fg_msgs_py.serialize(tip_d), 0)
-        for k, t in enumerate(run.t):
-            ns = int(round(float(t) * 1e9))
-            stamp = write_joint_state(
-                w,
-                "/mobile/joint_states",
-                ns,
-                run.q[k, 3:],
-                run.v[k, 3:],
-                run.tau[k],
-                names=("theta1", "theta2", "theta3"),
-            )
-            write_joint_state(
-                w,
-                "/mobile/vehicle",
-                ns,
-                run.q[k, :3],
-                run.v[k, :3],
-                names=("x_v", "y_v", "theta_v"),
-            )
-            d, dd, ddd = run.imu[k, :3], run.imu[k, 3:6], run.imu[k, 6:]
-            imu = Imu()
-            imu.header.stamp = stamp
-            imu.header.frame_id = "vehicle"
-            imu.orientation.z = math.sin(0.5 * float(d[2]))
-            imu.orientation.w = math.cos(0.5 * float(d[2]))
-            imu.angular_velocity.z = float(dd[2])
-            imu.linear_acceleration.x = float(ddd[0])
-            imu.linear_acceleration.y = float(ddd[1])
-            w.write("/mobile/imu", fg_msgs_py.serialize(imu), ns)
-            tip = _pose_msg(stamp, "vehicle", *run.tip[k])
-            w.write("/mobile/tip", fg_msgs_py.serialize(tip), ns)
-            zmp = _pose_msg(stamp, "world", float(run.zmp[k]), 0.0)
-            w.write("/mobile/zmp", fg_msgs_py.serialize(zmp), ns)
-    return Path(path)
-
-
 def tip_error_from_bag(path: Path) -> tuple[Any, Any]:
-    """(t s, tip error (n×2) m) in the vehicle frame, from a ddc bag."""
+    """(t s, tip error (n×2) m) in the vehicle frame, from a ddc bag: each ``/mobile/tip``
+    against the ``/mobile/tip_desired`` of the same stamp (the latest before it if none)."""
     import fg_msgs_py
     from fg_nodes.bag import BagReader
 
-    desired: tuple[float, float] | None = None
-    ts, rows = [], []
+    desired: dict[int, tuple[float, float]] = {}
+    tips: list[tuple[int, tuple[float, float]]] = []
     for topic, type_name, _, data in BagReader(path).messages(
         ["/mobile/tip", "/mobile/tip_desired"]
     ):
         m = fg_msgs_py.deserialize(data, type_name)
+        ns = int(m.header.stamp.sec) * 1_000_000_000 + int(m.header.stamp.nanosec)
         xy = (float(m.pose.position.x), float(m.pose.position.y))
         if topic == "/mobile/tip_desired":
-            desired = xy
+            desired[ns] = xy
         else:
-            ts.append(m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec)
-            rows.append(xy)
-    if desired is None or not rows:
+            tips.append((ns, xy))
+    if not desired or not tips:
         raise ValueError(f"{path}: no /mobile/tip or no /mobile/tip_desired")
-    return np.asarray(ts), np.asarray(rows) - np.asarray(desired)
+    stamps = sorted(desired)
+    ts, rows = [], []
+    for ns, xy in sorted(tips):
+        d = desired.get(ns)
+        if d is None:
+            i = int(np.searchsorted(stamps, ns, side="right")) - 1
+            if i < 0:
+                continue
+            d = desired[stamps[i]]
+        ts.append(ns * 1e-9)
+        rows.append((xy[0] - d[0], xy[1] - d[1]))
+    if not rows:
+        raise ValueError(f"{path}: no /mobile/tip after the first /mobile/tip_desired")
+    return np.asarray(ts), np.asarray(rows)
 
 
 def plot_traces(rows: Sequence[DdcRow], path: Path) -> Path | None:
@@ -230,29 +191,56 @@ def amplitude_from_bag(path: Path, settle: float = SETTLE_S) -> tuple[float, flo
     return float(amp[0]), float(amp[1])
 
 
+def run_graph_inproc(graph: Any, bag_path: Path) -> float:
+    """Run a lock-step graph whose plant stops at ``max_ticks`` in one process until it
+    runs dry, its recorder writing ``bag_path``; the wall time it took, s."""
+    import time
+
+    from fg_nodes.runtime.compose import build_nodes
+    from fg_nodes.runtime.context import create_context
+    from fg_nodes.runtime.executors import SingleThreadedExecutor
+
+    Path(bag_path).parent.mkdir(parents=True, exist_ok=True)
+    ctx = create_context([], backend="inproc")
+    t0 = time.monotonic()
+    try:
+        nodes = build_nodes(graph.nodes, ctx)
+        ex = SingleThreadedExecutor(context=ctx)
+        for node in nodes:
+            ex.add_node(node)
+        ex.spin_until_idle()  # the plant stops at max_ticks; the graph then runs dry
+    finally:
+        ctx.shutdown()
+    return time.monotonic() - t0
+
+
 def run_ddc(
     frequency: float,
     ddc: bool,
     bag_path: Path,
     *,
     pitch_deg: float = PITCH_DEG,
-    params: MobileParams | None = None,
+    seed: int = 0,
+    overrides: dict[str, dict[str, Any]] | None = None,
 ) -> DdcRow:
-    """Run the held pose at base ``frequency`` Hz with DDC on or off, write its bag, and
-    read the tip's amplitude back from it."""
+    """Run the ``ddc`` graph holding its pose at base ``frequency`` Hz with DDC on or off,
+    recording its bag at ``bag_path``, and read the tip's amplitude back from the bag.
+    ``overrides`` sets ``{node: {parameter: value}}`` (e.g. another robot file)."""
+    from fg_nodes.graphs import ddc as ddc_graph
+
     duration = duration_for(frequency)
-    arm = MobileArm(params)
-    controller = DDCController(arm, np.array(POSE), ddc=ddc)
-    # the plant's substep resolves the oscillation: at least 20 substeps per base period
-    substeps = max(10, math.ceil(20 * frequency * 1e-3))
-    run = simulate(
-        arm,
-        controller,
-        BaseOscillation(math.radians(pitch_deg), frequency),
-        duration,
-        substeps=substeps,
+    graph = ddc_graph(
+        {
+            "freq": repr(float(frequency)),
+            "ddc": "on" if ddc else "off",
+            "pitch": repr(float(pitch_deg)),
+            "seed": str(int(seed)),
+            "bag_path": str(bag_path),
+            "max_time": repr(duration),
+        },
+        overrides=overrides,
     )
-    write_ddc_bag(run, bag_path, frequency, ddc)
+    run_graph_inproc(graph, Path(bag_path))
     x, y = amplitude_from_bag(bag_path)
     return DdcRow(frequency, ddc, x, y, Path(bag_path))
 
@@ -277,3 +265,130 @@ def table_markdown(rows: Sequence[DdcRow]) -> str:
             f" | {sx} | {sy} |"
         )
     return "\n".join(lines) + "\n"
+
+
+@dataclass(frozen=True)
+class ReachRow:
+    """One reach of ``fg experiment reach``, read from its bag: the ZMP's extreme (m, world
+    frame, farthest out of the footprint's middle; NaN: a tire left the ground), the
+    footprint (m), whether the ZMP left it, the guard's slowings and the final joint
+    angles (rad)."""
+
+    guard: bool
+    zmp_extreme: float
+    footprint: tuple[float, float]
+    tipped: bool
+    trips: int
+    first_trip: float | None
+    final_angles: tuple[float, float, float]
+    bag: Path
+
+    def summary(self) -> str:
+        """The run's summary line."""
+        ft = "" if self.first_trip is None else f", first at {self.first_trip:.3f} s"
+        angles = ", ".join(f"{math.degrees(a):.1f}" for a in self.final_angles)
+        return (
+            f"zmp extreme {self.zmp_extreme:.3f} m in footprint [{self.footprint[0]:.3f},"
+            f" {self.footprint[1]:.3f}] m; would tip: {'yes' if self.tipped else 'no'};"
+            f" guard slowed the motion {self.trips} times{ft}; final angles ({angles}) deg"
+        )
+
+
+def reach_from_bag(path: Path, guard: bool) -> ReachRow:
+    """A reach's :class:`ReachRow` from its bag (``/mobile/zmp``,
+    ``/mobile/sequencer_status``, ``/mobile/joint_states``)."""
+    import fg_msgs_py
+    from fg_nodes.bag import BagReader
+
+    zmp: list[tuple[float, float, float]] = []
+    status: dict[str, str] = {}
+    last: tuple[float, float, float] | None = None
+    for topic, type_name, _, data in BagReader(path).messages(
+        ["/mobile/zmp", "/mobile/sequencer_status", "/mobile/joint_states"]
+    ):
+        m = fg_msgs_py.deserialize(data, type_name)
+        if topic == "/mobile/zmp":
+            p = m.pose.position
+            zmp.append((float(p.x), float(p.y), float(p.z)))
+        elif topic == "/mobile/joint_states":
+            q = [float(x) for x in m.position]
+            last = (q[0], q[1], q[2])
+        elif m.status:
+            status = {kv.key: kv.value for kv in m.status[0].values}
+    if not zmp or last is None:
+        raise ValueError(f"{path}: no /mobile/zmp or no /mobile/joint_states")
+    z = np.asarray(zmp)
+    x, lo, hi = z[:, 0], z[:, 1], z[:, 2]
+    tipped = bool((np.isnan(x) | (x < lo) | (x > hi)).any())
+    mid = 0.5 * (lo + hi)
+    nan = bool(np.isnan(x).any())
+    extreme = math.nan if nan else float(x[int(np.argmax(np.abs(x - mid)))])
+    first = status.get("first_trip", "")
+    return ReachRow(
+        guard,
+        extreme,
+        (float(lo[0]), float(hi[0])),
+        tipped,
+        int(status.get("trips", "0") or 0),
+        float(first) if first else None,
+        last,
+        Path(path),
+    )
+
+
+def run_reach(
+    guard: bool,
+    bag_path: Path,
+    *,
+    duration: float = 3.0,
+    args: dict[str, str] | None = None,
+) -> ReachRow:
+    """Run the ``mobile_reach`` graph (launch arguments ``args``) for ``duration`` s of
+    simulated time with the guard on or off, and read the run back from its bag."""
+    from fg_nodes.graphs import mobile_reach
+
+    graph = mobile_reach(
+        {
+            **(args or {}),
+            "guard": "true" if guard else "false",
+            "bag_path": str(bag_path),
+            "max_time": repr(float(duration)),
+        }
+    )
+    run_graph_inproc(graph, Path(bag_path))
+    return reach_from_bag(Path(bag_path), guard)
+
+
+def plot_reach(rows: Sequence[ReachRow], path: Path, margin: float) -> Path | None:
+    """The ZMP of each reach against time, with the footprint and the guard's band."""
+    if not rows:
+        return None
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    import fg_msgs_py
+    from fg_nodes.bag import BagReader
+
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    for r in rows:
+        ts, xs = [], []
+        for _, type_name, _, data in BagReader(r.bag).messages(["/mobile/zmp"]):
+            m = fg_msgs_py.deserialize(data, type_name)
+            ts.append(m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec)
+            xs.append(m.pose.position.x)
+        ax.plot(ts, xs, lw=1, label=f"guard {'on' if r.guard else 'off'}")
+    lo, hi = rows[0].footprint
+    ax.axhline(hi, color="k", lw=0.8, label="footprint")
+    ax.axhline(lo, color="k", lw=0.8)
+    ax.axhspan(hi - margin, hi, color="0.85", label="guard margin")
+    ax.axhspan(lo, lo + margin, color="0.85")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("ZMP x (m, world)")
+    ax.set_title("tip-over guard: the zero-moment point during the reach")
+    ax.legend(loc="best", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)

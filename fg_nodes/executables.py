@@ -15,6 +15,18 @@ EXECUTABLES: dict[str, tuple[str, str]] = {
     "sequencer": ("fg_nodes.boards.sequencer:main", "fg_nodes.boards.sequencer:Sequencer"),
     "host": ("fg_nodes.boards.host:main", "fg_nodes.boards.host:Host"),
     "recorder": ("fg_nodes.boards.recorder:main", "fg_nodes.boards.recorder:Recorder"),
+    "mobile_plant": (
+        "fg_nodes.boards.mobile_plant:main",
+        "fg_nodes.boards.mobile_plant:MobilePlantNode",
+    ),
+    "mobile_sequencer": (
+        "fg_nodes.boards.mobile_sequencer:main",
+        "fg_nodes.boards.mobile_sequencer:MobileSequencer",
+    ),
+    "mobile_servo_board": (
+        "fg_nodes.boards.mobile_servo_board:main",
+        "fg_nodes.boards.mobile_servo_board:MobileServoBoard",
+    ),
     "talker": ("fg_nodes.examples.talker:main", "fg_nodes.examples.talker:Talker"),
     "listener": ("fg_nodes.examples.listener:main", "fg_nodes.examples.listener:Listener"),
     "toy_plant": (

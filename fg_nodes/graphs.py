@@ -98,6 +98,129 @@ def alignment(
     )
 
 
+def ddc(args: Mapping[str, str], overrides: Mapping[str, Mapping[str, Any]] | None = None) -> Graph:
+    """The mobile field robot holding a pose on oscillating ground (the mobile robot
+    paper's Table 2): ``mobile_plant``, ``mobile_servo_board`` and the recorder.
+
+    Launch arguments: ``freq:=HZ`` (base oscillation, default 1), ``ddc:=on|off``
+    (default on), ``pitch:=DEG`` (the oscillation's amplitude, default 2), ``seed:=S``
+    (the vehicle sensor's noise seed), ``bag_path:=DIR``, ``max_time:=SECONDS``
+    (simulated-time limit; 0 or absent: until shut down). ``overrides`` adds
+    ``{node_name: {param: value}}`` last.
+    """
+    import math
+
+    mode = args.get("ddc", "on").strip().lower()
+    if mode not in ("on", "off"):
+        raise ValueError(f"ddc must be on or off, got {args['ddc']!r}")
+    try:
+        freq = float(args.get("freq", "1"))
+        pitch = float(args.get("pitch", "2"))
+        seed = int(args.get("seed", "0"))
+        max_time = float(args.get("max_time", "0") or "0")
+    except ValueError as exc:
+        raise ValueError(
+            f"freq, pitch, max_time must be numbers and seed an integer: {exc}"
+        ) from exc
+    if not (math.isfinite(freq) and freq > 0.0):
+        raise ValueError(f"freq must be a positive number of Hz, got {args['freq']!r}")
+    per_node: dict[str, dict[str, Any]] = {
+        "mobile_plant": {
+            "base_frequency": freq,
+            "base_amplitude": math.radians(pitch),
+            "sensor_seed": seed,
+            # at least 20 substeps per base period, and never fewer than 10 per tick
+            "substeps": max(10, math.ceil(20 * freq * 1e-3)),
+        },
+        "mobile_servo_board": {"ddc": mode == "on"},
+        "recorder": {"experiment": "ddc", "exclude": ["/parameter_events", "/rosout"]},
+    }
+    if max_time > 0.0:
+        per_node["mobile_plant"]["max_ticks"] = _ticks(max_time)
+        per_node["recorder"]["end_time"] = max_time
+    if "bag_path" in args:
+        per_node["recorder"]["bag_path"] = args["bag_path"]
+    for node, params in (overrides or {}).items():
+        per_node.setdefault(node, {}).update(params)
+    order = ["mobile_plant", "mobile_servo_board", "recorder"]
+    return Graph(
+        "ddc",
+        [NodeSpec(name, parameters=[per_node.get(name, {})]) for name in order],
+        f"mobile robot on {freq:g} Hz base oscillation, DDC {mode}",
+    )
+
+
+def mobile_reach(
+    args: Mapping[str, str], overrides: Mapping[str, Mapping[str, Any]] | None = None
+) -> Graph:
+    """The mobile field robot's arm reaching under the tip-over guard: ``mobile_plant``,
+    ``mobile_servo_board`` (commanded), ``mobile_sequencer`` and the recorder, the ground
+    at rest.
+
+    Launch arguments: ``start:=A,B,C`` and ``target:=A,B,C`` (joint angles, rad; default
+    upright (π/2, 0, 0) to stretched out (0, 0, 0)), ``duration:=S`` (the reach at full
+    pace, default 2), ``guard:=true|false`` (default true), ``margin:=M`` (m, default
+    0.05), ``ddc:=on|off`` (default off), ``robot:=FILE`` (the robot file of all three
+    boards), ``bag_path:=DIR``, ``max_time:=SECONDS``. ``overrides`` adds
+    ``{node_name: {param: value}}`` last.
+    """
+    import math
+
+    def angles(name: str, default: list[float]) -> list[float]:
+        if name not in args:
+            return default
+        try:
+            out = [float(x) for x in args[name].split(",")]
+        except ValueError as exc:
+            raise ValueError(f"{name} must be three angles in rad, got {args[name]!r}") from exc
+        if len(out) != 3 or not all(math.isfinite(x) for x in out):
+            raise ValueError(f"{name} must be three finite angles in rad, got {args[name]!r}")
+        return out
+
+    start = angles("start", [math.pi / 2, 0.0, 0.0])
+    target = angles("target", [0.0, 0.0, 0.0])
+    mode = args.get("ddc", "off").strip().lower()
+    if mode not in ("on", "off"):
+        raise ValueError(f"ddc must be on or off, got {args['ddc']!r}")
+    try:
+        duration = float(args.get("duration", "2"))
+        margin = float(args.get("margin", "0.05"))
+        max_time = float(args.get("max_time", "0") or "0")
+    except ValueError as exc:
+        raise ValueError(f"duration, margin and max_time must be numbers: {exc}") from exc
+    robot = {"robot": args["robot"]} if args.get("robot") else {}
+    per_node: dict[str, dict[str, Any]] = {
+        "mobile_plant": {**robot, "initial_joint_angles": start, "base_amplitude": 0.0},
+        "mobile_servo_board": {**robot, "command_input": True, "set_point": start},
+        "mobile_sequencer": {
+            **robot,
+            "motion": "reach",
+            "start_angles": start,
+            "target_angles": target,
+            "motion_duration": duration,
+            "motion_start": 0.0,
+            "guard": _flag(args, "guard") if "guard" in args else True,
+            "zmp_margin": margin,
+            "ddc": mode == "on",
+        },
+        "recorder": {"experiment": "mobile_reach", "exclude": ["/parameter_events", "/rosout"]},
+    }
+    if max_time > 0.0:
+        per_node["mobile_plant"]["max_ticks"] = _ticks(max_time)
+        per_node["recorder"]["end_time"] = max_time
+    if "bag_path" in args:
+        per_node["recorder"]["bag_path"] = args["bag_path"]
+    for node, params in (overrides or {}).items():
+        per_node.setdefault(node, {}).update(params)
+    order = ["mobile_plant", "mobile_servo_board", "mobile_sequencer", "recorder"]
+    guarded = "guarded" if per_node["mobile_sequencer"]["guard"] else "unguarded"
+    return Graph(
+        "mobile_reach",
+        [NodeSpec(name, parameters=[per_node.get(name, {})]) for name in order],
+        f"mobile robot reach, {guarded}",
+    )
+
+
 def _flag(args: Mapping[str, str], name: str) -> bool:
     """A true/false launch argument (ValueError names anything else)."""
     text = args.get(name, "false").strip().lower()
@@ -112,6 +235,8 @@ def _ticks(seconds: float, tick_period: float = 0.001) -> int:
 
 GRAPHS: dict[str, Callable[[Mapping[str, str]], Graph]] = {
     "alignment": alignment,
+    "ddc": ddc,
+    "mobile_reach": mobile_reach,
     "talker_listener": talker_listener,
     "toy_lockstep": toy_lockstep,
 }
@@ -120,6 +245,18 @@ GRAPHS: dict[str, Callable[[Mapping[str, str]], Graph]] = {
 #: the launch arguments each graph reads
 GRAPH_ARGS: dict[str, tuple[str, ...]] = {
     "alignment": ("controller", "n", "seed", "bag_path", "max_time", "gui", "gui_port"),
+    "ddc": ("freq", "ddc", "pitch", "seed", "bag_path", "max_time"),
+    "mobile_reach": (
+        "start",
+        "target",
+        "duration",
+        "guard",
+        "margin",
+        "ddc",
+        "robot",
+        "bag_path",
+        "max_time",
+    ),
     "talker_listener": ("message",),
     "toy_lockstep": ("ticks",),
 }

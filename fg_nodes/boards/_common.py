@@ -47,6 +47,7 @@ __all__ = [
     "make_lockstep",
     "view_msg",
     "view_stamp",
+    "watch_board",
 ]
 
 DIAGNOSTICS_TOPIC = "/diagnostics"
@@ -416,3 +417,23 @@ class PeerWatch:
         """Stop polling."""
         if self.timer is not None:
             self.timer.cancel()
+
+
+def watch_board(
+    node: Any,
+    lockstep: LockStep,
+    diagnostics: Diagnostics,
+    values: Mapping[str, Any],
+    waiting_for: Callable[[], str],
+    on_lost: Callable[[str], None] = lambda peer: None,
+) -> tuple[StallWatchdog, PeerWatch]:
+    """The watches of a lock-step board from its ``stall_timeout``, ``peer_nodes`` and
+    ``peer_poll_period`` parameters: its :class:`StallWatchdog` (``waiting_for`` names what
+    it waits for), its :class:`PeerWatch` (``on_lost`` puts it in its safe state) and, in
+    ``wallclock`` timing, its tick-timing reports (:func:`report_wall_timing`)."""
+    watchdog = StallWatchdog(
+        node, lockstep, diagnostics, float(values["stall_timeout"]), waiting_for
+    )
+    peers = PeerWatch.for_board(node, values, diagnostics, lockstep, on_lost)
+    report_wall_timing(node, lockstep, diagnostics)
+    return watchdog, peers

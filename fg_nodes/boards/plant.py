@@ -54,12 +54,10 @@ from fg_nodes.boards._common import (
     ERROR,
     OK,
     Diagnostics,
-    PeerWatch,
-    StallWatchdog,
     make_lockstep,
-    report_wall_timing,
     view_msg,
     view_stamp,
+    watch_board,
     wrench_msg,
 )
 from fg_nodes.core.plant import (
@@ -297,18 +295,15 @@ class PlantNode(Node):
             self._tick,
             autostart=False,
         )
-        self.watchdog = StallWatchdog(
+        self.peer_fault = ""
+        self.watchdog, self.peers = watch_board(
             self,
             self.sync,
             self.diagnostics,
-            self._current().stall_timeout,
+            values,
             lambda: f"/servo/motor_torques of tick {self.sync.next_tick - 1}",
+            self._on_peer_lost,
         )
-        self.peer_fault = ""
-        self.peers = PeerWatch.for_board(
-            self, values, self.diagnostics, self.sync, self._on_peer_lost
-        )
-        report_wall_timing(self, self.sync, self.diagnostics)
         self.sync.start()
 
     def _on_peer_lost(self, peer: str) -> None:

@@ -56,13 +56,11 @@ from fg_nodes.boards._common import (
     OK,
     WARN,
     Diagnostics,
-    PeerWatch,
-    StallWatchdog,
     make_lockstep,
-    report_wall_timing,
     serve_safety_reset,
     view_msg,
     view_stamp,
+    watch_board,
 )
 from fg_nodes.core.safety import JointGuard
 from fg_nodes.core.servo import JointServo
@@ -140,17 +138,14 @@ class ServoBoard(Node):
             )
         names = ", ".join(i.topic for i in inputs)
         self.sync = make_lockstep(self, values, inputs, self._tick, autostart=False)
-        self.watchdog = StallWatchdog(
+        self.watchdog, self.peers = watch_board(
             self,
             self.sync,
             self.diagnostics,
-            p.stall_timeout,
+            values,
             lambda: f"{names} for tick {self.sync.next_tick}",
+            self._on_peer_lost,
         )
-        self.peers = PeerWatch.for_board(
-            self, values, self.diagnostics, self.sync, self._on_peer_lost
-        )
-        report_wall_timing(self, self.sync, self.diagnostics)
         self.sync.start()
 
     def _on_peer_lost(self, peer: str) -> None:

@@ -22,6 +22,11 @@ of the plant and prints the push force at which the arm breaks away under each l
 arm on its compliant vehicle holding a pose under base oscillation, with and without
 dynamic disturbance compensation (``fg_nodes.ddc``); each run ends its summary with
 ``end-effector amplitude: x X mm, y Y mm``, read from its bag.
+
+``fg experiment reach --guard on off`` runs the mobile arm's reach under the tip-over
+guard and without it (the ``mobile_reach`` graph: ``fg_nodes.ddc.run_reach``) and prints,
+from each bag, the zero-moment point's extreme against the footprint, whether the vehicle
+tipped, and how often the guard slowed the motion; ``reach_zmp.png`` shows the ZMP.
 """
 
 from __future__ import annotations
@@ -170,7 +175,61 @@ def _parser() -> argparse.ArgumentParser:
         "--pitch", type=float, default=None, help="in-plane base amplitude, degrees (default 2)"
     )
     d.add_argument("--out", type=Path, default=None, help="bag directory (default bags/ddc_<time>)")
+    r = sub.add_parser(
+        "reach", help="the mobile arm's reach with and without the sequencer's tip-over guard"
+    )
+    r.add_argument("--guard", nargs="+", choices=("on", "off"), default=["off", "on"])
+    r.add_argument("--robot", type=Path, default=None, help="robot file (default configs/mobile)")
+    r.add_argument("--start", type=float, nargs=3, default=None, metavar="RAD")
+    r.add_argument("--target", type=float, nargs=3, default=None, metavar="RAD")
+    r.add_argument("--duration", type=_positive_seconds, default=2.0, help="reach time, s")
+    r.add_argument("--margin", type=float, default=0.05, help="guard margin, m (default 0.05)")
+    r.add_argument(
+        "--max-time", type=_positive_seconds, default=3.0, help="simulated time, s (default 3)"
+    )
+    r.add_argument(
+        "--out", type=Path, default=None, help="bag directory (default bags/reach_<time>)"
+    )
     return p
+
+
+def _reach(args: argparse.Namespace) -> int:
+    import time
+
+    from fg_nodes.bag import BagError
+    from fg_nodes.ddc import plot_reach, run_reach
+
+    out = Path(args.out or _bags() / time.strftime("reach_%Y%m%dT%H%M%SZ", time.gmtime()))
+    launch: dict[str, str] = {"duration": repr(args.duration), "margin": repr(args.margin)}
+    if args.robot is not None:
+        launch["robot"] = str(args.robot)
+    for name in ("start", "target"):
+        if getattr(args, name) is not None:
+            launch[name] = ",".join(repr(x) for x in getattr(args, name))
+    rows = []
+    for mode in args.guard:
+        print(f"running the reach, guard {mode} ...", file=sys.stderr, flush=True)
+        try:
+            row = run_reach(
+                mode == "on", out / f"reach_guard_{mode}", duration=args.max_time, args=launch
+            )
+        except (OSError, ValueError, BagError) as exc:
+            print(f"fg experiment reach: {exc}", file=sys.stderr)
+            return 2
+        rows.append(row)
+        print(f"wrote {row.bag}")
+    fig = plot_reach(rows, out / "reach_zmp.png", args.margin)
+    if fig is not None:
+        print(f"wrote {fig}")
+    for row in rows:
+        print(f"guard {'on' if row.guard else 'off'}: {row.summary()}")
+    return 0
+
+
+def _bags() -> Path:
+    from fg_nodes.paths import bags_dir
+
+    return bags_dir()
 
 
 def _ddc(args: argparse.Namespace) -> int:
@@ -287,6 +346,8 @@ def main(argv: list[str]) -> int:
         return _push(args)
     if args.name == "ddc":
         return _ddc(args)
+    if args.name == "reach":
+        return _reach(args)
     if args.realtime:
         if not (math.isfinite(args.rtf) and 1e-3 <= args.rtf <= 1e3):
             print(f"fg experiment: --rtf must be in [0.001, 1000], got {args.rtf}", file=sys.stderr)

@@ -13,6 +13,9 @@ from fg_nodes.params.model import BoardParams
 __all__ = [
     "HostFields",
     "Jr3BoardFields",
+    "MobilePlantFields",
+    "MobileSequencerFields",
+    "MobileServoBoardFields",
     "PlantFields",
     "RecorderFields",
     "SequencerFields",
@@ -619,3 +622,251 @@ class RecorderFields(BoardParams):
     experiment once the last tick is known, so what the nodes say while the graph shuts down
     stays out of the bag); 0 = record until shut down [s]
     """
+
+
+@dataclass(frozen=True)
+class MobilePlantFields(BoardParams):
+    """The parameters of ``configs/schema/mobile_plant.yaml``, typed."""
+
+    BOARD: ClassVar[str] = "mobile_plant"
+
+    tick_period: float
+    """control period and lock-step base tick (the mobile servo board's) [s; read-only]"""
+
+    period_ticks: int
+    """base ticks per plant tick (the plant defines the base tick, 1) [read-only]"""
+
+    timing: str
+    """lockstep: step when the torques of the previous tick are in; wallclock: step on a wall
+    timer with the latest torques [read-only]
+    """
+
+    real_time_factor: float
+    """sim seconds per wall second (wallclock timing only) [read-only]"""
+
+    robot: str
+    """the robot file (YAML, a 'robot' mapping of MobileParams); '' = configs/mobile/robot.yaml
+    [read-only]
+    """
+
+    substeps: int
+    """semi-implicit integration substeps per tick [read-only]"""
+
+    initial_joint_angles: tuple[float, ...]
+    """the arm's joint angles at the start (theta1-theta3), the vehicle at rest under it [rad;
+    read-only]
+    """
+
+    base_amplitude: float
+    """amplitude of the ground's angle about the vehicle's rest point (the paper's pitch, 2
+    deg) [rad; read-only]
+    """
+
+    base_frequency: float
+    """frequency of the base oscillation [Hz; read-only]"""
+
+    base_ramp: float
+    """time over which the oscillation's amplitude rises (a half-cosine) from the start [s;
+    read-only]
+    """
+
+    sensor_noise: tuple[float, ...]
+    """white noise (1 sigma) on each of the vehicle sensor's x, y, theta readings and their
+    derivatives (m, rad, per s and s^2) [read-only]
+    """
+
+    sensor_resolution: tuple[float, ...]
+    """resolution the vehicle sensor's x, y, theta readings and derivatives are rounded to (0 =
+    none) [read-only]
+    """
+
+    sensor_seed: int
+    """seed of the vehicle sensor's noise [read-only]"""
+
+    max_ticks: int
+    """stop after this tick; 0 = run until shut down [ticks]"""
+
+    stall_timeout: float
+    """wall time without a tick before a stall is reported on /diagnostics [s; read-only]"""
+
+    peer_nodes: tuple[str, ...]
+    """node whose torques drive the plant; once it leaves the graph the plant applies zero
+    torque and steps at real time (empty - no watch) [read-only]
+    """
+
+    peer_poll_period: float
+    """wall-time period of the graph poll that detects a lost peer node [s; read-only]"""
+
+    @property
+    def period(self) -> float:
+        """The board's control period, tick_period × period_ticks, s."""
+        return self.tick_period * self.period_ticks
+
+
+@dataclass(frozen=True)
+class MobileServoBoardFields(BoardParams):
+    """The parameters of ``configs/schema/mobile_servo_board.yaml``, typed."""
+
+    BOARD: ClassVar[str] = "mobile_servo_board"
+
+    tick_period: float
+    """control period and lock-step base tick (the mobile plant's) [s; read-only]"""
+
+    period_ticks: int
+    """the board runs every period_ticks base ticks (the plant reads its torques every tick)
+    [read-only]
+    """
+
+    timing: str
+    """lockstep (stamped inputs of tick k) or wallclock (timer, latest inputs) [read-only]"""
+
+    real_time_factor: float
+    """sim seconds per wall second in wallclock timing [read-only]"""
+
+    robot: str
+    """the robot file the controller's model is built from (YAML, a 'robot' mapping of
+    MobileParams); '' = configs/mobile/robot.yaml [read-only]
+    """
+
+    ddc: bool
+    """dynamic disturbance compensation on (the vehicle's measured motion in the model) or off
+    (the vehicle taken at rest in its static attitude)
+    """
+
+    kp: tuple[float, ...]
+    """PID proportional gains per joint (the paper's Table 1), as joint accelerations [1/s^2]"""
+
+    kd: tuple[float, ...]
+    """PID derivative gains per joint (Table 1) [1/s]"""
+
+    ki: tuple[float, ...]
+    """PID integral gains per joint (Table 1) [1/s^3]"""
+
+    set_point: tuple[float, ...]
+    """the joint angles held when no command is read (command_input false) and before the first
+    command [rad]
+    """
+
+    command_input: bool
+    """read the set point from /mobile/command (JointSetPoint, lag 1) instead of holding
+    set_point [read-only]
+    """
+
+    torque_limit: tuple[float, ...]
+    """joint torques are clipped to +-torque_limit (a clipped tick is reported as WARN); the
+    paper states no limit, and the default clips none of its Table 2 runs (DDC asks for up
+    to 4.9 kN·m at 100 Hz) [N·m]
+    """
+
+    stall_timeout: float
+    """wall time without a tick before a stall is reported on /diagnostics [s; read-only]"""
+
+    peer_nodes: tuple[str, ...]
+    """nodes the board depends on; once one leaves the graph the board commands zero torque for
+    good (empty - no watch) [read-only]
+    """
+
+    peer_poll_period: float
+    """wall-time period of the graph poll that detects a lost peer node [s; read-only]"""
+
+    @property
+    def period(self) -> float:
+        """The board's control period, tick_period × period_ticks, s."""
+        return self.tick_period * self.period_ticks
+
+
+@dataclass(frozen=True)
+class MobileSequencerFields(BoardParams):
+    """The parameters of ``configs/schema/mobile_sequencer.yaml``, typed."""
+
+    BOARD: ClassVar[str] = "mobile_sequencer"
+
+    tick_period: float
+    """control period and lock-step base tick (the mobile plant's) [s; read-only]"""
+
+    period_ticks: int
+    """the sequencer runs every period_ticks base ticks (the servo reads its command every
+    tick) [read-only]
+    """
+
+    timing: str
+    """lockstep (stamped inputs of tick k) or wallclock (timer, latest inputs) [read-only]"""
+
+    real_time_factor: float
+    """sim seconds per wall second in wallclock timing [read-only]"""
+
+    robot: str
+    """the robot file the guard's model is built from (YAML, a 'robot' mapping of
+    MobileParams); '' = configs/mobile/robot.yaml [read-only]
+    """
+
+    kp: tuple[float, ...]
+    """the servo law's PID proportional gains, sent with every set point (the paper's Table 1)
+    [1/s^2; read-only]
+    """
+
+    kd: tuple[float, ...]
+    """the servo law's PID derivative gains, sent with every set point [1/s; read-only]"""
+
+    ki: tuple[float, ...]
+    """the servo law's PID integral gains, sent with every set point [1/s^3; read-only]"""
+
+    ddc: bool
+    """the servo law's dynamic disturbance compensation, sent with every set point [read-only]"""
+
+    motion: str
+    """hold: keep start_angles; reach: move from start_angles to target_angles (a smoothstep
+    over motion_duration from motion_start) [read-only]
+    """
+
+    start_angles: tuple[float, ...]
+    """the joint angles the motion starts from (the mobile plant's initial_joint_angles) [rad;
+    read-only]
+    """
+
+    target_angles: tuple[float, ...]
+    """the joint angles a reach ends at [rad; read-only]"""
+
+    motion_start: float
+    """plan time at which the reach starts [s; read-only]"""
+
+    motion_duration: float
+    """plan time the reach takes at full pace [s; read-only]"""
+
+    guard: bool
+    """the tip-over guard paces the motion (false - the plan runs at full pace whatever the
+    ZMP) [read-only]
+    """
+
+    zmp_margin: float
+    """the band the predicted ZMP must stay in - the footprint less this on either side [m;
+    read-only]
+    """
+
+    guard_ramp_time: float
+    """time the guard takes to bring the pace from stop to full [s; read-only]"""
+
+    guard_replan: float
+    """how often the guard chooses the pace [s; read-only]"""
+
+    guard_horizon: float
+    """how far ahead the guard predicts the ZMP after a stop [s; read-only]"""
+
+    status_period_ticks: int
+    """ticks between /mobile/sequencer_status messages [read-only]"""
+
+    stall_timeout: float
+    """wall time without a tick before a stall is reported on /diagnostics [s; read-only]"""
+
+    peer_nodes: tuple[str, ...]
+    """nodes the sequencer depends on; a lost one is reported on /diagnostics (empty - no
+    watch) [read-only]
+    """
+
+    peer_poll_period: float
+    """wall-time period of the graph poll that detects a lost peer node [s; read-only]"""
+
+    @property
+    def period(self) -> float:
+        """The board's control period, tick_period × period_ticks, s."""
+        return self.tick_period * self.period_ticks

@@ -25,7 +25,17 @@ from fg_nodes.runtime.schema import ParamSpec, Schema, board_schema
 __all__ = ["BOARDS", "OUTPUT", "class_name", "render"]
 
 #: the boards with a schema, in the order their classes are written
-BOARDS = ("plant", "servo_board", "jr3_board", "sequencer", "host", "recorder")
+BOARDS = (
+    "plant",
+    "servo_board",
+    "jr3_board",
+    "sequencer",
+    "host",
+    "recorder",
+    "mobile_plant",
+    "mobile_servo_board",
+    "mobile_sequencer",
+)
 
 OUTPUT = Path(__file__).with_name("_fields.py")
 

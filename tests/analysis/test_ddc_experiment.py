@@ -42,9 +42,9 @@ def test_the_bag_is_a_rosbag2_bag_with_the_mobile_topics(tmp_path: Path) -> None
     row = run_ddc(100.0, True, tmp_path / "b")
     with AnyReader([row.bag]) as reader:
         topics = {c.topic: c.msgtype for c in reader.connections}
-        assert topics == DDC_TOPICS
+        assert topics == DDC_TOPICS  # nothing on /diagnostics: no board had to report
         n = sum(1 for c, _, _ in reader.messages() if c.topic == "/mobile/imu")
-    assert n == round(duration_for(100.0) * 1000)
+    assert n == round(duration_for(100.0) * 1000) + 1  # ticks 0 to the end
 
 
 def test_bad_frequencies_and_bags_are_refused_naming_them(tmp_path: Path) -> None:
@@ -52,3 +52,23 @@ def test_bad_frequencies_and_bags_are_refused_naming_them(tmp_path: Path) -> Non
         duration_for(0.0)
     with pytest.raises(Exception, match="nothing"):
         amplitude_from_bag(tmp_path / "nothing")
+
+
+def test_a_reach_prints_the_zmp_against_the_footprint_from_its_bag(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from fg_nodes.ddc import reach_from_bag
+
+    rc = main(["reach", "--guard", "on", "--max-time", "1.0", "--out", str(tmp_path)])
+    out = capsys.readouterr().out
+    assert rc == 0, out
+    line = out.strip().splitlines()[-1]
+    m = re.match(
+        r"^guard on: zmp extreme (-?[\d.]+) m in footprint \[(-?[\d.]+), (-?[\d.]+)\] m;"
+        r" would tip: no; guard slowed the motion (\d+) times",
+        line,
+    )
+    assert m, line
+    row = reach_from_bag(tmp_path / "reach_guard_on", True)
+    assert float(m.group(1)) == pytest.approx(row.zmp_extreme, abs=1e-3)
+    assert (tmp_path / "reach_zmp.png").stat().st_size > 0

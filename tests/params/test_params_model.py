@@ -10,6 +10,9 @@ import pytest
 from fg_nodes.params import BoardParams, ParamsError
 from fg_nodes.params import generate as gen
 from fg_nodes.params.jr3_board import Jr3BoardParams
+from fg_nodes.params.mobile_plant import MobilePlantParams
+from fg_nodes.params.mobile_sequencer import MobileSequencerParams
+from fg_nodes.params.mobile_servo_board import MobileServoBoardParams
 from fg_nodes.params.plant import PlantNodeParams
 from fg_nodes.params.recorder import RecorderParams
 from fg_nodes.params.sequencer import SequencerParams
@@ -22,6 +25,9 @@ MODELS: list[type[BoardParams]] = [
     Jr3BoardParams,
     SequencerParams,
     RecorderParams,
+    MobilePlantParams,
+    MobileServoBoardParams,
+    MobileSequencerParams,
 ]
 
 

@@ -103,3 +103,23 @@ def test_an_unknown_launch_argument_is_named_with_the_closest_known() -> None:
     (warning,) = unknown_launch_args("alignment", {"contoller": "nac", "n": "2"})
     assert "'contoller'" in warning and "did you mean controller" in warning
     assert unknown_launch_args("alignment.launch.py", {"controller": "nac", "seed": "1"}) == []
+
+
+@pytest.mark.parametrize(
+    ("name", "args"),
+    [
+        ("ddc", {"freq": "0.5", "ddc": "off", "max_time": "6.0"}),
+        ("mobile_reach", {"guard": "false", "max_time": "3.0"}),
+    ],
+)
+def test_the_mobile_launch_files_match_fg_launch(
+    fake_launch: dict[str, str], name: str, args: dict[str, str]
+) -> None:
+    nodes = _launch(LAUNCH_DIR / f"{name}.launch.py", fake_launch, args)
+    defaults = {k: v for k, v in fake_launch.items() if v != ""}
+    graph = get_graph(name, {**defaults, **args})
+    assert [n.kwargs["executable"] for n in nodes] == [s.executable for s in graph.nodes]
+    for action, spec in zip(nodes, graph.nodes, strict=True):
+        assert action.kwargs["parameters"] == [
+            p if isinstance(p, dict) else str(p) for p in spec.parameters
+        ]

@@ -1,0 +1,232 @@
+"""The ``mobile_plant`` node: the mobile field robot on its oscillating ground; owns sim time.
+
+Wraps :class:`fg_nodes.core.mobile.MobilePlant`: the planar 3-DOF arm of the mobile robot
+paper on a vehicle with compliant suspension (the robot file, ``robot``, default
+``configs/mobile/robot.yaml``), the ground turning about the vehicle's rest point as
+``base_amplitude`` sin(2π ``base_frequency`` t), brought in over ``base_ramp`` s, and the
+vehicle sensor (``sensor_noise``, ``sensor_resolution``, ``sensor_seed``).
+
+Lock-step (docs/graph.md): self-clocked, one lag-1 input ``/mobile/motor_torques``
+(``MotorTorques`` view, θ1–θ3). Tick 0 publishes the initial outputs; tick k ≥ 1 steps
+the plant by one period under the torques stamped t_{k−1} (zero before the servo
+board's first tick) and publishes, stamped t_k:
+
+- ``/clock``;
+- ``/mobile/sensors`` (``MobileSensors`` view): the joints' angles, velocities and
+  accelerations and the vehicle sensor's (x_v, y_v, θ_v) with its derivatives, what
+  the servo board reads;
+- ``/mobile/joint_states`` (θ1–θ3: rad, rad/s, and the applied torque, N·m);
+- ``/mobile/vehicle`` (sensor_msgs/JointState ``x_v y_v theta_v``: the vehicle's true
+  pose and velocity, m, rad);
+- ``/mobile/imu`` (sensor_msgs/Imu, frame ``vehicle``: the vehicle sensor's attitude,
+  angular rate and linear acceleration);
+- ``/mobile/tip`` (geometry_msgs/PoseStamped, frame ``vehicle``: the tip's x, y);
+- ``/mobile/zmp`` (geometry_msgs/PoseStamped, frame ``world``): position.x the
+  zero-moment point's x on the ground line (NaN when the vehicle would leave the
+  ground), position.y and position.z the footprint's ends (the tires' least and
+  greatest x), m.
+
+``max_ticks`` > 0 stops the simulation after that tick (``done`` turns true). In
+``wallclock`` timing a timer steps the plant with the latest torques. Every parameter
+but ``max_ticks`` is read-only. A torque message with a non-finite value is applied as
+zero torque, logged and reported as ERROR on ``/diagnostics``. Once the servo board
+(``peer_nodes``) has left the graph the plant applies zero torque and steps at real time.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+from fg_msgs_py.geometry_msgs.msg import PoseStamped
+from fg_msgs_py.rosgraph_msgs.msg import Clock as ClockMsg
+from fg_msgs_py.sensor_msgs.msg import Imu, JointState
+from fg_msgs_py.std_msgs.msg import Float64MultiArray
+from fg_msgs_py.views import MobileSensors, MotorTorques
+from fg_nodes.boards._common import (
+    ERROR,
+    OK,
+    Diagnostics,
+    make_lockstep,
+    view_msg,
+    view_stamp,
+    watch_board,
+)
+from fg_nodes.core.mobile import MobilePlant
+from fg_nodes.params import ParamsError, declare_params
+from fg_nodes.params.mobile_plant import MobilePlantParams
+from fg_nodes.runtime import Node, qos_profile_lockstep, time_msg
+from fg_nodes.runtime.entry import run_node
+from fg_nodes.runtime.lockstep import TickInput
+
+__all__ = ["JOINT_NAMES", "VEHICLE_NAMES", "MobilePlantError", "MobilePlantNode", "main"]
+
+#: the mobile arm's joints
+JOINT_NAMES = ["theta1", "theta2", "theta3"]
+#: the vehicle's coordinates at its centre of gravity
+VEHICLE_NAMES = ["x_v", "y_v", "theta_v"]
+
+
+class MobilePlantError(ValueError):
+    """The mobile plant cannot start with its parameters (names the parameter)."""
+
+
+def pose_msg(stamp: Any, frame: str, x: float, y: float, z: float = 0.0) -> PoseStamped:
+    """A PoseStamped at (x, y, z) in ``frame`` with the identity orientation."""
+    m = PoseStamped()
+    m.header.stamp = stamp
+    m.header.frame_id = frame
+    m.pose.position.x, m.pose.position.y, m.pose.position.z = float(x), float(y), float(z)
+    m.pose.orientation.w = 1.0
+    return m
+
+
+class MobilePlantNode(Node):
+    """The ``mobile_plant`` board: steps the mobile robot once per tick.
+
+    Attributes for tests and tools: ``plant`` (the core :class:`MobilePlant`), ``sync``
+    (its LockStep), ``done`` (max_ticks reached), ``diagnostics``.
+    """
+
+    def __init__(self, **kwargs: Any) -> None:
+        """Declare the parameters, build the plant (raising MobilePlantError on bad ones)."""
+        super().__init__("mobile_plant", **kwargs)
+        try:
+            self._current = declare_params(self, MobilePlantParams, apply=self._apply_params)
+        except ParamsError as exc:
+            raise MobilePlantError(str(exc)) from exc
+        p = self._current()
+        self.plant = MobilePlant(
+            p.arm(),
+            p.ground(),
+            p.initial_joint_angles,
+            control_period=p.tick_period,
+            substeps=p.substeps,
+            sensor=p.sensor(),
+        )
+        self._period_ns = int(round(p.tick_period * 1e9))
+        self._max_ticks = p.max_ticks
+        self.done = False
+        self._tau = (0.0, 0.0, 0.0)
+        q = qos_profile_lockstep
+        self._pub_clock = self.create_publisher(ClockMsg, "/clock", q)
+        self._pub_sensors = self.create_publisher(Float64MultiArray, "/mobile/sensors", q)
+        self._pub_js = self.create_publisher(JointState, "/mobile/joint_states", q)
+        self._pub_vehicle = self.create_publisher(JointState, "/mobile/vehicle", q)
+        self._pub_imu = self.create_publisher(Imu, "/mobile/imu", q)
+        self._pub_tip = self.create_publisher(PoseStamped, "/mobile/tip", q)
+        self._pub_zmp = self.create_publisher(PoseStamped, "/mobile/zmp", q)
+        self.diagnostics = Diagnostics(self)
+        values = p.values()
+        self.sync = make_lockstep(
+            self,
+            values,
+            [
+                TickInput(
+                    "torques",
+                    "/mobile/motor_torques",
+                    Float64MultiArray,
+                    lag=1,
+                    stamp=view_stamp(MotorTorques),
+                )
+            ],
+            self._tick,
+            autostart=False,
+        )
+        self.peer_fault = ""
+        self.watchdog, self.peers = watch_board(
+            self,
+            self.sync,
+            self.diagnostics,
+            values,
+            lambda: f"/mobile/motor_torques of tick {self.sync.next_tick - 1}",
+            self._on_peer_lost,
+        )
+        self.sync.start()
+
+    def _on_peer_lost(self, peer: str) -> None:
+        if not self.peer_fault:
+            self.peer_fault = f"node {peer} left the graph; zero joint torque"
+        self.sync.release("torques", free_run=True)
+
+    @property
+    def params(self) -> MobilePlantParams:
+        """The parameters in force."""
+        return self._current()
+
+    def _apply_params(self, p: MobilePlantParams, names: frozenset[str]) -> None:
+        self._max_ticks = p.max_ticks
+
+    # ------------------------------------------------------------------ tick
+    def _tick(self, k: int, t_ns: int, inputs: Mapping[str, Any]) -> None:
+        t_ns = k * self._period_ns
+        if k > 0:
+            self._tau = self._torques(inputs["torques"], t_ns)
+            self.plant.step(self._tau)
+        if self.peer_fault:
+            self._tau = (0.0, 0.0, 0.0)
+            self.diagnostics.report(ERROR, self.peer_fault, t_ns)
+        self._publish(t_ns)
+        if self._max_ticks and k >= self._max_ticks:
+            self.sync.stop()
+            self.watchdog.timer.cancel()
+            self.peers.cancel()
+            self.done = True
+
+    def _torques(self, msg: Any, t_ns: int) -> tuple[float, float, float]:
+        if msg is None or self.peer_fault:
+            return (0.0, 0.0, 0.0)
+        try:
+            tau = MotorTorques.from_msg(msg).tau
+        except Exception as exc:  # a malformed message in wallclock timing
+            return self._fault(t_ns, f"malformed /mobile/motor_torques: {exc}")
+        if not all(math.isfinite(x) for x in tau):
+            return self._fault(
+                t_ns, f"non-finite /mobile/motor_torques {list(tau)} N·m: applying zero torque"
+            )
+        if self.diagnostics.level != OK:
+            self.diagnostics.report(OK, "torques finite", t_ns)
+        return (tau[0], tau[1], tau[2])
+
+    def _fault(self, t_ns: int, reason: str) -> tuple[float, float, float]:
+        self.get_logger().error(f"t = {t_ns / 1e9:.3f} s: {reason}")
+        self.diagnostics.report(ERROR, reason, t_ns)
+        return (0.0, 0.0, 0.0)
+
+    def _publish(self, t_ns: int) -> None:
+        plant = self.plant
+        stamp = time_msg(t_ns)
+        self._pub_clock.publish(ClockMsg(clock=stamp))
+        imu = plant.measure()
+        q, v, a = plant.q, plant.v, plant.a
+        self._pub_sensors.publish(view_msg(MobileSensors, t_ns, [*q[3:], *v[3:], *a[3:], *imu]))
+        js = JointState(
+            name=JOINT_NAMES,
+            position=q[3:].tolist(),
+            velocity=v[3:].tolist(),
+            effort=list(self._tau),
+        )
+        js.header.stamp = stamp
+        self._pub_js.publish(js)
+        veh = JointState(name=VEHICLE_NAMES, position=q[:3].tolist(), velocity=v[:3].tolist())
+        veh.header.stamp = stamp
+        self._pub_vehicle.publish(veh)
+        m = Imu()
+        m.header.stamp = stamp
+        m.header.frame_id = "vehicle"
+        m.orientation.z = math.sin(0.5 * float(imu[2]))
+        m.orientation.w = math.cos(0.5 * float(imu[2]))
+        m.angular_velocity.z = float(imu[5])
+        m.linear_acceleration.x = float(imu[6])
+        m.linear_acceleration.y = float(imu[7])
+        self._pub_imu.publish(m)
+        tip = plant.tip()
+        self._pub_tip.publish(pose_msg(stamp, "vehicle", tip[0], tip[1]))
+        lo, hi = plant.footprint()
+        self._pub_zmp.publish(pose_msg(stamp, "world", plant.zmp(), lo, hi))
+
+
+def main(args: list[str] | None = None) -> int:
+    """Run the mobile plant (``ros2 run fg_nodes mobile_plant``)."""
+    return run_node(MobilePlantNode, args)
