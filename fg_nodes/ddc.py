@@ -294,9 +294,10 @@ class ReachRow:
         )
 
 
-def reach_from_bag(path: Path, guard: bool) -> ReachRow:
+def reach_from_bag(path: Path, guard: bool | None = None) -> ReachRow:
     """A reach's :class:`ReachRow` from its bag (``/mobile/zmp``,
-    ``/mobile/sequencer_status``, ``/mobile/joint_states``)."""
+    ``/mobile/sequencer_status``, ``/mobile/joint_states``); whether the guard ran is read
+    from the status (a guarded run predicts the ZMP) unless ``guard`` says."""
     import fg_msgs_py
     from fg_nodes.bag import BagReader
 
@@ -324,6 +325,8 @@ def reach_from_bag(path: Path, guard: bool) -> ReachRow:
     nan = bool(np.isnan(x).any())
     extreme = math.nan if nan else float(x[int(np.argmax(np.abs(x - mid)))])
     first = status.get("first_trip", "")
+    if guard is None:
+        guard = bool(status.get("predicted_zmp", ""))
     return ReachRow(
         guard,
         extreme,
@@ -359,8 +362,9 @@ def run_reach(
     return reach_from_bag(Path(bag_path), guard)
 
 
-def plot_reach(rows: Sequence[ReachRow], path: Path, margin: float) -> Path | None:
-    """The ZMP of each reach against time, with the footprint and the guard's band."""
+def plot_reach(rows: Sequence[ReachRow], path: Path, margin: float | None) -> Path | None:
+    """The ZMP of each reach against time, with the footprint and (``margin`` m, if
+    given) the guard's band."""
     if not rows:
         return None
     import matplotlib
@@ -382,8 +386,9 @@ def plot_reach(rows: Sequence[ReachRow], path: Path, margin: float) -> Path | No
     lo, hi = rows[0].footprint
     ax.axhline(hi, color="k", lw=0.8, label="footprint")
     ax.axhline(lo, color="k", lw=0.8)
-    ax.axhspan(hi - margin, hi, color="0.85", label="guard margin")
-    ax.axhspan(lo, lo + margin, color="0.85")
+    if margin:
+        ax.axhspan(hi - margin, hi, color="0.85", label="guard margin")
+        ax.axhspan(lo, lo + margin, color="0.85")
     ax.set_xlabel("time (s)")
     ax.set_ylabel("ZMP x (m, world)")
     ax.set_title("tip-over guard: the zero-moment point during the reach")

@@ -133,7 +133,10 @@ def ddc(args: Mapping[str, str], overrides: Mapping[str, Mapping[str, Any]] | No
             "substeps": max(10, math.ceil(20 * freq * 1e-3)),
         },
         "mobile_servo_board": {"ddc": mode == "on"},
-        "recorder": {"experiment": "ddc", "exclude": ["/parameter_events", "/rosout"]},
+        "recorder": {
+            "experiment": f"ddc {mode} {freq:g} Hz",
+            "exclude": ["/parameter_events", "/rosout"],
+        },
     }
     if max_time > 0.0:
         per_node["mobile_plant"]["max_ticks"] = _ticks(max_time)
@@ -203,7 +206,7 @@ def mobile_reach(
             "zmp_margin": margin,
             "ddc": mode == "on",
         },
-        "recorder": {"experiment": "mobile_reach", "exclude": ["/parameter_events", "/rosout"]},
+        "recorder": {"exclude": ["/parameter_events", "/rosout"]},
     }
     if max_time > 0.0:
         per_node["mobile_plant"]["max_ticks"] = _ticks(max_time)
@@ -214,6 +217,7 @@ def mobile_reach(
         per_node.setdefault(node, {}).update(params)
     order = ["mobile_plant", "mobile_servo_board", "mobile_sequencer", "recorder"]
     guarded = "guarded" if per_node["mobile_sequencer"]["guard"] else "unguarded"
+    per_node["recorder"].setdefault("experiment", f"mobile_reach {guarded}")
     return Graph(
         "mobile_reach",
         [NodeSpec(name, parameters=[per_node.get(name, {})]) for name in order],

@@ -60,9 +60,13 @@ def impedance_once(kind: str, case: str, *, duration: float = DURATION_S) -> Imp
     return impedance_push(plant, impedance_law(kind, case, inertia), PUSH, duration=duration)
 
 
-def write_impedance_bag(run: ImpedanceRun, path: Path) -> Path:
+def write_impedance_bag(
+    run: ImpedanceRun, path: Path, *, law: str | None = None, case: str | None = None
+) -> Path:
     """Record ``run``: encoder angles on ``/joint_states``, the sensed wrench (base, about
-    the fixture origin) on ``/jr3/wrench``, the push on ``/plant/push``."""
+    the fixture origin) on ``/jr3/wrench``, the push on ``/plant/push``. With the ``law``
+    and the ``case`` (of :data:`CASES`) that made it, the bag's metadata records the law,
+    K_des and B_des, so ``fg bag report`` compares the run with its ideal response."""
     from fg_nodes.push import new_rig_bag, write_joint_state, write_planar_wrench
 
     topics = {
@@ -71,7 +75,13 @@ def write_impedance_bag(run: ImpedanceRun, path: Path) -> Path:
         "/plant/push": "geometry_msgs/msg/WrenchStamped",
     }
     dx, dy = run.direction
-    with new_rig_bag(path, topics, "impedance") as w:
+    custom: dict[str, str] = {}
+    if law is not None:
+        custom["law"] = law
+    if case is not None:
+        k, b = CASES[case]
+        custom.update(case=case, k_des=repr(k), b_des=repr(b))
+    with new_rig_bag(path, topics, "impedance", **custom) as w:
         for k, t in enumerate(run.t):
             ns = int(round(float(t) * 1e9))
             stamp = write_joint_state(w, "/joint_states", ns, run.q[k])

@@ -62,14 +62,15 @@ PUSH_TOPICS = {
 }
 
 
-def new_rig_bag(path: Path, topics: dict[str, str], experiment: str) -> Any:
+def new_rig_bag(path: Path, topics: dict[str, str], experiment: str, **custom: str) -> Any:
     """A new :class:`fg_nodes.bag.BagWriter` at ``path`` with ``topics`` (name -> type)
-    added, their definitions and hashes from fg_msgs_py: the bag of a rig run."""
+    added, their definitions and hashes from fg_msgs_py: the bag of a rig run. Its
+    metadata's ``custom_data`` holds ``experiment`` and ``custom`` (the run's settings)."""
     import fg_msgs_py
     from fg_nodes.bag import BagWriter
 
     Path(path).parent.mkdir(parents=True, exist_ok=True)
-    w = BagWriter(path, custom_data={"experiment": experiment})
+    w = BagWriter(path, custom_data={"experiment": experiment, **custom})
     for topic, type_name in topics.items():
         w.add_topic(
             topic,

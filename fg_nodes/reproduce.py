@@ -92,7 +92,8 @@ def _run_job(job: Job) -> Path:
     elif job.kind == "impedance":
         from fg_nodes.impedance import impedance_once, write_impedance_bag
 
-        write_impedance_bag(impedance_once(job.kwargs["law"], job.kwargs["case"]), job.bag)
+        law, case = job.kwargs["law"], job.kwargs["case"]
+        write_impedance_bag(impedance_once(law, case), job.bag, law=law, case=case)
     elif job.kind == "push":
         from fg_nodes.push import push_once, write_push_bag
 
@@ -205,10 +206,10 @@ def press_response(bag: Path) -> tuple[str, float, float]:
     once it has settled is chatter."""
     from fg_nodes.analysis import load_run
 
-    return _press_response(load_run(bag), bag)
+    return press_response_of(load_run(bag), bag)
 
 
-def _press_response(data: Any, bag: Path) -> tuple[str, float, float]:
+def press_response_of(data: Any, bag: Path) -> tuple[str, float, float]:
     import numpy as np
 
     if data.contact is None or data.wrench is None or len(data.contact) < 4:
@@ -230,7 +231,7 @@ def _stability_report(out: Path, claims: dict[str, Any], quick: bool) -> FamilyR
     for g_v, g_a, expected in claim["value"]:
         bag = _bag(out, "stability", _press_name(g_v, g_a))
         data = load_run(bag)
-        ours, lost, ripple = _press_response(data, bag)
+        ours, lost, ripple = press_response_of(data, bag)
         panels.append((f"G_v {g_v:g}, G_A {g_a:g} (thesis: {expected})", data.wrench))
         v = "agrees" if ours == expected else "differs"
         rows.append(
@@ -401,7 +402,7 @@ def _breakaway_jobs(out: Path, quick: bool) -> list[Job]:
     ]
 
 
-def _push_series(bag: Path) -> tuple[list[int], list[float], list[float]]:
+def push_series(bag: Path) -> tuple[list[int], list[float], list[float]]:
     """A push bag's ticks: log times (ns), push force (N) and joint 1's velocity (rad/s)
     (``/plant/push``, ``/plant/true_joint_states``)."""
     import fg_msgs_py
@@ -422,7 +423,7 @@ def _push_series(bag: Path) -> tuple[list[int], list[float], list[float]]:
     return ts, force, v1
 
 
-def _onset(
+def push_onset(
     series: tuple[list[int], list[float], list[float]], speed: float, hold: float
 ) -> float | None:
     """The push force when joint 1 first moved faster than ``speed`` for ``hold`` s."""
@@ -442,15 +443,15 @@ def breakaway_from_bag(bag: Path, speed: float = 2e-3, hold: float = 0.02) -> fl
     """The push force (N) when joint 1 first moved faster than ``speed`` rad/s for ``hold``
     s, read from a push bag (``/plant/true_joint_states``, ``/plant/push``); None if it
     never did (the criterion of :func:`fg_nodes.core.rigs.push_breakaway`)."""
-    return _onset(_push_series(bag), speed, hold)
+    return push_onset(push_series(bag), speed, hold)
 
 
 def _breakaway_report(out: Path, claims: dict[str, Any], quick: bool) -> FamilyReport:
     fam = claims["breakaway"]
     c = fam["claims"]
     laws = ("off", "accommodation", "nac")
-    series = {law: _push_series(_bag(out, "breakaway", law)) for law in laws}
-    forces = {law: _onset(series[law], 2e-3, 0.02) for law in laws}
+    series = {law: push_series(_bag(out, "breakaway", law)) for law in laws}
+    forces = {law: push_onset(series[law], 2e-3, 0.02) for law in laws}
     off, acc, nac = forces["off"], forces["accommodation"], forces["nac"]
     ratio = None if off is None or acc is None else acc / off
     factor = None if acc is None or not nac else acc / nac
@@ -681,17 +682,27 @@ def _boolean(claim: dict[str, Any], ours: bool, detail: str) -> Comparison:
 
 
 def _alignment_figure(out: Path, data: dict[str, Any]) -> Path:
+    """Each controller's run in the thesis' section 5 layout (Figs. 16–22): joint angles,
+    endpoint forces and torque, and velocity commands, one row per controller."""
     plt = _pyplot()
-    fig, axes = plt.subplots(len(data), 1, figsize=(7, 3 * len(data)), squeeze=False)
-    for ax, (ctrl, run) in zip(axes[:, 0], data.items(), strict=True):
-        w = run.wrench
-        if w is not None:
-            ax.plot(w.t, w.values[:, 0], label="f_x")
-            ax.plot(w.t, w.values[:, 1], label="f_y")
-        ax.set_ylabel("endpoint force (N)")
-        ax.set_title(f"{ctrl}: endpoint forces (Fig. 17, 19)")
-        ax.legend()
-    axes[-1, 0].set_xlabel("time (s)")
+    fig, axes = plt.subplots(len(data), 3, figsize=(13, 3.2 * len(data)), squeeze=False)
+    for row, (ctrl, run) in zip(axes, data.items(), strict=True):
+        panels = (
+            (run.joints, "q − q(0) (rad)", "joint angles from the start"),
+            (run.wrench, "f_x, f_y (N), m_z (N·m)", "endpoint forces (Figs. 17, 19)"),
+            (run.velocity_command, "commanded q̇ (rad/s)", "velocity commands (Figs. 21, 22)"),
+        )
+        for ax, (series, ylabel, title) in zip(row, panels, strict=True):
+            if series is not None and len(series):
+                v = series.values - series.values[0] if series is run.joints else series.values
+                for i, label in enumerate(series.labels):
+                    ax.plot(series.t, v[:, i], lw=0.8, label=label)
+                ax.legend(fontsize=7, loc="best")
+            ax.set_ylabel(ylabel, fontsize=8)
+            ax.set_title(f"{ctrl}: {title}", fontsize=9)
+            ax.grid(True, lw=0.3)
+    for ax in axes[-1]:
+        ax.set_xlabel("time (s)")
     return _save(fig, out / "figures" / "alignment.png")
 
 

@@ -4,7 +4,11 @@
 - ``endpoint_forces.png``: f_x, f_y (N) and m_z (N·m) against time (s), the
   layout of the thesis' section 5 force plots, with first contact, the forces'
   settling and the sequencer's outcome marked (and named in a legend);
-- ``contact_forces.png``: the fixel contact forces (N), when the bag has them.
+- ``contact_forces.png``: the fixel contact forces (N), when the bag has them;
+- ``velocity_commands.png``: the sequencer's commanded joint velocities (rad/s), when the
+  bag has ``/sequencer/command`` (the velocity commands of the thesis' Figs. 21 and 22);
+- ``thesis_traces.png``: the thesis' section 5 layout in one page: joint angles, endpoint
+  forces and torque, and velocity commands, one column each, sharing the time axis.
 """
 
 from __future__ import annotations
@@ -72,4 +76,59 @@ def write_figures(data: RunData, metrics: RunMetrics | None, out_dir: Path | str
         paths.append(
             _panels(data.contact, "Fixel forces", ["N"] * n, metrics, out / "contact_forces.png")
         )
+    cmd = data.velocity_command
+    if cmd is not None and len(cmd):
+        paths.append(
+            _panels(cmd, "Velocity commands", ["rad/s"] * 3, metrics, out / "velocity_commands.png")
+        )
+    traces = _thesis_traces(data, metrics, out / "thesis_traces.png")
+    if traces is not None:
+        paths.append(traces)
     return paths
+
+
+def _thesis_traces(data: RunData, metrics: RunMetrics | None, out: Path) -> Path | None:
+    """Joint angles, endpoint forces and velocity commands side by side (None without
+    joint angles and forces)."""
+    columns = [
+        (data.joints, "joint angles", "rad"),
+        (data.wrench, "endpoint forces and torque", None),
+        (data.velocity_command, "velocity commands", "rad/s"),
+    ]
+    present = [(s, title, unit) for s, title, unit in columns if s is not None and len(s)]
+    if len(present) < 2:
+        return None
+    rows = max(s.values.shape[1] for s, _, _ in present)
+    fig, axes = plt.subplots(
+        rows,
+        len(present),
+        figsize=(4.2 * len(present), 1.7 * rows + 0.8),
+        sharex=True,
+        squeeze=False,
+    )
+    for j, (series, title, unit) in enumerate(present):
+        for i in range(rows):
+            ax = axes[i][j]
+            if i >= series.values.shape[1]:
+                ax.set_visible(False)
+                continue
+            label = series.labels[i]
+            ax.plot(series.t, series.values[:, i], lw=0.8, color="black")
+            ax.set_ylabel(f"{label} [{unit or _UNITS.get(label, '')}]", fontsize=8)
+            ax.grid(True, lw=0.3)
+            ax.tick_params(labelsize=7)
+            ax.ticklabel_format(axis="y", useOffset=False)
+            if metrics is not None and metrics.first_contact_s is not None:
+                ax.axvline(metrics.first_contact_s, color="tab:blue", lw=0.7, ls="--")
+            if metrics is not None and metrics.outcome_s is not None:
+                ax.axvline(metrics.outcome_s, color="tab:red", lw=0.7, ls="-.")
+        axes[0][j].set_title(title, fontsize=9)
+        axes[-1][j].set_xlabel("time [s]", fontsize=8)
+    fig.suptitle(
+        "the run in the thesis' section 5 layout (dashed: first contact; dash-dot: outcome)",
+        fontsize=9,
+    )
+    fig.tight_layout()
+    fig.savefig(out, dpi=100)
+    plt.close(fig)
+    return out

@@ -7,7 +7,9 @@ Sources, by topic (``docs/graph.md``):
 - endpoint force f_e = (f_x, f_y, m_z) (N, N, N·m; base frame, moments about the
   fixture origin): ``/jr3/wrench`` (sensed), else ``/plant/true_wrench``;
 - fixel contact forces (N): ``/plant/contact_forces`` (true), else ``/sequencer/fixel_forces``;
-- sequencer status: ``/sequencer/status`` key/values (``state``, ``outcome``, ...).
+- sequencer status: ``/sequencer/status`` key/values (``state``, ``outcome``, ...);
+- commanded joint velocities q̇_des (rad/s) of joints 1, 2, 4: ``/sequencer/command``
+  (``ServoCommand`` view), the velocity commands of the thesis' section 5 plots.
 
 Every time is the message's own sample time in seconds: its header stamp (or a view's
 ``stamp_ns``), which the graph's recorder also makes the log time. A topic whose messages
@@ -36,6 +38,7 @@ JOINT_TOPICS = ("/plant/true_joint_states", "/joint_states")
 WRENCH_TOPICS = ("/jr3/wrench", "/plant/true_wrench")
 CONTACT_TOPICS = ("/plant/contact_forces", "/sequencer/fixel_forces")
 STATUS_TOPIC = "/sequencer/status"
+COMMAND_TOPIC = "/sequencer/command"
 
 
 class AnalysisError(ValueError):
@@ -65,6 +68,8 @@ class RunData:
     contact: Series | None = None
     status: list[tuple[float, dict[str, str]]] = field(default_factory=list)
     topics: tuple[str, ...] = ()
+    #: commanded joint velocities q̇_des (rad/s), joints 1, 2, 4
+    velocity_command: Series | None = None
 
 
 def _series(topic: str, rows: list[tuple[float, list[float]]], labels: Iterable[str]) -> Series:
@@ -99,13 +104,15 @@ def load_run(path: Path | str, *, recover: bool = False) -> RunData:
     wrench_topic = next((t for t in WRENCH_TOPICS if t in topics), None)
     contact_topic = next((t for t in CONTACT_TOPICS if t in topics), None)
     wanted = {x for x in (joint_topic, wrench_topic, contact_topic) if x}
-    if STATUS_TOPIC in topics:
-        wanted.add(STATUS_TOPIC)
+    for extra in (STATUS_TOPIC, COMMAND_TOPIC):
+        if extra in topics:
+            wanted.add(extra)
     joints: list[tuple[float, list[float]]] = []
     joint_names: list[str] = []
     wrench: list[tuple[float, list[float]]] = []
     contact: list[tuple[float, list[float]]] = []
     status: list[tuple[float, dict[str, str]]] = []
+    commands: list[tuple[float, list[float]]] = []
     raw: dict[str, list[tuple[int, int, Any]]] = {}
     for topic, type_name, t_ns, data in reader.messages(sorted(wanted)):
         msg = fg_msgs_py.deserialize(data, type_name)
@@ -127,6 +134,12 @@ def load_run(path: Path | str, *, recover: bool = False) -> RunData:
         elif topic == STATUS_TOPIC:
             for st in msg.status:
                 status.append((t, {kv.key: kv.value for kv in st.values}))
+        elif topic == COMMAND_TOPIC:
+            try:
+                qd = getattr(decode_view(msg), "qd_des")  # noqa: B009
+            except (ValueError, TypeError, AttributeError):
+                continue  # not a ServoCommand: no velocity commands from it
+            commands.append((t, [float(x) for x in qd]))
     ncontact = len(contact[0][1]) if contact else 3
     return RunData(
         path=Path(path),
@@ -139,4 +152,9 @@ def load_run(path: Path | str, *, recover: bool = False) -> RunData:
         ),
         status=status,
         topics=tuple(sorted(topics)),
+        velocity_command=(
+            _series(COMMAND_TOPIC, commands, ("q1_dot_des", "q2_dot_des", "q4_dot_des"))
+            if commands
+            else None
+        ),
     )

@@ -9,10 +9,12 @@
   bag's time (``--rate 0``: as fast as possible).
 - ``fg bag compare <bag> <reference> [--absent T ...]`` says whether a bag holds the
   reference's messages byte for byte at the same log times (another backend's run).
-- ``fg bag report <bag> [<bag> ...] [--out DIR]`` prints the runs' metrics and
-  writes ``summary.md``, ``summary.csv`` (one column/line per run) and PNG
-  figures (default ``<bag>_report`` beside the bag; for several bags
-  ``./report/<bag name>/``).
+- ``fg bag report <bag> [<bag> ...] [--out DIR] [--family F]`` reports on a run as its
+  family (``fg_nodes.analysis.family``: the bag's metadata names it, or its topics do):
+  an alignment run's metrics with ``summary.md``, ``summary.csv`` and PNG figures, and
+  for the rigs' and the mobile robot's runs what each shows (default ``<bag>_report``
+  beside the bag). Several bags are alignment runs compared in one table (one
+  column/line per run, figures in ``./report/<bag name>/``).
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
+from fg_nodes.analysis.family import FAMILIES
 from fg_nodes.bag import BagError, BagInfo, BagReader, reindex
 
 
@@ -148,16 +151,26 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 
 def _cmd_report(args: argparse.Namespace) -> int:
     from fg_nodes.analysis.metrics import MetricSettings
-    from fg_nodes.analysis.report import write_comparison, write_report
+    from fg_nodes.analysis.report import write_comparison
 
     settings = MetricSettings(
         contact_threshold=args.contact_threshold, final_window=args.final_window
     )
     if len(args.bags) == 1:
-        rep = write_report(args.bags[0], args.out, settings=settings, recover=args.recover)
-    else:
-        out = args.out if args.out is not None else Path("report")
-        rep = write_comparison(args.bags, out, settings=settings, recover=args.recover)
+        from fg_nodes.analysis.family import family_report
+
+        fam = family_report(
+            args.bags[0], args.out, family=args.family, settings=settings, recover=args.recover
+        )
+        print(fam.markdown)
+        for f in fam.files:
+            print(f"wrote {f}")
+        return 0
+    if args.family not in (None, "alignment"):
+        print("fg bag report: several bags are compared as alignment runs only", file=sys.stderr)
+        return 2
+    out = args.out if args.out is not None else Path("report")
+    rep = write_comparison(args.bags, out, settings=settings, recover=args.recover)
     print(rep.markdown)
     for f in rep.files:
         print(f"wrote {f}")
@@ -250,6 +263,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="output directory (default <bag>_report beside the bag; ./report for several bags)",
     )
     rep.add_argument("--recover", action="store_true", help="read a truncated bag")
+    rep.add_argument(
+        "--family",
+        choices=FAMILIES,
+        default=None,
+        help="report as this family (default: the bag's metadata or topics say)",
+    )
     rep.add_argument(
         "--contact-threshold", type=float, default=0.5, help="contact force threshold [N]"
     )
