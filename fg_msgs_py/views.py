@@ -37,6 +37,9 @@ MobileSensors  ``stamp_ns`` (1), ``theta``, ``omega``, ``alpha`` (3 each: the mo
                θ_v) m, m, rad and derivatives) — 19 values
 JointSetPoint  ``stamp_ns`` (1), ``q_des`` (3, rad, the mobile arm's θ1–θ3), ``kp``, ``kd``,
                ``ki`` (3 each, s⁻², s⁻¹, s⁻³), ``ddc`` (1: 0 off, 1 on) — 14 values
+ContactState   ``stamp_ns`` (1), ``state`` (1, 0–5), ``confidence`` (1, 0–1), ``points``
+               (4: x1, y1, x2, y2 of the contact points, m, world; NaN where there is none)
+               — 7 values
 ============== ======================================================================
 """
 
@@ -54,6 +57,7 @@ from fg_nodes.core.modes import ServoMode
 __all__ = [
     "MAX_EXACT_INT",
     "SCHEMA_PREFIX",
+    "ContactState",
     "FixelForces",
     "JointSetPoint",
     "Jr3Raw",
@@ -496,3 +500,15 @@ class JointSetPoint(View, schema="JointSetPoint", version=1):
     kd: Vec3
     ki: Vec3
     ddc: int
+
+
+@dataclass(frozen=True)
+class ContactState(View, schema="ContactState", version=1):
+    """Contact estimator → anyone: the most likely contact state (0–5) of a held object at
+    its insertion site, the estimator's confidence (0–1) and the contact points (x1, y1,
+    x2, y2 in m, world frame; NaN where there is no such point)."""
+
+    stamp_ns: int
+    state: int
+    confidence: float
+    points: Annotated[tuple[float, ...], Size(4)]

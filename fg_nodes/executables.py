@@ -15,6 +15,14 @@ EXECUTABLES: dict[str, tuple[str, str]] = {
     "sequencer": ("fg_nodes.boards.sequencer:main", "fg_nodes.boards.sequencer:Sequencer"),
     "host": ("fg_nodes.boards.host:main", "fg_nodes.boards.host:Host"),
     "recorder": ("fg_nodes.boards.recorder:main", "fg_nodes.boards.recorder:Recorder"),
+    "contact_estimator": (
+        "fg_nodes.boards.contact_estimator:main",
+        "fg_nodes.boards.contact_estimator:ContactEstimator",
+    ),
+    "contact_rig": (
+        "fg_nodes.boards.contact_rig:main",
+        "fg_nodes.boards.contact_rig:ContactRig",
+    ),
     "mobile_plant": (
         "fg_nodes.boards.mobile_plant:main",
         "fg_nodes.boards.mobile_plant:MobilePlantNode",

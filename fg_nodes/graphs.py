@@ -225,6 +225,47 @@ def mobile_reach(
     )
 
 
+def contact(
+    args: Mapping[str, str], overrides: Mapping[str, Mapping[str, Any]] | None = None
+) -> Graph:
+    """The contact-state estimator on the contact rig (the mobile robot paper's Figs. 5–11):
+    ``contact_rig``, ``contact_estimator`` and the recorder.
+
+    Launch arguments: ``noise:=FRACTION`` (the reading's noise, a fraction of the
+    sensor's limits, default 0.01), ``samples:=N`` (readings per state, default 100),
+    ``seed:=S``, ``bag_path:=DIR``. The rig stops after its last reading. ``overrides``
+    adds ``{node_name: {param: value}}`` last.
+    """
+    try:
+        noise = float(args.get("noise", "0.01"))
+        samples = int(args.get("samples", "100"))
+        seed = int(args.get("seed", "0"))
+    except ValueError as exc:
+        raise ValueError(f"noise must be a number, samples and seed integers: {exc}") from exc
+    per_node: dict[str, dict[str, Any]] = {
+        "contact_rig": {"noise": noise, "samples": samples, "seed": seed},
+        # the estimator's noise: the rig's, on the sensor's limits (200 N, 20 N·m)
+        "contact_estimator": {
+            "force_noise": max(noise * 200.0, 0.5),
+            "moment_noise": max(noise * 20.0, 0.05),
+        },
+        "recorder": {
+            "experiment": f"contact noise {noise:g}",
+            "exclude": ["/parameter_events", "/rosout"],
+        },
+    }
+    if "bag_path" in args:
+        per_node["recorder"]["bag_path"] = args["bag_path"]
+    for node, params in (overrides or {}).items():
+        per_node.setdefault(node, {}).update(params)
+    order = ["contact_rig", "contact_estimator", "recorder"]
+    return Graph(
+        "contact",
+        [NodeSpec(name, parameters=[per_node.get(name, {})]) for name in order],
+        f"contact-state estimation at {100 * noise:g} % noise",
+    )
+
+
 def _flag(args: Mapping[str, str], name: str) -> bool:
     """A true/false launch argument (ValueError names anything else)."""
     text = args.get(name, "false").strip().lower()
@@ -239,6 +280,7 @@ def _ticks(seconds: float, tick_period: float = 0.001) -> int:
 
 GRAPHS: dict[str, Callable[[Mapping[str, str]], Graph]] = {
     "alignment": alignment,
+    "contact": contact,
     "ddc": ddc,
     "mobile_reach": mobile_reach,
     "talker_listener": talker_listener,
@@ -249,6 +291,7 @@ GRAPHS: dict[str, Callable[[Mapping[str, str]], Graph]] = {
 #: the launch arguments each graph reads
 GRAPH_ARGS: dict[str, tuple[str, ...]] = {
     "alignment": ("controller", "n", "seed", "bag_path", "max_time", "gui", "gui_port"),
+    "contact": ("noise", "samples", "seed", "bag_path"),
     "ddc": ("freq", "ddc", "pitch", "seed", "bag_path", "max_time"),
     "mobile_reach": (
         "start",

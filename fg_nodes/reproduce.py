@@ -18,6 +18,7 @@ Table I presses, the breakaway pushes and the NAC alignment only.
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 import time
 from collections.abc import Callable, Sequence
@@ -58,7 +59,8 @@ class ReproduceError(RuntimeError):
 class Job:
     """One run: ``kind`` ``alignment`` (keyword arguments of ``run_alignment``), ``push``
     (``law``, ``rate``), ``press`` (``g_v``, ``g_a``), ``impedance`` (``law``, ``case``) or
-    ``ddc`` (``frequency``, ``ddc``), recorded at ``bag``."""
+    ``ddc`` (``frequency``, ``ddc``) or ``contact`` (``noise``, ``samples``), recorded at
+    ``bag``."""
 
     family: str
     name: str
@@ -103,6 +105,10 @@ def _run_job(job: Job) -> Path:
         from fg_nodes.ddc import run_ddc
 
         run_ddc(job.kwargs["frequency"], job.kwargs["ddc"], job.bag)
+    elif job.kind == "contact":
+        from fg_nodes.contact import run_contact
+
+        run_contact(job.kwargs["noise"], job.bag, samples=job.kwargs["samples"])
     else:
         raise ReproduceError(f"{job.family}/{job.name}: unknown job kind {job.kind!r}")
     return job.bag
@@ -1030,6 +1036,64 @@ def _ddc_report(out: Path, claims: dict[str, Any], quick: bool) -> FamilyReport:
     return report
 
 
+def _contact_jobs(out: Path, quick: bool) -> list[Job]:
+    from fg_nodes.contact import NOISE_LEVELS
+
+    samples = 30 if quick else 200
+    return [
+        _job(out, "contact", f"noise_{n:g}", "contact", noise=n, samples=samples)
+        for n in NOISE_LEVELS
+    ]
+
+
+def _contact_report(out: Path, claims: dict[str, Any], quick: bool) -> FamilyReport:
+    from fg_nodes.contact import NOISE_LEVELS, SINGLE, contact_from_bag, plot_contact
+
+    fam = claims["contact"]
+    c = fam["claims"]
+    runs, missing = [], []
+    for n in NOISE_LEVELS:
+        bag = _bag(out, "contact", f"noise_{n:g}")
+        if bag.exists():
+            runs.append(contact_from_bag(bag))
+        else:
+            missing.append(_not_run(f"contact/noise_{n:g}", quick))
+    rows: list[Comparison] = []
+    low = [r for r in runs if 0.0 < r.noise <= float(c["identified"]["noise"])]
+    if low:
+        r = low[-1]
+        worst = min(range(6), key=r.accuracy)
+        share = r.accuracy(worst)
+        ok = share >= float(c["identified"]["share"])
+        detail = f"at {100 * r.noise:g} % noise the worst, state {worst}, named right in"
+        detail += f" {100 * share:.0f} % of its readings"
+        cmp = _boolean(c["identified"], ok, "")
+        rows.append(dataclasses.replace(cmp, ours=f"{cmp.ours}: {detail}"))
+    sweep = sorted((r for r in runs if r.noise > 0.0), key=lambda r: r.noise)
+    if len(sweep) >= 3:
+        # each state's RMS over the levels where it is named right in at least half its
+        # readings (an RMS over a few lucky readings says nothing of the location's error)
+        grows, parts = True, []
+        for st in SINGLE:
+            curve = [(r.noise, r.rms_point[st]) for r in sweep if r.accuracy(st) >= 0.5]
+            grows = (
+                grows and len(curve) >= 3 and all(a[1] < b[1] for a, b in itertools.pairwise(curve))
+            )
+            parts.append(
+                f"state {st}: " + ", ".join(f"{1e3 * v:.1f} mm at {100 * n:g} %" for n, v in curve)
+            )
+        cmp = _boolean(c["error_grows"], grows, "")
+        rows.append(dataclasses.replace(cmp, ours=f"{cmp.ours}: " + "; ".join(parts)))
+    report = FamilyReport(
+        "contact", fam["title"], fam["source"], rows, missing=missing, reference="paper"
+    )
+    if runs:
+        fig = plot_contact(runs, out / "figures" / "contact.png")
+        if fig is not None:
+            report.figures.append(fig)
+    return report
+
+
 Planner = Callable[[Path, bool], list[Job]]
 Judge = Callable[[Path, dict[str, Any], bool], FamilyReport]
 
@@ -1044,6 +1108,7 @@ FAMILIES: dict[str, tuple[Planner, Judge]] = {
     "gain": (_gain_jobs, _gain_report),
     "table2": (_table2_jobs, _table2_report),
     "ddc": (_ddc_jobs, _ddc_report),
+    "contact": (_contact_jobs, _contact_report),
 }
 
 

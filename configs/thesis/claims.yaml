@@ -132,3 +132,18 @@ ddc:
       text: DDC takes the amplitude down by an order of magnitude at 0.5 and 1 Hz
       value: 10.0
       explained_in: docs/mobile.md
+contact:
+  # the mobile field robot paper, not the thesis
+  title: Contact states of a held object at its insertion site, named from force/torque readings
+  source: the mobile field robot paper's Figs. 5-11 (docs/contact.md)
+  claims:
+    identified:
+      text: each of the six contact states is named from one force/torque reading
+      value: true
+      noise: 0.005    # judged at this noise (fraction of the sensor's limits) or the lowest above 0
+      share: 0.9      # every state named right in at least this share of its readings
+      explained_in: docs/contact.md
+    error_grows:
+      text: the RMS error of a single contact's located point grows with the reading's noise (Fig. 11)
+      value: true
+      explained_in: docs/contact.md

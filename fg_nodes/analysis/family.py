@@ -14,7 +14,9 @@ robot paper, as Markdown, with its figure:
 - ``impedance`` (Figs. 10–15): the motion under the push and, when the bag records the
   law's K_des and B_des, its RMS deviation from the ideal response;
 - ``ddc`` (the mobile robot paper's Table 2): the end effector's amplitude;
-- ``mobile_reach``: the ZMP against the footprint and the tip-over guard's slowings.
+- ``mobile_reach``: the ZMP against the footprint and the tip-over guard's slowings;
+- ``contact`` (the mobile robot paper's Figs. 5–11): how often each contact state was
+  named right, and the RMS error of a single contact's located point.
 """
 
 from __future__ import annotations
@@ -30,7 +32,7 @@ from fg_nodes.bag import BagReader
 __all__ = ["FAMILIES", "FamilyReport", "detect_family", "family_report"]
 
 #: the families a bag can be of
-FAMILIES = ("alignment", "press", "push", "impedance", "ddc", "mobile_reach")
+FAMILIES = ("alignment", "press", "push", "impedance", "ddc", "mobile_reach", "contact")
 
 _PRESS_TOPICS = {"/plant/true_joint_states", "/plant/true_wrench", "/plant/contact_forces"}
 
@@ -53,6 +55,8 @@ def detect_family(bag: Path | str, *, recover: bool = False) -> str:
     if experiment and experiment[0] in FAMILIES:
         return experiment[0]
     topics = set(reader.topics())
+    if "/contact/true_state" in topics or "/contact/state" in topics:
+        return "contact"
     if "/mobile/sequencer_status" in topics:
         return "mobile_reach"
     if "/mobile/tip" in topics:
@@ -251,7 +255,19 @@ def _reach(bag: Path, out: Path, recover: bool) -> tuple[str, list[Path]]:
     return f"- {row.summary()}\n", [] if fig is None else [fig]
 
 
+def _contact(bag: Path, out: Path, recover: bool) -> tuple[str, list[Path]]:
+    from fg_nodes.contact import contact_from_bag, contact_markdown, plot_contact
+
+    try:
+        run = contact_from_bag(bag)
+    except ValueError as exc:
+        raise AnalysisError(str(exc)) from exc
+    fig = plot_contact([run], out / "contact.png")
+    return contact_markdown([run]), [] if fig is None else [fig]
+
+
 _REPORTS: dict[str, Callable[[Path, Path, bool], tuple[str, list[Path]]]] = {
+    "contact": _contact,
     "press": _press,
     "push": _push,
     "impedance": _impedance,

@@ -27,6 +27,12 @@ dynamic disturbance compensation (``fg_nodes.ddc``); each run ends its summary w
 guard and without it (the ``mobile_reach`` graph: ``fg_nodes.ddc.run_reach``) and prints,
 from each bag, the zero-moment point's extreme against the footprint, whether the vehicle
 tipped, and how often the guard slowed the motion; ``reach_zmp.png`` shows the ZMP.
+
+``fg experiment contact --noise F ...`` runs the contact-state estimator on the contact
+rig (the ``contact`` graph: ``fg_nodes.contact``) at each noise level, a fraction of the
+sensor's limits, and prints from each bag how often each of the six states was named
+right and the RMS error of a single contact's located point (the paper's Fig. 11,
+``contact_fig11.png``).
 """
 
 from __future__ import annotations
@@ -175,6 +181,22 @@ def _parser() -> argparse.ArgumentParser:
         "--pitch", type=float, default=None, help="in-plane base amplitude, degrees (default 2)"
     )
     d.add_argument("--out", type=Path, default=None, help="bag directory (default bags/ddc_<time>)")
+    c = sub.add_parser(
+        "contact", help="contact states of a held object at its site, named from F/T readings"
+    )
+    c.add_argument(
+        "--noise",
+        type=float,
+        nargs="+",
+        default=None,
+        metavar="FRACTION",
+        help="the reading's noise as fractions of the sensor's limits (default 0 … 0.2)",
+    )
+    c.add_argument("--samples", type=int, default=100, help="readings per state (default 100)")
+    c.add_argument("--seed", type=int, default=0)
+    c.add_argument(
+        "--out", type=Path, default=None, help="bag directory (default bags/contact_<time>)"
+    )
     r = sub.add_parser(
         "reach", help="the mobile arm's reach with and without the sequencer's tip-over guard"
     )
@@ -223,6 +245,36 @@ def _reach(args: argparse.Namespace) -> int:
         print(f"wrote {fig}")
     for row in rows:
         print(f"guard {'on' if row.guard else 'off'}: {row.summary()}")
+    return 0
+
+
+def _contact(args: argparse.Namespace) -> int:
+    import time
+
+    from fg_nodes.bag import BagError
+    from fg_nodes.contact import NOISE_LEVELS, contact_markdown, plot_contact, run_contact
+
+    out = Path(args.out or _bags() / time.strftime("contact_%Y%m%dT%H%M%SZ", time.gmtime()))
+    if args.samples < 1:
+        print(f"fg experiment contact: --samples must be ≥ 1, got {args.samples}", file=sys.stderr)
+        return 2
+    runs = []
+    for noise in args.noise or NOISE_LEVELS:
+        print(f"running at {100 * noise:g} % noise ...", file=sys.stderr, flush=True)
+        try:
+            run = run_contact(
+                noise, out / f"contact_{noise:g}", samples=args.samples, seed=args.seed
+            )
+        except (OSError, ValueError, BagError) as exc:
+            print(f"fg experiment contact: {exc}", file=sys.stderr)
+            return 2
+        runs.append(run)
+        print(f"wrote {run.bag}")
+    (out / "contact.md").write_text(contact_markdown(runs))
+    fig = plot_contact(runs, out / "contact_fig11.png")
+    if fig is not None:
+        print(f"wrote {fig}")
+    print(contact_markdown(runs), end="")
     return 0
 
 
@@ -348,6 +400,8 @@ def main(argv: list[str]) -> int:
         return _ddc(args)
     if args.name == "reach":
         return _reach(args)
+    if args.name == "contact":
+        return _contact(args)
     if args.realtime:
         if not (math.isfinite(args.rtf) and 1e-3 <= args.rtf <= 1e3):
             print(f"fg experiment: --rtf must be in [0.001, 1000], got {args.rtf}", file=sys.stderr)

@@ -11,6 +11,8 @@ from typing import ClassVar
 from fg_nodes.params.model import BoardParams
 
 __all__ = [
+    "ContactEstimatorFields",
+    "ContactRigFields",
     "HostFields",
     "Jr3BoardFields",
     "MobilePlantFields",
@@ -861,6 +863,158 @@ class MobileSequencerFields(BoardParams):
     peer_nodes: tuple[str, ...]
     """nodes the sequencer depends on; a lost one is reported on /diagnostics (empty - no
     watch) [read-only]
+    """
+
+    peer_poll_period: float
+    """wall-time period of the graph poll that detects a lost peer node [s; read-only]"""
+
+    @property
+    def period(self) -> float:
+        """The board's control period, tick_period × period_ticks, s."""
+        return self.tick_period * self.period_ticks
+
+
+@dataclass(frozen=True)
+class ContactEstimatorFields(BoardParams):
+    """The parameters of ``configs/schema/contact_estimator.yaml``, typed."""
+
+    BOARD: ClassVar[str] = "contact_estimator"
+
+    tick_period: float
+    """base tick of the lock-step graph [s; read-only]"""
+
+    period_ticks: int
+    """the estimator runs every period_ticks base ticks [read-only]"""
+
+    timing: str
+    """lockstep (stamped inputs of tick k) or wallclock (timer, latest inputs) [read-only]"""
+
+    real_time_factor: float
+    """sim seconds per wall second in wallclock timing [read-only]"""
+
+    object_width: float
+    """the held object's width [m]"""
+
+    object_height: float
+    """the held object's height, from its bottom face to the sensor at its top [m]"""
+
+    object_mass: float
+    """the held object's mass (its weight is taken out of the reading) [kg]"""
+
+    gravity: float
+    """gravity [m/s^2]"""
+
+    site_depth: float
+    """the insertion site's depth below its surface [m]"""
+
+    surface_y: float
+    """the height of the site's surface (world y) [m]"""
+
+    friction_angle: float
+    """the contacts' friction angle (atan of the friction coefficient; default atan 0.2) [rad]"""
+
+    force_noise: float
+    """the force reading's noise (1 sigma), below which a force counts as none [N]"""
+
+    moment_noise: float
+    """the moment reading's noise (1 sigma) [N·m]"""
+
+    length_scale: float
+    """how far a contact may lie from where its state puts it [m]"""
+
+    stall_timeout: float
+    """wall time without a tick before a stall is reported on /diagnostics [s; read-only]"""
+
+    peer_nodes: tuple[str, ...]
+    """nodes the estimator depends on; a lost one is reported on /diagnostics (empty - no
+    watch) [read-only]
+    """
+
+    peer_poll_period: float
+    """wall-time period of the graph poll that detects a lost peer node [s; read-only]"""
+
+    @property
+    def period(self) -> float:
+        """The board's control period, tick_period × period_ticks, s."""
+        return self.tick_period * self.period_ticks
+
+
+@dataclass(frozen=True)
+class ContactRigFields(BoardParams):
+    """The parameters of ``configs/schema/contact_rig.yaml``, typed."""
+
+    BOARD: ClassVar[str] = "contact_rig"
+
+    tick_period: float
+    """lock-step base tick (one reading per tick) [s; read-only]"""
+
+    period_ticks: int
+    """base ticks per rig tick (the rig defines the base tick, 1) [read-only]"""
+
+    timing: str
+    """lockstep: the next reading once the estimator answered the last; wallclock: on a wall
+    timer [read-only]
+    """
+
+    real_time_factor: float
+    """sim seconds per wall second (wallclock timing only) [read-only]"""
+
+    object_width: float
+    """the held object's width [m; read-only]"""
+
+    object_height: float
+    """the held object's height, from its bottom face to the sensor at its top [m; read-only]"""
+
+    object_mass: float
+    """the held object's mass [kg; read-only]"""
+
+    gravity: float
+    """gravity [m/s^2; read-only]"""
+
+    site_width: float
+    """the insertion site's width (the object's plus the clearance) [m; read-only]"""
+
+    site_depth: float
+    """the insertion site's depth [m; read-only]"""
+
+    site_x: float
+    """the middle of the insertion site along x (world) [m; read-only]"""
+
+    friction: float
+    """the contacts' Coulomb friction coefficient [read-only]"""
+
+    stiffness: float
+    """each contact's penalty stiffness [N/m; read-only]"""
+
+    contact_depth: float
+    """how deep each contact of the states' poses is pressed [m; read-only]"""
+
+    noise: float
+    """the reading's white noise (1 sigma) as a fraction of the sensor's limits (Fig. 11's
+    abscissa) [read-only]
+    """
+
+    force_limit: float
+    """the sensor's force limit (each axis) [N; read-only]"""
+
+    moment_limit: float
+    """the sensor's moment limit [N·m; read-only]"""
+
+    seed: int
+    """seed of the reading's noise [read-only]"""
+
+    samples: int
+    """readings per state [read-only]"""
+
+    states: tuple[int, ...]
+    """the states the object is put in, in order, samples readings each [read-only]"""
+
+    stall_timeout: float
+    """wall time without a tick before a stall is reported on /diagnostics [s; read-only]"""
+
+    peer_nodes: tuple[str, ...]
+    """the node whose answers pace the rig; once it leaves the graph the rig steps at real time
+    (empty - no watch) [read-only]
     """
 
     peer_poll_period: float

@@ -35,6 +35,8 @@ BOARDS = (
     "mobile_plant",
     "mobile_servo_board",
     "mobile_sequencer",
+    "contact_estimator",
+    "contact_rig",
 )
 
 OUTPUT = Path(__file__).with_name("_fields.py")

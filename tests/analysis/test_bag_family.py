@@ -101,3 +101,14 @@ def test_a_bag_of_no_family_is_refused_naming_its_topics(tmp_path: Path) -> None
         detect_family(bag)
     with pytest.raises(AnalysisError, match="no joint, wrench or contact topic"):
         family_report(bag, tmp_path / "r", family="alignment")
+
+
+def test_a_contact_bag_reports_how_often_each_state_was_named(tmp_path: Path) -> None:
+    from fg_nodes.contact import run_contact
+
+    run = run_contact(0.0, tmp_path / "contact", samples=5)
+    assert detect_family(run.bag) == "contact"
+    plain = _strip_metadata(run.bag, tmp_path / "plain")
+    assert detect_family(plain) == "contact"
+    rep = family_report(run.bag)
+    assert "| 0 | 100 % | 100 % | 100 % | 100 % | 100 % | 100 % |" in rep.markdown

@@ -9,6 +9,8 @@ import pytest
 
 from fg_nodes.params import BoardParams, ParamsError
 from fg_nodes.params import generate as gen
+from fg_nodes.params.contact_estimator import ContactEstimatorParams
+from fg_nodes.params.contact_rig import ContactRigParams
 from fg_nodes.params.jr3_board import Jr3BoardParams
 from fg_nodes.params.mobile_plant import MobilePlantParams
 from fg_nodes.params.mobile_sequencer import MobileSequencerParams
@@ -28,6 +30,8 @@ MODELS: list[type[BoardParams]] = [
     MobilePlantParams,
     MobileServoBoardParams,
     MobileSequencerParams,
+    ContactEstimatorParams,
+    ContactRigParams,
 ]
 
 

@@ -1,0 +1,132 @@
+"""The ``contact_rig`` node: a held object put in each contact state, read by its sensor.
+
+Wraps :class:`fg_nodes.core.contact_state.PegAtSite`, the quasi-static contact model of a
+rectangular object at a similarly shaped insertion site (penalty contacts with sliding
+Coulomb friction), and the six poses of :func:`~fg_nodes.core.contact_state.state_poses`.
+The object is put in each state of ``states`` in turn for ``samples`` ticks; each tick's
+force/torque reading has white noise of ``noise`` × the sensor's limits (``force_limit``,
+``moment_limit``; seeded by ``seed``).
+
+Lock-step (docs/graph.md): self-clocked, one lag-1 input ``/contact/state`` (the
+estimator's answer to the last reading: the rig paces itself on it). At tick k it
+publishes, stamped t_k: ``/clock``; ``/contact/wrench`` (geometry_msgs/WrenchStamped,
+frame ``world``: the noisy force and moment the hand applies, moment about the sensor);
+``/contact/object_pose`` (geometry_msgs/PoseStamped: the middle of the object's bottom
+face and its angle); ``/contact/true_state`` (``ContactState`` view: the state the rig
+put the object in, confidence 1, the true contact points). After the last state's last
+sample it stops (``done``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from fg_msgs_py.geometry_msgs.msg import PoseStamped, WrenchStamped
+from fg_msgs_py.rosgraph_msgs.msg import Clock as ClockMsg
+from fg_msgs_py.std_msgs.msg import Float64MultiArray
+from fg_msgs_py.views import ContactState
+from fg_nodes.boards._common import (
+    Diagnostics,
+    make_lockstep,
+    view_msg,
+    view_stamp,
+    watch_board,
+    wrench_msg,
+)
+from fg_nodes.params import ParamsError, declare_params
+from fg_nodes.params.contact_rig import ContactRigParams
+from fg_nodes.runtime import Node, qos_profile_lockstep, time_msg
+from fg_nodes.runtime.entry import run_node
+from fg_nodes.runtime.lockstep import TickInput
+
+__all__ = ["ContactRig", "ContactRigError", "main"]
+
+
+class ContactRigError(ValueError):
+    """The contact rig cannot start with its parameters (names the parameter)."""
+
+
+class ContactRig(Node):
+    """The contact rig (m, N, N·m, rad). ``done`` turns true after the last reading."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        """Declare the parameters, place the poses; raises ContactRigError for bad ones."""
+        super().__init__("contact_rig", **kwargs)
+        try:
+            self._current = declare_params(self, ContactRigParams)
+        except ParamsError as exc:
+            raise ContactRigError(str(exc)) from exc
+        p = self._current()
+        self._model = p.model()
+        self._poses = p.poses()
+        self._plan = [s for s in p.states for _ in range(p.samples)]
+        self._rng = np.random.default_rng(p.seed)
+        self._sigma = (p.noise * p.force_limit, p.noise * p.moment_limit)
+        self._period_ns = int(round(p.tick_period * 1e9))
+        self.done = False
+        q = qos_profile_lockstep
+        self._pub_clock = self.create_publisher(ClockMsg, "/clock", q)
+        self._pub_wrench = self.create_publisher(WrenchStamped, "/contact/wrench", q)
+        self._pub_pose = self.create_publisher(PoseStamped, "/contact/object_pose", q)
+        self._pub_true = self.create_publisher(Float64MultiArray, "/contact/true_state", q)
+        self.diagnostics = Diagnostics(self)
+        values = p.values()
+        self.sync = make_lockstep(
+            self,
+            values,
+            [
+                TickInput(
+                    "answer",
+                    "/contact/state",
+                    Float64MultiArray,
+                    lag=1,
+                    stamp=view_stamp(ContactState),
+                )
+            ],
+            self._tick,
+            autostart=False,
+        )
+        self.watchdog, self.peers = watch_board(
+            self,
+            self.sync,
+            self.diagnostics,
+            values,
+            lambda: f"/contact/state of tick {self.sync.next_tick - 1}",
+            lambda peer: self.sync.release("answer", free_run=True),
+        )
+        self.sync.start()
+
+    def _tick(self, k: int, t_ns: int, inputs: Mapping[str, Any]) -> None:
+        t_ns = k * self._period_ns
+        state = self._plan[k]
+        p, theta = self._poses[state]
+        F, M = self._model.reading(p, theta)
+        F = F + self._sigma[0] * self._rng.standard_normal(2)
+        M = M + self._sigma[1] * float(self._rng.standard_normal())
+        stamp = time_msg(t_ns)
+        self._pub_clock.publish(ClockMsg(clock=stamp))
+        self._pub_wrench.publish(wrench_msg(stamp, "world", (F[0], F[1], 0.0, 0.0, 0.0, M)))
+        pose = PoseStamped()
+        pose.header.stamp = stamp
+        pose.header.frame_id = "world"
+        pose.pose.position.x, pose.pose.position.y = float(p[0]), float(p[1])
+        pose.pose.orientation.z = math.sin(0.5 * theta)
+        pose.pose.orientation.w = math.cos(0.5 * theta)
+        self._pub_pose.publish(pose)
+        pts = [float(c) for r, _ in self._model.contacts_found for c in r]
+        pts += [math.nan] * (4 - len(pts))
+        self._pub_true.publish(view_msg(ContactState, t_ns, [float(state), 1.0, *pts[:4]]))
+        if k + 1 >= len(self._plan):
+            self.sync.stop()
+            self.watchdog.timer.cancel()
+            self.peers.cancel()
+            self.done = True
+
+
+def main(args: list[str] | None = None) -> int:
+    """Run the contact rig (``ros2 run fg_nodes contact_rig``)."""
+    return run_node(ContactRig, args)
