@@ -191,11 +191,14 @@ class PegAtSite:
             half = 0.5 * self.peg.w
             if not (0.0 < local[1] < self.peg.h and -half < local[0] < half):
                 continue
-            # inside the object: pushed out through the nearer side
-            if local[0] < 0.0:
-                depth, n_obj = local[0] + half, R @ np.array([1.0, 0.0])
-            else:
-                depth, n_obj = half - local[0], R @ np.array([-1.0, 0.0])
+            # inside the object: pushed out through the nearest of its sides and bottom
+            # (n_obj: the force's direction on the object, from that face inwards)
+            depth, n_obj = min(
+                (float(local[0]) + half, R @ np.array([1.0, 0.0])),
+                (half - float(local[0]), R @ np.array([-1.0, 0.0])),
+                (float(local[1]), R @ np.array([0.0, 1.0])),
+                key=lambda d: d[0],
+            )
             # the object's side point at the edge (the edge lies ``depth`` inside it); the
             # force on the object along n_obj, from the side into the object
             point = e - depth * n_obj

@@ -80,16 +80,19 @@ def test_a_changed_bag_changes_the_report(breakaway_run: Path, tmp_path: Path) -
 
 def test_plans_and_bad_requests() -> None:
     quick = plan(Path("r"), quick=True)
-    assert [(j.family, j.name) for j in quick][6:] == [
+    assert [(j.family, j.name) for j in quick][6:10] == [
         ("breakaway", "off"),
         ("breakaway", "accommodation"),
         ("breakaway", "nac"),
         ("alignment", "nac"),
     ]
+    # the contact sweep is cheap: the quick plan runs it whole, with fewer readings
+    contact = [j for j in quick if j.family == "contact"]
+    assert len(contact) == 7 and all(j.kwargs["samples"] == 30 for j in contact)
     full = plan(Path("r"))
     families = {"stability", "breakaway", "ideal", "alignment", "batch", "gain", "table2", "ddc"}
-    assert {j.family for j in full} == families | {"stability_map"}
-    assert len(full) == 6 + 48 + 3 + 6 + 2 + 16 + 4 + 9 + 10
+    assert {j.family for j in full} == families | {"stability_map", "contact"}
+    assert len(full) == 6 + 48 + 3 + 6 + 2 + 16 + 4 + 9 + 10 + 7
     with pytest.raises(ReproduceError, match="unknown family nope"):
         plan(Path("r"), only=["nope"])
     assert fg_main(["reproduce", "--only", "nope", "--report-only"]) == 2

@@ -16,7 +16,10 @@ from fg_nodes.bag import BagReader, reindex
 from fg_nodes.bag.metadata import load_metadata
 from fg_nodes.cli.bag import main as bag_main
 
-# a toy lock-step graph that runs until stopped, with the recorder's signal handlers installed
+# a toy lock-step graph that runs until stopped, with the recorder's signal handlers
+# installed and its default reorder window (0.5 s of log time): a message that reaches the
+# recorder later than the window is written at the last written log time (counted late),
+# and on a loaded machine a 10 ms window was once too short for one /toy/state message
 CHILD = r"""
 import sys
 from fg_nodes.boards.recorder import Recorder, install_signal_handlers
@@ -27,7 +30,7 @@ from fg_nodes.runtime.context import create_context
 install_signal_handlers()
 ctx = create_context([])
 rec = Recorder(context=ctx, cli_args=["--ros-args", "-p", f"bag_path:={sys.argv[1]}",
-               "-p", "flush_period:=0.05", "-p", "reorder_window:=0.01"])
+               "-p", "flush_period:=0.05"])
 plant = ToyPlant(context=ctx, cli_args=["--ros-args", "-p", "ticks:=100000000"])
 ctrl = ToyController(context=ctx)
 ex = SingleThreadedExecutor(context=ctx)
@@ -88,15 +91,17 @@ def test_sigint_sigterm_close_cleanly(tmp_path: Path, sig: signal.Signals) -> No
     proc = start(bag)
     proc.send_signal(sig)
     assert proc.wait(20) == 0
+    log = proc.stderr.read().decode() if proc.stderr else ""
     info = BagReader(bag).info()  # complete without recovery
     assert not info.recovered
     assert info.message_count == load_metadata(bag).message_count > 500
     with RosbagsReader(bag) as r:
         states = [t for c, t, _d in r.messages() if c.topic == "/toy/state"]
         forces = [t for c, t, _d in r.messages() if c.topic == "/toy/force"]
-    assert states == [k * 1_000_000 for k in range(len(states))]
+    # a message re-timed as late (the recorder logs it) differs from one lost (nothing said)
+    assert states == [k * 1_000_000 for k in range(len(states))], log[-2000:]
     # the controller's tick k*5 is written with the plant's ticks: nothing buffered was lost
-    assert forces == [k * 5_000_000 for k in range(len(forces))]
+    assert forces == [k * 5_000_000 for k in range(len(forces))], log[-2000:]
     # the plant's last state needed the controller's force of the tick before it
     assert len(forces) >= (len(states) - 1) // 5, (
         f"states up to {states[-1] // 1_000_000} ms, forces up to {forces[-1] // 1_000_000} ms"
