@@ -231,16 +231,17 @@ class PegAtSite:
 
 @dataclass(frozen=True)
 class ContactEstimate:
-    """The estimator's answer: the most likely ``state``, its ``points`` (world, m) and
-    contact ``forces`` on the object (N), the ``confidence`` (0–1: how far the best
-    state's fit stands above the next best's) and every state's ``scores`` (lower fits
-    better; inf: impossible)."""
+    """The estimator's answer: the most likely ``state``, its ``points`` (world, m), the
+    contact ``forces`` on the object (N) and the contacts' unit ``normals`` (into the
+    object), the ``confidence`` (0–1: how far the best state's fit stands above the next
+    best's) and every state's ``scores`` (lower fits better; inf: impossible)."""
 
     state: int
     points: tuple[tuple[float, float], ...]
     forces: tuple[tuple[float, float], ...]
     confidence: float
     scores: dict[int, float]
+    normals: tuple[tuple[float, float], ...] = ()
 
 
 def _cone_excess(f: FloatArray, n: FloatArray, tan_phi: float) -> float:
@@ -333,14 +334,20 @@ def estimate(
         return score + (1e3 * short / lk if short > 0.0 else 0.0)
 
     scores: dict[int, float] = {}
-    answers: dict[int, tuple[list[FloatArray], list[FloatArray]]] = {}
+    answers: dict[int, tuple[list[FloatArray], list[FloatArray], list[FloatArray]]] = {}
 
-    def keep(state: int, score: float, points: list[FloatArray], forces: list[FloatArray]) -> None:
+    def keep(
+        state: int,
+        score: float,
+        points: list[FloatArray],
+        forces: list[FloatArray],
+        normals: list[FloatArray],
+    ) -> None:
         if score < scores.get(state, math.inf):
             scores[state] = score
-            answers[state] = (points, forces)
+            answers[state] = (points, forces, normals)
 
-    keep(0, (size / fn) ** 2 + (abs(tau) / max(peg.h, peg.w) / fn) ** 2, [], [])
+    keep(0, (size / fn) ** 2 + (abs(tau) / max(peg.h, peg.w) / fn) ** 2, [], [], [])
     if size > 3.0 * fn:  # a contact force to place
         # the line of action crosses the bottom face (well placed for a force across it:
         # state 1) and each side (for a force across the side: states 2, 3)
@@ -350,12 +357,13 @@ def estimate(
             # 1: a corner on the surface, pushed up
             sc = (float(np.hypot(*(bottom - corner))) / ls) ** 2
             sc += (_cone_excess(fc, np.array([0.0, 1.0]), tan_phi) / fn) ** 2
-            keep(1, sc + (abs(float(corner[1]) - surface_y) / lk) ** 2, [bottom], [fc])
+            up_n = np.array([0.0, 1.0])
+            keep(1, sc + (abs(float(corner[1]) - surface_y) / lk) ** 2, [bottom], [fc], [up_n])
             # 3: a corner against the wall beside it, pushed back into the slot
             n = np.array([1.0 if i == 0 else -1.0, 0.0])
             sc = (float(np.hypot(*(side - corner))) / ls) ** 2
             sc += (_cone_excess(fc, n, tan_phi) / fn) ** 2
-            keep(3, in_slot(sc), [side], [fc])
+            keep(3, in_slot(sc), [side], [fc], [n])
             # 2: the site's edge against this side, where the side meets the surface
             if abs(up[1]) > 1e-9:
                 at_surface = corner + up * ((surface_y - float(corner[1])) / float(up[1]))
@@ -363,7 +371,7 @@ def estimate(
                 n_side = R @ np.array([1.0 if i == 0 else -1.0, 0.0])
                 sc = (float(np.hypot(*(hit - at_surface))) / ls) ** 2
                 sc += (_cone_excess(fc, n_side, tan_phi) / fn) ** 2
-                keep(2, in_slot(sc), [hit], [fc])
+                keep(2, in_slot(sc), [hit], [fc], [n_side])
 
     # 4: a corner against its wall, the slot's opposite edge against the other side
     rhs = np.array([fc[0], fc[1], tau])
@@ -386,7 +394,7 @@ def estimate(
         ) ** 2
         if k.min() < 3.0 * fn:
             sc += 1e3  # two contacts need two forces
-        keep(4, in_slot(sc), [corner, edge], [k[0] * d1, k[1] * d2])
+        keep(4, in_slot(sc), [corner, edge], [k[0] * d1, k[1] * d2], [n1, n2])
     # 5: both corners on the floor; a tangential force shared inside both cones
     left, right = corners
     A = np.array(
@@ -410,19 +418,22 @@ def estimate(
     if min(k[0], k[1]) < 3.0 * fn:
         sc += 1e3
     sc += (abs(depth - site_depth) / lk) ** 2
-    keep(5, sc, [left, right], [np.array([0.5 * k[2], k[0]]), np.array([0.5 * k[2], k[1]])])
+    up_n = np.array([0.0, 1.0])
+    floor_forces = [np.array([0.5 * k[2], k[0]]), np.array([0.5 * k[2], k[1]])]
+    keep(5, sc, [left, right], floor_forces, [up_n, up_n])
 
     ranked = sorted(scores, key=lambda n: scores[n])
     best = ranked[0]
     gap = scores[ranked[1]] - scores[best] if len(ranked) > 1 else math.inf
     confidence = 1.0 if not math.isfinite(gap) else float(1.0 - math.exp(-0.5 * gap))
-    pts, fs = answers[best]
+    pts, fs, ns = answers[best]
     return ContactEstimate(
         best,
         tuple((float(x[0]), float(x[1])) for x in pts),
         tuple((float(x[0]), float(x[1])) for x in fs),
         confidence,
         scores,
+        tuple((float(x[0]), float(x[1])) for x in ns),
     )
 
 
