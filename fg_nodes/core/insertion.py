@@ -26,13 +26,14 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from fg_nodes.core.contact_state import (
+    ContactEstimate,
     FloatArray,
     PegAtSite,
     _cross,
     estimate,
 )
 
-__all__ = ["InsertionRun", "insert"]
+__all__ = ["InsertionRun", "InsertionStrategy", "insert", "wrist_step"]
 
 
 @dataclass
@@ -72,6 +73,71 @@ def _true_state(model: PegAtSite, contacts: list[tuple[FloatArray, FloatArray]])
     return 3 if float(r[1]) < -2e-3 and abs(float(f[0])) >= abs(float(f[1])) else 2
 
 
+@dataclass(frozen=True)
+class InsertionStrategy:
+    """The strategy's command from one estimate (module docstring): ``speed`` (m/s) down,
+    ``slide`` (m/s) along the surface, ``turn_gain`` (1/s) back to θ = 0, ``preload``
+    (the share of a push into a contact kept), ``settle_steps`` (the window of the stop
+    rule), ``feel`` (false: ignore the estimate, straight down)."""
+
+    site_guess: float
+    speed: float = 0.05
+    slide: float = 0.01
+    turn_gain: float = 2.0
+    preload: float = 0.2
+    settle_steps: int = 20
+    feel: bool = True
+
+    def command(self, e: ContactEstimate, p: FloatArray, theta: float, width: float) -> FloatArray:
+        """The commanded twist (ẋ, ẏ, θ̇) for estimate ``e`` of the object (``width`` m)
+        at pose (p, θ)."""
+        v = np.array([0.0, -self.speed])
+        for normal in e.normals if self.feel else ():
+            n = np.asarray(normal, dtype=np.float64)
+            into = float(v @ n)
+            if into < 0.0:  # keep ``preload`` of it, so the contact stays loaded
+                v = v - (1.0 - self.preload) * into * n
+        if self.feel and e.state == 1 and e.points:
+            # a corner on the surface: the slot lies past the object's other corner when the
+            # contact is at a corner, else (the object flat on the surface) towards the guess
+            off = float(p[0]) - e.points[0][0]
+            way = np.sign(off) if abs(off) > 0.25 * width else np.sign(self.site_guess - p[0])
+            v[0] += self.slide * float(way)
+        return np.array([v[0], v[1], -self.turn_gain * theta])
+
+    def done(self, estimated: list[int]) -> bool:
+        """Whether the estimates so far (oldest first) end the insertion: four fifths of
+        the last ``settle_steps`` name state 5."""
+        recent = estimated[-self.settle_steps :]
+        return len(recent) == self.settle_steps and recent.count(5) >= 0.8 * self.settle_steps
+
+
+def wrist_step(
+    model: PegAtSite,
+    p: FloatArray,
+    theta: float,
+    command: FloatArray,
+    compliance: tuple[float, float],
+    dt: float,
+) -> tuple[FloatArray, float, FloatArray]:
+    """One step ``dt`` (s) of the compliant wrist: the object's twist is ``command`` plus
+    ``compliance`` (m/s per N, rad/s per N·m) times the contact wrench on it (about its
+    centre) at pose (p, θ) — the contacts of ``model``'s last reading; returns the new
+    pose and the twist."""
+    _, _, c = model.peg.frame(p, theta)
+    contacts = model.contacts_found
+    wf = np.sum([f for _, f in contacts], axis=0) if contacts else np.zeros(2)
+    wm = sum(_cross(r - c, f) for r, f in contacts) if contacts else 0.0
+    twist = np.array(
+        [
+            command[0] + compliance[0] * wf[0],
+            command[1] + compliance[0] * wf[1],
+            command[2] + compliance[1] * wm,
+        ]
+    )
+    return p + dt * twist[:2], theta + dt * float(twist[2]), twist
+
+
 def insert(
     model: PegAtSite,
     start: ArrayLike,
@@ -91,15 +157,14 @@ def insert(
     seed: int = 0,
 ) -> InsertionRun:
     """Insert ``model``'s object from pose (``start``, ``theta0``) into its site, knowing
-    the site's x only as ``site_guess`` (m). ``speed`` (m/s) down, ``slide`` (m/s) along
-    the surface towards the guess, ``turn_gain`` (1/s) back to θ = 0; ``compliance`` of
-    the wrist: (m/s per N, rad/s per N·m); ``dt`` (s) a step; ``noise``: the reading's
-    white noise (N, N·m); ``preload``: the share of the push into a contact kept; the
-    estimator is told the site's depth and the friction. ``feel`` false: the command
-    ignores the estimate (straight down, turning back), the strategy without surrogate
-    sensing."""
+    the site's x only as ``site_guess`` (m), with :class:`InsertionStrategy` (``speed``,
+    ``slide``, ``turn_gain``, ``preload``, ``settle_steps``, ``feel``) and the wrist of
+    :func:`wrist_step` (``compliance``, steps of ``dt`` s); ``noise``: the reading's white
+    noise (N, N·m); the estimator is told the site's depth and the friction. The
+    ``contact_insert`` graph runs the same loop as boards."""
     rng = np.random.default_rng(seed)
     peg, site = model.peg, model.site
+    strategy = InsertionStrategy(site_guess, speed, slide, turn_gain, preload, settle_steps, feel)
     p = np.asarray(start, dtype=np.float64).reshape(2).copy()
     th = float(theta0)
     run = InsertionRun()
@@ -124,31 +189,8 @@ def insert(
             moment_noise=max(noise[1], 0.05),
         )
         run.estimated.append(e.state)
-        recent = run.estimated[-settle_steps:]
-        if len(recent) == settle_steps and recent.count(5) >= 0.8 * settle_steps:
+        if strategy.done(run.estimated):
             run.inserted = True
             break
-        # the command: down, without what pushes into the estimated contacts
-        v = np.array([0.0, -speed])
-        for normal in e.normals if feel else ():
-            n = np.asarray(normal, dtype=np.float64)
-            into = float(v @ n)
-            if into < 0.0:  # keep ``preload`` of it, so the contact stays loaded
-                v = v - (1.0 - preload) * into * n
-        if feel and e.state == 1:
-            # a corner on the surface: the slot lies past the object's other corner when the
-            # contact is at a corner, else (the object flat on the surface) towards the guess
-            off = float(p[0]) - e.points[0][0]
-            way = np.sign(off) if abs(off) > 0.25 * peg.w else np.sign(site_guess - p[0])
-            v[0] += slide * float(way)
-        omega = -turn_gain * th
-        # the wrist's compliance: the contact wrench on the object, about its centre
-        _, _, c = peg.frame(p, th)
-        wf = np.sum([f for _, f in contacts], axis=0) if contacts else np.zeros(2)
-        wm = sum(_cross(r - c, f) for r, f in contacts) if contacts else 0.0
-        twist = np.array(
-            [v[0] + compliance[0] * wf[0], v[1] + compliance[0] * wf[1], omega + compliance[1] * wm]
-        )
-        p = p + dt * twist[:2]
-        th = th + dt * float(twist[2])
+        p, th, twist = wrist_step(model, p, th, strategy.command(e, p, th, peg.w), compliance, dt)
     return run
