@@ -38,8 +38,9 @@ MobileSensors  ``stamp_ns`` (1), ``theta``, ``omega``, ``alpha`` (3 each: the mo
 JointSetPoint  ``stamp_ns`` (1), ``q_des`` (3, rad, the mobile arm's θ1–θ3), ``kp``, ``kd``,
                ``ki`` (3 each, s⁻², s⁻¹, s⁻³), ``ddc`` (1: 0 off, 1 on) — 14 values
 ContactState   ``stamp_ns`` (1), ``state`` (1, 0–5), ``confidence`` (1, 0–1), ``points``
-               (4: x1, y1, x2, y2 of the contact points, m, world; NaN where there is none)
-               — 7 values
+               (4: x1, y1, x2, y2 of the contact points, m, world; NaN where there is none),
+               ``normals`` (4: the contacts' unit normals into the object, NaN likewise)
+               — 11 values
 ============== ======================================================================
 """
 
@@ -505,10 +506,12 @@ class JointSetPoint(View, schema="JointSetPoint", version=1):
 @dataclass(frozen=True)
 class ContactState(View, schema="ContactState", version=1):
     """Contact estimator → anyone: the most likely contact state (0–5) of a held object at
-    its insertion site, the estimator's confidence (0–1) and the contact points (x1, y1,
-    x2, y2 in m, world frame; NaN where there is no such point)."""
+    its insertion site, the estimator's confidence (0–1), the contact points (x1, y1, x2,
+    y2 in m, world frame) and their unit normals into the object (NaN where there is no
+    such contact)."""
 
     stamp_ns: int
     state: int
     confidence: float
     points: Annotated[tuple[float, ...], Size(4)]
+    normals: Annotated[tuple[float, ...], Size(4)] = (math.nan,) * 4

@@ -23,6 +23,10 @@ EXECUTABLES: dict[str, tuple[str, str]] = {
         "fg_nodes.boards.contact_rig:main",
         "fg_nodes.boards.contact_rig:ContactRig",
     ),
+    "contact_sequencer": (
+        "fg_nodes.boards.contact_sequencer:main",
+        "fg_nodes.boards.contact_sequencer:ContactSequencer",
+    ),
     "mobile_plant": (
         "fg_nodes.boards.mobile_plant:main",
         "fg_nodes.boards.mobile_plant:MobilePlantNode",

@@ -266,6 +266,64 @@ def contact(
     )
 
 
+def contact_insert(
+    args: Mapping[str, str], overrides: Mapping[str, Mapping[str, Any]] | None = None
+) -> Graph:
+    """Insertion by feeling the way (the mobile robot paper's surrogate sensing):
+    ``contact_rig`` (motion ``insert``), ``contact_estimator``, ``contact_sequencer`` and
+    the recorder.
+
+    Launch arguments: ``start:=X,Y,THETA`` (m, m, rad; default 0.008,0.02,0.03),
+    ``guess:=X`` (the site's rough x, m, default 0.003), ``noise:=FRACTION`` (of the
+    sensor's limits, default 0.01), ``feel:=true|false``, ``seed:=S``,
+    ``max_time:=SECONDS`` (default 10), ``bag_path:=DIR``. ``overrides`` adds
+    ``{node_name: {param: value}}`` last.
+    """
+    try:
+        start = [float(x) for x in args.get("start", "0.008,0.02,0.03").split(",")]
+        guess = float(args.get("guess", "0.003"))
+        noise = float(args.get("noise", "0.01"))
+        seed = int(args.get("seed", "0"))
+        max_time = float(args.get("max_time", "10") or "10")
+    except ValueError as exc:
+        raise ValueError(f"start, guess, noise, max_time must be numbers: {exc}") from exc
+    if len(start) != 3:
+        raise ValueError(f"start must be X,Y,THETA, got {args['start']!r}")
+    per_node: dict[str, dict[str, Any]] = {
+        "contact_rig": {
+            "motion": "insert",
+            "start": start,
+            "noise": noise,
+            "seed": seed,
+            "max_ticks": _ticks(max_time),
+            "peer_nodes": ["/contact_sequencer"],
+        },
+        "contact_estimator": {
+            "force_noise": max(noise * 200.0, 0.5),
+            "moment_noise": max(noise * 20.0, 0.05),
+        },
+        "contact_sequencer": {
+            "site_guess": guess,
+            "feel": _flag(args, "feel") if "feel" in args else True,
+        },
+        "recorder": {
+            "experiment": "contact_insert",
+            "exclude": ["/parameter_events", "/rosout"],
+            "end_time": max_time,
+        },
+    }
+    if "bag_path" in args:
+        per_node["recorder"]["bag_path"] = args["bag_path"]
+    for node, params in (overrides or {}).items():
+        per_node.setdefault(node, {}).update(params)
+    order = ["contact_rig", "contact_estimator", "contact_sequencer", "recorder"]
+    return Graph(
+        "contact_insert",
+        [NodeSpec(name, parameters=[per_node.get(name, {})]) for name in order],
+        "insertion by feeling the way",
+    )
+
+
 def _flag(args: Mapping[str, str], name: str) -> bool:
     """A true/false launch argument (ValueError names anything else)."""
     text = args.get(name, "false").strip().lower()
@@ -281,6 +339,7 @@ def _ticks(seconds: float, tick_period: float = 0.001) -> int:
 GRAPHS: dict[str, Callable[[Mapping[str, str]], Graph]] = {
     "alignment": alignment,
     "contact": contact,
+    "contact_insert": contact_insert,
     "ddc": ddc,
     "mobile_reach": mobile_reach,
     "talker_listener": talker_listener,
@@ -292,6 +351,7 @@ GRAPHS: dict[str, Callable[[Mapping[str, str]], Graph]] = {
 GRAPH_ARGS: dict[str, tuple[str, ...]] = {
     "alignment": ("controller", "n", "seed", "bag_path", "max_time", "gui", "gui_port"),
     "contact": ("noise", "samples", "seed", "bag_path"),
+    "contact_insert": ("start", "guess", "noise", "feel", "seed", "max_time", "bag_path"),
     "ddc": ("freq", "ddc", "pitch", "seed", "bag_path", "max_time"),
     "mobile_reach": (
         "start",

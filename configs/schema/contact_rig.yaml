@@ -131,6 +131,31 @@ contact_rig:
     min: 0
     description: seed of the reading's noise
     read_only: true
+  motion:
+    type: string
+    default: states
+    choices: [states, insert]
+    description: "states: the object put in each of states in turn (paced by /contact/state); insert: the object moved by the commanded twist on /contact/command through the compliant wrist, from start"
+    read_only: true
+  start:
+    type: double_array
+    length: 3
+    default: [0.008, 0.02, 0.03]
+    description: "insert: the object's start pose: x, y of its bottom face's middle (m) and its angle (rad)"
+    read_only: true
+  compliance:
+    type: double_array
+    length: 2
+    min: 0.0
+    default: [0.0002, 0.005]
+    description: "insert: the wrist's compliance, m/s per N and rad/s per N·m"
+    read_only: true
+  max_ticks:
+    type: integer
+    default: 6000
+    min: 1
+    units: ticks
+    description: "insert: stop after this tick"
   samples:
     type: integer
     default: 100
@@ -153,7 +178,7 @@ contact_rig:
   peer_nodes:
     type: string_array
     default: [/contact_estimator]
-    description: the node whose answers pace the rig; once it leaves the graph the rig steps at real time (empty - no watch)
+    description: the node whose answers pace the rig (insert - the node that commands it); once it leaves the graph the rig steps at real time (empty - no watch)
     read_only: true
   peer_poll_period:
     type: double

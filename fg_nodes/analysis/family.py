@@ -16,7 +16,9 @@ robot paper, as Markdown, with its figure:
 - ``ddc`` (the mobile robot paper's Table 2): the end effector's amplitude;
 - ``mobile_reach``: the ZMP against the footprint and the tip-over guard's slowings;
 - ``contact`` (the mobile robot paper's Figs. 5–11): how often each contact state was
-  named right, and the RMS error of a single contact's located point.
+  named right, and the RMS error of a single contact's located point;
+- ``contact_insert``: whether and when the object was inserted by feeling its way, and
+  the states it went through.
 """
 
 from __future__ import annotations
@@ -32,7 +34,16 @@ from fg_nodes.bag import BagReader
 __all__ = ["FAMILIES", "FamilyReport", "detect_family", "family_report"]
 
 #: the families a bag can be of
-FAMILIES = ("alignment", "press", "push", "impedance", "ddc", "mobile_reach", "contact")
+FAMILIES = (
+    "alignment",
+    "press",
+    "push",
+    "impedance",
+    "ddc",
+    "mobile_reach",
+    "contact",
+    "contact_insert",
+)
 
 _PRESS_TOPICS = {"/plant/true_joint_states", "/plant/true_wrench", "/plant/contact_forces"}
 
@@ -55,6 +66,8 @@ def detect_family(bag: Path | str, *, recover: bool = False) -> str:
     if experiment and experiment[0] in FAMILIES:
         return experiment[0]
     topics = set(reader.topics())
+    if "/contact/insertion_status" in topics:
+        return "contact_insert"
     if "/contact/true_state" in topics or "/contact/state" in topics:
         return "contact"
     if "/mobile/sequencer_status" in topics:
@@ -266,8 +279,51 @@ def _contact(bag: Path, out: Path, recover: bool) -> tuple[str, list[Path]]:
     return contact_markdown([run]), [] if fig is None else [fig]
 
 
+def _contact_insert(bag: Path, out: Path, recover: bool) -> tuple[str, list[Path]]:
+    import math
+
+    import fg_msgs_py
+    from fg_msgs_py.views import ContactState
+
+    status: dict[str, str] = {}
+    t, y, est = [], [], []
+    for topic, type_name, _, data in BagReader(bag, recover=recover).messages(
+        ["/contact/insertion_status", "/contact/object_pose", "/contact/state"]
+    ):
+        m = fg_msgs_py.deserialize(data, type_name)
+        if topic == "/contact/insertion_status":
+            status = {kv.key: kv.value for kv in m.status[0].values}
+        elif topic == "/contact/object_pose":
+            t.append(m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec)
+            y.append(m.pose.position.y)
+        else:
+            est.append(ContactState.from_msg(m).state)
+    if not status or not t:
+        raise AnalysisError(f"{bag}: no /contact/insertion_status or no /contact/object_pose")
+    done = status.get("inserted") == "true"
+    seen = sorted(set(est))
+    text = (
+        f"- inserted: {'yes at ' + status['inserted_at'] + ' s' if done else 'no'}"
+        f" (the object's bottom at y = {1e3 * y[-1]:.1f} mm at the end)\n"
+        f"- states estimated on the way: {', '.join(str(s) for s in seen)}\n"
+    )
+    n = min(len(t), len(est))
+    fig = _series_figure(
+        out,
+        "insertion.png",
+        "insertion by feeling the way",
+        t[:n],
+        [([1e3 * v for v in y[:n]], "bottom y [mm]"), (est[:n], "estimated state")],
+        [float(status["inserted_at"])]
+        if done and not math.isnan(float(status["inserted_at"]))
+        else [],
+    )
+    return text, [fig]
+
+
 _REPORTS: dict[str, Callable[[Path, Path, bool], tuple[str, list[Path]]]] = {
     "contact": _contact,
+    "contact_insert": _contact_insert,
     "press": _press,
     "push": _push,
     "impedance": _impedance,

@@ -127,7 +127,10 @@ class ContactEstimator(Node):
             self.diagnostics.report(OK, "estimating", t_ns)
         self.last = e
         pts = [c for pt in e.points for c in pt] + [math.nan] * (4 - 2 * len(e.points))
-        self._pub.publish(view_msg(ContactState, t_ns, [float(e.state), e.confidence, *pts]))
+        ns = [c for n in e.normals for c in n] + [math.nan] * (4 - 2 * len(e.normals))
+        self._pub.publish(
+            view_msg(ContactState, t_ns, [float(e.state), e.confidence, *pts, *ns])
+        )
 
 
 def main(args: list[str] | None = None) -> int:

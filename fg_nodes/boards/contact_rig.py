@@ -7,14 +7,21 @@ The object is put in each state of ``states`` in turn for ``samples`` ticks; eac
 force/torque reading has white noise of ``noise`` × the sensor's limits (``force_limit``,
 ``moment_limit``; seeded by ``seed``).
 
-Lock-step (docs/graph.md): self-clocked, one lag-1 input ``/contact/state`` (the
-estimator's answer to the last reading: the rig paces itself on it). At tick k it
-publishes, stamped t_k: ``/clock``; ``/contact/wrench`` (geometry_msgs/WrenchStamped,
+With ``motion`` ``insert`` the object starts at ``start`` and moves instead by the twist
+commanded on ``/contact/command`` (geometry_msgs/TwistStamped: linear.x, linear.y,
+angular.z) through the compliant wrist (``compliance``;
+:func:`fg_nodes.core.insertion.wrist_step`), until ``max_ticks``; the true state is the
+contacts' (:func:`fg_nodes.core.insertion.true_state`).
+
+Lock-step (docs/graph.md): self-clocked, one lag-1 input: ``/contact/state`` (the
+estimator's answer to the last reading: the rig paces itself on it), or in ``insert``
+``/contact/command`` (the twist of tick k − 1 moves the object from t_{k−1} to t_k). At
+tick k it publishes, stamped t_k: ``/clock``; ``/contact/wrench`` (geometry_msgs/WrenchStamped,
 frame ``world``: the noisy force and moment the hand applies, moment about the sensor);
 ``/contact/object_pose`` (geometry_msgs/PoseStamped: the middle of the object's bottom
 face and its angle); ``/contact/true_state`` (``ContactState`` view: the state the rig
 put the object in, confidence 1, the true contact points). After the last state's last
-sample it stops (``done``).
+sample (``insert``: at ``max_ticks``) it stops (``done``).
 """
 
 from __future__ import annotations
@@ -25,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from fg_msgs_py.geometry_msgs.msg import PoseStamped, WrenchStamped
+from fg_msgs_py.geometry_msgs.msg import PoseStamped, TwistStamped, WrenchStamped
 from fg_msgs_py.rosgraph_msgs.msg import Clock as ClockMsg
 from fg_msgs_py.std_msgs.msg import Float64MultiArray
 from fg_msgs_py.views import ContactState
@@ -37,6 +44,7 @@ from fg_nodes.boards._common import (
     watch_board,
     wrench_msg,
 )
+from fg_nodes.core.insertion import true_state, wrist_step
 from fg_nodes.params import ParamsError, declare_params
 from fg_nodes.params.contact_rig import ContactRigParams
 from fg_nodes.runtime import Node, qos_profile_lockstep, time_msg
@@ -63,7 +71,14 @@ class ContactRig(Node):
         p = self._current()
         self._model = p.model()
         self._poses = p.poses()
+        self._insert = p.motion == "insert"
         self._plan = [s for s in p.states for _ in range(p.samples)]
+        if self._insert:
+            self._p = np.array(p.start[:2], dtype=np.float64)
+            self._th = float(p.start[2])
+            self._twist = np.zeros(3)
+            self._compliance = (p.compliance[0], p.compliance[1])
+            self._last = p.max_ticks
         self._rng = np.random.default_rng(p.seed)
         self._sigma = (p.noise * p.force_limit, p.noise * p.moment_limit)
         self._period_ns = int(round(p.tick_period * 1e9))
@@ -79,7 +94,9 @@ class ContactRig(Node):
             self,
             values,
             [
-                TickInput(
+                TickInput("command", "/contact/command", TwistStamped, lag=1)
+                if self._insert
+                else TickInput(
                     "answer",
                     "/contact/state",
                     Float64MultiArray,
@@ -95,16 +112,26 @@ class ContactRig(Node):
             self.sync,
             self.diagnostics,
             values,
-            lambda: f"/contact/state of tick {self.sync.next_tick - 1}",
-            lambda peer: self.sync.release("answer", free_run=True),
+            lambda: (
+                f"{'/contact/command' if self._insert else '/contact/state'} of tick"
+                f" {self.sync.next_tick - 1}"
+            ),
+            lambda peer: self.sync.release(self.sync.inputs[0].name, free_run=True),
         )
         self.sync.start()
 
     def _tick(self, k: int, t_ns: int, inputs: Mapping[str, Any]) -> None:
         t_ns = k * self._period_ns
-        state = self._plan[k]
-        p, theta = self._poses[state]
-        F, M = self._model.reading(p, theta)
+        if self._insert:
+            if k > 0:
+                self._move(inputs.get("command"))
+            p, theta = self._p, self._th
+            F, M = self._model.reading(p, theta, self._twist[:2])
+            state = true_state(self._model, self._model.contacts_found)
+        else:
+            state = self._plan[k]
+            p, theta = self._poses[state]
+            F, M = self._model.reading(p, theta)
         F = F + self._sigma[0] * self._rng.standard_normal(2)
         M = M + self._sigma[1] * float(self._rng.standard_normal())
         stamp = time_msg(t_ns)
@@ -119,12 +146,25 @@ class ContactRig(Node):
         self._pub_pose.publish(pose)
         pts = [float(c) for r, _ in self._model.contacts_found for c in r]
         pts += [math.nan] * (4 - len(pts))
-        self._pub_true.publish(view_msg(ContactState, t_ns, [float(state), 1.0, *pts[:4]]))
-        if k + 1 >= len(self._plan):
+        nan4 = [math.nan] * 4
+        self._pub_true.publish(view_msg(ContactState, t_ns, [float(state), 1.0, *pts[:4], *nan4]))
+        if k + 1 >= (self._last + 1 if self._insert else len(self._plan)):
             self.sync.stop()
             self.watchdog.timer.cancel()
             self.peers.cancel()
             self.done = True
+
+    def _move(self, msg: Any) -> None:
+        """One wrist step under the twist commanded at the last tick (none: held)."""
+        cmd = np.zeros(3)
+        if msg is not None:
+            cmd = np.array([msg.twist.linear.x, msg.twist.linear.y, msg.twist.angular.z])
+            if not np.all(np.isfinite(cmd)):
+                self.get_logger().error(f"non-finite /contact/command {cmd.tolist()}: held")
+                cmd = np.zeros(3)
+        self._p, self._th, self._twist = wrist_step(
+            self._model, self._p, self._th, cmd, self._compliance, self._period_ns / 1e9
+        )
 
 
 def main(args: list[str] | None = None) -> int:

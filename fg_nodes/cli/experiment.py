@@ -33,6 +33,11 @@ rig (the ``contact`` graph: ``fg_nodes.contact``) at each noise level, a fractio
 sensor's limits, and prints from each bag how often each of the six states was named
 right and the RMS error of a single contact's located point (the paper's Fig. 11,
 ``contact_fig11.png``).
+
+``fg experiment insert --feel on off`` inserts a held object into its site by feeling its
+way (the ``contact_insert`` graph: the contact rig moved by the ``contact_sequencer``'s
+twist through a compliant wrist, the estimator between them) and ends each run with
+``inserted: yes at T s`` or ``inserted: no``, read from its bag.
 """
 
 from __future__ import annotations
@@ -197,6 +202,15 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument(
         "--out", type=Path, default=None, help="bag directory (default bags/contact_<time>)"
     )
+    i = sub.add_parser("insert", help="a held object inserted by feeling its way, or not")
+    i.add_argument("--feel", nargs="+", choices=("on", "off"), default=["on"])
+    i.add_argument("--start", type=float, nargs=3, default=None, metavar=("X", "Y", "THETA"))
+    i.add_argument("--guess", type=float, default=None, help="the site's rough x, m")
+    i.add_argument("--noise", type=float, default=0.01, help="fraction of the sensor's limits")
+    i.add_argument("--max-time", type=_positive_seconds, default=10.0)
+    i.add_argument(
+        "--out", type=Path, default=None, help="bag directory (default bags/insert_<time>)"
+    )
     r = sub.add_parser(
         "reach", help="the mobile arm's reach with and without the sequencer's tip-over guard"
     )
@@ -275,6 +289,44 @@ def _contact(args: argparse.Namespace) -> int:
     if fig is not None:
         print(f"wrote {fig}")
     print(contact_markdown(runs), end="")
+    return 0
+
+
+def _insert(args: argparse.Namespace) -> int:
+    import time
+
+    from fg_nodes.analysis.family import family_report
+    from fg_nodes.analysis.series import AnalysisError
+    from fg_nodes.bag import BagError
+    from fg_nodes.ddc import run_graph_inproc
+    from fg_nodes.graphs import contact_insert
+
+    out = Path(args.out or _bags() / time.strftime("insert_%Y%m%dT%H%M%SZ", time.gmtime()))
+    launch = {"noise": repr(args.noise), "max_time": repr(args.max_time)}
+    if args.start is not None:
+        launch["start"] = ",".join(repr(x) for x in args.start)
+    if args.guess is not None:
+        launch["guess"] = repr(args.guess)
+    lines = []
+    for mode in args.feel:
+        bag = out / f"insert_feel_{mode}"
+        print(f"inserting, feel {mode} ...", file=sys.stderr, flush=True)
+        try:
+            graph = contact_insert(
+                {**launch, "feel": "true" if mode == "on" else "false", "bag_path": str(bag)}
+            )
+            run_graph_inproc(graph, bag)
+            rep = family_report(bag, family="contact_insert")
+        except (OSError, ValueError, BagError, AnalysisError) as exc:
+            print(f"fg experiment insert: {exc}", file=sys.stderr)
+            return 2
+        print(f"wrote {bag}")
+        for f in rep.files[1:]:
+            print(f"wrote {f}")
+        first = rep.markdown.split("- inserted: ", 1)[1].split(" (", 1)[0]
+        lines.append(f"feel {mode}: inserted: {first}")
+    for line in lines:
+        print(line)
     return 0
 
 
@@ -402,6 +454,8 @@ def main(argv: list[str]) -> int:
         return _reach(args)
     if args.name == "contact":
         return _contact(args)
+    if args.name == "insert":
+        return _insert(args)
     if args.realtime:
         if not (math.isfinite(args.rtf) and 1e-3 <= args.rtf <= 1e3):
             print(f"fg experiment: --rtf must be in [0.001, 1000], got {args.rtf}", file=sys.stderr)

@@ -33,7 +33,7 @@ from fg_nodes.core.contact_state import (
     estimate,
 )
 
-__all__ = ["InsertionRun", "InsertionStrategy", "insert", "wrist_step"]
+__all__ = ["InsertionRun", "InsertionStrategy", "insert", "true_state", "wrist_step"]
 
 
 @dataclass
@@ -54,7 +54,7 @@ class InsertionRun:
         return len(self.poses)
 
 
-def _true_state(model: PegAtSite, contacts: list[tuple[FloatArray, FloatArray]]) -> int:
+def true_state(model: PegAtSite, contacts: list[tuple[FloatArray, FloatArray]]) -> int:
     """The state the contact model's contacts make (for the record; the strategy never
     sees it)."""
     if not contacts:
@@ -173,7 +173,7 @@ def insert(
         F, M = model.reading(p, th, twist[:2])
         contacts = model.contacts_found
         run.poses.append((float(p[0]), float(p[1]), th))
-        run.true_states.append(_true_state(model, contacts))
+        run.true_states.append(true_state(model, contacts))
         run.max_force.append(max((float(np.hypot(*f)) for _, f in contacts), default=0.0))
         Fn = F + noise[0] * rng.standard_normal(2)
         Mn = M + noise[1] * float(rng.standard_normal())

@@ -13,6 +13,7 @@ from fg_nodes.params.model import BoardParams
 __all__ = [
     "ContactEstimatorFields",
     "ContactRigFields",
+    "ContactSequencerFields",
     "HostFields",
     "Jr3BoardFields",
     "MobilePlantFields",
@@ -1003,6 +1004,23 @@ class ContactRigFields(BoardParams):
     seed: int
     """seed of the reading's noise [read-only]"""
 
+    motion: str
+    """states: the object put in each of states in turn (paced by /contact/state); insert: the
+    object moved by the commanded twist on /contact/command through the compliant wrist,
+    from start [read-only]
+    """
+
+    start: tuple[float, ...]
+    """insert: the object's start pose: x, y of its bottom face's middle (m) and its angle
+    (rad) [read-only]
+    """
+
+    compliance: tuple[float, ...]
+    """insert: the wrist's compliance, m/s per N and rad/s per N·m [read-only]"""
+
+    max_ticks: int
+    """insert: stop after this tick [ticks]"""
+
     samples: int
     """readings per state [read-only]"""
 
@@ -1013,8 +1031,71 @@ class ContactRigFields(BoardParams):
     """wall time without a tick before a stall is reported on /diagnostics [s; read-only]"""
 
     peer_nodes: tuple[str, ...]
-    """the node whose answers pace the rig; once it leaves the graph the rig steps at real time
-    (empty - no watch) [read-only]
+    """the node whose answers pace the rig (insert - the node that commands it); once it leaves
+    the graph the rig steps at real time (empty - no watch) [read-only]
+    """
+
+    peer_poll_period: float
+    """wall-time period of the graph poll that detects a lost peer node [s; read-only]"""
+
+    @property
+    def period(self) -> float:
+        """The board's control period, tick_period × period_ticks, s."""
+        return self.tick_period * self.period_ticks
+
+
+@dataclass(frozen=True)
+class ContactSequencerFields(BoardParams):
+    """The parameters of ``configs/schema/contact_sequencer.yaml``, typed."""
+
+    BOARD: ClassVar[str] = "contact_sequencer"
+
+    tick_period: float
+    """base tick of the lock-step graph [s; read-only]"""
+
+    period_ticks: int
+    """the sequencer runs every period_ticks base ticks (the rig reads its command every tick)
+    [read-only]
+    """
+
+    timing: str
+    """lockstep (stamped inputs of tick k) or wallclock (timer, latest inputs) [read-only]"""
+
+    real_time_factor: float
+    """sim seconds per wall second in wallclock timing [read-only]"""
+
+    site_guess: float
+    """the rough x of the site (as a camera saw it before the object hid it) [m]"""
+
+    object_width: float
+    """the held object's width [m]"""
+
+    speed: float
+    """the insertion speed, down [m/s]"""
+
+    slide: float
+    """the slide along the surface while a corner sits on it [m/s]"""
+
+    turn_gain: float
+    """the turn back to the site's orientation, per rad of tilt [1/s]"""
+
+    preload: float
+    """the share of a push into an estimated contact kept, so the contact stays loaded"""
+
+    settle_steps: int
+    """the insertion ends when four fifths of the last settle_steps estimates name state 5"""
+
+    feel: bool
+    """use the estimated contacts (false - straight down, the strategy without surrogate
+    sensing)
+    """
+
+    stall_timeout: float
+    """wall time without a tick before a stall is reported on /diagnostics [s; read-only]"""
+
+    peer_nodes: tuple[str, ...]
+    """nodes the sequencer depends on; a lost one is reported on /diagnostics (empty - no
+    watch) [read-only]
     """
 
     peer_poll_period: float

@@ -37,6 +37,7 @@ BOARDS = (
     "mobile_sequencer",
     "contact_estimator",
     "contact_rig",
+    "contact_sequencer",
 )
 
 OUTPUT = Path(__file__).with_name("_fields.py")

@@ -76,3 +76,60 @@ def test_a_site_the_object_cannot_be_put_in_is_refused_naming_it() -> None:
             ContactRig(context=ctx, cli_args=["--ros-args", "-p", "site_width:=0.5"])
     finally:
         ctx.shutdown()
+
+
+def _insertion_bag(
+    tmp_path: Path, **args: str
+) -> tuple[list[tuple[float, float, float]], dict[str, str]]:
+    import fg_msgs_py
+    from fg_nodes.bag import BagReader
+    from fg_nodes.ddc import run_graph_inproc
+    from fg_nodes.graphs import contact_insert
+
+    bag = tmp_path / "insert"
+    run_graph_inproc(contact_insert({**args, "bag_path": str(bag)}), bag)
+    poses, status = [], {}
+    for topic, type_name, _, data in BagReader(bag).messages(
+        ["/contact/object_pose", "/contact/insertion_status"]
+    ):
+        m = fg_msgs_py.deserialize(data, type_name)
+        if topic == "/contact/object_pose":
+            q = m.pose.orientation
+            poses.append((m.pose.position.x, m.pose.position.y, 2.0 * math.atan2(q.z, q.w)))
+        else:
+            status = {kv.key: kv.value for kv in m.status[0].values}
+    return poses, status
+
+
+def test_the_insertion_graph_runs_the_core_insertion(tmp_path: Path) -> None:
+    import numpy as np
+
+    from fg_nodes.core.contact_state import Peg, PegAtSite, Site
+    from fg_nodes.core.insertion import insert
+
+    poses, status = _insertion_bag(tmp_path, max_time="1.5")
+    core = insert(
+        PegAtSite(Peg(), Site(), mu=0.2, stiffness=2.0e5),
+        (0.008, 0.02),
+        0.03,
+        0.003,
+        dt=0.001,
+        max_steps=len(poses),
+        noise=(2.0, 0.2),
+        seed=0,
+    )
+    assert len(poses) == core.steps == 1501
+    # the same loop: the angle goes through a quaternion on the wire, so to the last bits
+    assert np.abs(np.array(poses) - np.array(core.poses)).max() < 1e-12
+    assert status["inserted"] == "false" and min(y for _, y, _ in poses) < 0.0
+
+
+@pytest.mark.slow
+def test_the_graph_inserts_by_feeling_and_not_without(tmp_path: Path) -> None:
+    # 20 mm past the site and tilted: its corner lands on the surface beside the slot
+    start = {"start": "0.02,0.02,0.05", "guess": "0.004"}
+    poses, status = _insertion_bag(tmp_path, **start)
+    assert status["inserted"] == "true" and float(status["inserted_at"]) < 9.0
+    assert poses[-1][1] == pytest.approx(-0.2, abs=1e-3)
+    poses, status = _insertion_bag(tmp_path / "blind", feel="false", **start)
+    assert status["inserted"] == "false" and poses[-1][1] > -0.002

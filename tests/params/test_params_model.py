@@ -11,6 +11,7 @@ from fg_nodes.params import BoardParams, ParamsError
 from fg_nodes.params import generate as gen
 from fg_nodes.params.contact_estimator import ContactEstimatorParams
 from fg_nodes.params.contact_rig import ContactRigParams
+from fg_nodes.params.contact_sequencer import ContactSequencerParams
 from fg_nodes.params.jr3_board import Jr3BoardParams
 from fg_nodes.params.mobile_plant import MobilePlantParams
 from fg_nodes.params.mobile_sequencer import MobileSequencerParams
@@ -32,6 +33,7 @@ MODELS: list[type[BoardParams]] = [
     MobileSequencerParams,
     ContactEstimatorParams,
     ContactRigParams,
+    ContactSequencerParams,
 ]
 
 

@@ -111,6 +111,7 @@ def test_an_unknown_launch_argument_is_named_with_the_closest_known() -> None:
         ("ddc", {"freq": "0.5", "ddc": "off", "max_time": "6.0"}),
         ("mobile_reach", {"guard": "false", "max_time": "3.0"}),
         ("contact", {"noise": "0.02", "samples": "10"}),
+        ("contact_insert", {"guess": "0.001", "feel": "false"}),
     ],
 )
 def test_the_mobile_launch_files_match_fg_launch(
