@@ -45,6 +45,7 @@ __all__ = [
     "PeerWatch",
     "StallWatchdog",
     "make_lockstep",
+    "status_array",
     "view_msg",
     "view_stamp",
     "watch_board",
@@ -61,6 +62,30 @@ QOS_DIAGNOSTICS = QoSProfile(
 OK = 0
 WARN = 1
 ERROR = 2
+
+
+def status_array(
+    level: int,
+    name: str,
+    message: str,
+    stamp_ns: int,
+    values: Mapping[str, Any],
+    hardware_id: str = "",
+) -> DiagnosticArray:
+    """A ``DiagnosticArray`` stamped ``stamp_ns`` (ns) holding one ``DiagnosticStatus``:
+    ``level``, ``name``, ``message`` and the key/values ``values`` (as strings)."""
+    arr = DiagnosticArray()
+    arr.header.stamp = time_msg(int(stamp_ns))
+    arr.status = [
+        DiagnosticStatus(
+            level=bytes([level]) if isinstance(DiagnosticStatus.OK, bytes) else level,
+            name=name,
+            message=message,
+            hardware_id=hardware_id or name,
+            values=[KeyValue(key=str(k), value=str(v)) for k, v in values.items()],
+        )
+    ]
+    return arr
 
 
 def diagnostic_level(value: Any) -> int:
@@ -192,18 +217,7 @@ class Diagnostics:
         self, level: int, name: str, message: str, stamp_ns: int, values: Mapping[str, Any]
     ) -> None:
         """Publish one DiagnosticStatus of this board in a DiagnosticArray stamped ``stamp_ns``."""
-        arr = DiagnosticArray()
-        arr.header.stamp = time_msg(int(stamp_ns))
-        arr.status = [
-            DiagnosticStatus(
-                level=bytes([level]) if isinstance(DiagnosticStatus.OK, bytes) else level,
-                name=name,
-                message=message,
-                hardware_id=self._hw,
-                values=[KeyValue(key=str(k), value=str(v)) for k, v in values.items()],
-            )
-        ]
-        self._pub.publish(arr)
+        self._pub.publish(status_array(level, name, message, stamp_ns, values, self._hw))
 
     def report_timing(self, timing: Any, stamp_ns: int) -> None:
         """Publish how the board's wall-clock ticks kept their deadlines

@@ -25,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray
 from fg_msgs_py.geometry_msgs.msg import PoseStamped, TwistStamped
 from fg_msgs_py.std_msgs.msg import Float64MultiArray
 from fg_msgs_py.views import ContactState, ViewError
@@ -34,6 +34,7 @@ from fg_nodes.boards._common import (
     OK,
     Diagnostics,
     make_lockstep,
+    status_array,
     view_stamp,
     watch_board,
 )
@@ -148,17 +149,8 @@ class ContactSequencer(Node):
             "state": str(self.estimated[-1]) if self.estimated else "",
             "steps": str(len(self.estimated)),
         }
-        st = DiagnosticStatus(
-            level=bytes([OK]) if isinstance(DiagnosticStatus.OK, bytes) else OK,
-            name="contact_sequencer",
-            message="inserted" if done else "inserting",
-            hardware_id="contact_sequencer",
-            values=[KeyValue(key=a, value=b) for a, b in values.items()],
-        )
-        arr = DiagnosticArray()
-        arr.header.stamp = time_msg(t_ns)
-        arr.status = [st]
-        self._pub_status.publish(arr)
+        message = "inserted" if done else "inserting"
+        self._pub_status.publish(status_array(OK, "contact_sequencer", message, t_ns, values))
 
 
 def main(args: list[str] | None = None) -> int:

@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray
 from fg_msgs_py.std_msgs.msg import Float64MultiArray
 from fg_msgs_py.views import JointSetPoint, MobileSensors, ViewError
 from fg_nodes.boards._common import (
@@ -40,6 +40,7 @@ from fg_nodes.boards._common import (
     WARN,
     Diagnostics,
     make_lockstep,
+    status_array,
     view_msg,
     view_stamp,
     watch_board,
@@ -47,7 +48,7 @@ from fg_nodes.boards._common import (
 from fg_nodes.core.mobile import ZmpGuard
 from fg_nodes.params import ParamsError, declare_params
 from fg_nodes.params.mobile_sequencer import MobileSequencerParams
-from fg_nodes.runtime import Node, qos_profile_lockstep, time_msg
+from fg_nodes.runtime import Node, qos_profile_lockstep
 from fg_nodes.runtime.entry import run_node
 from fg_nodes.runtime.lockstep import TickInput
 
@@ -201,17 +202,8 @@ class MobileSequencer(Node):
             "stopped": "true" if g is not None and g.stopped else "false",
         }
         level = WARN if g is not None and g.trips else OK
-        st = DiagnosticStatus(
-            level=bytes([level]) if isinstance(DiagnosticStatus.OK, bytes) else level,
-            name="mobile_sequencer",
-            message="stopped by the zmp guard" if values["stopped"] == "true" else "running",
-            hardware_id="mobile_sequencer",
-            values=[KeyValue(key=k_, value=v_) for k_, v_ in values.items()],
-        )
-        arr = DiagnosticArray()
-        arr.header.stamp = time_msg(t_ns)
-        arr.status = [st]
-        self._pub_status.publish(arr)
+        message = "stopped by the zmp guard" if values["stopped"] == "true" else "running"
+        self._pub_status.publish(status_array(level, "mobile_sequencer", message, t_ns, values))
 
 
 def main(args: list[str] | None = None) -> int:
