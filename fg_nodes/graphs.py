@@ -98,6 +98,27 @@ def alignment(
     )
 
 
+def _assemble(
+    name: str,
+    order: list[str],
+    per_node: dict[str, dict[str, Any]],
+    args: Mapping[str, str],
+    overrides: Mapping[str, Mapping[str, Any]] | None,
+    description: str,
+) -> Graph:
+    """A graph of the nodes ``order`` with their parameters ``per_node``, the recorder's
+    ``bag_path`` from the launch arguments and ``overrides`` applied last."""
+    if "bag_path" in args:
+        per_node.setdefault("recorder", {})["bag_path"] = args["bag_path"]
+    for node, params in (overrides or {}).items():
+        per_node.setdefault(node, {}).update(params)
+    return Graph(
+        name,
+        [NodeSpec(n, parameters=[per_node.get(n, {})]) for n in order],
+        description,
+    )
+
+
 def ddc(args: Mapping[str, str], overrides: Mapping[str, Mapping[str, Any]] | None = None) -> Graph:
     """The mobile field robot holding a pose on oscillating ground (the mobile robot
     paper's Table 2): ``mobile_plant``, ``mobile_servo_board`` and the recorder.
@@ -141,14 +162,12 @@ def ddc(args: Mapping[str, str], overrides: Mapping[str, Mapping[str, Any]] | No
     if max_time > 0.0:
         per_node["mobile_plant"]["max_ticks"] = _ticks(max_time)
         per_node["recorder"]["end_time"] = max_time
-    if "bag_path" in args:
-        per_node["recorder"]["bag_path"] = args["bag_path"]
-    for node, params in (overrides or {}).items():
-        per_node.setdefault(node, {}).update(params)
-    order = ["mobile_plant", "mobile_servo_board", "recorder"]
-    return Graph(
+    return _assemble(
         "ddc",
-        [NodeSpec(name, parameters=[per_node.get(name, {})]) for name in order],
+        ["mobile_plant", "mobile_servo_board", "recorder"],
+        per_node,
+        args,
+        overrides,
         f"mobile robot on {freq:g} Hz base oscillation, DDC {mode}",
     )
 
@@ -211,16 +230,14 @@ def mobile_reach(
     if max_time > 0.0:
         per_node["mobile_plant"]["max_ticks"] = _ticks(max_time)
         per_node["recorder"]["end_time"] = max_time
-    if "bag_path" in args:
-        per_node["recorder"]["bag_path"] = args["bag_path"]
-    for node, params in (overrides or {}).items():
-        per_node.setdefault(node, {}).update(params)
-    order = ["mobile_plant", "mobile_servo_board", "mobile_sequencer", "recorder"]
     guarded = "guarded" if per_node["mobile_sequencer"]["guard"] else "unguarded"
-    per_node["recorder"].setdefault("experiment", f"mobile_reach {guarded}")
-    return Graph(
+    per_node["recorder"]["experiment"] = f"mobile_reach {guarded}"
+    return _assemble(
         "mobile_reach",
-        [NodeSpec(name, parameters=[per_node.get(name, {})]) for name in order],
+        ["mobile_plant", "mobile_servo_board", "mobile_sequencer", "recorder"],
+        per_node,
+        args,
+        overrides,
         f"mobile robot reach, {guarded}",
     )
 
@@ -254,14 +271,12 @@ def contact(
             "exclude": ["/parameter_events", "/rosout"],
         },
     }
-    if "bag_path" in args:
-        per_node["recorder"]["bag_path"] = args["bag_path"]
-    for node, params in (overrides or {}).items():
-        per_node.setdefault(node, {}).update(params)
-    order = ["contact_rig", "contact_estimator", "recorder"]
-    return Graph(
+    return _assemble(
         "contact",
-        [NodeSpec(name, parameters=[per_node.get(name, {})]) for name in order],
+        ["contact_rig", "contact_estimator", "recorder"],
+        per_node,
+        args,
+        overrides,
         f"contact-state estimation at {100 * noise:g} % noise",
     )
 
@@ -312,14 +327,12 @@ def contact_insert(
             "end_time": max_time,
         },
     }
-    if "bag_path" in args:
-        per_node["recorder"]["bag_path"] = args["bag_path"]
-    for node, params in (overrides or {}).items():
-        per_node.setdefault(node, {}).update(params)
-    order = ["contact_rig", "contact_estimator", "contact_sequencer", "recorder"]
-    return Graph(
+    return _assemble(
         "contact_insert",
-        [NodeSpec(name, parameters=[per_node.get(name, {})]) for name in order],
+        ["contact_rig", "contact_estimator", "contact_sequencer", "recorder"],
+        per_node,
+        args,
+        overrides,
         "insertion by feeling the way",
     )
 
