@@ -1,8 +1,9 @@
-"""The mobile robot's graphs on the real rclpy record what the inproc graphs record.
+"""The mobile robot paper's graphs on the real rclpy record what the inproc graphs record.
 
-``fg launch --until-idle --backend rclpy ddc`` (every board an rclpy node of one context)
-and ``... mobile_reach`` (with the sequencer and its tip-over guard): the bags hold the
-inproc bags' messages byte for byte at the same log times.
+``fg launch --until-idle --backend rclpy ddc`` (every board an rclpy node of one context),
+``... mobile_reach`` (with the sequencer and its tip-over guard) and ``... contact_insert``
+(the contact rig, estimator and insertion sequencer): the bags hold the inproc bags'
+messages byte for byte at the same log times.
 """
 
 from __future__ import annotations
@@ -21,7 +22,11 @@ SIM_S = "0.4"
 @pytest.mark.slow
 @pytest.mark.parametrize(
     ("graph", "args"),
-    [("ddc", ["freq:=1", "ddc:=on"]), ("mobile_reach", ["guard:=true", "duration:=0.5"])],
+    [
+        ("ddc", ["freq:=1", "ddc:=on"]),
+        ("mobile_reach", ["guard:=true", "duration:=0.5"]),
+        ("contact_insert", ["noise:=0.01"]),
+    ],
 )
 def test_the_mobile_graphs_on_rclpy_record_the_inproc_bag(
     tier: ModuleType, rclpy_env: dict[str, str], tmp_path: Path, graph: str, args: list[str]
