@@ -1,5 +1,6 @@
-"""Runtime seam speed: lock-step ticks per second (toy graph, the full alignment graph), inproc
-and over dds, message dispatch on inproc, and what recording costs.
+"""Runtime seam speed: lock-step ticks per second (toy graph, the full alignment graph, the
+mobile robot paper's ddc and contact_insert graphs), inproc and over dds, message dispatch on
+inproc, and what recording costs.
 
 The alignment graph's figures are the median of ``--repeat`` runs (min and max beside it)
 and its real-time factor at the 1 kHz servo. Prints figures, asserts nothing:
@@ -132,6 +133,24 @@ def alignment_ticks_per_second(
     return _steady_rate(marks)
 
 
+def paper_graph_ticks_per_second(name: str, sim_s: float = 3.0) -> float:
+    """Ticks per second of wall time of a whole in-process run (start-up included, the
+    recorder writing its bag) of the mobile robot paper's graph ``name`` (``ddc``,
+    ``contact_insert``)."""
+    import tempfile
+    from pathlib import Path
+
+    from fg_nodes.ddc import run_graph_inproc
+    from fg_nodes.graphs import get_graph
+
+    with tempfile.TemporaryDirectory() as tmp:
+        bag = Path(tmp) / "bag"
+        wall = run_graph_inproc(
+            get_graph(name, {"max_time": repr(sim_s), "bag_path": str(bag)}), bag
+        )
+    return sim_s * 1000.0 / wall
+
+
 def _steady_rate(marks: list[tuple[float, float]]) -> float:
     """Ticks (1 ms) per wall second between the first and last (wall s, sim s) mark after
     0.5 s of simulated time."""
@@ -229,6 +248,10 @@ def main() -> int:
     record_figure("inproc_unrecorded_ticks_s", statistics.median(bare), "ticks/s", bare)
     print(f"inproc alignment graph (6 nodes, 1 process): {_stats(rec)}")
     print(f"inproc alignment graph without the recorder (5 nodes): {_stats(bare)}")
+    for name, nodes in (("ddc", 3), ("contact_insert", 4)):
+        runs = [paper_graph_ticks_per_second(name, args.seconds) for _ in range(k)]
+        record_figure(f"inproc_{name}_ticks_s", statistics.median(runs), "ticks/s", runs)
+        print(f"inproc {name} graph ({nodes} nodes, whole run): {_stats(runs)}")
     cost = 100.0 * (1.0 - statistics.median(rec) / statistics.median(bare))
     record_figure("recording_cost_pct", cost, "%")
     print(f"recording costs {cost:.0f} % of the in-process graph's throughput")
