@@ -140,14 +140,12 @@ def paper_graph_ticks_per_second(name: str, sim_s: float = 3.0) -> float:
     import tempfile
     from pathlib import Path
 
-    from fg_nodes.ddc import run_graph_inproc
     from fg_nodes.graphs import get_graph
+    from fg_nodes.runtime.compose import run_until_idle
 
     with tempfile.TemporaryDirectory() as tmp:
         bag = Path(tmp) / "bag"
-        wall = run_graph_inproc(
-            get_graph(name, {"max_time": repr(sim_s), "bag_path": str(bag)}), bag
-        )
+        wall = run_until_idle(get_graph(name, {"max_time": repr(sim_s), "bag_path": str(bag)}))
     return sim_s * 1000.0 / wall
 
 

@@ -95,8 +95,8 @@ def contact_from_bag(path: Path) -> ContactRun:
 def run_contact(noise: float, bag_path: Path, *, samples: int = 100, seed: int = 0) -> ContactRun:
     """Run the ``contact`` graph at ``noise`` (a fraction of the sensor's limits) with
     ``samples`` readings per state, recording at ``bag_path``; read the run back."""
-    from fg_nodes.ddc import run_graph_inproc
     from fg_nodes.graphs import contact
+    from fg_nodes.runtime.compose import run_until_idle
 
     if not (math.isfinite(noise) and 0.0 <= noise <= 1.0):
         raise ValueError(
@@ -110,7 +110,7 @@ def run_contact(noise: float, bag_path: Path, *, samples: int = 100, seed: int =
             "bag_path": str(bag_path),
         }
     )
-    run_graph_inproc(graph, Path(bag_path))
+    run_until_idle(graph)
     return contact_from_bag(Path(bag_path))
 
 

@@ -191,29 +191,6 @@ def amplitude_from_bag(path: Path, settle: float = SETTLE_S) -> tuple[float, flo
     return float(amp[0]), float(amp[1])
 
 
-def run_graph_inproc(graph: Any, bag_path: Path) -> float:
-    """Run a lock-step graph whose plant stops at ``max_ticks`` in one process until it
-    runs dry, its recorder writing ``bag_path``; the wall time it took, s."""
-    import time
-
-    from fg_nodes.runtime.compose import build_nodes
-    from fg_nodes.runtime.context import create_context
-    from fg_nodes.runtime.executors import SingleThreadedExecutor
-
-    Path(bag_path).parent.mkdir(parents=True, exist_ok=True)
-    ctx = create_context([], backend="inproc")
-    t0 = time.monotonic()
-    try:
-        nodes = build_nodes(graph.nodes, ctx)
-        ex = SingleThreadedExecutor(context=ctx)
-        for node in nodes:
-            ex.add_node(node)
-        ex.spin_until_idle()  # the plant stops at max_ticks; the graph then runs dry
-    finally:
-        ctx.shutdown()
-    return time.monotonic() - t0
-
-
 def run_ddc(
     frequency: float,
     ddc: bool,
@@ -227,6 +204,7 @@ def run_ddc(
     recording its bag at ``bag_path``, and read the tip's amplitude back from the bag.
     ``overrides`` sets ``{node: {parameter: value}}`` (e.g. another robot file)."""
     from fg_nodes.graphs import ddc as ddc_graph
+    from fg_nodes.runtime.compose import run_until_idle
 
     duration = duration_for(frequency)
     graph = ddc_graph(
@@ -240,7 +218,7 @@ def run_ddc(
         },
         overrides=overrides,
     )
-    run_graph_inproc(graph, Path(bag_path))
+    run_until_idle(graph)
     x, y = amplitude_from_bag(bag_path)
     return DdcRow(frequency, ddc, x, y, Path(bag_path))
 
@@ -349,6 +327,7 @@ def run_reach(
     """Run the ``mobile_reach`` graph (launch arguments ``args``) for ``duration`` s of
     simulated time with the guard on or off, and read the run back from its bag."""
     from fg_nodes.graphs import mobile_reach
+    from fg_nodes.runtime.compose import run_until_idle
 
     graph = mobile_reach(
         {
@@ -358,7 +337,7 @@ def run_reach(
             "max_time": repr(float(duration)),
         }
     )
-    run_graph_inproc(graph, Path(bag_path))
+    run_until_idle(graph)
     return reach_from_bag(Path(bag_path), guard)
 
 

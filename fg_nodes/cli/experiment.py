@@ -298,8 +298,8 @@ def _insert(args: argparse.Namespace) -> int:
     from fg_nodes.analysis.family import family_report
     from fg_nodes.analysis.series import AnalysisError
     from fg_nodes.bag import BagError
-    from fg_nodes.ddc import run_graph_inproc
     from fg_nodes.graphs import contact_insert
+    from fg_nodes.runtime.compose import run_until_idle
 
     out = Path(args.out or _bags() / time.strftime("insert_%Y%m%dT%H%M%SZ", time.gmtime()))
     launch = {"noise": repr(args.noise), "max_time": repr(args.max_time)}
@@ -315,7 +315,7 @@ def _insert(args: argparse.Namespace) -> int:
             graph = contact_insert(
                 {**launch, "feel": "true" if mode == "on" else "false", "bag_path": str(bag)}
             )
-            run_graph_inproc(graph, bag)
+            run_until_idle(graph)
             rep = family_report(bag, family="contact_insert")
         except (OSError, ValueError, BagError, AnalysisError) as exc:
             print(f"fg experiment insert: {exc}", file=sys.stderr)

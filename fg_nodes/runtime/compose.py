@@ -118,3 +118,23 @@ def build_nodes(specs: Sequence[NodeSpec], context: Any) -> list[Any]:
             node.get_logger().warning(warning)
         nodes.append(node)
     return nodes
+
+
+def run_until_idle(graph: Graph) -> float:
+    """Run ``graph``'s nodes in one process on the inproc executor until the graph runs
+    dry (a lock-step graph whose plant stops at ``max_ticks``); the wall time it took, s."""
+    import time
+
+    from fg_nodes.runtime.context import create_context
+    from fg_nodes.runtime.executors import SingleThreadedExecutor
+
+    ctx = create_context([], backend="inproc")
+    t0 = time.monotonic()
+    try:
+        ex = SingleThreadedExecutor(context=ctx)
+        for node in build_nodes(graph.nodes, ctx):
+            ex.add_node(node)
+        ex.spin_until_idle()
+    finally:
+        ctx.shutdown()
+    return time.monotonic() - t0

@@ -12,8 +12,9 @@ from fg_nodes.analysis.family import detect_family, family_report
 from fg_nodes.analysis.series import AnalysisError
 from fg_nodes.bag import BagReader, BagWriter
 from fg_nodes.cli.bag import main as bag_main
-from fg_nodes.ddc import amplitude_from_bag, run_graph_inproc
+from fg_nodes.ddc import amplitude_from_bag
 from fg_nodes.graphs import ddc, mobile_reach
+from fg_nodes.runtime.compose import run_until_idle
 
 
 def _strip_metadata(bag: Path, out: Path) -> Path:
@@ -32,13 +33,8 @@ def _strip_metadata(bag: Path, out: Path) -> Path:
 def mobile_bags(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     root = tmp_path_factory.mktemp("family")
     bags = {"ddc": root / "ddc", "mobile_reach": root / "reach"}
-    run_graph_inproc(
-        ddc({"freq": "1", "bag_path": str(bags["ddc"]), "max_time": "0.5"}), bags["ddc"]
-    )
-    run_graph_inproc(
-        mobile_reach({"bag_path": str(bags["mobile_reach"]), "max_time": "0.5"}),
-        bags["mobile_reach"],
-    )
+    run_until_idle(ddc({"freq": "1", "bag_path": str(bags["ddc"]), "max_time": "0.5"}))
+    run_until_idle(mobile_reach({"bag_path": str(bags["mobile_reach"]), "max_time": "0.5"}))
     return bags
 
 

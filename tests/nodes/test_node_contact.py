@@ -83,11 +83,11 @@ def _insertion_bag(
 ) -> tuple[list[tuple[float, float, float]], dict[str, str]]:
     import fg_msgs_py
     from fg_nodes.bag import BagReader
-    from fg_nodes.ddc import run_graph_inproc
     from fg_nodes.graphs import contact_insert
+    from fg_nodes.runtime.compose import run_until_idle
 
     bag = tmp_path / "insert"
-    run_graph_inproc(contact_insert({**args, "bag_path": str(bag)}), bag)
+    run_until_idle(contact_insert({**args, "bag_path": str(bag)}))
     poses, status = [], {}
     for topic, type_name, _, data in BagReader(bag).messages(
         ["/contact/object_pose", "/contact/insertion_status"]

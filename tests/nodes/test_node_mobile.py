@@ -30,11 +30,12 @@ from fg_nodes.core.mobile import (
     MobileArm,
     simulate,
 )
-from fg_nodes.ddc import POSE, run_graph_inproc, tip_error_from_bag
+from fg_nodes.ddc import POSE, tip_error_from_bag
 from fg_nodes.graphs import ddc, mobile_reach
 from fg_nodes.loaders import load_mobile_params
 from fg_nodes.paths import config_path
 from fg_nodes.runtime import Parameter, qos_profile_lockstep
+from fg_nodes.runtime.compose import run_until_idle
 from fg_nodes.runtime.context import create_context
 from fg_nodes.runtime.executors import SingleThreadedExecutor
 from fg_nodes.runtime.node import Node
@@ -45,7 +46,7 @@ T_NS = 1_000_000
 
 def test_the_ddc_graph_runs_the_core_simulation_exactly(tmp_path: Path) -> None:
     bag = tmp_path / "ddc"
-    run_graph_inproc(ddc({"freq": "1", "ddc": "on", "bag_path": str(bag), "max_time": "1.5"}), bag)
+    run_until_idle(ddc({"freq": "1", "ddc": "on", "bag_path": str(bag), "max_time": "1.5"}))
     t, err = tip_error_from_bag(bag)
     arm = MobileArm()
     run = simulate(
@@ -193,7 +194,7 @@ def _reach(tmp_path: Path, guard: bool) -> tuple[np.ndarray, dict[str, str], np.
     graph = mobile_reach(
         {"guard": str(guard).lower(), "robot": str(robot), "bag_path": str(bag), "max_time": "2.5"}
     )
-    run_graph_inproc(graph, bag)
+    run_until_idle(graph)
     zmp, status, q = [], {}, []
     for topic, type_name, _, data in BagReader(bag).messages(
         ["/mobile/zmp", "/mobile/sequencer_status", "/mobile/joint_states"]

@@ -13,8 +13,8 @@ from types import ModuleType
 
 import pytest
 
-from fg_nodes.ddc import run_graph_inproc
 from fg_nodes.graphs import get_graph
+from fg_nodes.runtime.compose import run_until_idle
 
 SIM_S = "0.4"
 
@@ -33,7 +33,7 @@ def test_the_mobile_graphs_on_rclpy_record_the_inproc_bag(
 ) -> None:
     ref = tmp_path / "inproc"
     launch = dict(a.split(":=", 1) for a in args)
-    run_graph_inproc(get_graph(graph, {**launch, "bag_path": str(ref), "max_time": SIM_S}), ref)
+    run_until_idle(get_graph(graph, {**launch, "bag_path": str(ref), "max_time": SIM_S}))
     bag = tmp_path / "rclpy"
     res = tier.fg(
         "launch",
