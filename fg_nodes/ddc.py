@@ -110,6 +110,7 @@ def tip_error_from_bag(path: Path) -> tuple[Any, Any]:
     against the ``/mobile/tip_desired`` of the same stamp (the latest before it if none)."""
     import fg_msgs_py
     from fg_nodes.bag import BagReader
+    from fg_nodes.runtime.clock import stamp_ns
 
     desired: dict[int, tuple[float, float]] = {}
     tips: list[tuple[int, tuple[float, float]]] = []
@@ -117,7 +118,7 @@ def tip_error_from_bag(path: Path) -> tuple[Any, Any]:
         ["/mobile/tip", "/mobile/tip_desired"]
     ):
         m = fg_msgs_py.deserialize(data, type_name)
-        ns = int(m.header.stamp.sec) * 1_000_000_000 + int(m.header.stamp.nanosec)
+        ns = stamp_ns(m.header.stamp)
         xy = (float(m.pose.position.x), float(m.pose.position.y))
         if topic == "/mobile/tip_desired":
             desired[ns] = xy
@@ -353,13 +354,14 @@ def plot_reach(rows: Sequence[ReachRow], path: Path, margin: float | None) -> Pa
 
     import fg_msgs_py
     from fg_nodes.bag import BagReader
+    from fg_nodes.runtime.clock import stamp_ns
 
     fig, ax = plt.subplots(figsize=(8, 3.5))
     for r in rows:
         ts, xs = [], []
         for _, type_name, _, data in BagReader(r.bag).messages(["/mobile/zmp"]):
             m = fg_msgs_py.deserialize(data, type_name)
-            ts.append(m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec)
+            ts.append(stamp_ns(m.header.stamp) * 1e-9)
             xs.append(m.pose.position.x)
         ax.plot(ts, xs, lw=1, label=f"guard {'on' if r.guard else 'off'}")
     lo, hi = rows[0].footprint

@@ -284,6 +284,7 @@ def _contact_insert(bag: Path, out: Path, recover: bool) -> tuple[str, list[Path
 
     import fg_msgs_py
     from fg_msgs_py.views import ContactState
+    from fg_nodes.runtime.clock import stamp_ns
 
     status: dict[str, str] = {}
     t, y, est = [], [], []
@@ -294,7 +295,7 @@ def _contact_insert(bag: Path, out: Path, recover: bool) -> tuple[str, list[Path
         if topic == "/contact/insertion_status":
             status = {kv.key: kv.value for kv in m.status[0].values}
         elif topic == "/contact/object_pose":
-            t.append(m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec)
+            t.append(stamp_ns(m.header.stamp) * 1e-9)
             y.append(m.pose.position.y)
         else:
             est.append(ContactState.from_msg(m).state)

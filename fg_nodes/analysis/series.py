@@ -31,6 +31,7 @@ from numpy.typing import NDArray
 import fg_msgs_py
 from fg_msgs_py.views import decode_view
 from fg_nodes.bag import BagReader
+from fg_nodes.runtime.clock import stamp_ns
 
 FloatArray = NDArray[np.float64]
 
@@ -85,7 +86,7 @@ def _sample_ns(msg: Any) -> int:
     """A message's own sample time in ns: its header stamp, a view's stamp_ns, else 0."""
     header = getattr(msg, "header", None)
     if header is not None:
-        return int(header.stamp.sec) * 1_000_000_000 + int(header.stamp.nanosec)
+        return stamp_ns(header.stamp)
     try:
         return int(getattr(decode_view(msg), "stamp_ns"))  # noqa: B009
     except (ValueError, TypeError, AttributeError):

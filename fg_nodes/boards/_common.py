@@ -27,7 +27,7 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any
 
 from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from fg_msgs_py.geometry_msgs.msg import WrenchStamped
+from fg_msgs_py.geometry_msgs.msg import PoseStamped, WrenchStamped
 from fg_msgs_py.std_msgs.msg import Float64MultiArray
 from fg_msgs_py.views import View, ViewError
 from fg_nodes.runtime import Clock, ClockType, time_msg
@@ -45,10 +45,13 @@ __all__ = [
     "PeerWatch",
     "StallWatchdog",
     "make_lockstep",
+    "pose_msg",
+    "quat_z",
     "status_array",
     "view_msg",
     "view_stamp",
     "watch_board",
+    "yaw_of",
 ]
 
 DIAGNOSTICS_TOPIC = "/diagnostics"
@@ -109,6 +112,30 @@ def view_stamp(view: type[View]) -> Callable[[Any], int]:
         return int(value)
 
     return stamp
+
+
+def quat_z(theta: float) -> tuple[float, float, float, float]:
+    """The quaternion (x, y, z, w) of a turn by ``theta`` (rad) about z."""
+    return (0.0, 0.0, math.sin(0.5 * theta), math.cos(0.5 * theta))
+
+
+def yaw_of(q: Any) -> float:
+    """The angle about z (rad) of a quaternion that turns about z only (a planar pose)."""
+    return 2.0 * math.atan2(float(q.z), float(q.w))
+
+
+def pose_msg(
+    stamp: Any, frame: str, x: float, y: float, z: float = 0.0, theta: float = 0.0
+) -> PoseStamped:
+    """A ``geometry_msgs/PoseStamped`` at (x, y, z) in ``frame``, turned by ``theta`` (rad)
+    about z, stamped ``stamp`` (a ``builtin_interfaces/Time``)."""
+    m = PoseStamped()
+    m.header.stamp = stamp
+    m.header.frame_id = frame
+    m.pose.position.x, m.pose.position.y, m.pose.position.z = float(x), float(y), float(z)
+    o = m.pose.orientation
+    o.x, o.y, o.z, o.w = quat_z(float(theta))
+    return m
 
 
 def wrench_msg(stamp: Any, frame: str, wrench: Iterable[float]) -> WrenchStamped:

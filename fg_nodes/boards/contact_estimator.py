@@ -32,6 +32,7 @@ from fg_nodes.boards._common import (
     make_lockstep,
     view_msg,
     watch_board,
+    yaw_of,
 )
 from fg_nodes.core.contact_state import ContactStateError, estimate
 from fg_nodes.params import ParamsError, declare_params
@@ -45,11 +46,6 @@ __all__ = ["ContactEstimator", "ContactEstimatorError", "main"]
 
 class ContactEstimatorError(ValueError):
     """The contact estimator cannot start with its parameters (names the parameter)."""
-
-
-def _yaw(q: Any) -> float:
-    """The angle about z of a quaternion (the planar model's only rotation), rad."""
-    return 2.0 * math.atan2(float(q.z), float(q.w))
 
 
 class ContactEstimator(Node):
@@ -104,7 +100,7 @@ class ContactEstimator(Node):
             F = (float(w.wrench.force.x), float(w.wrench.force.y))
             M = float(w.wrench.torque.z)
             xy = (float(pose.pose.position.x), float(pose.pose.position.y))
-            theta = _yaw(pose.pose.orientation)
+            theta = yaw_of(pose.pose.orientation)
             e = estimate(
                 F,
                 M,
@@ -128,9 +124,7 @@ class ContactEstimator(Node):
         self.last = e
         pts = [c for pt in e.points for c in pt] + [math.nan] * (4 - 2 * len(e.points))
         ns = [c for n in e.normals for c in n] + [math.nan] * (4 - 2 * len(e.normals))
-        self._pub.publish(
-            view_msg(ContactState, t_ns, [float(e.state), e.confidence, *pts, *ns])
-        )
+        self._pub.publish(view_msg(ContactState, t_ns, [float(e.state), e.confidence, *pts, *ns]))
 
 
 def main(args: list[str] | None = None) -> int:

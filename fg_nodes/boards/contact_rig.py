@@ -39,6 +39,7 @@ from fg_msgs_py.views import ContactState
 from fg_nodes.boards._common import (
     Diagnostics,
     make_lockstep,
+    pose_msg,
     view_msg,
     view_stamp,
     watch_board,
@@ -137,13 +138,7 @@ class ContactRig(Node):
         stamp = time_msg(t_ns)
         self._pub_clock.publish(ClockMsg(clock=stamp))
         self._pub_wrench.publish(wrench_msg(stamp, "world", (F[0], F[1], 0.0, 0.0, 0.0, M)))
-        pose = PoseStamped()
-        pose.header.stamp = stamp
-        pose.header.frame_id = "world"
-        pose.pose.position.x, pose.pose.position.y = float(p[0]), float(p[1])
-        pose.pose.orientation.z = math.sin(0.5 * theta)
-        pose.pose.orientation.w = math.cos(0.5 * theta)
-        self._pub_pose.publish(pose)
+        self._pub_pose.publish(pose_msg(stamp, "world", p[0], p[1], theta=theta))
         pts = [float(c) for r, _ in self._model.contacts_found for c in r]
         pts += [math.nan] * (4 - len(pts))
         nan4 = [math.nan] * 4

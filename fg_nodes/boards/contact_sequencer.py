@@ -37,6 +37,7 @@ from fg_nodes.boards._common import (
     status_array,
     view_stamp,
     watch_board,
+    yaw_of,
 )
 from fg_nodes.core.contact_state import ContactEstimate
 from fg_nodes.params import ParamsError, declare_params
@@ -111,8 +112,7 @@ class ContactSequencer(Node):
             try:
                 v = ContactState.from_msg(msg)
                 p = np.array([float(pose.pose.position.x), float(pose.pose.position.y)])
-                q = pose.pose.orientation
-                theta = 2.0 * math.atan2(float(q.z), float(q.w))
+                theta = yaw_of(pose.pose.orientation)
                 if not (np.all(np.isfinite(p)) and math.isfinite(theta)):
                     raise ValueError(f"non-finite object pose {p.tolist()}, {theta}")
             except (ViewError, ValueError, AttributeError) as exc:

@@ -49,6 +49,8 @@ from fg_nodes.boards._common import (
     OK,
     Diagnostics,
     make_lockstep,
+    pose_msg,
+    quat_z,
     view_msg,
     view_stamp,
     watch_board,
@@ -70,16 +72,6 @@ VEHICLE_NAMES = ["x_v", "y_v", "theta_v"]
 
 class MobilePlantError(ValueError):
     """The mobile plant cannot start with its parameters (names the parameter)."""
-
-
-def pose_msg(stamp: Any, frame: str, x: float, y: float, z: float = 0.0) -> PoseStamped:
-    """A PoseStamped at (x, y, z) in ``frame`` with the identity orientation."""
-    m = PoseStamped()
-    m.header.stamp = stamp
-    m.header.frame_id = frame
-    m.pose.position.x, m.pose.position.y, m.pose.position.z = float(x), float(y), float(z)
-    m.pose.orientation.w = 1.0
-    return m
 
 
 class MobilePlantNode(Node):
@@ -215,8 +207,8 @@ class MobilePlantNode(Node):
         m = Imu()
         m.header.stamp = stamp
         m.header.frame_id = "vehicle"
-        m.orientation.z = math.sin(0.5 * float(imu[2]))
-        m.orientation.w = math.cos(0.5 * float(imu[2]))
+        o = m.orientation
+        o.x, o.y, o.z, o.w = quat_z(float(imu[2]))
         m.angular_velocity.z = float(imu[5])
         m.linear_acceleration.x = float(imu[6])
         m.linear_acceleration.y = float(imu[7])

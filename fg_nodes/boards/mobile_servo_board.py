@@ -44,11 +44,12 @@ from fg_nodes.boards._common import (
     WARN,
     Diagnostics,
     make_lockstep,
+    pose_msg,
     view_msg,
     view_stamp,
     watch_board,
 )
-from fg_nodes.boards.mobile_plant import JOINT_NAMES, pose_msg
+from fg_nodes.boards.mobile_plant import JOINT_NAMES
 from fg_nodes.core.mobile import MobileServo
 from fg_nodes.params import ParamsError, declare_params
 from fg_nodes.params.mobile_servo_board import MobileServoBoardParams

@@ -55,6 +55,7 @@ from fg_nodes.boards._common import (
     OK,
     Diagnostics,
     make_lockstep,
+    quat_z,
     view_msg,
     view_stamp,
     watch_board,
@@ -236,10 +237,6 @@ def write_plant_schema(path: str | Path) -> None:
     Path(path).write_text(header + text, encoding="utf-8")
 
 
-def _quat_z(theta: float) -> tuple[float, float, float, float]:
-    return (0.0, 0.0, math.sin(0.5 * theta), math.cos(0.5 * theta))
-
-
 class PlantNode(Node):
     """The ``plant`` board: steps the simulated plant once per tick (T = servo_period s).
 
@@ -399,7 +396,7 @@ class PlantNode(Node):
             tf.child_frame_id = child
             tf.transform.translation.x = float(x)
             tf.transform.translation.y = float(y)
-            qx, qy, qz, qw = _quat_z(float(th))
+            qx, qy, qz, qw = quat_z(float(th))
             r = tf.transform.rotation
             r.x, r.y, r.z, r.w = qx, qy, qz, qw
             transforms.append(tf)
