@@ -80,6 +80,10 @@ class ContactStateError(ValueError):
     """A geometry or reading the contact model or the estimator cannot use."""
 
 
+#: the vertical, up: the normal of the surface and of the site's floor
+_UP = np.array([0.0, 1.0])
+
+
 def _cross(a: FloatArray, b: FloatArray) -> float:
     return float(a[0] * b[1] - a[1] * b[0])
 
@@ -244,6 +248,23 @@ class ContactEstimate:
     normals: tuple[tuple[float, float], ...] = ()
 
 
+def _contact_sum(
+    F: FloatArray, M: float, peg: Peg, p: FloatArray, theta: float
+) -> tuple[FloatArray, FloatArray, FloatArray, float]:
+    """(R, sensor point, the contacts' summed force on the object, its moment about the
+    sensor) from the hand's wrench (F, M about the sensor) on ``peg`` at pose (p, θ): the
+    balance with the object's weight."""
+    R, s, c = peg.frame(p, theta)
+    fg = np.array([0.0, -peg.m * peg.g])
+    return R, s, -(F + fg), -(M + _cross(c - s, fg))
+
+
+def _residual_score(fx: float, fy: float, m: float, lever: float, noise: float) -> float:
+    """A force (fx, fy) and a moment m left unexplained, in units of the reading's noise
+    (the moment over ``lever``)."""
+    return (float(np.hypot(fx, fy)) / noise) ** 2 + (abs(m) / lever / noise) ** 2
+
+
 def _cone_excess(f: FloatArray, n: FloatArray, tan_phi: float) -> float:
     """How far force ``f`` lies outside the friction cone about the inward normal ``n``
     (N; 0 inside); a pull counts its whole size."""
@@ -314,11 +335,9 @@ def estimate(
     if not (force_noise > 0.0 and length_scale > 0.0 and (moment_noise or 1.0) > 0.0):
         raise ContactStateError("force_noise, moment_noise and length_scale must be > 0")
     tan_phi = math.tan(friction_angle)
-    R, s, c = peg.frame(p, theta)
-    fg = np.array([0.0, -peg.m * peg.g])
-    fc = -(F + fg)  # the sum of the contact forces on the object
-    tau = -(M + _cross(c - s, fg))  # their moment about the sensor
+    R, s, fc, tau = _contact_sum(F, M, peg, p, theta)  # the contacts' force and moment
     size = float(np.hypot(*fc))
+    lever = max(peg.h, peg.w)
     corners = peg.corners(p, theta)
     across, up = R @ np.array([1.0, 0.0]), R @ np.array([0.0, 1.0])
     depth = surface_y - min(float(corners[0][1]), float(corners[1][1]))
@@ -326,6 +345,10 @@ def estimate(
     mn = 0.1 * force_noise if moment_noise is None else moment_noise
     ls = math.hypot(length_scale, mn / max(size, 1e-9))  # for points from the reading
     lk = length_scale  # for the pose's own geometry (the arm's kinematics)
+
+    def at_surface(corner: FloatArray) -> FloatArray:
+        """Where the object's side from ``corner`` meets the surface."""
+        return np.asarray(corner + up * ((surface_y - float(corner[1])) / float(up[1])))
 
     def in_slot(score: float) -> float:
         """The score of a state that needs the object in the slot, above its floor: the
@@ -347,7 +370,7 @@ def estimate(
             scores[state] = score
             answers[state] = (points, forces, normals)
 
-    keep(0, (size / fn) ** 2 + (abs(tau) / max(peg.h, peg.w) / fn) ** 2, [], [], [])
+    keep(0, _residual_score(float(fc[0]), float(fc[1]), tau, lever, fn), [], [], [])
     if size > 3.0 * fn:  # a contact force to place
         # the line of action crosses the bottom face (well placed for a force across it:
         # state 1) and each side (for a force across the side: states 2, 3)
@@ -356,9 +379,8 @@ def estimate(
             side = _line_hit(s, fc, tau, corner, up)
             # 1: a corner on the surface, pushed up
             sc = (float(np.hypot(*(bottom - corner))) / ls) ** 2
-            sc += (_cone_excess(fc, np.array([0.0, 1.0]), tan_phi) / fn) ** 2
-            up_n = np.array([0.0, 1.0])
-            keep(1, sc + (abs(float(corner[1]) - surface_y) / lk) ** 2, [bottom], [fc], [up_n])
+            sc += (_cone_excess(fc, _UP, tan_phi) / fn) ** 2
+            keep(1, sc + (abs(float(corner[1]) - surface_y) / lk) ** 2, [bottom], [fc], [_UP])
             # 3: a corner against the wall beside it, pushed back into the slot
             n = np.array([1.0 if i == 0 else -1.0, 0.0])
             sc = (float(np.hypot(*(side - corner))) / ls) ** 2
@@ -366,12 +388,10 @@ def estimate(
             keep(3, in_slot(sc), [side], [fc], [n])
             # 2: the site's edge against this side, where the side meets the surface
             if abs(up[1]) > 1e-9:
-                at_surface = corner + up * ((surface_y - float(corner[1])) / float(up[1]))
-                hit = side
                 n_side = R @ np.array([1.0 if i == 0 else -1.0, 0.0])
-                sc = (float(np.hypot(*(hit - at_surface))) / ls) ** 2
+                sc = (float(np.hypot(*(side - at_surface(corner)))) / ls) ** 2
                 sc += (_cone_excess(fc, n_side, tan_phi) / fn) ** 2
-                keep(2, in_slot(sc), [hit], [fc], [n_side])
+                keep(2, in_slot(sc), [side], [fc], [n_side])
 
     # 4: a corner against its wall, the slot's opposite edge against the other side
     rhs = np.array([fc[0], fc[1], tau])
@@ -379,7 +399,7 @@ def estimate(
         other = corners[1 - i]
         if abs(up[1]) < 1e-9:
             break
-        edge = other + up * ((surface_y - float(other[1])) / float(up[1]))
+        edge = at_surface(other)
         n1 = np.array([1.0 if i == 0 else -1.0, 0.0])
         n2 = R @ np.array([-1.0 if i == 0 else 1.0, 0.0])
         d1, d2 = _sliding(n1, tan_phi), _sliding(n2, tan_phi)
@@ -389,9 +409,7 @@ def estimate(
         k, *_ = np.linalg.lstsq(A, rhs, rcond=None)
         k = np.maximum(k, 0.0)
         resid = A @ k - rhs
-        sc = (float(np.hypot(resid[0], resid[1])) / fn) ** 2 + (
-            abs(float(resid[2])) / max(peg.h, peg.w) / fn
-        ) ** 2
+        sc = _residual_score(float(resid[0]), float(resid[1]), float(resid[2]), lever, fn)
         if k.min() < 3.0 * fn:
             sc += 1e3  # two contacts need two forces
         keep(4, in_slot(sc), [corner, edge], [k[0] * d1, k[1] * d2], [n1, n2])
@@ -402,25 +420,22 @@ def estimate(
             [0.0, 0.0, 1.0],
             [1.0, 1.0, 0.0],
             [
-                _cross(left - s, np.array([0.0, 1.0])),
-                _cross(right - s, np.array([0.0, 1.0])),
+                _cross(left - s, _UP),
+                _cross(right - s, _UP),
                 _cross(0.5 * (left + right) - s, np.array([1.0, 0.0])),
             ],
         ]
     )
     k, *_ = np.linalg.lstsq(A, rhs, rcond=None)
     resid = A @ k - rhs
-    sc = (float(np.hypot(resid[0], resid[1])) / fn) ** 2 + (
-        abs(float(resid[2])) / max(peg.h, peg.w) / fn
-    ) ** 2
+    sc = _residual_score(float(resid[0]), float(resid[1]), float(resid[2]), lever, fn)
     sc += (max(0.0, -float(k[:2].min())) / fn) ** 2
     sc += (max(0.0, abs(float(k[2])) - tan_phi * float(k[0] + k[1])) / fn) ** 2
     if min(k[0], k[1]) < 3.0 * fn:
         sc += 1e3
     sc += (abs(depth - site_depth) / lk) ** 2
-    up_n = np.array([0.0, 1.0])
     floor_forces = [np.array([0.5 * k[2], k[0]]), np.array([0.5 * k[2], k[1]])]
-    keep(5, sc, [left, right], floor_forces, [up_n, up_n])
+    keep(5, sc, [left, right], floor_forces, [_UP, _UP])
 
     ranked = sorted(scores, key=lambda n: scores[n])
     best = ranked[0]
@@ -449,11 +464,8 @@ def contact_point(
     contact force's line of action with that feature's line (m, world)."""
     if feature not in FEATURES:
         raise ContactStateError(f"feature must be one of {', '.join(FEATURES)}, got {feature!r}")
-    Fa = np.asarray(F, dtype=np.float64).reshape(2)
     pa = np.asarray(p, dtype=np.float64).reshape(2)
-    R, s, c = peg.frame(pa, theta)
-    fg = np.array([0.0, -peg.m * peg.g])
-    fc, tau = -(Fa + fg), -(M + _cross(c - s, fg))
+    R, s, fc, tau = _contact_sum(np.asarray(F, dtype=np.float64).reshape(2), M, peg, pa, theta)
     left, right = peg.corners(pa, theta)
     if feature == "bottom":
         return _line_hit(s, fc, tau, left, R @ np.array([1.0, 0.0]))
@@ -517,17 +529,16 @@ def state_poses(peg: Peg, site: Site, depth: float = 5e-4) -> dict[int, tuple[Fl
         df = -peg.w * math.sin(th4) + mid * math.cos(th4)
         th4 -= f / df
     th1 = -2.0 * depth / half
+
     # state 2's tilt: the right side crosses the surface ``depth`` past the slot's edge
-    th2, target = 0.0, 0.5 * site.W + depth
-    for _ in range(60):
-        xc = half * math.cos(th2)
-        yc = -mid - half * math.sin(th2)
-        g = xc - yc * math.tan(th2) - target
-        h = 1e-7
-        xc2 = half * math.cos(th2 + h)
-        yc2 = -mid - half * math.sin(th2 + h)
-        g2 = xc2 - yc2 * math.tan(th2 + h) - target
-        th2 -= g * h / (g2 - g)
+    def past_edge(th: float) -> float:
+        yc = -mid - half * math.sin(th)  # the right corner's height, tilted by −th
+        return half * math.cos(th) - yc * math.tan(th) - (0.5 * site.W + depth)
+
+    th2 = 0.0
+    for _ in range(60):  # secant steps of 1e-7 rad
+        g = past_edge(th2)
+        th2 -= g * 1e-7 / (past_edge(th2 + 1e-7) - g)
     return {
         0: (np.array([site.x, 0.2 * peg.h]), 0.0),
         1: (np.array([site.x + 0.5 * site.W + peg.w, depth]), th1),
