@@ -158,7 +158,13 @@ class ContactRig(Node):
                 self.get_logger().error(f"non-finite /contact/command {cmd.tolist()}: held")
                 cmd = np.zeros(3)
         self._p, self._th, self._twist = wrist_step(
-            self._model, self._p, self._th, cmd, self._compliance, self._period_ns / 1e9
+            self._model.peg,
+            self._model.contacts_found,  # of the last tick's reading
+            self._p,
+            self._th,
+            cmd,
+            self._compliance,
+            self._period_ns / 1e9,
         )
 
 

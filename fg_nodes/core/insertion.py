@@ -11,10 +11,11 @@ state estimated from the force/torque reading (:func:`fg_nodes.core.contact_stat
 Every step it commands the insertion direction (down, at ``speed``) with what would push
 into the estimated contacts taken out (each contact normal's inward component removed
 but for a ``preload`` share that keeps the contact loaded: the direction of least
-resistance), a slide towards the site guess while the object sits
-on the surface beside the slot (state 1), and a turn of the object back to the site's
-orientation. It stops when the estimator has named state 5 (the object on the slot's
-floor) in four fifths of the last ``settle_steps`` steps.
+resistance), a slide while a corner sits on the surface (state 1: away from that corner,
+over the slot, or towards the site guess when the object lies flat on the surface), and a
+turn of the object back to the site's orientation. It stops when the estimator has named
+state 5 (the object on the slot's floor) in four fifths of the last ``settle_steps``
+steps.
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ from numpy.typing import ArrayLike
 from fg_nodes.core.contact_state import (
     ContactEstimate,
     FloatArray,
+    Peg,
     PegAtSite,
     _cross,
     estimate,
@@ -67,10 +69,9 @@ def true_state(model: PegAtSite, contacts: list[tuple[FloatArray, FloatArray]]) 
         return 1  # on the surface (a corner, or the bottom over the slot's edge)
     if len(contacts) >= 2:
         return 4
-    ((r, f),) = contacts
-    if float(r[1]) > -2e-3 and abs(float(f[1])) > abs(float(f[0])):
-        return 1
-    return 3 if float(r[1]) < -2e-3 and abs(float(f[0])) >= abs(float(f[1])) else 2
+    # one contact below the surface: a corner pushed across by a wall, or an edge
+    ((_, f),) = contacts
+    return 3 if abs(float(f[0])) >= abs(float(f[1])) else 2
 
 
 @dataclass(frozen=True)
@@ -113,7 +114,8 @@ class InsertionStrategy:
 
 
 def wrist_step(
-    model: PegAtSite,
+    peg: Peg,
+    contacts: list[tuple[FloatArray, FloatArray]],
     p: FloatArray,
     theta: float,
     command: FloatArray,
@@ -121,11 +123,10 @@ def wrist_step(
     dt: float,
 ) -> tuple[FloatArray, float, FloatArray]:
     """One step ``dt`` (s) of the compliant wrist: the object's twist is ``command`` plus
-    ``compliance`` (m/s per N, rad/s per N·m) times the contact wrench on it (about its
-    centre) at pose (p, θ) — the contacts of ``model``'s last reading; returns the new
-    pose and the twist."""
-    _, _, c = model.peg.frame(p, theta)
-    contacts = model.contacts_found
+    ``compliance`` (m/s per N, rad/s per N·m) times the wrench of ``contacts`` (point,
+    force on the object) about the centre of ``peg`` at pose (p, θ); returns the new pose
+    and the twist."""
+    _, _, c = peg.frame(p, theta)
     wf = np.sum([f for _, f in contacts], axis=0) if contacts else np.zeros(2)
     wm = sum(_cross(r - c, f) for r, f in contacts) if contacts else 0.0
     twist = np.array(
@@ -192,5 +193,6 @@ def insert(
         if strategy.done(run.estimated):
             run.inserted = True
             break
-        p, th, twist = wrist_step(model, p, th, strategy.command(e, p, th, peg.w), compliance, dt)
+        cmd = strategy.command(e, p, th, peg.w)
+        p, th, twist = wrist_step(peg, contacts, p, th, cmd, compliance, dt)
     return run
