@@ -141,6 +141,7 @@ class MobileSequencer(Node):
 
     # ------------------------------------------------------------------ tick
     def _tick(self, k: int, t_ns: int, inputs: Mapping[str, Any]) -> None:
+        status_due = k % self.params.status_period_ticks == 0
         msg = inputs["sensors"]
         reading = self._reading(msg, t_ns) if msg is not None else None
         t = t_ns / 1e9
@@ -161,9 +162,10 @@ class MobileSequencer(Node):
             else:
                 self.plan_time = t + self._dt
                 self._set_point = np.asarray(self._trajectory(self.plan_time), dtype=np.float64)
-                self._zmp = self._arm.zmp(q, v, a)
+                if status_due:  # the guard has it every tick; unguarded, only the status needs it
+                    self._zmp = self._arm.zmp(q, v, a)
         self._pub_cmd.publish(view_msg(JointSetPoint, t_ns, [*self._set_point, *self._law]))
-        if k % self.params.status_period_ticks == 0:
+        if status_due:
             self._publish_status(t_ns)
 
     def _reading(self, msg: Any, t_ns: int) -> tuple[FloatArray, FloatArray, FloatArray] | None:

@@ -1,7 +1,7 @@
 """The ``mobile_servo_board`` node: the mobile field robot's joint servo, with or without
 dynamic disturbance compensation (DDC).
 
-Wraps :class:`fg_nodes.core.mobile.MobileServo`: a PID on the joint errors through the
+Runs :class:`fg_nodes.core.mobile.DDCController`: a PID on the joint errors through the
 arm's model (computed torque, gains ``kp``, ``kd``, ``ki`` in s⁻², s⁻¹, s⁻³: the mobile
 robot paper's Table 1) with gravity compensation. With ``ddc`` true the vehicle's
 measured motion enters the same inverse dynamics, which adds the feed-forward
@@ -50,7 +50,6 @@ from fg_nodes.boards._common import (
     watch_board,
 )
 from fg_nodes.boards.mobile_plant import JOINT_NAMES
-from fg_nodes.core.mobile import MobileServo
 from fg_nodes.params import ParamsError, declare_params
 from fg_nodes.params.mobile_servo_board import MobileServoBoardParams
 from fg_nodes.runtime import Node, qos_profile_lockstep, time_msg
@@ -77,8 +76,8 @@ def _law(p: MobileServoBoardParams) -> tuple[Any, Any, Any, bool]:
 class MobileServoBoard(Node):
     """The mobile arm's servo board (N·m, rad, s).
 
-    Attributes for tests and tools: ``servo`` (the core :class:`MobileServo`), ``sync``
-    (its LockStep), ``diagnostics``.
+    Attributes for tests and tools: ``controller`` (the core :class:`DDCController`),
+    ``sync`` (its LockStep), ``diagnostics``.
     """
 
     def __init__(self, **kwargs: Any) -> None:
@@ -90,11 +89,13 @@ class MobileServoBoard(Node):
             raise MobileServoBoardError(str(exc)) from exc
         p = self._current()
         self._arm = p.arm()
-        controller = p.controller(self._arm)
+        self.controller = c = p.controller(self._arm)
         # the attitude the controller takes without DDC: the vehicle's static rest under
         # the arm at its set point
-        controller.rest_attitude = float(self._arm.rest_pose(controller.theta_d)[2])
-        self.servo = MobileServo(controller, p.period)
+        c.rest_attitude = float(self._arm.rest_pose(c.theta_d)[2])
+        self._dt = p.period
+        #: the set point whose tip was last computed, and that tip (vehicle frame, m)
+        self._tip_of: tuple[tuple[float, ...], Any] = ((), None)
         self._set_point = tuple(p.set_point)
         self._own_law = _law(p)
         self._limit = np.array(p.torque_limit, dtype=np.float64)
@@ -172,7 +173,7 @@ class MobileServoBoard(Node):
         law = self._command(inputs.get("command"), t_ns)
         if law is None:
             return
-        c = self.servo.controller
+        c = self.controller
         if isinstance(law, JointSetPoint):
             c.theta_d = np.array(law.q_des, dtype=np.float64)
             c.kp = np.array(law.kp, dtype=np.float64)
@@ -182,7 +183,11 @@ class MobileServoBoard(Node):
         else:
             c.theta_d = np.array(self._set_point, dtype=np.float64)
             c.kp, c.kd, c.ki, c.ddc = self._own_law
-        tau = self.servo.torque(s.theta, s.omega, s.alpha, (*s.pose, *s.velocity, *s.acceleration))
+        tau = c.torque(
+            self._dt,
+            *(np.array(x, dtype=np.float64) for x in (s.theta, s.omega, s.alpha)),
+            *(np.array(x, dtype=np.float64) for x in (s.pose, s.velocity, s.acceleration)),
+        )
         clipped = np.abs(tau) > self._limit
         if clipped.any():
             tau = np.clip(tau, -self._limit, self._limit)
@@ -226,7 +231,10 @@ class MobileServoBoard(Node):
 
     def _publish(self, t_ns: int, tau: tuple[float, float, float]) -> None:
         self._pub_tau.publish(view_msg(MotorTorques, t_ns, tau))
-        tip = self._arm.tip_in_vehicle(self.servo.controller.theta_d)
+        set_point = tuple(float(x) for x in self.controller.theta_d)
+        if set_point != self._tip_of[0]:  # the tip's kinematics only when the set point moves
+            self._tip_of = (set_point, self._arm.tip_in_vehicle(self.controller.theta_d))
+        tip = self._tip_of[1]
         self._pub_tip.publish(pose_msg(time_msg(t_ns), "vehicle", tip[0], tip[1]))
 
 

@@ -49,7 +49,6 @@ __all__ = [
     "MobileParams",
     "MobilePlant",
     "MobileRun",
-    "MobileServo",
     "TipOverError",
     "VehicleSensor",
     "ZmpGuard",
@@ -349,6 +348,11 @@ class DDCController:
         follows from the same rows. The measured d̈ holds the reaction of the arm's own
         last torques, so feeding it forward would close a loop through the vehicle's
         inertia that a light vehicle cannot carry.
+
+        The joint accelerations must be of the instant the vehicle's d̈ belongs to (the
+        plant's at the end of the last period): the prediction balances the two through
+        the vehicle rows, and accelerations of another instant (velocities differenced
+        over the period, say) unbalance it, and the loop through the vehicle diverges.
         """
         e = self.theta_d - theta
         self.integral = self.integral + dt * e
@@ -605,41 +609,6 @@ class MobilePlant:
         return self.arm.tip_in_vehicle(self.q[3:])
 
 
-class MobileServo:
-    """The mobile arm's joint servo (the ``mobile_servo_board``'s core and
-    :func:`simulate`'s): :class:`DDCController` fed once per period with the joint angles,
-    velocities and accelerations and the vehicle sensor's reading.
-
-    The joint accelerations are the plant's at the end of the last period, the instant the
-    vehicle sensor's acceleration belongs to: the controller's prediction of the vehicle's
-    acceleration (:meth:`DDCController.torque`) balances the two through the vehicle rows
-    of the model, and accelerations of different instants (velocities differenced over the
-    period, say) unbalance it: the loop through the vehicle's inertia then diverges.
-    """
-
-    def __init__(self, controller: DDCController, period: float) -> None:
-        """``period``: the control period, s."""
-        self.controller = controller
-        self.period = float(period)
-
-    def torque(
-        self, theta: ArrayLike, omega: ArrayLike, alpha: ArrayLike, motion: ArrayLike
-    ) -> FloatArray:
-        """Joint torques (N·m) for joint angles ``theta`` (rad), velocities ``omega``
-        (rad/s), accelerations ``alpha`` (rad/s²) and the vehicle's measured (d, ḋ, d̈)
-        ``motion`` (9 values)."""
-        m = np.asarray(motion, dtype=np.float64)
-        return self.controller.torque(
-            self.period,
-            np.array(theta, dtype=np.float64),
-            np.array(omega, dtype=np.float64),
-            np.array(alpha, dtype=np.float64),
-            m[:3],
-            m[3:6],
-            m[6:],
-        )
-
-
 def simulate(
     arm: MobileArm,
     controller: DDCController,
@@ -658,10 +627,10 @@ def simulate(
     the controller's set point), the vehicle in its static rest under the arm.
 
     The plant (:class:`MobilePlant`) steps semi-implicitly ``substeps`` times per control
-    period; the servo (:class:`MobileServo`) reads the joints and the vehicle sensor once
-    per period and holds its torques. ``trajectory(t)`` moves the set point (rad); with a
-    ``guard`` the trajectory is read at the guard's time, from the measured motion
-    (:class:`ZmpGuard`). The zero-moment point and the footprint are recorded every
+    period; the controller reads the joints (with the plant's last accelerations) and the
+    vehicle sensor once per period and holds its torques. ``trajectory(t)`` moves the set
+    point (rad); with a ``guard`` the trajectory is read at the guard's time, from the
+    measured motion (:class:`ZmpGuard`). The zero-moment point and the footprint are recorded every
     period. The ``ddc`` graph (``fg experiment ddc``) runs the same plant and servo as
     boards.
     """
@@ -671,7 +640,6 @@ def simulate(
         arm, ground, start, control_period=control_period, substeps=substeps, sensor=sensor
     )
     controller.rest_attitude = float(plant.q[2])
-    servo = MobileServo(controller, control_period)
     n = int(round(duration / control_period))
     rows: dict[str, list[Any]] = {k: [] for k in ("t", "q", "v", "tau", "tip", "zmp", "fp", "imu")}
     for k in range(n):
@@ -687,7 +655,9 @@ def simulate(
             controller.theta_d = guard.step(t, control_period, trajectory, *measured)
         elif trajectory is not None:
             controller.theta_d = np.asarray(trajectory(t), dtype=np.float64)
-        tau = servo.torque(q[3:], v[3:], plant.a[3:], imu)
+        tau = controller.torque(
+            control_period, q[3:], v[3:], plant.a[3:], imu[:3], imu[3:6], imu[6:]
+        )
         plant.step(tau)
         if k % record_every == 0:
             rows["t"].append(plant.t)
