@@ -55,7 +55,7 @@ from typing import Any
 
 import numpy as np
 
-from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray
 from fg_msgs_py.geometry_msgs.msg import WrenchStamped
 from fg_msgs_py.sensor_msgs.msg import JointState
 from fg_msgs_py.std_msgs.msg import Float64MultiArray
@@ -69,6 +69,7 @@ from fg_nodes.boards._common import (
     make_lockstep,
     report_wall_timing,
     serve_safety_reset,
+    status_array,
     view_msg,
 )
 from fg_nodes.core.checks import all_finite
@@ -89,7 +90,7 @@ from fg_nodes.core.sequencer import JointReference, SequencerCore
 from fg_nodes.loaders import load_arm, load_sequence
 from fg_nodes.params import ParamsError, declare_params
 from fg_nodes.params.sequencer import LIVE_GAINS, STRATEGY_PARAMETERS, SequencerParams
-from fg_nodes.runtime import Node, qos_profile_lockstep, time_msg
+from fg_nodes.runtime import Node, qos_profile_lockstep
 from fg_nodes.runtime.entry import run_node
 from fg_nodes.runtime.lockstep import TickInput
 
@@ -376,26 +377,18 @@ class Sequencer(Node):
         self._last_status = key
         self._last_status_ns = t_ns
         level = ERROR if m.outcome == "failed" else OK
-        st = DiagnosticStatus(
-            level=bytes([level]) if isinstance(DiagnosticStatus.OK, bytes) else level,
-            name="sequencer",
-            message=m.outcome or m.state,
-            hardware_id="sequencer",
-            values=[
-                KeyValue(key="state", value=m.state),
-                KeyValue(key="step", value=str(m.index)),
-                KeyValue(key="elapsed", value=f"{m.elapsed(t_ns / 1e9):.3f}"),
-                KeyValue(key="controller", value=controller),
-                KeyValue(key="fixel_forces", value=",".join(f"{f:.4f}" for f in self.fixel_forces)),
-                KeyValue(key="outcome", value=m.outcome),
-                KeyValue(key="reason", value=m.reason),
-                KeyValue(key="safety", value=safety),
-            ],
-        )
-        arr = DiagnosticArray()
-        arr.header.stamp = time_msg(t_ns)
-        arr.status = [st]
-        self._pub_status.publish(arr)
+        values = {
+            "state": m.state,
+            "step": str(m.index),
+            "elapsed": f"{m.elapsed(t_ns / 1e9):.3f}",
+            "controller": controller,
+            "fixel_forces": ",".join(f"{f:.4f}" for f in self.fixel_forces),
+            "outcome": m.outcome,
+            "reason": m.reason,
+            "safety": safety,
+        }
+        message = m.outcome or m.state
+        self._pub_status.publish(status_array(level, "sequencer", message, t_ns, values))
 
 
 def main(args: list[str] | None = None) -> int:
