@@ -261,6 +261,9 @@ class ReachRow:
     first_trip: float | None
     final_angles: tuple[float, float, float]
     bag: Path
+    #: the ZMP's x against time (s, m), as the bag has it
+    zmp_t: tuple[float, ...] = ()
+    zmp_x: tuple[float, ...] = ()
 
     def summary(self) -> str:
         """The run's summary line."""
@@ -279,8 +282,10 @@ def reach_from_bag(path: Path, guard: bool | None = None) -> ReachRow:
     from the status (a guarded run predicts the ZMP) unless ``guard`` says."""
     import fg_msgs_py
     from fg_nodes.bag import BagReader
+    from fg_nodes.runtime.clock import stamp_ns
 
     zmp: list[tuple[float, float, float]] = []
+    zmp_t: list[float] = []
     status: dict[str, str] = {}
     last: tuple[float, float, float] | None = None
     for topic, type_name, _, data in BagReader(path).messages(
@@ -290,6 +295,7 @@ def reach_from_bag(path: Path, guard: bool | None = None) -> ReachRow:
         if topic == "/mobile/zmp":
             p = m.pose.position
             zmp.append((float(p.x), float(p.y), float(p.z)))
+            zmp_t.append(stamp_ns(m.header.stamp) * 1e-9)
         elif topic == "/mobile/joint_states":
             q = [float(x) for x in m.position]
             last = (q[0], q[1], q[2])
@@ -315,6 +321,8 @@ def reach_from_bag(path: Path, guard: bool | None = None) -> ReachRow:
         float(first) if first else None,
         last,
         Path(path),
+        tuple(zmp_t),
+        tuple(float(v) for v in x),
     )
 
 
@@ -352,18 +360,9 @@ def plot_reach(rows: Sequence[ReachRow], path: Path, margin: float | None) -> Pa
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    import fg_msgs_py
-    from fg_nodes.bag import BagReader
-    from fg_nodes.runtime.clock import stamp_ns
-
     fig, ax = plt.subplots(figsize=(8, 3.5))
     for r in rows:
-        ts, xs = [], []
-        for _, type_name, _, data in BagReader(r.bag).messages(["/mobile/zmp"]):
-            m = fg_msgs_py.deserialize(data, type_name)
-            ts.append(stamp_ns(m.header.stamp) * 1e-9)
-            xs.append(m.pose.position.x)
-        ax.plot(ts, xs, lw=1, label=f"guard {'on' if r.guard else 'off'}")
+        ax.plot(r.zmp_t, r.zmp_x, lw=1, label=f"guard {'on' if r.guard else 'off'}")
     lo, hi = rows[0].footprint
     ax.axhline(hi, color="k", lw=0.8, label="footprint")
     ax.axhline(lo, color="k", lw=0.8)

@@ -70,9 +70,10 @@ class ContactSequencer(Node):
         """Declare the parameters and inputs; raises ContactSequencerError for bad ones."""
         super().__init__("contact_sequencer", **kwargs)
         try:
-            self._current = declare_params(self, ContactSequencerParams)
+            self._current = declare_params(self, ContactSequencerParams, apply=self._apply)
         except ParamsError as exc:
             raise ContactSequencerError(str(exc)) from exc
+        self._apply(self._current(), frozenset())
         self.estimated: list[int] = []
         self.inserted_at: float | None = None
         q = qos_profile_lockstep
@@ -105,6 +106,11 @@ class ContactSequencer(Node):
         )
         self.sync.start()
 
+    def _apply(self, p: ContactSequencerParams, names: frozenset[str]) -> None:
+        """The strategy of the parameters in force (rebuilt when they change)."""
+        self._strategy = p.strategy()
+        self._width = p.object_width
+
     def _tick(self, k: int, t_ns: int, inputs: Mapping[str, Any]) -> None:
         cmd = np.zeros(3)
         msg, pose = inputs["state"], inputs["pose"]
@@ -123,7 +129,7 @@ class ContactSequencer(Node):
                 if self.diagnostics.level != OK:
                     self.diagnostics.report(OK, "inserting", t_ns)
                 self.estimated.append(v.state)
-                strategy = self._current().strategy()
+                strategy = self._strategy
                 if strategy.done(self.estimated):
                     self.inserted_at = t_ns / 1e9
                     self.diagnostics.report(OK, f"inserted at t = {t_ns / 1e9:.3f} s", t_ns)
@@ -131,7 +137,7 @@ class ContactSequencer(Node):
                     e = ContactEstimate(
                         v.state, _pairs(v.points), (), v.confidence, {}, _pairs(v.normals)
                     )
-                    cmd = strategy.command(e, p, theta, self._current().object_width)
+                    cmd = strategy.command(e, p, theta, self._width)
         out = TwistStamped()
         out.header.stamp = time_msg(t_ns)
         out.header.frame_id = "world"
