@@ -23,8 +23,10 @@ from fg_nodes.core.contact_state import STATES
 __all__ = [
     "NOISE_LEVELS",
     "ContactRun",
+    "InsertionResult",
     "contact_from_bag",
     "contact_markdown",
+    "insertion_from_bag",
     "plot_contact",
     "run_contact",
 ]
@@ -174,3 +176,49 @@ def plot_contact(runs: Sequence[ContactRun], path: Path) -> Path | None:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return Path(path)
+
+
+@dataclass(frozen=True)
+class InsertionResult:
+    """A ``contact_insert`` run, read from its bag: whether the sequencer ended the
+    insertion and when (s), the object's bottom height against time (s, m) and the
+    estimated states (one per answer of the estimator)."""
+
+    inserted: bool
+    inserted_at: float | None
+    t: tuple[float, ...]
+    y: tuple[float, ...]
+    estimated: tuple[int, ...]
+    bag: Path
+
+    def summary(self) -> str:
+        """``inserted: yes at T s`` or ``inserted: no``."""
+        return f"inserted: yes at {self.inserted_at:.4f} s" if self.inserted else "inserted: no"
+
+
+def insertion_from_bag(path: Path, *, recover: bool = False) -> InsertionResult:
+    """An :class:`InsertionResult` from a ``contact_insert`` bag (``/contact/insertion_status``,
+    ``/contact/object_pose``, ``/contact/state``); ValueError for a bag without them."""
+    import fg_msgs_py
+    from fg_msgs_py.views import ContactState
+    from fg_nodes.bag import BagReader
+    from fg_nodes.runtime.clock import stamp_ns
+
+    status: dict[str, str] = {}
+    t, y, est = [], [], []
+    for topic, type_name, _, data in BagReader(path, recover=recover).messages(
+        ["/contact/insertion_status", "/contact/object_pose", "/contact/state"]
+    ):
+        m = fg_msgs_py.deserialize(data, type_name)
+        if topic == "/contact/insertion_status":
+            status = {kv.key: kv.value for kv in m.status[0].values}
+        elif topic == "/contact/object_pose":
+            t.append(stamp_ns(m.header.stamp) * 1e-9)
+            y.append(float(m.pose.position.y))
+        else:
+            est.append(ContactState.from_msg(m).state)
+    if not status or not t:
+        raise ValueError(f"{path}: no /contact/insertion_status or no /contact/object_pose")
+    done = status.get("inserted") == "true"
+    at = float(status["inserted_at"]) if done else None
+    return InsertionResult(done, at, tuple(t), tuple(y), tuple(est), Path(path))

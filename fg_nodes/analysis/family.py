@@ -280,44 +280,24 @@ def _contact(bag: Path, out: Path, recover: bool) -> tuple[str, list[Path]]:
 
 
 def _contact_insert(bag: Path, out: Path, recover: bool) -> tuple[str, list[Path]]:
-    import math
+    from fg_nodes.contact import insertion_from_bag
 
-    import fg_msgs_py
-    from fg_msgs_py.views import ContactState
-    from fg_nodes.runtime.clock import stamp_ns
-
-    status: dict[str, str] = {}
-    t, y, est = [], [], []
-    for topic, type_name, _, data in BagReader(bag, recover=recover).messages(
-        ["/contact/insertion_status", "/contact/object_pose", "/contact/state"]
-    ):
-        m = fg_msgs_py.deserialize(data, type_name)
-        if topic == "/contact/insertion_status":
-            status = {kv.key: kv.value for kv in m.status[0].values}
-        elif topic == "/contact/object_pose":
-            t.append(stamp_ns(m.header.stamp) * 1e-9)
-            y.append(m.pose.position.y)
-        else:
-            est.append(ContactState.from_msg(m).state)
-    if not status or not t:
-        raise AnalysisError(f"{bag}: no /contact/insertion_status or no /contact/object_pose")
-    done = status.get("inserted") == "true"
-    seen = sorted(set(est))
+    try:
+        run = insertion_from_bag(bag, recover=recover)
+    except ValueError as exc:
+        raise AnalysisError(str(exc)) from exc
     text = (
-        f"- inserted: {'yes at ' + status['inserted_at'] + ' s' if done else 'no'}"
-        f" (the object's bottom at y = {1e3 * y[-1]:.1f} mm at the end)\n"
-        f"- states estimated on the way: {', '.join(str(s) for s in seen)}\n"
+        f"- {run.summary()} (the object's bottom at y = {1e3 * run.y[-1]:.1f} mm at the end)\n"
+        f"- states estimated on the way: {', '.join(str(s) for s in sorted(set(run.estimated)))}\n"
     )
-    n = min(len(t), len(est))
+    n = min(len(run.t), len(run.estimated))
     fig = _series_figure(
         out,
         "insertion.png",
         "insertion by feeling the way",
-        t[:n],
-        [([1e3 * v for v in y[:n]], "bottom y [mm]"), (est[:n], "estimated state")],
-        [float(status["inserted_at"])]
-        if done and not math.isnan(float(status["inserted_at"]))
-        else [],
+        run.t[:n],
+        [([1e3 * v for v in run.y[:n]], "bottom y [mm]"), (run.estimated[:n], "estimated state")],
+        [] if run.inserted_at is None else [run.inserted_at],
     )
     return text, [fig]
 

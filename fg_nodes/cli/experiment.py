@@ -298,6 +298,7 @@ def _insert(args: argparse.Namespace) -> int:
     from fg_nodes.analysis.family import family_report
     from fg_nodes.analysis.series import AnalysisError
     from fg_nodes.bag import BagError
+    from fg_nodes.contact import insertion_from_bag
     from fg_nodes.graphs import contact_insert
     from fg_nodes.runtime.compose import run_until_idle
 
@@ -323,8 +324,7 @@ def _insert(args: argparse.Namespace) -> int:
         print(f"wrote {bag}")
         for f in rep.files[1:]:
             print(f"wrote {f}")
-        first = rep.markdown.split("- inserted: ", 1)[1].split(" (", 1)[0]
-        lines.append(f"feel {mode}: inserted: {first}")
+        lines.append(f"feel {mode}: {insertion_from_bag(bag).summary()}")
     for line in lines:
         print(line)
     return 0
