@@ -44,6 +44,7 @@ __all__ = [
     "Diagnostics",
     "PeerWatch",
     "StallWatchdog",
+    "input_torques",
     "make_lockstep",
     "pose_msg",
     "quat_z",
@@ -478,3 +479,28 @@ def watch_board(
     peers = PeerWatch.for_board(node, values, diagnostics, lockstep, on_lost)
     report_wall_timing(node, lockstep, diagnostics)
     return watchdog, peers
+
+
+def input_torques(
+    node: Any, diagnostics: Diagnostics, msg: Any, topic: str, t_ns: int
+) -> tuple[float, float, float]:
+    """The ``MotorTorques`` a plant board applies from ``msg`` of ``topic`` at ``t_ns``:
+    zero without a message; zero, a log line and an ERROR on ``/diagnostics`` for a
+    malformed or non-finite one; OK reported again once they are finite."""
+    from fg_msgs_py.views import MotorTorques
+
+    if msg is None:
+        return (0.0, 0.0, 0.0)
+    try:
+        tau = MotorTorques.from_msg(msg).tau
+    except Exception as exc:  # a malformed message in wallclock timing
+        reason = f"malformed {topic}: {exc}"
+    else:
+        if all(math.isfinite(x) for x in tau):
+            if diagnostics.level != OK:
+                diagnostics.report(OK, "torques finite", t_ns)
+            return (tau[0], tau[1], tau[2])
+        reason = f"non-finite {topic} {list(tau)} N·m: applying zero torque"
+    node.get_logger().error(f"t = {t_ns / 1e9:.3f} s: {reason}")
+    diagnostics.report(ERROR, reason, t_ns)
+    return (0.0, 0.0, 0.0)

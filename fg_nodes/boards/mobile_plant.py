@@ -35,7 +35,6 @@ zero torque, logged and reported as ERROR on ``/diagnostics``. Once the servo bo
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -46,8 +45,8 @@ from fg_msgs_py.std_msgs.msg import Float64MultiArray
 from fg_msgs_py.views import MobileSensors, MotorTorques
 from fg_nodes.boards._common import (
     ERROR,
-    OK,
     Diagnostics,
+    input_torques,
     make_lockstep,
     pose_msg,
     quat_z,
@@ -154,7 +153,8 @@ class MobilePlantNode(Node):
     def _tick(self, k: int, t_ns: int, inputs: Mapping[str, Any]) -> None:
         t_ns = k * self._period_ns
         if k > 0:
-            self._tau = self._torques(inputs["torques"], t_ns)
+            msg = None if self.peer_fault else inputs["torques"]
+            self._tau = input_torques(self, self.diagnostics, msg, "/mobile/motor_torques", t_ns)
             self.plant.step(self._tau)
         if self.peer_fault:
             self._tau = (0.0, 0.0, 0.0)
@@ -165,26 +165,6 @@ class MobilePlantNode(Node):
             self.watchdog.timer.cancel()
             self.peers.cancel()
             self.done = True
-
-    def _torques(self, msg: Any, t_ns: int) -> tuple[float, float, float]:
-        if msg is None or self.peer_fault:
-            return (0.0, 0.0, 0.0)
-        try:
-            tau = MotorTorques.from_msg(msg).tau
-        except Exception as exc:  # a malformed message in wallclock timing
-            return self._fault(t_ns, f"malformed /mobile/motor_torques: {exc}")
-        if not all(math.isfinite(x) for x in tau):
-            return self._fault(
-                t_ns, f"non-finite /mobile/motor_torques {list(tau)} N·m: applying zero torque"
-            )
-        if self.diagnostics.level != OK:
-            self.diagnostics.report(OK, "torques finite", t_ns)
-        return (tau[0], tau[1], tau[2])
-
-    def _fault(self, t_ns: int, reason: str) -> tuple[float, float, float]:
-        self.get_logger().error(f"t = {t_ns / 1e9:.3f} s: {reason}")
-        self.diagnostics.report(ERROR, reason, t_ns)
-        return (0.0, 0.0, 0.0)
 
     def _publish(self, t_ns: int) -> None:
         plant = self.plant

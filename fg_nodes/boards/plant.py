@@ -52,8 +52,8 @@ from fg_msgs_py.std_msgs.msg import Float64MultiArray, String
 from fg_msgs_py.views import FixelForces, Jr3Raw, MotorTorques
 from fg_nodes.boards._common import (
     ERROR,
-    OK,
     Diagnostics,
+    input_torques,
     make_lockstep,
     quat_z,
     view_msg,
@@ -324,7 +324,12 @@ class PlantNode(Node):
     def _tick(self, k: int, t_ns: int, inputs: Mapping[str, Any]) -> None:
         t_ns = k * self._period_ns
         if k > 0:
-            self.plant.step(self._dt, self._input_torques(inputs["torques"], t_ns))
+            self.plant.step(
+                self._dt,
+                input_torques(
+                    self, self.diagnostics, inputs["torques"], "/servo/motor_torques", t_ns
+                ),
+            )
         if self.peer_fault:
             self.diagnostics.report(ERROR, self.peer_fault, t_ns)
         self._publish(t_ns)
@@ -333,26 +338,6 @@ class PlantNode(Node):
             self.watchdog.timer.cancel()  # finished, not stalled
             self.peers.cancel()
             self.done = True
-
-    def _input_torques(self, msg: Any, t_ns: int) -> tuple[float, float, float]:
-        if msg is None:
-            return (0.0, 0.0, 0.0)
-        try:
-            tau = MotorTorques.from_msg(msg).tau
-        except Exception as exc:  # a malformed message in wallclock mode
-            return self._fault(t_ns, f"malformed /servo/motor_torques: {exc}")
-        if not all(math.isfinite(x) for x in tau):
-            return self._fault(
-                t_ns, f"non-finite /servo/motor_torques {list(tau)} N·m: applying zero torque"
-            )
-        if self.diagnostics.level != OK:
-            self.diagnostics.report(OK, "torques finite", t_ns)
-        return (tau[0], tau[1], tau[2])
-
-    def _fault(self, t_ns: int, reason: str) -> tuple[float, float, float]:
-        self.get_logger().error(f"t = {t_ns / 1e9:.3f} s: {reason}")
-        self.diagnostics.report(ERROR, reason, t_ns)
-        return (0.0, 0.0, 0.0)
 
     def _publish(self, t_ns: int) -> None:
         plant = self.plant
