@@ -158,6 +158,11 @@ class PegAtSite:
     site: Site
     mu: float = 0.2
     stiffness: float = 1.0e5
+    #: normal damping (N·s/m) on a contact's approach speed, for a dynamic object
+    damping: float = 0.0
+    #: the sliding speed (m/s) below which friction grows in proportion to it instead of
+    #: at once (0: Coulomb's sign, the quasi-static model)
+    slip_velocity: float = 0.0
     contacts_found: list[tuple[FloatArray, FloatArray]] = field(default_factory=list)
 
     def _solid_push(self, r: FloatArray) -> tuple[float, FloatArray] | None:
@@ -177,10 +182,17 @@ class PegAtSite:
             return d_top, np.array([0.0, 1.0])
         return d_wall, np.array([1.0 if x <= xl else -1.0, 0.0])
 
+    def _at(self, r: FloatArray, p: FloatArray, v: FloatArray, omega: float) -> FloatArray:
+        """The velocity of the object's point ``r`` (p moving at v, turning at ω)."""
+        if omega == 0.0:
+            return v
+        return np.asarray(v + omega * np.array([p[1] - r[1], r[0] - p[0]]), dtype=np.float64)
+
     def contacts(
-        self, p: ArrayLike, theta: float, velocity: ArrayLike
+        self, p: ArrayLike, theta: float, velocity: ArrayLike, omega: float = 0.0
     ) -> list[tuple[FloatArray, FloatArray]]:
-        """The contacts (point, force on the object) at pose (p, θ); also kept in
+        """The contacts (point, force on the object) at pose (p, θ), p moving at
+        ``velocity`` and the object turning at ``omega`` (rad/s); also kept in
         ``contacts_found``."""
         p = np.asarray(p, dtype=np.float64)
         v = np.asarray(velocity, dtype=np.float64)
@@ -188,7 +200,7 @@ class PegAtSite:
         for c in self.peg.corners(p, theta):
             hit = self._solid_push(c)
             if hit is not None:
-                out.append((c, self._force(hit[0], hit[1], v)))
+                out.append((c, self._force(hit[0], hit[1], self._at(c, p, v, omega))))
         R = _rot(theta)
         for e in self.site.edges():
             local = R.T @ (e - p)  # the edge in the object's frame (origin bottom middle)
@@ -206,15 +218,21 @@ class PegAtSite:
             # the object's side point at the edge (the edge lies ``depth`` inside it); the
             # force on the object along n_obj, from the side into the object
             point = e - depth * n_obj
-            out.append((point, self._force(depth, n_obj, v)))
+            out.append((point, self._force(depth, n_obj, self._at(point, p, v, omega))))
         self.contacts_found = out
         return out
 
     def _force(self, depth: float, n: FloatArray, v: FloatArray) -> FloatArray:
         fn = self.stiffness * depth
+        if self.damping > 0.0:  # a contact pulls not: the damping only slows the approach
+            fn = max(0.0, fn - self.damping * float(v @ n))
         t = np.array([-n[1], n[0]])
         vt = float(v @ t)
-        ft = -self.mu * fn * (1.0 if vt > 0 else -1.0 if vt < 0 else 0.0)
+        if self.slip_velocity > 0.0:
+            slip = max(-1.0, min(1.0, vt / self.slip_velocity))
+        else:
+            slip = 1.0 if vt > 0 else -1.0 if vt < 0 else 0.0
+        ft = -self.mu * fn * slip
         return np.asarray(fn * n + ft * t, dtype=np.float64)
 
     def reading(

@@ -226,12 +226,21 @@ class MobileArm:
         )
 
     def acceleration(
-        self, q: FloatArray, v: FloatArray, tau_arm: FloatArray, d_g: FloatArray, dd_g: FloatArray
+        self,
+        q: FloatArray,
+        v: FloatArray,
+        tau_arm: FloatArray,
+        d_g: FloatArray,
+        dd_g: FloatArray,
+        tip_wrench: FloatArray | None = None,
     ) -> FloatArray:
-        """q̈ under the arm's joint torques and the suspension's forces on the vehicle."""
+        """q̈ under the arm's joint torques and the suspension's forces on the vehicle;
+        ``tip_wrench`` (F_x, F_y, M_z, robot frame) acts on the tip."""
         f = np.zeros(6)
         f[:3] = -self.K @ (q[:3] - d_g) - self.C @ (v[:3] - dd_g)
         f[3:] = tau_arm
+        if tip_wrench is not None:
+            f = f + self.tip_jacobian(q).T @ tip_wrench
         return np.asarray(pin.aba(self.model, self.data, q, v, f), dtype=np.float64)
 
     def tip_in_vehicle(self, theta: ArrayLike) -> FloatArray:
@@ -240,6 +249,23 @@ class MobileArm:
         pin.forwardKinematics(self.model, self.data, q)
         pin.updateFramePlacement(self.model, self.data, self.tip_frame)
         return np.array(self.data.oMf[self.tip_frame].translation[:2], dtype=np.float64)
+
+    def tip_pose(self, q: ArrayLike) -> FloatArray:
+        """The tip's (x, y, φ) in the robot's frame (the ground's, the vehicle's centre of
+        gravity at rest at the origin) at the pose q of vehicle and arm, m and rad."""
+        qa = np.asarray(q, dtype=np.float64)
+        pin.forwardKinematics(self.model, self.data, qa)
+        pin.updateFramePlacement(self.model, self.data, self.tip_frame)
+        x, y = (float(c) for c in self.data.oMf[self.tip_frame].translation[:2])
+        return np.array([x, y, float(qa[2] + qa[3] + qa[4] + qa[5])])
+
+    def tip_jacobian(self, q: ArrayLike) -> FloatArray:
+        """The 3×6 Jacobian of the tip's (x, y, φ) over q (robot frame)."""
+        qa = np.asarray(q, dtype=np.float64)
+        J = pin.computeFrameJacobian(
+            self.model, self.data, qa, self.tip_frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        )
+        return np.asarray(J[[0, 1, 5], :], dtype=np.float64)
 
     def zmp(self, q: ArrayLike, v: ArrayLike, a: ArrayLike) -> float:
         """The zero-moment point's x on the ground line (eq. 21, planar), world frame, m.
@@ -317,6 +343,8 @@ class DDCController:
     #: the vehicle's attitude the controller assumes without DDC (its static rest), rad
     rest_attitude: float = 0.0
     integral: FloatArray = field(default_factory=lambda: np.zeros(3))
+    #: the wrist's wrench of the last period (DDC's prediction with a wrench)
+    last_wrench: FloatArray | None = None
 
     def command(
         self, dt: float, theta_d: FloatArray, theta: FloatArray, omega: FloatArray
@@ -337,6 +365,7 @@ class DDCController:
         d: FloatArray,
         dd: FloatArray,
         ddd: FloatArray,
+        wrench: FloatArray | None = None,
     ) -> FloatArray:
         """Joint torques (N·m) from the joints' angles, velocities and accelerations (the
         last period's) and the measured vehicle motion (d, ḋ, d̈).
@@ -353,22 +382,65 @@ class DDCController:
         plant's at the end of the last period): the prediction balances the two through
         the vehicle rows, and accelerations of another instant (velocities differenced
         over the period, say) unbalance it, and the loop through the vehicle diverges.
+
+        ``wrench``: the wrench (F_x, F_y, M_z; N, N·m, robot frame) the environment
+        applies on the tip, as the wrist's force/torque sensor reads it; the torques then
+        carry the interaction term Jᵀ F of eq. 9 (the arm pushes back what it feels).
         """
         e = self.theta_d - theta
         self.integral = self.integral + dt * e
         a_cmd = self.kp * e - self.kd * omega + self.ki * self.integral
+        return self.computed_torque(a_cmd, theta, omega, alpha, d, dd, ddd, wrench)
+
+    def model_pose(self, theta: FloatArray, d: FloatArray) -> FloatArray:
+        """The pose q of vehicle and arm the law computes with: the vehicle at its rest
+        attitude without DDC, at the measured attitude with it."""
+        attitude = float(d[2]) if self.ddc else self.rest_attitude
+        return np.concatenate([np.array([0.0, 0.0, attitude]), theta])
+
+    def computed_torque(
+        self,
+        a_cmd: FloatArray,
+        theta: FloatArray,
+        omega: FloatArray,
+        alpha: FloatArray,
+        d: FloatArray,
+        dd: FloatArray,
+        ddd: FloatArray,
+        wrench: FloatArray | None = None,
+        cancel: bool = True,
+    ) -> FloatArray:
+        """The joint torques that give the joint acceleration ``a_cmd`` through the model
+        (eq. 9, 16; :meth:`torque`'s arguments); ``cancel`` false leaves the interaction
+        term out of the torques (the wrench then only enters DDC's prediction).
+
+        With DDC and a wrench, the prediction of the vehicle's acceleration also carries
+        the change of the wrench on the vehicle since the last period (the vehicle rows of
+        Jᵀ F): the measured d̈ holds the last period's wrench, the next period holds this
+        one."""
+        w = None if wrench is None else np.asarray(wrench, dtype=np.float64)
         if not self.ddc:
             # the vehicle taken at its rest attitude and at rest: gravity as it stands there
             q0 = np.concatenate([np.array([0.0, 0.0, self.rest_attitude]), theta])
             v0 = np.concatenate([np.zeros(3), omega])
-            return self.arm.inverse_dynamics(q0, v0, np.concatenate([np.zeros(3), a_cmd]))[3:]
-        q = np.concatenate([np.array([0.0, 0.0, d[2]]), theta])
-        v = np.concatenate([dd, omega])
-        # the vehicle rows: H_vv d̈ + H_va Θ̈ + h_v = suspension force, which the last
-        # measurements (d̈, Θ̈) give; the same force under the commanded Θ̈ predicts d̈
-        H = self.arm.mass_matrix(q)
-        d_pred = ddd + np.linalg.solve(H[:3, :3], H[:3, 3:] @ (alpha - a_cmd))
-        return self.arm.inverse_dynamics(q, v, np.concatenate([d_pred, a_cmd]))[3:]
+            tau = self.arm.inverse_dynamics(q0, v0, np.concatenate([np.zeros(3), a_cmd]))[3:]
+        else:
+            q = np.concatenate([np.array([0.0, 0.0, d[2]]), theta])
+            v = np.concatenate([dd, omega])
+            # the vehicle rows: H_vv d̈ + H_va Θ̈ + h_v = suspension force, which the last
+            # measurements (d̈, Θ̈) give; the same force under the commanded Θ̈ predicts d̈
+            H = self.arm.mass_matrix(q)
+            push = H[:3, 3:] @ (alpha - a_cmd)
+            if w is not None and self.last_wrench is not None:
+                push = push + self.arm.tip_jacobian(q)[:, :3].T @ (w - self.last_wrench)
+            d_pred = ddd + np.linalg.solve(H[:3, :3], push)
+            tau = self.arm.inverse_dynamics(q, v, np.concatenate([d_pred, a_cmd]))[3:]
+        if w is not None:
+            self.last_wrench = w
+            if cancel:
+                J = self.arm.tip_jacobian(self.model_pose(theta, d))[:, 3:]
+                tau = tau - J.T @ w
+        return tau
 
 
 class TipOverError(ValueError):
@@ -581,15 +653,17 @@ class MobilePlant:
         m = self.sensor.measure
         return np.concatenate([m(q[:3]), m(v[:3]), m(a[:3])])
 
-    def step(self, tau: ArrayLike) -> None:
-        """One period under the joint torques ``tau`` (N·m), held."""
+    def step(self, tau: ArrayLike, tip_wrench: ArrayLike | None = None) -> None:
+        """One period under the joint torques ``tau`` (N·m) and the wrench ``tip_wrench``
+        on the tip (F_x, F_y, M_z in the robot's frame; N, N·m), both held."""
         tau = np.asarray(tau, dtype=np.float64)
+        w = None if tip_wrench is None else np.asarray(tip_wrench, dtype=np.float64).reshape(3)
         h = self.period / self.substeps
         t = self.t
         q, v, a = self.q, self.v, self.a
         for s in range(self.substeps):
             d_g, dd_g = self.ground(t + s * h)
-            a = self.arm.acceleration(q, v, tau, d_g, dd_g)
+            a = self.arm.acceleration(q, v, tau, d_g, dd_g, w)
             v = v + h * a
             q = q + h * v
         self.q, self.v, self.a = q, v, a
@@ -607,6 +681,11 @@ class MobilePlant:
     def tip(self) -> FloatArray:
         """The tip's (x, y) in the vehicle frame now, m."""
         return self.arm.tip_in_vehicle(self.q[3:])
+
+    def tip_state(self) -> FloatArray:
+        """The tip's pose and velocity (x, y, φ, ẋ, ẏ, φ̇) in the robot's frame now."""
+        pose = self.arm.tip_pose(self.q)
+        return np.concatenate([pose, self.arm.tip_jacobian(self.q) @ self.v])
 
 
 def simulate(
