@@ -24,6 +24,7 @@ from typing import Any
 
 import yaml
 
+from fg_nodes.core.cooperative import CooperativeSetup, cooperative_setup_from_mapping
 from fg_nodes.core.fixels import FixelGeometry, GeometryFileError, geometry_from_dict
 from fg_nodes.core.jr3 import Jr3Error, Jr3Params
 from fg_nodes.core.kinematics import ArmModel, KinematicsError
@@ -175,3 +176,17 @@ def load_mobile_params(path: str | Path | None = None) -> MobileParams:
         return mobile_params_from_mapping(doc["robot"])
     except (OSError, yaml.YAMLError, ValueError, TypeError) as exc:
         raise ValueError(f"cannot read the mobile robot from {p}: {exc}") from exc
+
+
+def load_cooperative_setup(path: str | Path | None = None) -> CooperativeSetup:
+    """The two-robot insertion task from a YAML file (default
+    ``configs/mobile/cooperative.yaml``). ValueError names the file and what is wrong in
+    it."""
+    p = Path(path) if path else config_path("mobile/cooperative.yaml")
+    try:
+        doc = yaml.safe_load(p.read_text(encoding="utf-8"))
+        if not isinstance(doc, dict):
+            raise ValueError("not a mapping of sections")
+        return cooperative_setup_from_mapping(doc)
+    except (OSError, yaml.YAMLError, ValueError, TypeError) as exc:
+        raise ValueError(f"cannot read the cooperative task from {p}: {exc}") from exc
