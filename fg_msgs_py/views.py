@@ -67,6 +67,7 @@ __all__ = [
     "ServoCommand",
     "ServoMode",
     "Size",
+    "TipState",
     "View",
     "ViewError",
     "decode_view",
@@ -486,6 +487,17 @@ class MobileSensors(View, schema="MobileSensors", version=1):
     pose: Vec3
     velocity: Vec3
     acceleration: Vec3
+
+
+@dataclass(frozen=True)
+class TipState(View, schema="TipState", version=1):
+    """Mobile plant → whatever the tip holds: the tip's pose (x, y in m, φ in rad) and its
+    rates in the robot's frame (the ground's, the vehicle's centre of gravity at rest at
+    the origin)."""
+
+    stamp_ns: int
+    pose: Vec3
+    velocity: Vec3
 
 
 @dataclass(frozen=True)

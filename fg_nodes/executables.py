@@ -27,6 +27,14 @@ EXECUTABLES: dict[str, tuple[str, str]] = {
         "fg_nodes.boards.contact_sequencer:main",
         "fg_nodes.boards.contact_sequencer:ContactSequencer",
     ),
+    "coop_sequencer": (
+        "fg_nodes.boards.coop_sequencer:main",
+        "fg_nodes.boards.coop_sequencer:CoopSequencer",
+    ),
+    "truss_stage": (
+        "fg_nodes.boards.truss_stage:main",
+        "fg_nodes.boards.truss_stage:TrussStage",
+    ),
     "mobile_plant": (
         "fg_nodes.boards.mobile_plant:main",
         "fg_nodes.boards.mobile_plant:MobilePlantNode",

@@ -337,6 +337,85 @@ def contact_insert(
     )
 
 
+def cooperative(
+    args: Mapping[str, str], overrides: Mapping[str, Mapping[str, Any]] | None = None
+) -> Graph:
+    """Two mobile robots inserting a truss segment into a slanted stage (the mobile robot
+    paper's Figs. 12–16): in ``/robot_a`` the master's ``mobile_plant``,
+    ``mobile_servo_board`` and ``coop_sequencer``, in ``/robot_b`` the slave's
+    ``mobile_plant`` and ``mobile_servo_board`` (hybrid: the vertical force its share of
+    the segment's weight), the ``truss_stage`` and the recorder.
+
+    Launch arguments: ``ddc:=on|off`` (the servo law both robots are commanded with,
+    default on), ``feel:=true|false`` (the plan's surrogate sensing, default true),
+    ``task:=FILE`` (default configs/mobile/cooperative.yaml), ``max_time:=SECONDS``
+    (default 16), ``bag_path:=DIR``. ``overrides`` adds ``{node_name: {param: value}}``
+    last (the names ``robot_a/mobile_plant`` ... for the namespaced nodes).
+    """
+    from fg_nodes.loaders import load_cooperative_setup
+    from fg_nodes.paths import config_path
+
+    mode = args.get("ddc", "on").strip().lower()
+    if mode not in ("on", "off"):
+        raise ValueError(f"ddc must be on or off, got {args['ddc']!r}")
+    try:
+        max_time = float(args.get("max_time", "16") or "16")
+    except ValueError as exc:
+        raise ValueError(f"max_time must be a number of seconds: {exc}") from exc
+    task = str(args.get("task") or config_path("mobile/cooperative.yaml"))
+    su = load_cooperative_setup(task)
+    (_, theta_a), (_, theta_b) = su.start_angles()
+    ticks = _ticks(max_time)
+    on = mode == "on"
+    plant = {"robot": task, "base_amplitude": 0.0, "tip_wrench_input": True, "max_ticks": ticks}
+    servo = {"robot": task, "wrench_input": True, "command_input": True, "ddc": on}
+    per_node: dict[str, dict[str, Any]] = {
+        "robot_a/mobile_plant": {
+            **plant,
+            "initial_joint_angles": [float(x) for x in theta_a],
+            "peer_nodes": ["/robot_a/mobile_servo_board"],
+        },
+        "robot_a/mobile_servo_board": {
+            **servo,
+            "set_point": [float(x) for x in theta_a],
+            "peer_nodes": ["/robot_a/mobile_plant"],
+        },
+        "robot_b/mobile_plant": {
+            **plant,
+            "publish_clock": False,
+            "initial_joint_angles": [float(x) for x in theta_b],
+            "peer_nodes": ["/robot_b/mobile_servo_board"],
+        },
+        "robot_b/mobile_servo_board": {
+            **servo,
+            "set_point": [float(x) for x in theta_b],
+            "force_axes": [0.0, 1.0, 0.0],
+            "force_setpoint": [float(x) for x in su.slave_force()],
+            "peer_nodes": ["/robot_b/mobile_plant"],
+        },
+        "truss_stage": {"task": task},
+        "robot_a/coop_sequencer": {
+            "task": task,
+            "ddc": on,
+            "feel": _flag(args, "feel") if "feel" in args else True,
+        },
+        "recorder": {
+            "experiment": f"cooperative ddc {mode}",
+            "exclude": ["/parameter_events", "/rosout"],
+            "end_time": max_time,
+        },
+    }
+    if "bag_path" in args:
+        per_node["recorder"]["bag_path"] = args["bag_path"]
+    for node, params in (overrides or {}).items():
+        per_node.setdefault(node, {}).update(params)
+    nodes = []
+    for key, params in per_node.items():
+        ns, _, name = key.rpartition("/")
+        nodes.append(NodeSpec(name, namespace=ns or None, parameters=[params]))
+    return Graph("cooperative", nodes, f"cooperative truss insertion, DDC {mode}")
+
+
 def _flag(args: Mapping[str, str], name: str) -> bool:
     """A true/false launch argument (ValueError names anything else)."""
     text = args.get(name, "false").strip().lower()
@@ -353,6 +432,7 @@ GRAPHS: dict[str, Callable[[Mapping[str, str]], Graph]] = {
     "alignment": alignment,
     "contact": contact,
     "contact_insert": contact_insert,
+    "cooperative": cooperative,
     "ddc": ddc,
     "mobile_reach": mobile_reach,
     "talker_listener": talker_listener,
@@ -365,6 +445,7 @@ GRAPH_ARGS: dict[str, tuple[str, ...]] = {
     "alignment": ("controller", "n", "seed", "bag_path", "max_time", "gui", "gui_port"),
     "contact": ("noise", "samples", "seed", "bag_path"),
     "contact_insert": ("start", "guess", "noise", "feel", "seed", "max_time", "bag_path"),
+    "cooperative": ("ddc", "feel", "task", "max_time", "bag_path"),
     "ddc": ("freq", "ddc", "pitch", "seed", "bag_path", "max_time"),
     "mobile_reach": (
         "start",

@@ -96,6 +96,16 @@ mobile_plant:
     min: 0
     description: seed of the vehicle sensor's noise
     read_only: true
+  publish_clock:
+    type: bool
+    default: true
+    description: publish /clock (the graph's sim time); false for a second plant in the same graph, whose ticks follow the same grid
+    read_only: true
+  tip_wrench_input:
+    type: bool
+    default: false
+    description: "read the wrench on the tip from mobile/tip_wrench (geometry_msgs/WrenchStamped, robot frame, lag 1: the object it holds) and publish the tip's pose and velocity on mobile/tip_state"
+    read_only: true
   max_ticks:
     type: integer
     default: 0

@@ -74,6 +74,38 @@ mobile_servo_board:
     default: false
     description: read the set point from /mobile/command (JointSetPoint, lag 1) instead of holding set_point
     read_only: true
+  wrench_input:
+    type: bool
+    default: false
+    description: "read the wrist's force/torque sensor on mobile/ft_sensor (geometry_msgs/WrenchStamped, robot frame, lag 0) and carry its wrench in the torques (the J^T F of eq. 9)"
+    read_only: true
+  force_axes:
+    type: double_array
+    length: 3
+    default: [0.0, 0.0, 0.0]
+    min: 0.0
+    max: 1.0
+    description: "the task directions (x, y, phi of the robot's frame) held under force control, 1 each, 0 under position control (hybrid control; needs wrench_input)"
+  force_setpoint:
+    type: double_array
+    length: 3
+    default: [0.0, 0.0, 0.0]
+    units: N, N, N·m
+    description: the force the hand is to apply to what it holds along the force-controlled directions (robot frame)
+  force_kp:
+    type: double_array
+    length: 3
+    default: [1.0, 1.4, 1.4]
+    min: 0.0
+    units: '1'
+    description: proportional force gains per joint on the force error in joint space (Table 1)
+  force_ki:
+    type: double_array
+    length: 3
+    default: [0.5, 0.5, 0.5]
+    min: 0.0
+    units: 1/s
+    description: integral force gains per joint (Table 1)
   torque_limit:
     type: double_array
     length: 3

@@ -6,12 +6,13 @@ paper on a vehicle with compliant suspension (the robot file, ``robot``, default
 ``base_amplitude`` sin(2π ``base_frequency`` t), brought in over ``base_ramp`` s, and the
 vehicle sensor (``sensor_noise``, ``sensor_resolution``, ``sensor_seed``).
 
-Lock-step (docs/graph.md): self-clocked, one lag-1 input ``/mobile/motor_torques``
+Lock-step (docs/graph.md): self-clocked, one lag-1 input ``mobile/motor_torques``
 (``MotorTorques`` view, θ1–θ3). Tick 0 publishes the initial outputs; tick k ≥ 1 steps
 the plant by one period under the torques stamped t_{k−1} (zero before the servo
-board's first tick) and publishes, stamped t_k:
+board's first tick) and publishes, stamped t_k (the topics are relative: in a
+namespace, ``/robot_a/mobile/...``):
 
-- ``/clock``;
+- ``/clock`` (unless ``publish_clock`` is false: a second plant in the graph);
 - ``/mobile/sensors`` (``MobileSensors`` view): the joints' angles, velocities and
   accelerations and the vehicle sensor's (x_v, y_v, θ_v) with its derivatives, what
   the servo board reads;
@@ -26,6 +27,12 @@ board's first tick) and publishes, stamped t_k:
   ground), position.y and position.z the footprint's ends (the tires' least and
   greatest x), m.
 
+With ``tip_wrench_input`` the plant also reads ``mobile/tip_wrench``
+(geometry_msgs/WrenchStamped: F_x, F_y, M_z on the tip in the robot's frame, lag 1, held
+over the period as the torques are; what the tip holds, the truss stage's grasp) and
+publishes ``mobile/tip_state`` (``TipState`` view: the tip's x, y, φ and their rates in
+the robot's frame). A non-finite wrench is applied as zero, logged and reported.
+
 ``max_ticks`` > 0 stops the simulation after that tick (``done`` turns true). In
 ``wallclock`` timing a timer steps the plant with the latest torques. Every parameter
 but ``max_ticks`` is read-only. A torque message with a non-finite value is applied as
@@ -35,14 +42,15 @@ zero torque, logged and reported as ERROR on ``/diagnostics``. Once the servo bo
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
-from fg_msgs_py.geometry_msgs.msg import PoseStamped
+from fg_msgs_py.geometry_msgs.msg import PoseStamped, WrenchStamped
 from fg_msgs_py.rosgraph_msgs.msg import Clock as ClockMsg
 from fg_msgs_py.sensor_msgs.msg import Imu, JointState
 from fg_msgs_py.std_msgs.msg import Float64MultiArray
-from fg_msgs_py.views import MobileSensors, MotorTorques
+from fg_msgs_py.views import MobileSensors, MotorTorques, TipState
 from fg_nodes.boards._common import (
     ERROR,
     Diagnostics,
@@ -101,30 +109,34 @@ class MobilePlantNode(Node):
         self.done = False
         self._tau = (0.0, 0.0, 0.0)
         q = qos_profile_lockstep
-        self._pub_clock = self.create_publisher(ClockMsg, "/clock", q)
-        self._pub_sensors = self.create_publisher(Float64MultiArray, "/mobile/sensors", q)
-        self._pub_js = self.create_publisher(JointState, "/mobile/joint_states", q)
-        self._pub_vehicle = self.create_publisher(JointState, "/mobile/vehicle", q)
-        self._pub_imu = self.create_publisher(Imu, "/mobile/imu", q)
-        self._pub_tip = self.create_publisher(PoseStamped, "/mobile/tip", q)
-        self._pub_zmp = self.create_publisher(PoseStamped, "/mobile/zmp", q)
+        self._pub_clock = self.create_publisher(ClockMsg, "/clock", q) if p.publish_clock else None
+        self._wrench = (0.0, 0.0, 0.0)
+        self._torque_topic = self.get_namespace().rstrip("/") + "/mobile/motor_torques"
+        self._pub_tip_state = (
+            self.create_publisher(Float64MultiArray, "mobile/tip_state", q)
+            if p.tip_wrench_input
+            else None
+        )
+        self._pub_sensors = self.create_publisher(Float64MultiArray, "mobile/sensors", q)
+        self._pub_js = self.create_publisher(JointState, "mobile/joint_states", q)
+        self._pub_vehicle = self.create_publisher(JointState, "mobile/vehicle", q)
+        self._pub_imu = self.create_publisher(Imu, "mobile/imu", q)
+        self._pub_tip = self.create_publisher(PoseStamped, "mobile/tip", q)
+        self._pub_zmp = self.create_publisher(PoseStamped, "mobile/zmp", q)
         self.diagnostics = Diagnostics(self)
         values = p.values()
-        self.sync = make_lockstep(
-            self,
-            values,
-            [
-                TickInput(
-                    "torques",
-                    "/mobile/motor_torques",
-                    Float64MultiArray,
-                    lag=1,
-                    stamp=view_stamp(MotorTorques),
-                )
-            ],
-            self._tick,
-            autostart=False,
-        )
+        inputs = [
+            TickInput(
+                "torques",
+                "mobile/motor_torques",
+                Float64MultiArray,
+                lag=1,
+                stamp=view_stamp(MotorTorques),
+            )
+        ]
+        if p.tip_wrench_input:
+            inputs.append(TickInput("wrench", "mobile/tip_wrench", WrenchStamped, lag=1))
+        self.sync = make_lockstep(self, values, inputs, self._tick, autostart=False)
         self.peer_fault = ""
         self.watchdog, self.peers = watch_board(
             self,
@@ -139,7 +151,8 @@ class MobilePlantNode(Node):
     def _on_peer_lost(self, peer: str) -> None:
         if not self.peer_fault:
             self.peer_fault = f"node {peer} left the graph; zero joint torque"
-        self.sync.release("torques", free_run=True)
+        for name in [i.name for i in self.sync.inputs]:
+            self.sync.release(name, free_run=True)
 
     @property
     def params(self) -> MobilePlantParams:
@@ -154,8 +167,12 @@ class MobilePlantNode(Node):
         t_ns = k * self._period_ns
         if k > 0:
             msg = None if self.peer_fault else inputs["torques"]
-            self._tau = input_torques(self, self.diagnostics, msg, "/mobile/motor_torques", t_ns)
-            self.plant.step(self._tau)
+            self._tau = input_torques(self, self.diagnostics, msg, self._torque_topic, t_ns)
+            if self._pub_tip_state is not None:
+                self._wrench = self._input_wrench(inputs.get("wrench"), t_ns)
+                self.plant.step(self._tau, self._wrench)
+            else:
+                self.plant.step(self._tau)
         if self.peer_fault:
             self._tau = (0.0, 0.0, 0.0)
             self.diagnostics.report(ERROR, self.peer_fault, t_ns)
@@ -166,10 +183,27 @@ class MobilePlantNode(Node):
             self.peers.cancel()
             self.done = True
 
+    def _input_wrench(self, msg: Any, t_ns: int) -> tuple[float, float, float]:
+        """The held object's wrench on the tip (F_x, F_y, M_z); zero before the first one
+        and, with an ERROR, for a non-finite one."""
+        if msg is None:
+            return (0.0, 0.0, 0.0)
+        w = (float(msg.wrench.force.x), float(msg.wrench.force.y), float(msg.wrench.torque.z))
+        if not all(math.isfinite(x) for x in w):
+            reason = f"non-finite mobile/tip_wrench {list(w)}; zero wrench"
+            self.get_logger().error(f"t = {t_ns / 1e9:.3f} s: {reason}")
+            self.diagnostics.report(ERROR, reason, t_ns)
+            return (0.0, 0.0, 0.0)
+        return w
+
     def _publish(self, t_ns: int) -> None:
         plant = self.plant
         stamp = time_msg(t_ns)
-        self._pub_clock.publish(ClockMsg(clock=stamp))
+        if self._pub_clock is not None:
+            self._pub_clock.publish(ClockMsg(clock=stamp))
+        if self._pub_tip_state is not None:
+            s = plant.tip_state()
+            self._pub_tip_state.publish(view_msg(TipState, t_ns, [float(x) for x in s]))
         imu = plant.measure()
         q, v, a = plant.q, plant.v, plant.a
         self._pub_sensors.publish(view_msg(MobileSensors, t_ns, [*q[3:], *v[3:], *a[3:], *imu]))

@@ -106,8 +106,8 @@ class MobileSequencer(Node):
         self.plan_time = 0.0
         self._zmp = math.nan
         q = qos_profile_lockstep
-        self._pub_cmd = self.create_publisher(Float64MultiArray, "/mobile/command", q)
-        self._pub_status = self.create_publisher(DiagnosticArray, "/mobile/sequencer_status", q)
+        self._pub_cmd = self.create_publisher(Float64MultiArray, "mobile/command", q)
+        self._pub_status = self.create_publisher(DiagnosticArray, "mobile/sequencer_status", q)
         self.diagnostics = Diagnostics(self)
         values = p.values()
         self.sync = make_lockstep(
@@ -116,7 +116,7 @@ class MobileSequencer(Node):
             [
                 TickInput(
                     "sensors",
-                    "/mobile/sensors",
+                    "mobile/sensors",
                     Float64MultiArray,
                     lag=0,
                     stamp=view_stamp(MobileSensors),

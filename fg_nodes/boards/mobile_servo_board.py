@@ -10,8 +10,11 @@ with ``ddc`` false the vehicle is taken at rest in its static attitude. ``ddc`` 
 gains may be changed while running. The model is built from the robot file (``robot``,
 default ``configs/mobile/robot.yaml``, the file the mobile plant simulates).
 
-Lock-step (docs/graph.md): ``/mobile/sensors`` (``MobileSensors`` view, lag 0) and, with
-``command_input``, ``/mobile/command`` (``JointSetPoint`` view, lag 1). At tick k the
+Lock-step (docs/graph.md): ``mobile/sensors`` (``MobileSensors`` view, lag 0), with
+``wrench_input`` ``mobile/ft_sensor`` (geometry_msgs/WrenchStamped, lag 0: the wrist's
+reading, whose wrench the torques carry, the Jᵀ F of eq. 9) and, with
+``command_input``, ``mobile/command`` (``JointSetPoint`` view, lag 1); the topics are
+relative, so a namespace moves them. At tick k the
 board reads the sensors of t_k and the command of t_{k−1}: a command carries the set
 point and the law (gains and DDC on or off) of the sequencer, whose tip-over guard
 predicts the motion under that law; before the first command, or always without
@@ -20,6 +23,12 @@ predicts the motion under that law; before the first command, or always without
 ``/mobile/motor_torques`` (``MotorTorques`` view, θ1–θ3, N·m, clipped at
 ``torque_limit``) and ``/mobile/tip_desired`` (geometry_msgs/PoseStamped, frame
 ``vehicle``: the set point's tip).
+
+Hybrid control: ``force_axes`` (x, y, φ of the robot's frame, 1 each under force control)
+makes the servo :class:`fg_nodes.core.cooperative.HybridController`: along those
+directions the hand applies ``force_setpoint`` to what it holds, with the per-joint gains
+``force_kp`` and ``force_ki`` (Table 1's force control gains); the set point and the
+gains may be changed while it runs, the directions only at start-up.
 
 Safety: a malformed or non-finite sensor reading or set point gives zero torque for that
 tick, an ERROR on ``/diagnostics`` naming the reason and a log line; a clipped torque is
@@ -35,7 +44,7 @@ from typing import Any
 
 import numpy as np
 
-from fg_msgs_py.geometry_msgs.msg import PoseStamped
+from fg_msgs_py.geometry_msgs.msg import PoseStamped, WrenchStamped
 from fg_msgs_py.std_msgs.msg import Float64MultiArray
 from fg_msgs_py.views import JointSetPoint, MobileSensors, MotorTorques, ViewError
 from fg_nodes.boards._common import (
@@ -50,6 +59,7 @@ from fg_nodes.boards._common import (
     watch_board,
 )
 from fg_nodes.boards.mobile_plant import JOINT_NAMES
+from fg_nodes.core.cooperative import HybridController
 from fg_nodes.params import ParamsError, declare_params
 from fg_nodes.params.mobile_servo_board import MobileServoBoardParams
 from fg_nodes.runtime import Node, qos_profile_lockstep, time_msg
@@ -101,23 +111,25 @@ class MobileServoBoard(Node):
         self._limit = np.array(p.torque_limit, dtype=np.float64)
         self.peer_fault = ""
         q = qos_profile_lockstep
-        self._pub_tau = self.create_publisher(Float64MultiArray, "/mobile/motor_torques", q)
-        self._pub_tip = self.create_publisher(PoseStamped, "/mobile/tip_desired", q)
+        self._pub_tau = self.create_publisher(Float64MultiArray, "mobile/motor_torques", q)
+        self._pub_tip = self.create_publisher(PoseStamped, "mobile/tip_desired", q)
         self.diagnostics = Diagnostics(self)
         inputs = [
             TickInput(
                 "sensors",
-                "/mobile/sensors",
+                "mobile/sensors",
                 Float64MultiArray,
                 lag=0,
                 stamp=view_stamp(MobileSensors),
             )
         ]
+        if p.wrench_input:
+            inputs.append(TickInput("wrench", "mobile/ft_sensor", WrenchStamped, lag=0))
         if p.command_input:
             inputs.append(
                 TickInput(
                     "command",
-                    "/mobile/command",
+                    "mobile/command",
                     Float64MultiArray,
                     lag=1,
                     stamp=view_stamp(JointSetPoint),
@@ -148,6 +160,16 @@ class MobileServoBoard(Node):
         return self._current()
 
     def _apply_params(self, p: MobileServoBoardParams, names: frozenset[str]) -> None:
+        if hasattr(self, "controller"):
+            hybrid = isinstance(self.controller, HybridController)
+            if p.hybrid != hybrid:
+                raise ValueError(
+                    "force_axes: a board started under "
+                    + ("hybrid" if hybrid else "position")
+                    + " control keeps it (set force_axes at start-up)"
+                )
+            if isinstance(self.controller, HybridController):
+                p.apply_force_law(self.controller)
         self._own_law = _law(p)
         self._limit = np.array(p.torque_limit, dtype=np.float64)
         self._set_point = tuple(p.set_point)
@@ -170,6 +192,11 @@ class MobileServoBoard(Node):
             self.diagnostics.report(ERROR, f"{self.peer_fault}; zero torque", t_ns)
             self._publish(t_ns, (0.0, 0.0, 0.0))
             return
+        wrench = None
+        if "wrench" in inputs:
+            wrench = self._wrench(inputs["wrench"], t_ns)
+            if wrench is None:
+                return
         law = self._command(inputs.get("command"), t_ns)
         if law is None:
             return
@@ -183,11 +210,11 @@ class MobileServoBoard(Node):
         else:
             c.theta_d = np.array(self._set_point, dtype=np.float64)
             c.kp, c.kd, c.ki, c.ddc = self._own_law
-        tau = c.torque(
-            self._dt,
-            *(np.array(x, dtype=np.float64) for x in (s.theta, s.omega, s.alpha)),
-            *(np.array(x, dtype=np.float64) for x in (s.pose, s.velocity, s.acceleration)),
+        theta, omega, alpha, d, dd, ddd = (
+            np.array(x, dtype=np.float64)
+            for x in (s.theta, s.omega, s.alpha, s.pose, s.velocity, s.acceleration)
         )
+        tau = c.torque(self._dt, theta, omega, alpha, d, dd, ddd, wrench)
         clipped = np.abs(tau) > self._limit
         if clipped.any():
             tau = np.clip(tau, -self._limit, self._limit)
@@ -196,6 +223,19 @@ class MobileServoBoard(Node):
         elif self.diagnostics.level != OK:
             self.diagnostics.report(OK, "running", t_ns)
         self._publish(t_ns, (float(tau[0]), float(tau[1]), float(tau[2])))
+
+    def _wrench(self, msg: Any, t_ns: int) -> Any:
+        """The wrist's reading (F_x, F_y, M_z) as an array; None: a missing or non-finite
+        one (zero torque published)."""
+        if msg is None:
+            self._fault(t_ns, "no mobile/ft_sensor reading for the tick")
+            return None
+        f, m = msg.wrench.force, msg.wrench.torque
+        w = (float(f.x), float(f.y), float(m.z))
+        if not all(math.isfinite(x) for x in w):
+            self._fault(t_ns, f"non-finite mobile/ft_sensor reading {list(w)}")
+            return None
+        return np.array(w, dtype=np.float64)
 
     def _command(self, msg: Any, t_ns: int) -> JointSetPoint | bool | None:
         """The command of the tick; True: hold ``set_point`` by the board's own law; None:

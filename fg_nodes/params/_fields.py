@@ -14,6 +14,7 @@ __all__ = [
     "ContactEstimatorFields",
     "ContactRigFields",
     "ContactSequencerFields",
+    "CoopSequencerFields",
     "HostFields",
     "Jr3BoardFields",
     "MobilePlantFields",
@@ -23,6 +24,7 @@ __all__ = [
     "RecorderFields",
     "SequencerFields",
     "ServoBoardFields",
+    "TrussStageFields",
 ]
 
 
@@ -686,6 +688,17 @@ class MobilePlantFields(BoardParams):
     sensor_seed: int
     """seed of the vehicle sensor's noise [read-only]"""
 
+    publish_clock: bool
+    """publish /clock (the graph's sim time); false for a second plant in the same graph, whose
+    ticks follow the same grid [read-only]
+    """
+
+    tip_wrench_input: bool
+    """read the wrench on the tip from mobile/tip_wrench (geometry_msgs/WrenchStamped, robot
+    frame, lag 1: the object it holds) and publish the tip's pose and velocity on
+    mobile/tip_state [read-only]
+    """
+
     max_ticks: int
     """stop after this tick; 0 = run until shut down [ticks]"""
 
@@ -754,6 +767,27 @@ class MobileServoBoardFields(BoardParams):
     """read the set point from /mobile/command (JointSetPoint, lag 1) instead of holding
     set_point [read-only]
     """
+
+    wrench_input: bool
+    """read the wrist's force/torque sensor on mobile/ft_sensor (geometry_msgs/WrenchStamped,
+    robot frame, lag 0) and carry its wrench in the torques (the J^T F of eq. 9) [read-only]
+    """
+
+    force_axes: tuple[float, ...]
+    """the task directions (x, y, phi of the robot's frame) held under force control, 1 each, 0
+    under position control (hybrid control; needs wrench_input)
+    """
+
+    force_setpoint: tuple[float, ...]
+    """the force the hand is to apply to what it holds along the force-controlled directions
+    (robot frame) [N, N, N·m]
+    """
+
+    force_kp: tuple[float, ...]
+    """proportional force gains per joint on the force error in joint space (Table 1)"""
+
+    force_ki: tuple[float, ...]
+    """integral force gains per joint (Table 1) [1/s]"""
 
     torque_limit: tuple[float, ...]
     """joint torques are clipped to +-torque_limit (a clipped tick is reported as WARN); the
@@ -1096,6 +1130,127 @@ class ContactSequencerFields(BoardParams):
     peer_nodes: tuple[str, ...]
     """nodes the sequencer depends on; a lost one is reported on /diagnostics (empty - no
     watch) [read-only]
+    """
+
+    peer_poll_period: float
+    """wall-time period of the graph poll that detects a lost peer node [s; read-only]"""
+
+    @property
+    def period(self) -> float:
+        """The board's control period, tick_period × period_ticks, s."""
+        return self.tick_period * self.period_ticks
+
+
+@dataclass(frozen=True)
+class TrussStageFields(BoardParams):
+    """The parameters of ``configs/schema/truss_stage.yaml``, typed."""
+
+    BOARD: ClassVar[str] = "truss_stage"
+
+    tick_period: float
+    """base tick of the lock-step graph (the mobile plants') [s; read-only]"""
+
+    period_ticks: int
+    """base ticks per tick of this board (1: every tick) [read-only]"""
+
+    timing: str
+    """lockstep (stamped inputs of tick k) or wallclock (timer, latest inputs) [read-only]"""
+
+    real_time_factor: float
+    """sim seconds per wall second in wallclock timing [read-only]"""
+
+    task: str
+    """the task file (YAML, configs/mobile/cooperative.yaml's sections); '' =
+    configs/mobile/cooperative.yaml [read-only]
+    """
+
+    robots: tuple[str, ...]
+    """the namespaces of the master and the slave robot (their mobile_plant and
+    mobile_servo_board) [read-only]
+    """
+
+    substeps: int
+    """integration substeps of the segment per tick [read-only]"""
+
+    sensor_noise: tuple[float, ...]
+    """white noise (1 sigma) on each wrist sensor's F_x, F_y, M_z [N, N, N·m; read-only]"""
+
+    sensor_seed: int
+    """seed of the wrist sensors' noise [read-only]"""
+
+    stall_timeout: float
+    """wall time without a tick before a stall is reported on /diagnostics [s; read-only]"""
+
+    peer_nodes: tuple[str, ...]
+    """nodes the board depends on; a lost one is reported on /diagnostics (empty - no watch)
+    [read-only]
+    """
+
+    peer_poll_period: float
+    """wall-time period of the graph poll that detects a lost peer node [s; read-only]"""
+
+    @property
+    def period(self) -> float:
+        """The board's control period, tick_period × period_ticks, s."""
+        return self.tick_period * self.period_ticks
+
+
+@dataclass(frozen=True)
+class CoopSequencerFields(BoardParams):
+    """The parameters of ``configs/schema/coop_sequencer.yaml``, typed."""
+
+    BOARD: ClassVar[str] = "coop_sequencer"
+
+    tick_period: float
+    """base tick of the lock-step graph (the mobile plants') [s; read-only]"""
+
+    period_ticks: int
+    """base ticks per tick of this board (1: every tick) [read-only]"""
+
+    timing: str
+    """lockstep (stamped inputs of tick k) or wallclock (timer, latest inputs) [read-only]"""
+
+    real_time_factor: float
+    """sim seconds per wall second in wallclock timing [read-only]"""
+
+    task: str
+    """the task file (YAML, configs/mobile/cooperative.yaml's sections); '' =
+    configs/mobile/cooperative.yaml [read-only]
+    """
+
+    robots: tuple[str, ...]
+    """the namespaces of the master and the slave robot (their mobile_plant and
+    mobile_servo_board) [read-only]
+    """
+
+    ddc: bool
+    """the servo law both robots are commanded with - dynamic disturbance compensation on or
+    off
+    """
+
+    kp: tuple[float, ...]
+    """PID proportional gains per joint (Table 1), commanded to both servo boards [1/s^2]"""
+
+    kd: tuple[float, ...]
+    """PID derivative gains per joint (Table 1) [1/s]"""
+
+    ki: tuple[float, ...]
+    """PID integral gains per joint (Table 1) [1/s^3]"""
+
+    feel: bool
+    """use the estimated contacts (false - straight down the socket's axis, the strategy
+    without surrogate sensing)
+    """
+
+    status_every: int
+    """plan periods between /truss/insertion_status reports (and one when the insertion ends)"""
+
+    stall_timeout: float
+    """wall time without a tick before a stall is reported on /diagnostics [s; read-only]"""
+
+    peer_nodes: tuple[str, ...]
+    """nodes the board depends on; a lost one is reported on /diagnostics (empty - no watch)
+    [read-only]
     """
 
     peer_poll_period: float

@@ -38,6 +38,8 @@ BOARDS = (
     "contact_estimator",
     "contact_rig",
     "contact_sequencer",
+    "truss_stage",
+    "coop_sequencer",
 )
 
 OUTPUT = Path(__file__).with_name("_fields.py")

@@ -12,6 +12,7 @@ from fg_nodes.params import generate as gen
 from fg_nodes.params.contact_estimator import ContactEstimatorParams
 from fg_nodes.params.contact_rig import ContactRigParams
 from fg_nodes.params.contact_sequencer import ContactSequencerParams
+from fg_nodes.params.coop_sequencer import CoopSequencerParams
 from fg_nodes.params.jr3_board import Jr3BoardParams
 from fg_nodes.params.mobile_plant import MobilePlantParams
 from fg_nodes.params.mobile_sequencer import MobileSequencerParams
@@ -20,6 +21,7 @@ from fg_nodes.params.plant import PlantNodeParams
 from fg_nodes.params.recorder import RecorderParams
 from fg_nodes.params.sequencer import SequencerParams
 from fg_nodes.params.servo_board import ServoBoardParams
+from fg_nodes.params.truss_stage import TrussStageParams
 from fg_nodes.runtime.schema import board_schema
 
 MODELS: list[type[BoardParams]] = [
@@ -34,6 +36,8 @@ MODELS: list[type[BoardParams]] = [
     ContactEstimatorParams,
     ContactRigParams,
     ContactSequencerParams,
+    TrussStageParams,
+    CoopSequencerParams,
 ]
 
 

@@ -78,6 +78,7 @@ def test_alignment_launch_matches_fg_launch(fake_launch: dict[str, str], control
         "alignment", {"controller": controller, "n": "2", "seed": "0", "max_time": "20.0"}
     )
     assert [n.kwargs["executable"] for n in nodes] == [s.executable for s in graph.nodes]
+    assert [n.kwargs["namespace"] for n in nodes] == [s.namespace for s in graph.nodes]
     for action, spec in zip(nodes, graph.nodes, strict=True):
         assert action.kwargs["package"] == "fg_nodes"
         expected = [p if isinstance(p, dict) else str(p) for p in spec.parameters]
@@ -112,6 +113,7 @@ def test_an_unknown_launch_argument_is_named_with_the_closest_known() -> None:
         ("mobile_reach", {"guard": "false", "max_time": "3.0"}),
         ("contact", {"noise": "0.02", "samples": "10"}),
         ("contact_insert", {"guess": "0.001", "feel": "false"}),
+        ("cooperative", {"ddc": "off", "max_time": "2"}),
     ],
 )
 def test_the_mobile_launch_files_match_fg_launch(
@@ -121,6 +123,7 @@ def test_the_mobile_launch_files_match_fg_launch(
     defaults = {k: v for k, v in fake_launch.items() if v != ""}
     graph = get_graph(name, {**defaults, **args})
     assert [n.kwargs["executable"] for n in nodes] == [s.executable for s in graph.nodes]
+    assert [n.kwargs["namespace"] for n in nodes] == [s.namespace for s in graph.nodes]
     for action, spec in zip(nodes, graph.nodes, strict=True):
         assert action.kwargs["parameters"] == [
             p if isinstance(p, dict) else str(p) for p in spec.parameters
