@@ -59,8 +59,8 @@ class ReproduceError(RuntimeError):
 class Job:
     """One run: ``kind`` ``alignment`` (keyword arguments of ``run_alignment``), ``push``
     (``law``, ``rate``), ``press`` (``g_v``, ``g_a``), ``impedance`` (``law``, ``case``) or
-    ``ddc`` (``frequency``, ``ddc``) or ``contact`` (``noise``, ``samples``), recorded at
-    ``bag``."""
+    ``ddc`` (``frequency``, ``ddc``), ``contact`` (``noise``, ``samples``) or
+    ``cooperative`` (``ddc``, ``max_time``), recorded at ``bag``."""
 
     family: str
     name: str
@@ -109,6 +109,10 @@ def _run_job(job: Job) -> Path:
         from fg_nodes.contact import run_contact
 
         run_contact(job.kwargs["noise"], job.bag, samples=job.kwargs["samples"])
+    elif job.kind == "cooperative":
+        from fg_nodes.cooperative import run_cooperative
+
+        run_cooperative(job.kwargs["ddc"], job.bag, max_time=job.kwargs["max_time"])
     else:
         raise ReproduceError(f"{job.family}/{job.name}: unknown job kind {job.kind!r}")
     return job.bag
@@ -1094,6 +1098,59 @@ def _contact_report(out: Path, claims: dict[str, Any], quick: bool) -> FamilyRep
     return report
 
 
+def _cooperative_jobs(out: Path, quick: bool) -> list[Job]:
+    return [
+        _job(out, "cooperative", f"ddc_{m}", "cooperative", ddc=m == "on", max_time=16.0)
+        for m in (("on",) if quick else ("on", "off"))
+    ]
+
+
+def _cooperative_report(out: Path, claims: dict[str, Any], quick: bool) -> FamilyReport:
+    from fg_nodes.cooperative import cooperative_from_bag, plot_cooperative
+
+    fam = claims["cooperative"]
+    c = fam["claims"]
+    runs, missing = {}, []
+    for m in ("on", "off"):
+        bag = _bag(out, "cooperative", f"ddc_{m}")
+        if bag.exists():
+            runs[m] = cooperative_from_bag(bag)
+        else:
+            missing.append(_not_run(f"cooperative/ddc_{m}", quick))
+    rows: list[Comparison] = []
+    on = runs.get("on")
+    if on is not None:
+        at = f"at {on.inserted_at:.2f} s" if on.inserted_at is not None else ""
+        cmp = _boolean(c["inserted"], on.inserted, "not in the run's time")
+        rows.append(dataclasses.replace(cmp, ours=f"{cmp.ours} {at}".strip()))
+        rows.append(_numeric(c["angle"], on.angle_at_insertion, " deg"))
+        fa, fb = on.steady_vertical_force()
+        rows.append(_numeric(c["master_force"], fa, " N"))
+        rows.append(_numeric(c["slave_force"], fb, " N"))
+    off = runs.get("off")
+    if on is not None and off is not None:
+        err = {m: r.tip_straying() for m, r in runs.items()}
+        pitch = {m: r.vehicle_motion() for m, r in runs.items()}
+        worse = all(err["off"][i] > err["on"][i] for i in (0, 1))
+        detail = "; ".join(
+            f"DDC {m}: tips off their set points by up to {e[0]:.2f}, {e[1]:.2f} mm after 1 s,"
+            f" vehicles"
+            f" pitched up to {pitch[m][0]:.3f}, {pitch[m][1]:.3f} mrad,"
+            f" inserted {'yes' if runs[m].inserted else 'no'}"
+            for m, e in err.items()
+        )
+        cmp = _boolean(c["ddc_helps"], worse, "")
+        rows.append(dataclasses.replace(cmp, ours=f"{'yes' if worse else 'no'}: {detail}"))
+    report = FamilyReport(
+        "cooperative", fam["title"], fam["source"], rows, missing=missing, reference="paper"
+    )
+    if runs:
+        fig = plot_cooperative(list(runs.values()), out / "figures" / "cooperative.png")
+        if fig is not None:
+            report.figures.append(fig)
+    return report
+
+
 Planner = Callable[[Path, bool], list[Job]]
 Judge = Callable[[Path, dict[str, Any], bool], FamilyReport]
 
@@ -1109,6 +1166,7 @@ FAMILIES: dict[str, tuple[Planner, Judge]] = {
     "table2": (_table2_jobs, _table2_report),
     "ddc": (_ddc_jobs, _ddc_report),
     "contact": (_contact_jobs, _contact_report),
+    "cooperative": (_cooperative_jobs, _cooperative_report),
 }
 
 

@@ -147,3 +147,31 @@ contact:
       text: the RMS error of a single contact's located point grows with the reading's noise (Fig. 11)
       value: true
       explained_in: docs/contact.md
+cooperative:
+  # the mobile field robot paper, not the thesis
+  title: Two mobile robots inserting a truss segment into a slanted stage, master/slave
+  source: the mobile field robot paper's Figs. 12-16 (docs/cooperative.md)
+  claims:
+    inserted:
+      text: the segment is inserted into the stage slanted by 6 degrees, with DDC
+      value: true
+      explained_in: docs/cooperative.md
+    angle:
+      text: the segment's axis when inserted, from the horizontal (the insertion angle), deg
+      value: 84.0
+      agree_within: 1.0
+      explained_in: docs/cooperative.md
+    master_force:
+      text: the master's steady vertical force on the segment on the way down, N
+      value: 10.0
+      agree_within: 1.0    # the load shared within 1 N of half the 20 N segment
+      explained_in: docs/cooperative.md
+    slave_force:
+      text: the slave's steady vertical force on the segment on the way down, N
+      value: 10.0
+      agree_within: 1.0
+      explained_in: docs/cooperative.md
+    ddc_helps:
+      text: without DDC the base motion the interaction forces cause is not compensated, so the tips stray farther from their set points
+      value: true
+      explained_in: docs/cooperative.md

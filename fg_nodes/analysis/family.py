@@ -18,7 +18,10 @@ robot paper, as Markdown, with its figure:
 - ``contact`` (the mobile robot paper's Figs. 5–11): how often each contact state was
   named right, and the RMS error of a single contact's located point;
 - ``contact_insert``: whether and when the object was inserted by feeling its way, and
-  the states it went through.
+  the states it went through;
+- ``cooperative`` (Figs. 12–16): whether and at what angle the two robots inserted the
+  truss segment, the vertical force each carried, the vehicles' pitch and the tips'
+  distance from their set points.
 """
 
 from __future__ import annotations
@@ -43,6 +46,7 @@ FAMILIES = (
     "mobile_reach",
     "contact",
     "contact_insert",
+    "cooperative",
 )
 
 _PRESS_TOPICS = {"/plant/true_joint_states", "/plant/true_wrench", "/plant/contact_forces"}
@@ -66,6 +70,8 @@ def detect_family(bag: Path | str, *, recover: bool = False) -> str:
     if experiment and experiment[0] in FAMILIES:
         return experiment[0]
     topics = set(reader.topics())
+    if "/truss/insertion_status" in topics or "/truss/segment" in topics:
+        return "cooperative"
     if "/contact/insertion_status" in topics:
         return "contact_insert"
     if "/contact/true_state" in topics or "/contact/state" in topics:
@@ -302,8 +308,21 @@ def _contact_insert(bag: Path, out: Path, recover: bool) -> tuple[str, list[Path
     return text, [fig]
 
 
+def _cooperative(bag: Path, out: Path, recover: bool) -> tuple[str, list[Path]]:
+    from fg_nodes.cooperative import cooperative_from_bag, cooperative_markdown, plot_cooperative
+
+    try:
+        run = cooperative_from_bag(bag, recover=recover)
+    except ValueError as exc:
+        raise AnalysisError(str(exc)) from exc
+    fig = plot_cooperative([run], out / "cooperative.png")
+    text = cooperative_markdown([run]) + "".join(f"- {line}\n" for line in run.summary())
+    return text, [] if fig is None else [fig]
+
+
 _REPORTS: dict[str, Callable[[Path, Path, bool], tuple[str, list[Path]]]] = {
     "contact": _contact,
+    "cooperative": _cooperative,
     "contact_insert": _contact_insert,
     "press": _press,
     "push": _push,

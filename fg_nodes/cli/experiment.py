@@ -38,6 +38,13 @@ right and the RMS error of a single contact's located point (the paper's Fig. 11
 way (the ``contact_insert`` graph: the contact rig moved by the ``contact_sequencer``'s
 twist through a compliant wrist, the estimator between them) and ends each run with
 ``inserted: yes at T s`` or ``inserted: no``, read from its bag.
+
+``fg experiment cooperative --ddc on off`` runs two mobile robots inserting a truss
+segment into a slanted stage (the ``cooperative`` graph: the master under position
+control, the slave carrying half the segment's weight under force control, the plan
+feeling its way by the contact state; ``fg_nodes.cooperative``) and ends each run with
+``inserted: yes|no at ANGLE deg`` and ``steady vertical force: robot_a A N, robot_b B N``,
+read from its bag; ``cooperative.png`` draws the paper's Figs. 15 and 16.
 """
 
 from __future__ import annotations
@@ -211,6 +218,16 @@ def _parser() -> argparse.ArgumentParser:
     i.add_argument(
         "--out", type=Path, default=None, help="bag directory (default bags/insert_<time>)"
     )
+    co = sub.add_parser(
+        "cooperative", help="two mobile robots insert a truss segment, with and without DDC"
+    )
+    co.add_argument("--ddc", nargs="+", choices=("on", "off"), default=["off", "on"])
+    co.add_argument(
+        "--max-time", type=_positive_seconds, default=16.0, help="simulated time, s (default 16)"
+    )
+    co.add_argument(
+        "--out", type=Path, default=None, help="bag directory (default bags/cooperative_<time>)"
+    )
     r = sub.add_parser(
         "reach", help="the mobile arm's reach with and without the sequencer's tip-over guard"
     )
@@ -327,6 +344,39 @@ def _insert(args: argparse.Namespace) -> int:
         lines.append(f"feel {mode}: {insertion_from_bag(bag).summary()}")
     for line in lines:
         print(line)
+    return 0
+
+
+def _cooperative(args: argparse.Namespace) -> int:
+    import time
+
+    from fg_nodes.bag import BagError
+    from fg_nodes.cooperative import cooperative_markdown, plot_cooperative, run_cooperative
+
+    out = Path(args.out or _bags() / time.strftime("cooperative_%Y%m%dT%H%M%SZ", time.gmtime()))
+    runs = []
+    for mode in args.ddc:
+        bag = out / f"cooperative_ddc_{mode}"
+        print(
+            f"inserting the truss segment, DDC {mode} ({args.max_time:g} s simulated) ...",
+            file=sys.stderr,
+            flush=True,
+        )
+        try:
+            runs.append(run_cooperative(mode == "on", bag, max_time=args.max_time))
+        except (OSError, ValueError, BagError) as exc:
+            print(f"fg experiment cooperative: {exc}", file=sys.stderr)
+            return 2
+        print(f"wrote {bag}")
+    (out / "cooperative.md").write_text(cooperative_markdown(runs))
+    fig = plot_cooperative(runs, out / "cooperative.png")
+    if fig is not None:
+        print(f"wrote {fig}")
+    print(cooperative_markdown(runs), end="")
+    for run in runs:
+        print(f"DDC {'on' if run.ddc else 'off'}:")
+        for line in run.summary():
+            print(line)
     return 0
 
 
@@ -456,6 +506,8 @@ def main(argv: list[str]) -> int:
         return _contact(args)
     if args.name == "insert":
         return _insert(args)
+    if args.name == "cooperative":
+        return _cooperative(args)
     if args.realtime:
         if not (math.isfinite(args.rtf) and 1e-3 <= args.rtf <= 1e3):
             print(f"fg experiment: --rtf must be in [0.001, 1000], got {args.rtf}", file=sys.stderr)

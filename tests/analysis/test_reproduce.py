@@ -91,8 +91,9 @@ def test_plans_and_bad_requests() -> None:
     assert len(contact) == 7 and all(j.kwargs["samples"] == 30 for j in contact)
     full = plan(Path("r"))
     families = {"stability", "breakaway", "ideal", "alignment", "batch", "gain", "table2", "ddc"}
-    assert {j.family for j in full} == families | {"stability_map", "contact"}
-    assert len(full) == 6 + 48 + 3 + 6 + 2 + 16 + 4 + 9 + 10 + 7
+    assert {j.family for j in full} == families | {"stability_map", "contact", "cooperative"}
+    assert len(full) == 6 + 48 + 3 + 6 + 2 + 16 + 4 + 9 + 10 + 7 + 2
+    assert [j.name for j in quick if j.family == "cooperative"] == ["ddc_on"]
     with pytest.raises(ReproduceError, match="unknown family nope"):
         plan(Path("r"), only=["nope"])
     assert fg_main(["reproduce", "--only", "nope", "--report-only"]) == 2
