@@ -476,11 +476,29 @@ def unknown_launch_args(name: str, args: Mapping[str, str]) -> list[str]:
     ]
 
 
+#: the executables whose run can end their process (``exit_when_done``)
+ENDING = ("plant", "mobile_plant")
+
+
+def ending(spec: NodeSpec) -> NodeSpec:
+    """``spec`` with ``exit_when_done`` when it is a plant with ``max_ticks``: a launch of
+    processes then ends when the plant's run is over (its process finishes cleanly)."""
+    import dataclasses
+
+    if spec.executable not in ENDING:
+        return spec
+    ticks = [int(p.get("max_ticks", 0)) for p in spec.parameters if isinstance(p, dict)]
+    if not ticks or ticks[-1] <= 0:
+        return spec
+    return dataclasses.replace(spec, parameters=[*spec.parameters, {"exit_when_done": True}])
+
+
 def launch_actions(graph: Graph) -> list[Any]:
     """The graph as ``launch_ros.actions.Node`` actions (for the Jazzy launch files).
 
     As ``fg launch --processes``: a node process that finishes cleanly (exit 0, e.g.
-    the plant at ``max_time``) shuts the launch down with a reason naming it
+    the plant at ``max_time``, which :func:`ending` gives ``exit_when_done``) shuts the
+    launch down with a reason naming it
     (``launch.actions.Shutdown``): the run is over. One that dies does not: launch
     logs "process has died [pid, exit code]" and the other boards notice the loss,
     command zero torque and report it (docs/graph.md, Node loss).
@@ -508,7 +526,7 @@ def launch_actions(graph: Graph) -> list[Any]:
             output="screen",
             on_exit=on_exit(spec),
         )
-        for spec in graph.nodes
+        for spec in map(ending, graph.nodes)
     ]
 
 

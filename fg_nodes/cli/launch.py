@@ -66,7 +66,8 @@ def run_processes(specs: list[NodeSpec], duration: float | None, backend: str = 
     As ``ros2 launch`` does, a process that ends is reported by name: ``[INFO]
     [<node>-<pid>]: process has finished cleanly`` or ``[ERROR] [<node>-<pid>]:
     process has died [pid P, exit code C, cmd '...']``. A node that finishes cleanly
-    (the plant at ``max_time``) ends the launch: the run is over. A node that dies
+    (the plant at ``max_time``: ``fg launch`` gives a plant with ``max_ticks`` its
+    ``exit_when_done``) ends the launch: the run is over. A node that dies
     does not: the others keep running, so they notice the loss, command zero torque
     and report which node is missing (docs/graph.md, Node loss), until Ctrl-C,
     SIGTERM, ``duration`` or the last of them ends. Then every process gets SIGINT,
@@ -136,7 +137,9 @@ def main(argv: list[str]) -> int:
         if backend not in ("dds", "rclpy"):
             print(f"fg launch: --processes runs on dds or rclpy, not {backend!r}", file=sys.stderr)
             return 2
-        return run_processes(graph.nodes, args.duration, backend)
+        from fg_nodes.graphs import ending
+
+        return run_processes([ending(s) for s in graph.nodes], args.duration, backend)
     from fg_nodes.runtime.compose import build_nodes
     from fg_nodes.runtime.context import create_context
     from fg_nodes.runtime.executors import SingleThreadedExecutor

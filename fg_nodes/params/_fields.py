@@ -185,6 +185,12 @@ class PlantFields(BoardParams):
     max_ticks: int
     """stop after this tick; 0 = run until shut down [ticks]"""
 
+    exit_when_done: bool
+    """once max_ticks is reached and the servo board has answered the last tick, leave the
+    graph and end the process cleanly (fg launch --processes and ros2 launch then end the
+    run) [read-only]
+    """
+
     stall_timeout: float
     """wall time without a tick before a stall is reported on /diagnostics [s; read-only]"""
 
@@ -701,6 +707,12 @@ class MobilePlantFields(BoardParams):
 
     max_ticks: int
     """stop after this tick; 0 = run until shut down [ticks]"""
+
+    exit_when_done: bool
+    """once max_ticks is reached and the servo board has answered the last tick, leave the
+    graph and end the process cleanly (fg launch --processes and ros2 launch then end the
+    run) [read-only]
+    """
 
     stall_timeout: float
     """wall time without a tick before a stall is reported on /diagnostics [s; read-only]"""

@@ -15,7 +15,8 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> i
     printed as one line, its traceback with ``FG_DEBUG=1``). Works the same under
     every backend.
     SIGTERM is handled like Ctrl-C, so the node leaves the graph (and a
-    recorder closes its bag) on either.
+    recorder closes its bag) on either. A node with a ``finished`` Future (a plant with
+    ``exit_when_done``) spins until it completes and then ends cleanly (status 0).
     """
     import os
     import signal
@@ -57,7 +58,13 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> i
         node.get_logger().info(f"running on the {node.context.describe()}")
         for warning in node.undeclared_overrides():
             node.get_logger().warning(warning)
-        runtime.spin(node)
+        finished = getattr(node, "finished", None)
+        if finished is None:
+            runtime.spin(node)
+        else:  # a node whose run ends (a plant at max_ticks with exit_when_done)
+            runtime.spin_until_future_complete(node, finished)
+            if finished.done():
+                node.get_logger().info("run over: leaving the graph")
     except KeyboardInterrupt:
         pass
     finally:

@@ -184,3 +184,38 @@ def test_ros_args_reach_every_node_of_the_launch() -> None:
         env=env,
     )
     assert bad.returncode == 2 and "--ros-args" in bad.stderr and "Traceback" not in bad.stderr
+
+
+@pytest.mark.slow
+def test_a_plant_at_max_time_ends_the_launch_and_the_bag_is_whole(tmp_path: Path) -> None:
+    """``fg launch --processes cooperative max_time:=T`` ends by itself: both plants leave
+    once their servo boards have answered the last tick, their processes finish cleanly,
+    the launch stops the rest, and the bag records what the in-process graph records."""
+    from fg_nodes.analysis.compare import compare_runs
+    from fg_nodes.graphs import cooperative
+    from fg_nodes.runtime.compose import run_until_idle
+
+    ref = tmp_path / "inproc"
+    run_until_idle(cooperative({"max_time": "0.2", "bag_path": str(ref)}))
+    bag = tmp_path / "processes"
+    env = dict(os.environ, ROS_DOMAIN_ID=str(1 + (os.getpid() * 17 + 3) % 200))
+    res = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "fg_nodes",
+            "launch",
+            "cooperative",
+            "--processes",
+            "max_time:=0.2",
+            f"bag_path:={bag}",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env=env,
+    )
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert res.stderr.count("process has finished cleanly") >= 1, res.stderr[-3000:]
+    assert "run over: leaving the graph" in res.stderr
+    assert not compare_runs(bag, ref)
