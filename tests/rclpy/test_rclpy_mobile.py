@@ -1,9 +1,10 @@
 """The mobile robot paper's graphs on the real rclpy record what the inproc graphs record.
 
 ``fg launch --until-idle --backend rclpy ddc`` (every board an rclpy node of one context),
-``... mobile_reach`` (with the sequencer and its tip-over guard) and ``... contact_insert``
-(the contact rig, estimator and insertion sequencer): the bags hold the inproc bags'
-messages byte for byte at the same log times.
+``... mobile_reach`` (with the sequencer and its tip-over guard), ``... contact_insert``
+(the contact rig, estimator and insertion sequencer) and ``... cooperative`` (two robots in
+their namespaces, the truss stage and the plan): the bags hold the inproc bags' messages
+byte for byte at the same log times.
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ SIM_S = "0.4"
         ("ddc", ["freq:=1", "ddc:=on"]),
         ("mobile_reach", ["guard:=true", "duration:=0.5"]),
         ("contact_insert", ["noise:=0.01"]),
+        ("cooperative", ["ddc:=on"]),
     ],
 )
 def test_the_mobile_graphs_on_rclpy_record_the_inproc_bag(
