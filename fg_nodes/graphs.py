@@ -7,7 +7,7 @@ specs into ``launch_ros`` actions on a ROS 2 machine.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -476,29 +476,50 @@ def unknown_launch_args(name: str, args: Mapping[str, str]) -> list[str]:
     ]
 
 
-#: the executables whose run can end their process (``exit_when_done``)
-ENDING = ("plant", "mobile_plant")
+#: the boards that own a graph's time and stop at ``max_ticks``
+TIME_OWNERS = ("plant", "mobile_plant", "contact_rig")
 
 
-def ending(spec: NodeSpec) -> NodeSpec:
-    """``spec`` with ``exit_when_done`` when it is a plant with ``max_ticks``: a launch of
-    processes then ends when the plant's run is over (its process finishes cleanly)."""
+def _param(spec: NodeSpec, name: str) -> Any:
+    """The last value ``spec``'s parameter dicts give ``name`` (None: none)."""
+    values = [p[name] for p in spec.parameters if isinstance(p, dict) and name in p]
+    return values[-1] if values else None
+
+
+def ending(specs: Sequence[NodeSpec]) -> list[NodeSpec]:
+    """The specs of a launch of processes that ends when its run is over.
+
+    When the recorder has an ``end_time`` and the boards that own time a ``max_ticks``,
+    those boards run ``OVERRUN_TICKS`` past it (nothing after ``end_time`` is recorded)
+    and the recorder gets ``exit_when_complete``: once every topic is recorded through
+    the end it closes the bag and its process finishes cleanly, which ends the launch.
+    Other graphs run until they are stopped."""
     import dataclasses
 
-    if spec.executable not in ENDING:
-        return spec
-    ticks = [int(p.get("max_ticks", 0)) for p in spec.parameters if isinstance(p, dict)]
-    if not ticks or ticks[-1] <= 0:
-        return spec
-    return dataclasses.replace(spec, parameters=[*spec.parameters, {"exit_when_done": True}])
+    from fg_nodes.experiment import with_overrun
+
+    specs = list(specs)
+    recorders = [
+        s for s in specs if s.executable == "recorder" and (_param(s, "end_time") or 0) > 0
+    ]
+    owners = [s for s in specs if s.executable in TIME_OWNERS and (_param(s, "max_ticks") or 0) > 0]
+    if not recorders or not owners:
+        return specs
+    out = []
+    for s in specs:
+        if s in owners:
+            s = with_overrun(s)
+        elif s in recorders:
+            s = dataclasses.replace(s, parameters=[*s.parameters, {"exit_when_complete": True}])
+        out.append(s)
+    return out
 
 
 def launch_actions(graph: Graph) -> list[Any]:
     """The graph as ``launch_ros.actions.Node`` actions (for the Jazzy launch files).
 
-    As ``fg launch --processes``: a node process that finishes cleanly (exit 0, e.g.
-    the plant at ``max_time``, which :func:`ending` gives ``exit_when_done``) shuts the
-    launch down with a reason naming it
+    As ``fg launch --processes``: a node process that finishes cleanly (exit 0: the
+    recorder once its bag is complete, :func:`ending`) shuts the launch down with a reason naming it
     (``launch.actions.Shutdown``): the run is over. One that dies does not: launch
     logs "process has died [pid, exit code]" and the other boards notice the loss,
     command zero torque and report it (docs/graph.md, Node loss).
@@ -526,7 +547,7 @@ def launch_actions(graph: Graph) -> list[Any]:
             output="screen",
             on_exit=on_exit(spec),
         )
-        for spec in map(ending, graph.nodes)
+        for spec in ending(graph.nodes)
     ]
 
 

@@ -112,11 +112,6 @@ mobile_plant:
     min: 0
     units: ticks
     description: stop after this tick; 0 = run until shut down
-  exit_when_done:
-    type: bool
-    default: false
-    description: once max_ticks is reached and the servo board has answered the last tick, leave the graph and end the process cleanly (fg launch --processes and ros2 launch then end the run)
-    read_only: true
   stall_timeout:
     type: double
     default: 5.0

@@ -210,7 +210,6 @@ plant:
       (wallclock timing only), min: 0.001, max: 1000.0, read_only: true}
   max_ticks: {type: integer, default: 0, units: ticks, description: stop after this tick; 0 = run until
       shut down, min: 0}
-  exit_when_done: {type: bool, default: false, description: 'once max_ticks is reached and the servo board has answered the last tick, leave the graph and end the process cleanly (fg launch --processes and ros2 launch then end the run)', read_only: true}
   stall_timeout: {type: double, default: 5.0, units: s, description: wall time without a tick before a
       stall is reported on /diagnostics, min: 0.01, read_only: true}
   peer_nodes:

@@ -74,3 +74,8 @@ recorder:
       log time after which messages are not written (the experiment's end, set by fg experiment once
       the last tick is known, so what the nodes say while the graph shuts down stays out of the bag);
       0 = record until shut down
+  exit_when_complete:
+    type: bool
+    default: false
+    description: once every topic is recorded through end_time (the through_end report on /diagnostics), close the bag and end the process cleanly (fg launch --processes and ros2 launch then end the run); needs end_time and a time owner that runs past it
+    read_only: true

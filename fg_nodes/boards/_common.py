@@ -43,7 +43,6 @@ __all__ = [
     "WARN",
     "Diagnostics",
     "PeerWatch",
-    "RunEnd",
     "StallWatchdog",
     "input_torques",
     "make_lockstep",
@@ -295,60 +294,6 @@ def serve_safety_reset(
         return response
 
     node.create_service(Trigger, "~/reset_safety", handle)
-
-
-class RunEnd:
-    """The end of a plant's run for its process (``exit_when_done``).
-
-    ``finished`` (a Future) completes once the board the plant drives has answered the
-    plant's last tick: a message on ``topic`` stamped at or after it has arrived, so that
-    board and everyone else on the wire have the last tick's outputs; the process's entry
-    point (:func:`fg_nodes.runtime.entry.run_node`) then leaves the graph and ends cleanly,
-    and a launch ends with it. If no answer comes within ``timeout`` s of steady time (the
-    board is gone) it completes anyway.
-    """
-
-    def __init__(
-        self,
-        node: Any,
-        topic: str,
-        msg_type: type,
-        stamp: Callable[[Any], int],
-        timeout: float,
-    ) -> None:
-        """Watch ``topic`` (its stamps read by ``stamp``, ns) on ``node``."""
-        from fg_nodes.runtime import qos_profile_lockstep
-        from fg_nodes.runtime.node import Future
-
-        self.finished = Future()
-        self._node = node
-        self._stamp = stamp
-        self._timeout = timeout
-        self._last_ns: int | None = None
-        self._timer: Any = None
-        node.create_subscription(msg_type, topic, self._on_message, qos_profile_lockstep)
-
-    def done(self, last_ns: int) -> None:
-        """The plant's last tick, stamped ``last_ns``, is out."""
-        self._last_ns = last_ns
-        clock = Clock(clock_type=ClockType.STEADY_TIME)
-        self._timer = self._node.create_timer(self._timeout, self._finish, clock=clock)
-
-    def _on_message(self, msg: Any) -> None:
-        if self._last_ns is None:
-            return
-        try:
-            answered = self._stamp(msg) >= self._last_ns
-        except (ViewError, AttributeError, ValueError):
-            return
-        if answered:
-            self._finish()
-
-    def _finish(self) -> None:
-        if self._timer is not None:
-            self._timer.cancel()
-        if not self.finished.done():
-            self.finished.set_result(True)
 
 
 class StallWatchdog:

@@ -54,7 +54,6 @@ from fg_msgs_py.views import MobileSensors, MotorTorques, TipState
 from fg_nodes.boards._common import (
     ERROR,
     Diagnostics,
-    RunEnd,
     input_torques,
     make_lockstep,
     pose_msg,
@@ -147,25 +146,7 @@ class MobilePlantNode(Node):
             lambda: f"/mobile/motor_torques of tick {self.sync.next_tick - 1}",
             self._on_peer_lost,
         )
-        #: the process's end after max_ticks (``exit_when_done``), else None
-        self.run_end = (
-            RunEnd(
-                self,
-                "mobile/motor_torques",
-                Float64MultiArray,
-                view_stamp(MotorTorques),
-                p.stall_timeout,
-            )
-            if p.exit_when_done
-            else None
-        )
         self.sync.start()
-
-    @property
-    def finished(self) -> Any:
-        """A Future that completes when the run is over for this process (None without
-        ``exit_when_done``: the process runs until it is stopped)."""
-        return None if self.run_end is None else self.run_end.finished
 
     def _on_peer_lost(self, peer: str) -> None:
         if not self.peer_fault:
@@ -201,8 +182,6 @@ class MobilePlantNode(Node):
             self.watchdog.timer.cancel()
             self.peers.cancel()
             self.done = True
-            if self.run_end is not None:
-                self.run_end.done(t_ns)
 
     def _input_wrench(self, msg: Any, t_ns: int) -> tuple[float, float, float]:
         """The held object's wrench on the tip (F_x, F_y, M_z); zero before the first one

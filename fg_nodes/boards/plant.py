@@ -53,7 +53,6 @@ from fg_msgs_py.views import FixelForces, Jr3Raw, MotorTorques
 from fg_nodes.boards._common import (
     ERROR,
     Diagnostics,
-    RunEnd,
     input_torques,
     make_lockstep,
     quat_z,
@@ -302,25 +301,7 @@ class PlantNode(Node):
             lambda: f"/servo/motor_torques of tick {self.sync.next_tick - 1}",
             self._on_peer_lost,
         )
-        #: the process's end after max_ticks (``exit_when_done``), else None
-        self.run_end = (
-            RunEnd(
-                self,
-                "/servo/motor_torques",
-                Float64MultiArray,
-                self._mt_stamp,
-                self._current().stall_timeout,
-            )
-            if self._current().exit_when_done
-            else None
-        )
         self.sync.start()
-
-    @property
-    def finished(self) -> Any:
-        """A Future that completes when the run is over for this process (None without
-        ``exit_when_done``: the process runs until it is stopped)."""
-        return None if self.run_end is None else self.run_end.finished
 
     def _on_peer_lost(self, peer: str) -> None:
         """The torque source left the graph: zero torque, and stop waiting for it."""
@@ -357,8 +338,6 @@ class PlantNode(Node):
             self.watchdog.timer.cancel()  # finished, not stalled
             self.peers.cancel()
             self.done = True
-            if self.run_end is not None:
-                self.run_end.done(t_ns)
 
     def _publish(self, t_ns: int) -> None:
         plant = self.plant

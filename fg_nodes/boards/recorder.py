@@ -97,6 +97,7 @@ from fg_nodes.runtime import (
     stamp_ns,
 )
 from fg_nodes.runtime.entry import run_node
+from fg_nodes.runtime.node import Future
 from fg_nodes.runtime.qos import bag_qos_dict, subscription_qos
 
 _SERIALIZE_ERRORS = (
@@ -156,6 +157,8 @@ class TopicState:
     #: newest log time received (ns), kept or not, of a message that carried its own stamp
     #: (or of any message when logging receive times); -1 before the first
     newest_ns: int = -1
+    #: the log time before ``newest_ns`` (ns; -1 before the second)
+    previous_ns: int = -1
     #: a type fg_msgs_py does not provide, as its publisher described it (messages are bytes)
     dynamic: DynamicType | None = None
 
@@ -246,6 +249,9 @@ class Recorder(Node):
         self._max_seen_ns = -1
         self._last_written_ns = 0
         self._reported_end: int | None = None
+        #: completes once the bag is recorded through end_time (``exit_when_complete``),
+        #: which ends the process's spin; None: the recorder runs until it is stopped
+        self.finished: Future | None = Future() if p.exit_when_complete else None
         try:
             # as ros2 bag record -o: missing parent directories are made; the bag is new
             Path(path).parent.mkdir(parents=True, exist_ok=True)
@@ -496,7 +502,7 @@ class Recorder(Node):
         if t is None or t < 0:
             t = self._fallback_time_ns()
         elif t > state.newest_ns:
-            state.newest_ns = t
+            state.previous_ns, state.newest_ns = state.newest_ns, t
         if self._end_ns is not None and t > self._end_ns:
             if self.stats.after_end == 0:
                 self.get_logger().info(
@@ -512,20 +518,27 @@ class Recorder(Node):
             self._release(self._max_seen_ns - self._window_ns)
 
     def through_end(self) -> bool:
-        """True once every topic that published within ``END_LOOKBACK_NS`` of ``end_time``
-        has delivered a message from after it: the bag then holds everything up to the end
-        (per topic, messages arrive in order). Only messages with their own stamps count
-        (an unstamped topic, logged at a fallback time, keeps no pace). False while no end
-        is set."""
+        """True once every topic that published within ``END_LOOKBACK_NS`` of ``end_time``,
+        at the graph's pace (its last two messages at most that far apart), has delivered a
+        message from after it: the bag then holds everything up to the end (per topic,
+        messages arrive in order). A slower topic (a status every 100 ms) has nothing more
+        to give before the end once its message near the end is in. Only messages with
+        their own stamps count (an unstamped topic, logged at a fallback time, keeps no
+        pace). False while no end is set."""
         end = self._end_ns
         if end is None:
             return False
         if self._reported_end == end:
             return True  # once complete, complete
-        newest = [st.newest_ns for st in self.topics.values()]
-        if not newest or max(newest) <= end:
+        states = list(self.topics.values())
+        if not states or max(st.newest_ns for st in states) <= end:
             return False  # the graph's time has not passed the end yet
-        return all(t > end for t in newest if t >= end - END_LOOKBACK_NS)
+        return all(
+            st.newest_ns > end
+            for st in states
+            if st.newest_ns >= end - END_LOOKBACK_NS
+            and st.newest_ns - st.previous_ns <= END_LOOKBACK_NS
+        )
 
     def _check_through_end(self) -> None:
         """Report on ``/diagnostics`` (once per end) that the recording is complete."""
@@ -541,6 +554,9 @@ class Recorder(Node):
             after,
             **{THROUGH_END_KEY: "true", "end_time": f"{end / 1e9:.9f}"},
         )
+        if self.finished is not None and not self.finished.done():
+            self.close_bag()
+            self.finished.set_result(True)
 
     def _fallback_time_ns(self) -> int:
         """Log time of an unstamped message: sim time, else the newest stamp seen (ns)."""

@@ -66,8 +66,8 @@ def run_processes(specs: list[NodeSpec], duration: float | None, backend: str = 
     As ``ros2 launch`` does, a process that ends is reported by name: ``[INFO]
     [<node>-<pid>]: process has finished cleanly`` or ``[ERROR] [<node>-<pid>]:
     process has died [pid P, exit code C, cmd '...']``. A node that finishes cleanly
-    (the plant at ``max_time``: ``fg launch`` gives a plant with ``max_ticks`` its
-    ``exit_when_done``) ends the launch: the run is over. A node that dies
+    (the recorder once its bag holds the run through ``max_time``:
+    :func:`fg_nodes.graphs.ending`) ends the launch: the run is over. A node that dies
     does not: the others keep running, so they notice the loss, command zero torque
     and report which node is missing (docs/graph.md, Node loss), until Ctrl-C,
     SIGTERM, ``duration`` or the last of them ends. Then every process gets SIGINT,
@@ -139,7 +139,7 @@ def main(argv: list[str]) -> int:
             return 2
         from fg_nodes.graphs import ending
 
-        return run_processes([ending(s) for s in graph.nodes], args.duration, backend)
+        return run_processes(ending(graph.nodes), args.duration, backend)
     from fg_nodes.runtime.compose import build_nodes
     from fg_nodes.runtime.context import create_context
     from fg_nodes.runtime.executors import SingleThreadedExecutor

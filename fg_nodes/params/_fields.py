@@ -185,12 +185,6 @@ class PlantFields(BoardParams):
     max_ticks: int
     """stop after this tick; 0 = run until shut down [ticks]"""
 
-    exit_when_done: bool
-    """once max_ticks is reached and the servo board has answered the last tick, leave the
-    graph and end the process cleanly (fg launch --processes and ros2 launch then end the
-    run) [read-only]
-    """
-
     stall_timeout: float
     """wall time without a tick before a stall is reported on /diagnostics [s; read-only]"""
 
@@ -634,6 +628,12 @@ class RecorderFields(BoardParams):
     stays out of the bag); 0 = record until shut down [s]
     """
 
+    exit_when_complete: bool
+    """once every topic is recorded through end_time (the through_end report on /diagnostics),
+    close the bag and end the process cleanly (fg launch --processes and ros2 launch then
+    end the run); needs end_time and a time owner that runs past it [read-only]
+    """
+
 
 @dataclass(frozen=True)
 class MobilePlantFields(BoardParams):
@@ -707,12 +707,6 @@ class MobilePlantFields(BoardParams):
 
     max_ticks: int
     """stop after this tick; 0 = run until shut down [ticks]"""
-
-    exit_when_done: bool
-    """once max_ticks is reached and the servo board has answered the last tick, leave the
-    graph and end the process cleanly (fg launch --processes and ros2 launch then end the
-    run) [read-only]
-    """
 
     stall_timeout: float
     """wall time without a tick before a stall is reported on /diagnostics [s; read-only]"""

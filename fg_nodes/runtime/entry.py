@@ -15,8 +15,8 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> i
     printed as one line, its traceback with ``FG_DEBUG=1``). Works the same under
     every backend.
     SIGTERM is handled like Ctrl-C, so the node leaves the graph (and a
-    recorder closes its bag) on either. A node with a ``finished`` Future (a plant with
-    ``exit_when_done``) spins until it completes and then ends cleanly (status 0).
+    recorder closes its bag) on either. A node with a ``finished`` Future (a recorder
+    with ``exit_when_complete``) spins until it completes and then ends cleanly (status 0).
     """
     import os
     import signal
@@ -61,7 +61,7 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> i
         finished = getattr(node, "finished", None)
         if finished is None:
             runtime.spin(node)
-        else:  # a node whose run ends (a plant at max_ticks with exit_when_done)
+        else:  # a node whose run ends (a recorder with exit_when_complete)
             runtime.spin_until_future_complete(node, finished)
             if finished.done():
                 node.get_logger().info("run over: leaving the graph")

@@ -62,7 +62,7 @@ def test_a_bag_without_the_truss_topics_is_refused(tmp_path: Path) -> None:
 
     bag = tmp_path / "ddc"
     run_until_idle(ddc({"max_time": "0.02", "bag_path": str(bag)}))
-    with pytest.raises(ValueError, match="no topic .*truss.* in the bag"):
+    with pytest.raises(ValueError, match=r"no topic .*truss.* in the bag"):
         cooperative_from_bag(bag)
 
 

@@ -15,7 +15,7 @@ from typing import Any
 
 import pytest
 
-from fg_nodes.graphs import get_graph
+from fg_nodes.graphs import ending, get_graph
 
 LAUNCH_DIR = Path(__file__).resolve().parents[2] / "fg_nodes" / "launch"
 
@@ -77,9 +77,13 @@ def test_alignment_launch_matches_fg_launch(fake_launch: dict[str, str], control
     graph = get_graph(
         "alignment", {"controller": controller, "n": "2", "seed": "0", "max_time": "20.0"}
     )
-    assert [n.kwargs["executable"] for n in nodes] == [s.executable for s in graph.nodes]
-    assert [n.kwargs["namespace"] for n in nodes] == [s.namespace for s in graph.nodes]
-    for action, spec in zip(nodes, graph.nodes, strict=True):
+    specs = ending(graph.nodes)  # the run ends with its bag: the recorder finishes
+    assert {"exit_when_complete": True} in next(
+        n for n in nodes if n.kwargs["executable"] == "recorder"
+    ).kwargs["parameters"]
+    assert [n.kwargs["executable"] for n in nodes] == [s.executable for s in specs]
+    assert [n.kwargs["namespace"] for n in nodes] == [s.namespace for s in specs]
+    for action, spec in zip(nodes, specs, strict=True):
         assert action.kwargs["package"] == "fg_nodes"
         expected = [p if isinstance(p, dict) else str(p) for p in spec.parameters]
         assert action.kwargs["parameters"] == expected
@@ -121,10 +125,10 @@ def test_the_mobile_launch_files_match_fg_launch(
 ) -> None:
     nodes = _launch(LAUNCH_DIR / f"{name}.launch.py", fake_launch, args)
     defaults = {k: v for k, v in fake_launch.items() if v != ""}
-    graph = get_graph(name, {**defaults, **args})
-    assert [n.kwargs["executable"] for n in nodes] == [s.executable for s in graph.nodes]
-    assert [n.kwargs["namespace"] for n in nodes] == [s.namespace for s in graph.nodes]
-    for action, spec in zip(nodes, graph.nodes, strict=True):
+    specs = ending(get_graph(name, {**defaults, **args}).nodes)
+    assert [n.kwargs["executable"] for n in nodes] == [s.executable for s in specs]
+    assert [n.kwargs["namespace"] for n in nodes] == [s.namespace for s in specs]
+    for action, spec in zip(nodes, specs, strict=True):
         assert action.kwargs["parameters"] == [
             p if isinstance(p, dict) else str(p) for p in spec.parameters
         ]

@@ -187,16 +187,20 @@ def test_ros_args_reach_every_node_of_the_launch() -> None:
 
 
 @pytest.mark.slow
-def test_a_plant_at_max_time_ends_the_launch_and_the_bag_is_whole(tmp_path: Path) -> None:
-    """``fg launch --processes cooperative max_time:=T`` ends by itself: both plants leave
-    once their servo boards have answered the last tick, their processes finish cleanly,
-    the launch stops the rest, and the bag records what the in-process graph records."""
+@pytest.mark.parametrize("graph", ["cooperative", "contact_insert"])
+def test_a_run_to_max_time_ends_the_launch_and_the_bag_is_whole(
+    tmp_path: Path, graph: str
+) -> None:
+    """``fg launch --processes <graph> max_time:=T`` ends by itself: the time owners run a
+    few ticks past T, the recorder closes its bag once every topic is recorded through T
+    and finishes cleanly, the launch stops the rest, and the bag records what the
+    in-process graph records."""
     from fg_nodes.analysis.compare import compare_runs
-    from fg_nodes.graphs import cooperative
+    from fg_nodes.graphs import get_graph
     from fg_nodes.runtime.compose import run_until_idle
 
     ref = tmp_path / "inproc"
-    run_until_idle(cooperative({"max_time": "0.2", "bag_path": str(ref)}))
+    run_until_idle(get_graph(graph, {"max_time": "0.2", "bag_path": str(ref)}))
     bag = tmp_path / "processes"
     env = dict(os.environ, ROS_DOMAIN_ID=str(1 + (os.getpid() * 17 + 3) % 200))
     res = subprocess.run(
@@ -205,7 +209,7 @@ def test_a_plant_at_max_time_ends_the_launch_and_the_bag_is_whole(tmp_path: Path
             "-m",
             "fg_nodes",
             "launch",
-            "cooperative",
+            graph,
             "--processes",
             "max_time:=0.2",
             f"bag_path:={bag}",
@@ -216,6 +220,18 @@ def test_a_plant_at_max_time_ends_the_launch_and_the_bag_is_whole(tmp_path: Path
         env=env,
     )
     assert res.returncode == 0, res.stderr[-3000:]
-    assert res.stderr.count("process has finished cleanly") >= 1, res.stderr[-3000:]
-    assert "run over: leaving the graph" in res.stderr
+    assert "[recorder]: run over: leaving the graph" in res.stderr, res.stderr[-3000:]
+    assert "process has finished cleanly" in res.stderr
     assert not compare_runs(bag, ref)
+
+
+def test_a_launch_ends_only_when_its_graph_has_an_end() -> None:
+    from fg_nodes.graphs import ending, get_graph
+
+    timed = ending(get_graph("ddc", {"max_time": "1"}).nodes)
+    recorder = next(s for s in timed if s.executable == "recorder")
+    assert {"exit_when_complete": True} in list(recorder.parameters)
+    plant = next(s for s in timed if s.executable == "mobile_plant")
+    assert [p["max_ticks"] for p in plant.parameters if "max_ticks" in p][-1] > 1000
+    untimed = get_graph("ddc", {}).nodes
+    assert ending(untimed) == list(untimed)
