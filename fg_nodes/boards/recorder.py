@@ -11,10 +11,12 @@ refused), ``time_base`` (``stamp`` | ``receive``), ``storage_compression``
 ``end_time`` (s of log time; messages logged later are not written, counted in
 ``after_end``: the end of an experiment, so what the nodes say while the graph
 shuts down stays out of its bag; 0 = no end). Once every stamped topic that
-published within ``END_LOOKBACK_NS`` of the end has delivered a message from
-after it (per topic, messages arrive in order), the bag holds everything up to
-the end: the recorder says so once on ``/diagnostics`` (key ``through_end``),
-which a runner waits for before it stops the graph.
+published within ``END_LOOKBACK_NS`` of the end, at the graph's pace, has
+delivered a message from after it (per topic, messages arrive in order), the bag
+holds everything up to the end: the recorder says so once on ``/diagnostics``
+(key ``through_end``), which a runner waits for before it stops the graph; with
+``exit_when_complete`` it then closes the bag and its process ends cleanly (a
+launch of processes ends with it: ``fg_nodes.graphs.ending``).
 
 Discovery. The graph is checked for topics at start, on a wall-clock timer,
 after every ``discovery_every`` received messages and on every
