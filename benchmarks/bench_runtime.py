@@ -1,5 +1,5 @@
 """Runtime seam speed: lock-step ticks per second (toy graph, the full alignment graph, the
-mobile robot paper's ddc and contact_insert graphs), inproc and over dds, message dispatch on
+mobile robot paper's ddc, contact_insert and cooperative graphs), inproc and over dds, message dispatch on
 inproc, and what recording costs.
 
 The alignment graph's figures are the median of ``--repeat`` runs (min and max beside it)
@@ -136,7 +136,7 @@ def alignment_ticks_per_second(
 def paper_graph_ticks_per_second(name: str, sim_s: float = 3.0) -> float:
     """Ticks per second of wall time of a whole in-process run (start-up included, the
     recorder writing its bag) of the mobile robot paper's graph ``name`` (``ddc``,
-    ``contact_insert``)."""
+    ``contact_insert``, ``cooperative``)."""
     import tempfile
     from pathlib import Path
 
@@ -246,7 +246,7 @@ def main() -> int:
     record_figure("inproc_unrecorded_ticks_s", statistics.median(bare), "ticks/s", bare)
     print(f"inproc alignment graph (6 nodes, 1 process): {_stats(rec)}")
     print(f"inproc alignment graph without the recorder (5 nodes): {_stats(bare)}")
-    for name, nodes in (("ddc", 3), ("contact_insert", 4)):
+    for name, nodes in (("ddc", 3), ("contact_insert", 4), ("cooperative", 7)):
         runs = [paper_graph_ticks_per_second(name, args.seconds) for _ in range(k)]
         record_figure(f"inproc_{name}_ticks_s", statistics.median(runs), "ticks/s", runs)
         print(f"inproc {name} graph ({nodes} nodes, whole run): {_stats(runs)}")
