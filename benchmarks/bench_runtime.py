@@ -1,6 +1,6 @@
 """Runtime seam speed: lock-step ticks per second (toy graph, the full alignment graph, the
-mobile robot paper's ddc, contact_insert and cooperative graphs), inproc and over dds, message dispatch on
-inproc, and what recording costs.
+mobile robot paper's ddc, contact_insert and cooperative graphs), inproc and over dds,
+message dispatch on inproc, and what recording costs.
 
 The alignment graph's figures are the median of ``--repeat`` runs (min and max beside it)
 and its real-time factor at the 1 kHz servo. Prints figures, asserts nothing:
