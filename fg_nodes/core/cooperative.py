@@ -416,9 +416,7 @@ class HybridController(DDCController):
         S = np.diag(self.axes)
         # the position error of the position-controlled directions, as joint angles
         P = np.linalg.solve(J, (np.eye(3) - S) @ J)
-        e = P @ (self.theta_d - theta)
-        self.integral = self.integral + dt * e
-        a_cmd = self.kp * e - self.kd * omega + self.ki * self.integral
+        a_cmd = self.pid(dt, P @ (self.theta_d - theta), omega)
         err = J.T @ (S @ (self.f_des + w))  # f_des minus the hand's force, −w
         self.force_integral = self.force_integral + dt * err
         H = self.arm.mass_matrix(q)[3:, 3:]

@@ -387,10 +387,14 @@ class DDCController:
         applies on the tip, as the wrist's force/torque sensor reads it; the torques then
         carry the interaction term Jᵀ F of eq. 9 (the arm pushes back what it feels).
         """
-        e = self.theta_d - theta
-        self.integral = self.integral + dt * e
-        a_cmd = self.kp * e - self.kd * omega + self.ki * self.integral
+        a_cmd = self.pid(dt, self.theta_d - theta, omega)
         return self.computed_torque(a_cmd, theta, omega, alpha, d, dd, ddd, wrench)
+
+    def pid(self, dt: float, e: FloatArray, omega: FloatArray) -> FloatArray:
+        """The PID's joint acceleration (rad/s²) for the joint error ``e`` (rad) and the
+        joints' velocities; the integral takes this period's error."""
+        self.integral = self.integral + dt * e
+        return np.asarray(self.kp * e - self.kd * omega + self.ki * self.integral)
 
     def model_pose(self, theta: FloatArray, d: FloatArray) -> FloatArray:
         """The pose q of vehicle and arm the law computes with: the vehicle at its rest
