@@ -172,6 +172,41 @@ plant:
     min: 0.0
     length: 2
     read_only: true
+  environment: {type: string, default: fixels, units: '', description: 'what the fixture meets: fixels
+      (the thesis'' three fixels against the block) or slot (a chamfer-free rectangular peg on the fixture,
+      inserted into a slot)', read_only: true}
+  peg_size:
+    type: double_array
+    default: [0.04, 0.08]
+    units: m
+    description: 'slot environment: the peg''s width and length'
+    min: 0.0
+    length: 2
+    read_only: true
+  peg_pose:
+    type: double_array
+    default: [0.08, 0.0, 3.141592653589793]
+    units: m, m, rad
+    description: 'slot environment: the middle of the peg''s tip face (x, y) in the fixture frame and
+      the direction from its tip to its root (rad from the fixture''s x axis)'
+    length: 3
+    read_only: true
+  slot_pose:
+    type: double_array
+    default: [0.4, 0.2, 0.0]
+    units: m, m, rad
+    description: 'slot environment: the middle of the slot''s mouth (x, y) in base_link and the angle
+      of the slot frame, whose y axis points out of the slot'
+    length: 3
+    read_only: true
+  slot_size:
+    type: double_array
+    default: [0.042, 0.04]
+    units: m
+    description: 'slot environment: the slot''s width and depth'
+    min: 0.0
+    length: 2
+    read_only: true
   push_start: {type: double, default: -1.0, units: s, description: start time of the endpoint push; <
       0 disables it, read_only: false}
   push_rate: {type: double, default: 2.0, units: N/s, description: ramp rate of the push force, min: 0.0,

@@ -49,7 +49,7 @@ from fg_msgs_py.geometry_msgs.msg import TransformStamped, WrenchStamped
 from fg_msgs_py.rosgraph_msgs.msg import Clock as ClockMsg
 from fg_msgs_py.sensor_msgs.msg import JointState
 from fg_msgs_py.std_msgs.msg import Float64MultiArray, String
-from fg_msgs_py.views import FixelForces, Jr3Raw, MotorTorques
+from fg_msgs_py.views import ContactState, FixelForces, Jr3Raw, MotorTorques
 from fg_nodes.boards._common import (
     ERROR,
     Diagnostics,
@@ -267,6 +267,11 @@ class PlantNode(Node):
         self._pub_true = self.create_publisher(JointState, "/plant/true_joint_states", q)
         self._pub_wrench = self.create_publisher(WrenchStamped, "/plant/true_wrench", q)
         self._pub_contact = self.create_publisher(Float64MultiArray, "/plant/contact_forces", q)
+        self._pub_slot = (
+            self.create_publisher(Float64MultiArray, "/plant/slot_state", q)
+            if params.environment == "slot"
+            else None
+        )
         tf_type = fg_msgs_py.find_type("tf2_msgs/msg/TFMessage")
         self._pub_tf = None if tf_type is None else self.create_publisher(tf_type, "/tf", q)
         if self._pub_tf is None:
@@ -365,6 +370,13 @@ class PlantNode(Node):
         self._pub_wrench.publish(wrench_msg(stamp, "base_link", (fx, fy, 0.0, 0.0, 0.0, mz)))
 
         self._pub_contact.publish(view_msg(FixelForces, t_ns, gt.contact_normal_forces.tolist()))
+        if self._pub_slot is not None:
+            state, points = plant.slot_state()
+            pts = [float(c) for r in points[:2] for c in r]
+            pts += [math.nan] * (4 - len(pts))
+            self._pub_slot.publish(
+                view_msg(ContactState, t_ns, [float(state), 1.0, *pts, *[math.nan] * 4])
+            )
 
         poses = (
             ("jr3", gt.sensor_pose),

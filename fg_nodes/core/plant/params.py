@@ -157,6 +157,34 @@ class PlantParams:
     block_size: tuple[float, ...] = _v(
         (0.15, 0.10), "m", "block extent (Lx, Ly): occupies [-Lx, 0] x [0, Ly] in its frame"
     )
+    # --- the other environment: a rectangular peg in a slot ----------------
+    environment: str = field(
+        default="fixels",
+        metadata={
+            "units": "",
+            "description": "what the fixture meets: fixels (the thesis' three fixels against"
+            " the block) or slot (a chamfer-free rectangular peg on the fixture, inserted into"
+            " a slot)",
+        },
+    )
+    peg_size: tuple[float, ...] = _v(
+        (0.04, 0.08), "m", "slot environment: the peg's width and length"
+    )
+    peg_pose: tuple[float, ...] = _v(
+        (0.08, 0.0, 3.141592653589793),
+        "m, m, rad",
+        "slot environment: the middle of the peg's tip face (x, y) in the fixture frame and"
+        " the direction from its tip to its root (rad from the fixture's x axis)",
+    )
+    slot_pose: tuple[float, ...] = _v(
+        (0.4, 0.2, 0.0),
+        "m, m, rad",
+        "slot environment: the middle of the slot's mouth (x, y) in base_link and the angle of"
+        " the slot frame, whose y axis points out of the slot",
+    )
+    slot_size: tuple[float, ...] = _v(
+        (0.042, 0.04), "m", "slot environment: the slot's width and depth"
+    )
     # --- external push ------------------------------------------------------
     push_start: float = _f(-1.0, "s", "start time of the endpoint push; < 0 disables it")
     push_rate: float = _f(2.0, "N/s", "ramp rate of the push force")
@@ -214,6 +242,10 @@ _ARRAY_LEN: dict[str, int] = {
     "block_size": 2,
     "push_direction": 2,
     "push_point": 2,
+    "peg_size": 2,
+    "peg_pose": 3,
+    "slot_pose": 3,
+    "slot_size": 2,
 }
 
 _POSITIVE = {
@@ -230,6 +262,8 @@ _POSITIVE = {
     "contact_relaxation_time",
     "block_size",
     "fixel_radius",
+    "peg_size",
+    "slot_size",
 }
 _NON_NEGATIVE = {
     "drive_damping",
@@ -311,6 +345,13 @@ def _check(p: PlantParams) -> None:
             raise PlantConfigError(
                 "friction_static", f"joint index {i}: static {fs} N·m below Coulomb {fc} N·m"
             )
+    if p.environment not in ("fixels", "slot"):
+        raise PlantConfigError("environment", f"must be fixels or slot, got {p.environment!r}")
+    if p.slot_size[0] <= p.peg_size[0]:
+        raise PlantConfigError(
+            "slot_size",
+            f"the slot ({p.slot_size[0]} m) must be wider than the peg ({p.peg_size[0]} m)",
+        )
     if math.hypot(*p.push_direction) < 1e-12:
         raise PlantConfigError("push_direction", "must be a non-zero vector")
     import numpy as np

@@ -45,6 +45,8 @@ import numpy.typing as npt
 import pinocchio as pin
 
 from fg_nodes.core.checks import all_finite
+from fg_nodes.core.contact_state import Peg, PegAtSite, Site
+from fg_nodes.core.insertion import true_state
 from fg_nodes.core.kinematics import FIXTURE_FRAME, SENSOR_FRAME, ArmModel
 from fg_nodes.core.plant.contact import Block, contact_force
 from fg_nodes.core.plant.friction import friction_velocity_update
@@ -277,6 +279,17 @@ class Plant:
         )
         self.jr3 = Jr3Model.from_params(p)
         self.block = Block(*p.block_pose, *p.block_size)
+        #: the slot environment's contact model (slot frame), None with the fixels
+        self._slot: PegAtSite | None = None
+        if p.environment == "slot":
+            self._slot = PegAtSite(
+                Peg(w=p.peg_size[0], h=p.peg_size[1], m=0.0, g=0.0),
+                Site(W=p.slot_size[0], D=p.slot_size[1], x=0.0),
+                mu=p.contact_friction,
+                stiffness=p.contact_stiffness,
+                damping=p.contact_damping,
+                slip_velocity=p.contact_friction_velocity,
+            )
         self._fixels = tuple(
             (p.fixel_positions[2 * i], p.fixel_positions[2 * i + 1]) for i in range(3)
         )
@@ -295,7 +308,15 @@ class Plant:
         self._check_substep()
         self.reset()
         pen = self._last_pen
-        if max(pen) > 0.0:
+        if self._slot is not None:
+            touching = self.slot_contacts()
+            if touching:
+                raise PlantConfigError(
+                    "slot_pose",
+                    f"slot {list(p.slot_pose)} touches the peg at the start pose (contacts at"
+                    f" {[[round(float(c), 4) for c in r] for r, _ in touching]} m)",
+                )
+        elif max(pen) > 0.0:
             raise PlantConfigError(
                 "block_pose",
                 f"block {list(p.block_pose)} overlaps the fixels at the start pose "
@@ -375,7 +396,7 @@ class Plant:
         self._f_ext = (0.0, 0.0)
         self._sw6 = self._sensor_wrench6()  # q and the JR3 deflection change only here
         self._raw = self.jr3.raw(self._sw6, self._rng)
-        if q is not None and max(self._last_pen) > 0.0:
+        if q is not None and self._slot is None and max(self._last_pen) > 0.0:
             pen = [round(x, 6) for x in self._last_pen]
             self.reset()
             raise PlantError(
@@ -385,6 +406,75 @@ class Plant:
     def set_external_push(self, push: ExternalPush | None) -> None:
         """Replace the endpoint push (None: no push).  Times are plant times (s)."""
         self._push = push
+
+    def _peg_in_slot(
+        self, xc: float, yc: float, th: float, vx: float, vy: float, w: float
+    ) -> tuple[FloatArray, float, FloatArray]:
+        """The peg's tip-face middle and angle in the slot frame, and that point's velocity
+        there, for the plate at (xc, yc, th) moving at (vx, vy, w)."""
+        p = self.params
+        cx, cy = self._plate.com
+        c, s = math.cos(th), math.sin(th)
+        ox, oy = p.peg_pose[0] - cx, p.peg_pose[1] - cy
+        rx, ry = c * ox - s * oy, s * ox + c * oy
+        sx, sy, sa = p.slot_pose
+        cs, ss = math.cos(sa), math.sin(sa)
+        dx, dy = xc + rx - sx, yc + ry - sy
+        bvx, bvy = vx - w * ry, vy + w * rx
+        return (
+            np.array([cs * dx + ss * dy, -ss * dx + cs * dy]),
+            th + p.peg_pose[2] - 0.5 * math.pi - sa,
+            np.array([cs * bvx + ss * bvy, -ss * bvx + cs * bvy]),
+        )
+
+    def _slot_forces(
+        self, xc: float, yc: float, th: float, vx: float, vy: float, w: float
+    ) -> list[tuple[float, float, float, float]]:
+        """The slot's contacts on the peg: (r_x, r_y) from the plate's centre of mass and
+        the force (f_x, f_y), base_link."""
+        assert self._slot is not None
+        p_s, th_s, v_s = self._peg_in_slot(xc, yc, th, vx, vy, w)
+        # broad phase: a peg wholly above the slot's surface touches nothing
+        peg = self._slot.peg
+        sn, cs_ = math.sin(th_s), math.cos(th_s)
+        across, along = 0.5 * peg.w * abs(sn), peg.h * cs_
+        if float(p_s[1]) - across + min(0.0, along) > 0.0:
+            self._slot.contacts_found = []
+            return []
+        sx, sy, sa = self.params.slot_pose
+        cs, ss = math.cos(sa), math.sin(sa)
+        out = []
+        for r, f in self._slot.contacts(p_s, th_s, v_s, w):
+            rwx, rwy = sx + cs * r[0] - ss * r[1], sy + ss * r[0] + cs * r[1]
+            fx, fy = cs * f[0] - ss * f[1], ss * f[0] + cs * f[1]
+            out.append((rwx - xc, rwy - yc, float(fx), float(fy)))
+        return out
+
+    def slot_contacts(self) -> list[tuple[FloatArray, FloatArray]]:
+        """The slot environment's contacts now: (point, force on the peg) in base_link;
+        empty with the fixels."""
+        if self._slot is None:
+            return []
+        xc, yc, th = self.plate
+        vx, vy, w = self.plate_v
+        return [
+            (np.array([xc + rx, yc + ry]), np.array([fx, fy]))
+            for rx, ry, fx, fy in self._slot_forces(xc, yc, th, vx, vy, w)
+        ]
+
+    def slot_state(self) -> tuple[int, list[FloatArray]]:
+        """The contact state (0–5, docs/contact.md) the slot's contacts make now and their
+        points (base_link); (0, []) with the fixels."""
+        if self._slot is None:
+            return 0, []
+        p_s, th_s, v_s = self._peg_in_slot(*self.plate, *self.plate_v)
+        found = self._slot.contacts(p_s, th_s, v_s, self.plate_v[2])
+        sx, sy, sa = self.params.slot_pose
+        cs, ss = math.cos(sa), math.sin(sa)
+        points = [
+            np.array([sx + cs * r[0] - ss * r[1], sy + ss * r[0] + cs * r[1]]) for r, _ in found
+        ]
+        return true_state(self._slot, found), points
 
     def _fixel_penetrations(self) -> list[float]:
         xc, yc, th = self.plate
@@ -470,7 +560,8 @@ class Plant:
         # with a generous margin) are skipped for the whole tick
         pen0 = self._fixel_penetrations()
         reach = 3.0 * (math.hypot(vx, vy) + abs(w) * self._plate_radius) * n * h + 1e-3
-        active = [i for i in range(3) if pen0[i] > -(reach + rad)]
+        slot = self._slot
+        active = [] if slot is not None else [i for i in range(3) if pen0[i] > -(reach + rad)]
         fixels = [(i, self._fixels[i][0] - cx, self._fixels[i][1] - cy) for i in active]
         cf = self._cf
         cn = self._cn
@@ -542,6 +633,19 @@ class Plant:
                 else:
                     cf[2 * i] = cf[2 * i + 1] = 0.0
                     cn[i] = 0.0
+            if slot is not None:
+                for k, (rx, ry, fx, fy) in enumerate(self._slot_forces(xc, yc, th, vx, vy, w)):
+                    px_ += fx
+                    py_ += fy
+                    pm += rx * fy - ry * fx
+                    ex_fx += fx
+                    ex_fy += fy
+                    ex_m += (rx - fox) * fy - (ry - foy) * fx
+                    if k < 3:
+                        cf[2 * k], cf[2 * k + 1] = fx, fy
+                        cn[k] = math.hypot(fx, fy)
+                for k in range(len(slot.contacts_found), 3):
+                    cf[2 * k] = cf[2 * k + 1] = cn[k] = 0.0
             fex = fey = 0.0
             if push is not None:
                 mag = push.magnitude(t)
