@@ -196,6 +196,78 @@ sequencer:
     min: 1.0e-3
     units: s
     description: an align step longer than this fails (timeout)
+  insert_peg_size:
+    type: double_array
+    length: 2
+    default: [0.04, 0.08]
+    min: 1.0e-4
+    units: m
+    description: "insert steps: the peg's width and length (the plant's peg_size)"
+  insert_peg_pose:
+    type: double_array
+    length: 3
+    default: [0.08, 0.0, 3.141592653589793]
+    units: m, m, rad
+    description: "insert steps: the middle of the peg's tip face in the fixture frame and its axis from tip to root (the plant's peg_pose)"
+  insert_slot_guess:
+    type: double_array
+    length: 3
+    default: [0.5, 0.22, 1.5707963267948966]
+    units: m, m, rad
+    description: "insert steps: where the robot believes the slot's mouth is (x, y in base_link) and the slot frame's angle (its y axis out of the slot)"
+  insert_slot_depth:
+    type: double
+    default: 0.04
+    min: 1.0e-4
+    units: m
+    description: "insert steps: the slot's depth"
+  insert_friction:
+    type: double
+    default: 0.2
+    min: 0.0
+    units: '1'
+    description: "insert steps: the friction coefficient the contact-state estimator assumes"
+  insert_compliance:
+    type: double_array
+    length: 2
+    default: [0.002, 0.02]
+    min: 0.0
+    units: m/s per N, rad/s per N·m
+    description: "insert steps: the diagonal accommodation matrix A of the force strategy (translation, rotation)"
+  insert_speed:
+    type: double
+    default: 0.02
+    min: 0.0
+    units: m/s
+    description: "insert steps: the strategy's speed into the slot"
+  insert_slide:
+    type: double
+    default: 0.03
+    min: 0.0
+    units: m/s
+    description: "insert steps: the strategy's slide along the surface while a corner sits on it"
+  insert_every:
+    type: integer
+    default: 10
+    min: 1
+    units: ticks
+    description: "insert steps: ticks between two contact-state estimates"
+  insert_force_noise:
+    type: double
+    default: 0.1
+    min: 1.0e-6
+    units: N
+    description: "insert steps: the force noise of the JR3's wrench the contact-state estimator assumes"
+  insert_moment_noise:
+    type: double
+    default: 0.01
+    min: 1.0e-6
+    units: N·m
+    description: "insert steps: the moment noise of the JR3's wrench the contact-state estimator assumes"
+  insert_feel:
+    type: bool
+    default: true
+    description: "insert steps: move in the direction of least resistance from the estimated contact state (false - straight down the slot's axis, a constant nominal twist)"
   force_limit:
     type: double
     default: 80.0

@@ -60,7 +60,7 @@ from fg_msgs_py.geometry_msgs.msg import WrenchStamped
 from fg_msgs_py.sensor_msgs.msg import JointState
 from fg_msgs_py.std_msgs.msg import Float64MultiArray
 from fg_msgs_py.std_srvs.srv import Trigger
-from fg_msgs_py.views import FixelForces, ServoCommand
+from fg_msgs_py.views import ContactState, FixelForces, ServoCommand
 from fg_nodes.boards._common import (
     ERROR,
     OK,
@@ -161,6 +161,15 @@ class Sequencer(Node):
         self._pub_status = self.create_publisher(
             DiagnosticArray, "/sequencer/status", qos_profile_lockstep
         )
+        #: the contact states an insert step names (only for a sequence with one)
+        self._pub_estimate = (
+            self.create_publisher(
+                Float64MultiArray, "/sequencer/contact_estimate", qos_profile_lockstep
+            )
+            if any(st.kind == "insert" for st in self.machine.spec.steps)
+            else None
+        )
+        self._estimates = 0
         self.diagnostics = Diagnostics(self, "sequencer")
         self.create_service(Trigger, "~/start", self._on_start)
         self.create_service(Trigger, "~/step", self._on_step)
@@ -359,6 +368,11 @@ class Sequencer(Node):
             self.diagnostics.report_trip(trip, "backed off, holding until ~/reset_safety", t_ns)
         self._publish_command(t_ns, out.reference)
         self._pub_ff.publish(view_msg(FixelForces, t_ns, out.fixel_forces.tolist()))
+        ins = self._core.insertion
+        fresh = ins is not None and ins.last is not None and len(ins.estimated) != self._estimates
+        if self._pub_estimate is not None and ins is not None and fresh:
+            self._estimates = len(ins.estimated)
+            self._pub_estimate.publish(view_msg(ContactState, t_ns, ins.estimate_values()))
         self._publish_status(t_ns, p.controller, p.status_period)
 
     def _publish_command(self, t_ns: int, ref: JointReference) -> None:

@@ -77,7 +77,7 @@ __all__ = [
 ]
 
 #: Step kinds a sequence may use.
-STEP_KINDS: tuple[str, ...] = ("hold", "align", "done")
+STEP_KINDS: tuple[str, ...] = ("hold", "align", "insert", "done")
 
 
 class SequenceError(ValueError):
@@ -521,8 +521,12 @@ class ChatterDetector:
 
 @dataclass(frozen=True)
 class StepSpec:
-    """One step: ``name``, ``kind`` (hold | align | done), ``duration`` (s),
-    ``timeout`` (s, align only; None = the sequencer's ``timeout`` parameter).
+    """One step: ``name``, ``kind`` (hold | align | insert | done), ``duration`` (s),
+    ``timeout`` (s, align and insert; None = the sequencer's ``timeout`` parameter).
+
+    An insert step runs the force strategy with the nominal twist of the peg-in-slot
+    insertion strategy (:class:`fg_nodes.core.peg.PegInsertion`) and ends when that
+    strategy has named the peg on the slot's floor.
 
     ``duration``: how long a hold lasts; on an align step, a duration > 0 runs the
     force strategy for that long without the completion check (to let it settle at
@@ -689,6 +693,13 @@ class SequenceMachine:
             self.outcome = "converged"
             self.reason = self.reason or f"sequence {self.spec.name} complete"
 
+    def complete(self, t: float, reason: str) -> None:
+        """End the running step as done (an insert step its strategy ended) for ``reason``."""
+        if self.phase is not Phase.RUNNING:
+            raise SequenceError(f"cannot complete: the sequence is {self.phase.value}")
+        self.reason = reason
+        self._enter(self.index + 1, t)
+
     def step(self, t: float) -> str:
         """Advance to the next step by hand; returns its name. SequenceError unless running."""
         if self.phase is not Phase.RUNNING:
@@ -752,6 +763,20 @@ class SequenceMachine:
             elapsed = t - self.step_start
             if st.kind == "hold" and elapsed >= st.duration - 1e-9:
                 self._enter(self.index + 1, t)
+            elif st.kind == "insert":
+                # ended by the insertion strategy (complete()); the failure detectors armed
+                fe = np.zeros(3) if f_e is None else np.asarray(f_e, dtype=np.float64)
+                limit = st.timeout if st.timeout is not None else self.timeout
+                fmag = float(np.hypot(fe[0], fe[1]))
+                if not all_finite(fe):
+                    self._fail(f"non-finite wrench in step {st.name}")
+                elif fmag > self.force_limit:
+                    self._fail(
+                        f"force limit: |f| = {fmag:.3g} N > {self.force_limit:.3g} N",
+                        "force_limit",
+                    )
+                elif elapsed >= limit - 1e-9:
+                    self._fail(f"timeout: step {st.name} ran {elapsed:.3f} s")
             elif st.kind == "align":
                 fe = np.zeros(3) if f_e is None else np.asarray(f_e, dtype=np.float64)
                 ff = np.full(3, np.nan) if fixel_forces is None else fixel_forces

@@ -20,7 +20,10 @@ Units: rad, rad/s, N, N·m, s; joints (q1, q2, q4); task axes (x, y, θz) in bas
 
 from __future__ import annotations
 
+import dataclasses
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -33,6 +36,7 @@ from fg_nodes.core.control import (
 )
 from fg_nodes.core.kinematics import ArmModel
 from fg_nodes.core.modes import ServoMode
+from fg_nodes.core.peg import PegInsertion
 from fg_nodes.core.safety import SafetyLatch
 from fg_nodes.core.sequence import (
     Phase,
@@ -107,6 +111,8 @@ class SequencerSettings:
     period: float
     force_limit: float = float("inf")
     back_off_distance: float = 0.0
+    #: a fresh peg-in-slot insertion for an insert step (None: the sequence has none)
+    insertion: Callable[[], PegInsertion] | None = None
 
 
 @dataclass(frozen=True)
@@ -134,6 +140,8 @@ class SequencerCore:
     latch: SafetyLatch = field(default_factory=SafetyLatch)
     #: the last sensed wrench (N, N·m), None before the first tick
     f_last: FloatArray | None = None
+    #: the running insert step's insertion (fg_nodes.core.peg), None outside one
+    insertion: PegInsertion | None = None
 
     def jacobian(self, q: ArrayLike | None = None) -> FloatArray:
         """The planar Jacobian d(x, y, θz)/dq at ``q`` (default: the last measured q)."""
@@ -149,7 +157,12 @@ class SequencerCore:
             return
         if isinstance(p, NACParams) != isinstance(ctrl, NACController):
             raise ValueError("the controller cannot change during an align step")
-        ctrl.params = p
+        ctrl.params = p if self.insertion is None else self._insert_params(p, self.insertion)
+
+    @staticmethod
+    def _insert_params(p: Any, ins: PegInsertion) -> Any:
+        """The force strategy's parameters with the insertion's A and nominal twist."""
+        return dataclasses.replace(p, accommodation_matrix=ins.accommodation, nominal_twist=ins.v0)
 
     def hold_reference(self) -> JointReference:
         """The PD hold of the pose the current step was entered at (zero torque before any
@@ -224,7 +237,21 @@ class SequencerCore:
 
     def _enter_step(self) -> None:
         st = self.machine.current
-        if st is not None and st.kind == "align" and self.machine.phase is Phase.RUNNING:
+        running = self.machine.phase is Phase.RUNNING
+        if st is not None and st.kind == "insert" and running:
+            if self.settings.insertion is None:
+                self.machine.fail(f"step {st.name}: no peg-in-slot insertion is configured")
+                self.controller, self.insertion = None, None
+                self.q_hold = self.q_last
+                return
+            self.insertion = ins = self.settings.insertion()
+            p = self._insert_params(self.settings.strategy, ins)
+            self.controller = (
+                NACController(p) if isinstance(p, NACParams) else AccommodationController(p)
+            )
+            return
+        self.insertion = None
+        if st is not None and st.kind == "align" and running:
             if self.controller is not None:
                 return  # align after align: the same controller runs on, state and all
             p = self.settings.strategy
@@ -280,6 +307,15 @@ class SequencerCore:
             self.trip("chatter", m.reason, t, m.chatter.mean())  # away from the mean load
         if res.entered or (res.phase is not Phase.RUNNING and self.controller is not None):
             self._enter_step()
+        ins = self.insertion
+        if ins is not None and self.controller is not None:
+            if ins.tick(self.arm.fixture_pose(qv), fe):
+                self.machine.complete(
+                    t, "the insertion strategy named the peg on the slot's floor (state 5)"
+                )
+                self._enter_step()
+            else:
+                self.controller.params = self._insert_params(self.controller.params, ins)
         ref = self.hold_reference()
         ctrl = self.controller
         if isinstance(ctrl, NACController):

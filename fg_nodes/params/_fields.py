@@ -150,6 +150,28 @@ class PlantFields(BoardParams):
     block_size: tuple[float, ...]
     """block extent (Lx, Ly): occupies [-Lx, 0] x [0, Ly] in its frame [m; read-only]"""
 
+    environment: str
+    """what the fixture meets: fixels (the thesis' three fixels against the block) or slot (a
+    chamfer-free rectangular peg on the fixture, inserted into a slot) [read-only]
+    """
+
+    peg_size: tuple[float, ...]
+    """slot environment: the peg's width and length [m; read-only]"""
+
+    peg_pose: tuple[float, ...]
+    """slot environment: the middle of the peg's tip face (x, y) in the fixture frame and the
+    direction from its tip to its root (rad from the fixture's x axis) [m, m, rad;
+    read-only]
+    """
+
+    slot_pose: tuple[float, ...]
+    """slot environment: the middle of the slot's mouth (x, y) in base_link and the angle of
+    the slot frame, whose y axis points out of the slot [m, m, rad; read-only]
+    """
+
+    slot_size: tuple[float, ...]
+    """slot environment: the slot's width and depth [m; read-only]"""
+
     push_start: float
     """start time of the endpoint push; < 0 disables it [s]"""
 
@@ -472,6 +494,54 @@ class SequencerFields(BoardParams):
 
     timeout: float
     """an align step longer than this fails (timeout) [s]"""
+
+    insert_peg_size: tuple[float, ...]
+    """insert steps: the peg's width and length (the plant's peg_size) [m]"""
+
+    insert_peg_pose: tuple[float, ...]
+    """insert steps: the middle of the peg's tip face in the fixture frame and its axis from
+    tip to root (the plant's peg_pose) [m, m, rad]
+    """
+
+    insert_slot_guess: tuple[float, ...]
+    """insert steps: where the robot believes the slot's mouth is (x, y in base_link) and the
+    slot frame's angle (its y axis out of the slot) [m, m, rad]
+    """
+
+    insert_slot_depth: float
+    """insert steps: the slot's depth [m]"""
+
+    insert_friction: float
+    """insert steps: the friction coefficient the contact-state estimator assumes"""
+
+    insert_compliance: tuple[float, ...]
+    """insert steps: the diagonal accommodation matrix A of the force strategy (translation,
+    rotation) [m/s per N, rad/s per N·m]
+    """
+
+    insert_speed: float
+    """insert steps: the strategy's speed into the slot [m/s]"""
+
+    insert_slide: float
+    """insert steps: the strategy's slide along the surface while a corner sits on it [m/s]"""
+
+    insert_every: int
+    """insert steps: ticks between two contact-state estimates [ticks]"""
+
+    insert_force_noise: float
+    """insert steps: the force noise of the JR3's wrench the contact-state estimator assumes
+    [N]
+    """
+
+    insert_moment_noise: float
+    """insert steps: the moment noise of the JR3's wrench the contact-state estimator assumes
+    [N·m]
+    """
+
+    insert_feel: bool
+    """insert steps: move in the direction of least resistance from the estimated contact state
+    (false - straight down the slot's axis, a constant nominal twist)
+    """
 
     force_limit: float
     """safety guard: a sensed |(f_x, f_y)| above this, in any step or none, trips the sequencer

@@ -24,6 +24,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from fg_nodes.core.control import AccommodationParams, NACParams
+from fg_nodes.core.peg import PegInsertion
 from fg_nodes.core.sequence import (
     StrategyCheck,
     check_design_tests,
@@ -151,6 +152,28 @@ class SequencerParams(SequencerFields):
             period=self.period,
             force_limit=self.force_limit,
             back_off_distance=self.back_off_distance,
+            insertion=self.insertion,
+        )
+
+    def insertion(self) -> PegInsertion:
+        """A fresh peg-in-slot insertion for an insert step (fg_nodes.core.peg)."""
+        w, h = self.insert_peg_size
+        x, y, a = self.insert_peg_pose
+        sx, sy, sa = self.insert_slot_guess
+        c, r = self.insert_compliance
+        return PegInsertion(
+            (w, h),
+            (x, y, a),
+            (sx, sy, sa),
+            self.insert_slot_depth,
+            friction=self.insert_friction,
+            compliance=(c, r),
+            every=self.insert_every,
+            speed=self.insert_speed,
+            slide=self.insert_slide,
+            feel=self.insert_feel,
+            force_noise=self.insert_force_noise,
+            moment_noise=self.insert_moment_noise,
         )
 
     def stability_report(self, J: ArrayLike) -> StabilityReport:
