@@ -98,6 +98,83 @@ def alignment(
     )
 
 
+def peg_insert(
+    args: Mapping[str, str], overrides: Mapping[str, Mapping[str, Any]] | None = None
+) -> Graph:
+    """The second paper's insertion strategy on the AdeptOne: the alignment graph's plant
+    and boards with the plant's ``slot`` environment (a rectangular peg on the fixture, a
+    slot in front of it) and the sequence ``insert`` (fg_nodes.core.peg).
+
+    Launch arguments: ``controller:=accommodation|nac`` (default accommodation),
+    ``feel:=true|false`` (the strategy from the estimated contact state, or straight down
+    the slot's axis; default true), ``offset:=M`` (the slot's mouth beside the peg's tip,
+    across the axis, default 0.004), ``guess:=M`` (the robot's error on where the slot
+    is, default 0.002),
+    ``seed:=S``, ``max_time:=SECONDS`` (default 12), ``bag_path:=DIR``. The plant's
+    contacts take a friction coefficient of 0.2 (a steel peg) and the estimator assumes
+    it. ``overrides`` adds ``{node_name: {param: value}}`` last.
+    """
+    import math
+
+    from fg_nodes.loaders import load_arm, load_plant_params
+    from fg_nodes.paths import config_path
+
+    try:
+        offset = float(args.get("offset", "0.004"))
+        guess = float(args.get("guess", "0.002"))
+        max_time = float(args.get("max_time", "12") or "12")
+    except ValueError as exc:
+        raise ValueError(f"offset, guess and max_time must be numbers: {exc}") from exc
+    p = load_plant_params()
+    # the alignment graph's plant starts where configs/thesis/alignment.yaml puts it
+    import yaml
+
+    thesis = yaml.safe_load(config_path("thesis/alignment.yaml").read_text(encoding="utf-8"))
+    q0 = thesis["plant"]["ros__parameters"]["initial_configuration"]
+    arm = load_arm(p.urdf or None, joint3_position=p.joint3_position)
+    fx, fy, fth = (float(c) for c in arm.fixture_pose(q0))
+    px, py, axis = p.peg_pose
+    c, s = math.cos(fth), math.sin(fth)
+    tip = (fx + c * px - s * py, fy + s * px + c * py)
+    alpha = fth + axis  # from tip to root: the slot's y axis, out of the slot
+    inward = (-math.cos(alpha), -math.sin(alpha))
+    across = (-inward[1], inward[0])
+    gap = 0.01  # the tip's distance from the slot's mouth at the start, m
+    mouth = (
+        tip[0] + gap * inward[0] + offset * across[0],
+        tip[1] + gap * inward[1] + offset * across[1],
+    )
+    sa = alpha - 0.5 * math.pi
+    believed = (mouth[0] - guess * across[0], mouth[1] - guess * across[1])
+    feel = _flag(args, "feel") if "feel" in args else True
+    per_node: dict[str, dict[str, Any]] = {
+        "plant": {
+            "environment": "slot",
+            "slot_pose": [mouth[0], mouth[1], sa],
+            "contact_friction": 0.2,
+            "max_ticks": _ticks(max_time),
+        },
+        "sequencer": {
+            "sequence": "insert",
+            "insert_slot_guess": [believed[0], believed[1], sa],
+            "insert_peg_size": list(p.peg_size),
+            "insert_peg_pose": list(p.peg_pose),
+            "insert_slot_depth": p.slot_size[1],
+            "insert_friction": 0.2,
+            "insert_feel": feel,
+        },
+        "recorder": {
+            "experiment": f"peg_insert feel {'on' if feel else 'off'}",
+            "end_time": max_time,
+        },
+    }
+    for node, params in (overrides or {}).items():
+        per_node.setdefault(node, {}).update(params)
+    picked = {k: v for k, v in args.items() if k in ("seed", "bag_path")}
+    base = alignment({**picked, "controller": args.get("controller", "accommodation")}, per_node)
+    return Graph("peg_insert", base.nodes, f"peg-in-slot insertion, feel {'on' if feel else 'off'}")
+
+
 def _assemble(
     name: str,
     order: list[str],
@@ -435,6 +512,7 @@ GRAPHS: dict[str, Callable[[Mapping[str, str]], Graph]] = {
     "cooperative": cooperative,
     "ddc": ddc,
     "mobile_reach": mobile_reach,
+    "peg_insert": peg_insert,
     "talker_listener": talker_listener,
     "toy_lockstep": toy_lockstep,
 }
@@ -458,6 +536,7 @@ GRAPH_ARGS: dict[str, tuple[str, ...]] = {
         "bag_path",
         "max_time",
     ),
+    "peg_insert": ("controller", "feel", "offset", "guess", "seed", "max_time", "bag_path"),
     "talker_listener": ("message",),
     "toy_lockstep": ("ticks",),
 }

@@ -19,6 +19,7 @@ robot paper, as Markdown, with its figure:
   named right, and the RMS error of a single contact's located point;
 - ``contact_insert``: whether and when the object was inserted by feeling its way, and
   the states it went through;
+- ``peg_insert``: whether the AdeptOne inserted its peg into the slot, and when;
 - ``cooperative`` (Figs. 12–16): whether and at what angle the two robots inserted the
   truss segment, the vertical force each carried, the vehicles' pitch and the tips'
   distance from their set points.
@@ -47,6 +48,7 @@ FAMILIES = (
     "contact",
     "contact_insert",
     "cooperative",
+    "peg_insert",
 )
 
 _PRESS_TOPICS = {"/plant/true_joint_states", "/plant/true_wrench", "/plant/contact_forces"}
@@ -72,6 +74,8 @@ def detect_family(bag: Path | str, *, recover: bool = False) -> str:
     topics = set(reader.topics())
     if "/truss/insertion_status" in topics or "/truss/segment" in topics:
         return "cooperative"
+    if "/plant/slot_state" in topics:
+        return "peg_insert"
     if "/contact/insertion_status" in topics:
         return "contact_insert"
     if "/contact/true_state" in topics or "/contact/state" in topics:
@@ -320,7 +324,18 @@ def _cooperative(bag: Path, out: Path, recover: bool) -> tuple[str, list[Path]]:
     return text, [] if fig is None else [fig]
 
 
+def _peg(bag: Path, out: Path, recover: bool) -> tuple[str, list[Path]]:
+    from fg_nodes.peg import peg_from_bag, peg_markdown
+
+    try:
+        run = peg_from_bag(bag, recover=recover)
+    except ValueError as exc:
+        raise AnalysisError(str(exc)) from exc
+    return peg_markdown([run]) + f"- {run.summary()}\n", []
+
+
 _REPORTS: dict[str, Callable[[Path, Path, bool], tuple[str, list[Path]]]] = {
+    "peg_insert": _peg,
     "contact": _contact,
     "cooperative": _cooperative,
     "contact_insert": _contact_insert,

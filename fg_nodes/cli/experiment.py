@@ -39,6 +39,12 @@ way (the ``contact_insert`` graph: the contact rig moved by the ``contact_sequen
 twist through a compliant wrist, the estimator between them) and ends each run with
 ``inserted: yes at T s`` or ``inserted: no``, read from its bag.
 
+``fg experiment peg --feel on off`` runs the second paper's insertion strategy on the
+AdeptOne (the ``peg_insert`` graph: a rectangular peg on the fixture, a slot beside
+where the robot believes it is): feeling its way by the estimated contact state, or
+pushing straight down the slot's axis under the thesis' force strategy; each run ends
+with ``inserted: yes at T s`` or ``inserted: no``, read from its bag.
+
 ``fg experiment cooperative --ddc on off`` runs two mobile robots inserting a truss
 segment into a slanted stage (the ``cooperative`` graph: the master under position
 control, the slave carrying half the segment's weight under force control, the plan
@@ -218,6 +224,16 @@ def _parser() -> argparse.ArgumentParser:
     i.add_argument(
         "--out", type=Path, default=None, help="bag directory (default bags/insert_<time>)"
     )
+    pg = sub.add_parser(
+        "peg", help="the AdeptOne inserts a peg into a slot, feeling its way or straight down"
+    )
+    pg.add_argument("--feel", nargs="+", choices=("on", "off"), default=["off", "on"])
+    pg.add_argument(
+        "--max-time", type=_positive_seconds, default=12.0, help="simulated time, s (default 12)"
+    )
+    pg.add_argument(
+        "--out", type=Path, default=None, help="bag directory (default bags/peg_<time>)"
+    )
     co = sub.add_parser(
         "cooperative", help="two mobile robots insert a truss segment, with and without DDC"
     )
@@ -344,6 +360,30 @@ def _insert(args: argparse.Namespace) -> int:
         lines.append(f"feel {mode}: {insertion_from_bag(bag).summary()}")
     for line in lines:
         print(line)
+    return 0
+
+
+def _peg(args: argparse.Namespace) -> int:
+    import time
+
+    from fg_nodes.bag import BagError
+    from fg_nodes.peg import peg_markdown, run_peg
+
+    out = Path(args.out or _bags() / time.strftime("peg_%Y%m%dT%H%M%SZ", time.gmtime()))
+    runs = []
+    for mode in args.feel:
+        bag = out / f"peg_feel_{mode}"
+        print(f"inserting the peg, feel {mode} ...", file=sys.stderr, flush=True)
+        try:
+            runs.append(run_peg(mode == "on", bag, max_time=args.max_time))
+        except (OSError, ValueError, BagError) as exc:
+            print(f"fg experiment peg: {exc}", file=sys.stderr)
+            return 2
+        print(f"wrote {bag}")
+    (out / "peg.md").write_text(peg_markdown(runs))
+    print(peg_markdown(runs), end="")
+    for run in runs:
+        print(f"feel {'on' if run.feel else 'off'}: {run.summary()}")
     return 0
 
 
@@ -508,6 +548,8 @@ def main(argv: list[str]) -> int:
         return _insert(args)
     if args.name == "cooperative":
         return _cooperative(args)
+    if args.name == "peg":
+        return _peg(args)
     if args.realtime:
         if not (math.isfinite(args.rtf) and 1e-3 <= args.rtf <= 1e3):
             print(f"fg experiment: --rtf must be in [0.001, 1000], got {args.rtf}", file=sys.stderr)

@@ -118,6 +118,7 @@ def test_an_unknown_launch_argument_is_named_with_the_closest_known() -> None:
         ("contact", {"noise": "0.02", "samples": "10"}),
         ("contact_insert", {"guess": "0.001", "feel": "false"}),
         ("cooperative", {"ddc": "off", "max_time": "2"}),
+        ("peg_insert", {"feel": "false", "max_time": "3"}),
     ],
 )
 def test_the_mobile_launch_files_match_fg_launch(
