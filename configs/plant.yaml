@@ -65,6 +65,12 @@ plant:
     # 3.9 cm from its converged position.
     block_pose: [0.40597, 0.25381, 0.06]
     block_size: [0.15, 0.10]                   # m
+    # --- the other environment: a rectangular peg on the fixture, a slot (docs/contact.md) ---
+    environment: fixels                        # fixels | slot
+    peg_size: [0.04, 0.08]                     # m, width and length
+    peg_pose: [0.08, 0.0, 3.141592653589793]   # tip face's middle (m) in the fixture frame, axis tip->root (rad)
+    slot_pose: [0.4, 0.2, 0.0]                 # mouth's middle (m) in base_link, frame angle (rad; y out of the slot)
+    slot_size: [0.042, 0.04]                   # m, width and depth
     # --- endpoint push (hand push of sections 3.4, 4.4); push_start < 0 = off ---
     push_start: -1.0                           # s
     push_rate: 2.0                             # N/s

@@ -767,28 +767,14 @@ class SequenceMachine:
                 # ended by the insertion strategy (complete()); the failure detectors armed
                 fe = np.zeros(3) if f_e is None else np.asarray(f_e, dtype=np.float64)
                 limit = st.timeout if st.timeout is not None else self.timeout
-                fmag = float(np.hypot(fe[0], fe[1]))
-                if not all_finite(fe):
-                    self._fail(f"non-finite wrench in step {st.name}")
-                elif fmag > self.force_limit:
-                    self._fail(
-                        f"force limit: |f| = {fmag:.3g} N > {self.force_limit:.3g} N",
-                        "force_limit",
-                    )
-                elif elapsed >= limit - 1e-9:
+                if not self._wrench_fails(st, fe) and elapsed >= limit - 1e-9:
                     self._fail(f"timeout: step {st.name} ran {elapsed:.3f} s")
             elif st.kind == "align":
                 fe = np.zeros(3) if f_e is None else np.asarray(f_e, dtype=np.float64)
                 ff = np.full(3, np.nan) if fixel_forces is None else fixel_forces
                 limit = st.timeout if st.timeout is not None else self.timeout
-                fmag = float(np.hypot(fe[0], fe[1]))
-                if not all_finite(fe):
-                    self._fail(f"non-finite wrench in step {st.name}")
-                elif fmag > self.force_limit:
-                    self._fail(
-                        f"force limit: |f| = {fmag:.3g} N > {self.force_limit:.3g} N",
-                        "force_limit",
-                    )
+                if self._wrench_fails(st, fe):
+                    pass  # failed: nothing more to check this tick
                 elif self.chatter.update(fe):
                     k = int(np.argmax(self.chatter.reversal_rate))
                     self._fail(
@@ -828,6 +814,20 @@ class SequenceMachine:
         entered = self._entered
         self._entered = False
         return TickResult(self.phase, self.current, self.index, entered, self.outcome, self.reason)
+
+    def _wrench_fails(self, st: StepSpec, fe: FloatArray) -> bool:
+        """Fail the step on a non-finite wrench or one above the force limit; whether it
+        did."""
+        fmag = float(np.hypot(fe[0], fe[1]))
+        if not all_finite(fe):
+            self._fail(f"non-finite wrench in step {st.name}")
+        elif fmag > self.force_limit:
+            self._fail(
+                f"force limit: |f| = {fmag:.3g} N > {self.force_limit:.3g} N", "force_limit"
+            )
+        else:
+            return False
+        return True
 
     def elapsed(self, t: float) -> float:
         """Time (s) the sequence has run since it started, pauses left out (0 before)."""

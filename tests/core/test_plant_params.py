@@ -28,7 +28,7 @@ def test_config_file_matches_the_documented_defaults() -> None:
 def test_every_parameter_states_its_units() -> None:
     for name, (units, description) in PlantParams.field_info().items():
         assert description, name
-        assert name in ("urdf", "noise_seed") or units, name
+        assert name in ("urdf", "noise_seed", "environment") or units, name
 
 
 def test_params_are_frozen() -> None:
