@@ -116,6 +116,8 @@ def peg_insert(
     """
     import math
 
+    import yaml
+
     from fg_nodes.loaders import load_arm, load_plant_params
     from fg_nodes.paths import config_path
 
@@ -127,8 +129,6 @@ def peg_insert(
         raise ValueError(f"offset, guess and max_time must be numbers: {exc}") from exc
     p = load_plant_params()
     # the alignment graph's plant starts where configs/thesis/alignment.yaml puts it
-    import yaml
-
     thesis = yaml.safe_load(config_path("thesis/alignment.yaml").read_text(encoding="utf-8"))
     q0 = thesis["plant"]["ros__parameters"]["initial_configuration"]
     arm = load_arm(p.urdf or None, joint3_position=p.joint3_position)
