@@ -44,6 +44,7 @@ __all__ = [
     "Diagnostics",
     "PeerWatch",
     "StallWatchdog",
+    "contact_state_msg",
     "input_torques",
     "make_lockstep",
     "pose_msg",
@@ -148,6 +149,24 @@ def wrench_msg(stamp: Any, frame: str, wrench: Iterable[float]) -> WrenchStamped
     f, m = msg.wrench.force, msg.wrench.torque
     f.x, f.y, f.z, m.x, m.y, m.z = (float(x) for x in wrench)
     return msg
+
+
+def contact_state_msg(
+    t_ns: int,
+    state: int,
+    confidence: float,
+    points: Sequence[Iterable[float]] = (),
+    normals: Sequence[Iterable[float]] = (),
+) -> Any:
+    """A ``ContactState`` view (``Float64MultiArray``) of ``state`` and ``confidence``
+    with up to two contact points and normals, NaN where there are fewer."""
+    from fg_msgs_py.views import ContactState
+
+    def four(pairs: Sequence[Iterable[float]]) -> list[float]:
+        flat = [float(c) for pair in pairs[:2] for c in pair]
+        return flat + [math.nan] * (4 - len(flat))
+
+    return view_msg(ContactState, t_ns, [float(state), confidence, *four(points), *four(normals)])
 
 
 _LAYOUTS: dict[type[View], tuple[Any, int]] = {}

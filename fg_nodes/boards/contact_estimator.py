@@ -18,19 +18,17 @@ for that tick, an ERROR on ``/diagnostics`` naming the input, and a log line.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from typing import Any
 
 from fg_msgs_py.geometry_msgs.msg import PoseStamped, WrenchStamped
 from fg_msgs_py.std_msgs.msg import Float64MultiArray
-from fg_msgs_py.views import ContactState
 from fg_nodes.boards._common import (
     ERROR,
     OK,
     Diagnostics,
+    contact_state_msg,
     make_lockstep,
-    view_msg,
     watch_board,
     yaw_of,
 )
@@ -122,9 +120,7 @@ class ContactEstimator(Node):
         if self.diagnostics.level != OK:
             self.diagnostics.report(OK, "estimating", t_ns)
         self.last = e
-        pts = [c for pt in e.points for c in pt] + [math.nan] * (4 - 2 * len(e.points))
-        ns = [c for n in e.normals for c in n] + [math.nan] * (4 - 2 * len(e.normals))
-        self._pub.publish(view_msg(ContactState, t_ns, [float(e.state), e.confidence, *pts, *ns]))
+        self._pub.publish(contact_state_msg(t_ns, e.state, e.confidence, e.points, e.normals))
 
 
 def main(args: list[str] | None = None) -> int:

@@ -26,7 +26,6 @@ sample (``insert``: at ``max_ticks``) it stops (``done``).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -38,9 +37,9 @@ from fg_msgs_py.std_msgs.msg import Float64MultiArray
 from fg_msgs_py.views import ContactState
 from fg_nodes.boards._common import (
     Diagnostics,
+    contact_state_msg,
     make_lockstep,
     pose_msg,
-    view_msg,
     view_stamp,
     watch_board,
     wrench_msg,
@@ -139,10 +138,8 @@ class ContactRig(Node):
         self._pub_clock.publish(ClockMsg(clock=stamp))
         self._pub_wrench.publish(wrench_msg(stamp, "world", (F[0], F[1], 0.0, 0.0, 0.0, M)))
         self._pub_pose.publish(pose_msg(stamp, "world", p[0], p[1], theta=theta))
-        pts = [float(c) for r, _ in self._model.contacts_found for c in r]
-        pts += [math.nan] * (4 - len(pts))
-        nan4 = [math.nan] * 4
-        self._pub_true.publish(view_msg(ContactState, t_ns, [float(state), 1.0, *pts[:4], *nan4]))
+        points = [r for r, _ in self._model.contacts_found]
+        self._pub_true.publish(contact_state_msg(t_ns, state, 1.0, points))
         if k + 1 >= (self._last + 1 if self._insert else len(self._plan)):
             self.sync.stop()
             self.watchdog.timer.cancel()

@@ -30,16 +30,15 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
-import numpy as np
-
 from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray
 from fg_msgs_py.geometry_msgs.msg import PoseStamped, WrenchStamped
 from fg_msgs_py.std_msgs.msg import Float64MultiArray
-from fg_msgs_py.views import ContactState, JointSetPoint, TipState, ViewError
+from fg_msgs_py.views import JointSetPoint, TipState, ViewError
 from fg_nodes.boards._common import (
     ERROR,
     OK,
     Diagnostics,
+    contact_state_msg,
     make_lockstep,
     pose_msg,
     status_array,
@@ -47,7 +46,6 @@ from fg_nodes.boards._common import (
     view_stamp,
     watch_board,
 )
-from fg_nodes.core.contact_state import _rot
 from fg_nodes.params import ParamsError, declare_params
 from fg_nodes.params.coop_sequencer import CoopSequencerParams
 from fg_nodes.runtime import Node, qos_profile_lockstep, time_msg
@@ -183,16 +181,12 @@ class CoopSequencer(Node):
             self._status(t_ns)
 
     def _publish_estimate(self, t_ns: int) -> None:
-        e = self.plan.last
-        if e is None:
+        if self.plan.last is None:
             return
-        R = _rot(self.plan.stage.rotation)
-        pts = [float(c) for r in e.points[:2] for c in self.plan.stage.to_world(r)]
-        nrm = [float(c) for n in e.normals[:2] for c in R @ np.asarray(n)]
-        pts += [math.nan] * (4 - len(pts))
-        nrm += [math.nan] * (4 - len(nrm))
+        stage = self.plan.stage
+        e = self.plan.last.in_frame((stage.mouth_x, stage.mouth_y), stage.rotation)
         self._pub_estimate.publish(
-            view_msg(ContactState, t_ns, [e.state, e.confidence, *pts, *nrm])
+            contact_state_msg(t_ns, e.state, e.confidence, e.points, e.normals)
         )
 
     def _status(self, t_ns: int) -> None:

@@ -49,10 +49,11 @@ from fg_msgs_py.geometry_msgs.msg import TransformStamped, WrenchStamped
 from fg_msgs_py.rosgraph_msgs.msg import Clock as ClockMsg
 from fg_msgs_py.sensor_msgs.msg import JointState
 from fg_msgs_py.std_msgs.msg import Float64MultiArray, String
-from fg_msgs_py.views import ContactState, FixelForces, Jr3Raw, MotorTorques
+from fg_msgs_py.views import FixelForces, Jr3Raw, MotorTorques
 from fg_nodes.boards._common import (
     ERROR,
     Diagnostics,
+    contact_state_msg,
     input_torques,
     make_lockstep,
     quat_z,
@@ -372,11 +373,7 @@ class PlantNode(Node):
         self._pub_contact.publish(view_msg(FixelForces, t_ns, gt.contact_normal_forces.tolist()))
         if self._pub_slot is not None:
             state, points = plant.slot_state()
-            pts = [float(c) for r in points[:2] for c in r]
-            pts += [math.nan] * (4 - len(pts))
-            self._pub_slot.publish(
-                view_msg(ContactState, t_ns, [float(state), 1.0, *pts, *[math.nan] * 4])
-            )
+            self._pub_slot.publish(contact_state_msg(t_ns, state, 1.0, points))
 
         poses = (
             ("jr3", gt.sensor_pose),

@@ -60,12 +60,13 @@ from fg_msgs_py.geometry_msgs.msg import WrenchStamped
 from fg_msgs_py.sensor_msgs.msg import JointState
 from fg_msgs_py.std_msgs.msg import Float64MultiArray
 from fg_msgs_py.std_srvs.srv import Trigger
-from fg_msgs_py.views import ContactState, FixelForces, ServoCommand
+from fg_msgs_py.views import FixelForces, ServoCommand
 from fg_nodes.boards._common import (
     ERROR,
     OK,
     Diagnostics,
     PeerWatch,
+    contact_state_msg,
     make_lockstep,
     report_wall_timing,
     serve_safety_reset,
@@ -372,7 +373,10 @@ class Sequencer(Node):
         fresh = ins is not None and ins.last is not None and len(ins.estimated) != self._estimates
         if self._pub_estimate is not None and ins is not None and fresh:
             self._estimates = len(ins.estimated)
-            self._pub_estimate.publish(view_msg(ContactState, t_ns, ins.estimate_values()))
+            e = ins.estimate_in_base()
+            self._pub_estimate.publish(
+                contact_state_msg(t_ns, e.state, e.confidence, e.points, e.normals)
+            )
         self._publish_status(t_ns, p.controller, p.status_period)
 
     def _publish_command(self, t_ns: int, ref: JointReference) -> None:

@@ -35,14 +35,14 @@ import numpy as np
 
 from fg_msgs_py.geometry_msgs.msg import PoseStamped, WrenchStamped
 from fg_msgs_py.std_msgs.msg import Float64MultiArray
-from fg_msgs_py.views import ContactState, TipState, ViewError
+from fg_msgs_py.views import TipState, ViewError
 from fg_nodes.boards._common import (
     ERROR,
     OK,
     Diagnostics,
+    contact_state_msg,
     make_lockstep,
     pose_msg,
-    view_msg,
     view_stamp,
     watch_board,
     wrench_msg,
@@ -159,9 +159,7 @@ class TrussStage(Node):
             pose_msg(stamp, "world", p[0], p[1], theta=0.5 * math.pi + b.beta)
         )
         state, points = b.true_contacts()
-        pts = [float(c) for r in points[:2] for c in r]
-        pts += [math.nan] * (4 - len(pts))
-        self._pub_true.publish(view_msg(ContactState, t_ns, [state, 1.0, *pts, *[math.nan] * 4]))
+        self._pub_true.publish(contact_state_msg(t_ns, state, 1.0, points))
         if tips is not None:
             b.step(self._period, self._on_tips, self._substeps)
 

@@ -43,6 +43,7 @@ object's motion, and the sensor reading that holds the object still.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -264,6 +265,24 @@ class ContactEstimate:
     confidence: float
     scores: dict[int, float]
     normals: tuple[tuple[float, float], ...] = ()
+
+    def in_frame(self, origin: ArrayLike, angle: float) -> ContactEstimate:
+        """The estimate with its points, forces and normals in the frame in which the
+        estimator's frame has its origin at ``origin`` and is turned by ``angle`` (rad)."""
+        o = np.asarray(origin, dtype=np.float64).reshape(2)
+        R = _rot(angle)
+
+        def turned(vs: tuple[tuple[float, float], ...]) -> tuple[tuple[float, float], ...]:
+            return tuple((float(a), float(b)) for a, b in (R @ np.asarray(v) for v in vs))
+
+        return dataclasses.replace(
+            self,
+            points=tuple(
+                (float(a), float(b)) for a, b in (o + R @ np.asarray(r) for r in self.points)
+            ),
+            forces=turned(self.forces),
+            normals=turned(self.normals),
+        )
 
 
 def _contact_sum(

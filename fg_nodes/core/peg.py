@@ -131,19 +131,13 @@ class PegInsertion:
             v = v + float(cmd[2]) * np.array([-r[1], r[0]])
         return np.array([float(v[0]), float(v[1]), float(cmd[2])])
 
-    def estimate_values(self) -> list[float]:
-        """The last estimate as a ``ContactState`` view's values: state, confidence, up to
-        two contact points and their normals, in base_link (NaN where none)."""
-        e = self.last
-        if e is None:
-            return [0.0, 0.0, *[math.nan] * 8]
+    def estimate_in_base(self) -> ContactEstimate:
+        """The last estimate with its points and normals in base_link (ValueError before
+        the first)."""
+        if self.last is None:
+            raise ValueError("no contact estimate yet")
         sx, sy, sa = self.slot_guess
-        R = _rot(sa)
-        pts = [float(c) for r in e.points[:2] for c in np.array([sx, sy]) + R @ np.asarray(r)]
-        nrm = [float(c) for n in e.normals[:2] for c in R @ np.asarray(n)]
-        pts += [math.nan] * (4 - len(pts))
-        nrm += [math.nan] * (4 - len(nrm))
-        return [float(e.state), float(e.confidence), *pts, *nrm]
+        return self.last.in_frame((sx, sy), sa)
 
     def tick(self, fixture: ArrayLike, f_e: ArrayLike) -> bool:
         """One control period from the fixture's pose and the sensed wrench; re-estimates

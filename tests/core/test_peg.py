@@ -89,7 +89,7 @@ def test_the_insertion_reads_the_plants_contact_from_the_wrench() -> None:
     assert ins.last is not None and ins.last.state == 1
     _, points = plant.slot_state()  # type: ignore[attr-defined]
     a, b = np.asarray(points[0]), np.asarray(points[-1])
-    est = np.asarray(ins.estimate_values()[2:4])
+    est = np.asarray(ins.estimate_in_base().points[0])
     u = (
         0.0
         if np.allclose(a, b)
