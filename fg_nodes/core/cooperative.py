@@ -231,6 +231,14 @@ class Grasp:
 GRIPS = (((-1.0, 1.0), 0.0), ((1.0, 1.0), math.pi))
 
 
+def _grip_offset(peg: Peg, beta: float, i: int, *, from_centre: bool = False) -> FloatArray:
+    """Grip ``i``'s point from the segment's bottom middle (or its centre) at angle β, in
+    the world's axes."""
+    (fx, fy), _ = GRIPS[i]
+    along = (fy - 0.5) * peg.h if from_centre else fy * peg.h
+    return np.asarray(_rot(beta) @ np.array([0.5 * fx * peg.w, along]), dtype=np.float64)
+
+
 @dataclass
 class SegmentBody:
     """The segment's dynamics at the stage, held by the two grasps.
@@ -248,7 +256,6 @@ class SegmentBody:
     beta: float
     v: FloatArray = field(default_factory=lambda: np.zeros(2))
     omega: float = 0.0
-    contacts: list[tuple[FloatArray, FloatArray]] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         """Build the contact model."""
@@ -271,10 +278,9 @@ class SegmentBody:
 
     def grip(self, i: int) -> tuple[FloatArray, FloatArray, float]:
         """Grip ``i``'s point and velocity (world) and the angle its tip is to have."""
-        (fx, fy), angle = GRIPS[i]
-        r = _rot(self.beta) @ np.array([0.5 * fx * self.peg.w, (fy - 0.5) * self.peg.h])
+        r = _grip_offset(self.peg, self.beta, i, from_centre=True)
         vel = self.v + self.omega * np.array([-r[1], r[0]])
-        return self.c + r, vel, self.beta + angle
+        return self.c + r, vel, self.beta + GRIPS[i][1]
 
     def grasp(self, tips: list[FloatArray]) -> list[FloatArray]:
         """The wrench (F_x, F_y, M_z; world) each grasp applies to its tip, from the tips'
@@ -315,14 +321,11 @@ class SegmentBody:
         for _ in range(substeps):
             f = np.array([0.0, -seg.mass * seg.gravity])
             m = 0.0
-            R = _rot(self.beta)
             for i, w in enumerate(tip_wrenches):
-                (fx, fy), _ = GRIPS[i]
-                r = R @ np.array([0.5 * fx * self.peg.w, (fy - 0.5) * self.peg.h])
+                r = _grip_offset(self.peg, self.beta, i, from_centre=True)
                 f = f - w[:2]
                 m += -float(w[2]) + _cross(r, -w[:2])
-            self.contacts = self.contact_forces()
-            for r, fc in self.contacts:
+            for r, fc in self.contact_forces():
                 f = f + fc
                 m += _cross(r - self.c, fc)
             self.v = self.v + h * f / seg.mass
@@ -453,10 +456,8 @@ class CooperativePlan:
     def segment_pose(self, master_tip: ArrayLike) -> tuple[FloatArray, float]:
         """The segment's bottom middle and angle (world) from the master's tip (world)."""
         tip = np.asarray(master_tip, dtype=np.float64)
-        (fx, fy), angle = GRIPS[0]
-        beta = float(tip[2]) - angle
-        r = _rot(beta) @ np.array([0.5 * fx * self.peg.w, fy * self.peg.h])
-        return tip[:2] - r, beta
+        beta = float(tip[2]) - GRIPS[0][1]
+        return tip[:2] - _grip_offset(self.peg, beta, 0), beta
 
     def hand_wrench(
         self, p: FloatArray, beta: float, wrenches: list[FloatArray]
@@ -464,13 +465,11 @@ class CooperativePlan:
         """The hands' summed force on the segment and its moment about the top face's
         middle (world), from the wrists' readings (what the segment applies to each tip,
         world)."""
-        R = _rot(beta)
-        s = p + R @ np.array([0.0, self.peg.h])
+        s = p + _rot(beta) @ np.array([0.0, self.peg.h])
         F = np.zeros(2)
         M = 0.0
         for i, w in enumerate(wrenches):
-            (fx, fy), _ = GRIPS[i]
-            r = p + R @ np.array([0.5 * fx * self.peg.w, fy * self.peg.h])
+            r = p + _grip_offset(self.peg, beta, i)
             F = F - w[:2]
             M += -float(w[2]) + _cross(r - s, -w[:2])
         return F, M
@@ -535,10 +534,9 @@ class CooperativePlan:
 
     def grip_targets(self) -> list[tuple[float, float, float]]:
         """Each hand's desired tip pose (x, y, φ; world) for the segment's desired pose."""
-        R = _rot(self.beta_des)
         out = []
-        for (fx, fy), angle in GRIPS:
-            r = self.p_des + R @ np.array([0.5 * fx * self.peg.w, fy * self.peg.h])
+        for i, (_, angle) in enumerate(GRIPS):
+            r = self.p_des + _grip_offset(self.peg, self.beta_des, i)
             out.append((float(r[0]), float(r[1]), self.beta_des + angle))
         return out
 
