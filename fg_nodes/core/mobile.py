@@ -423,27 +423,26 @@ class DDCController:
         Jᵀ F): the measured d̈ holds the last period's wrench, the next period holds this
         one."""
         w = None if wrench is None else np.asarray(wrench, dtype=np.float64)
+        q = self.model_pose(theta, d)
+        J = None if w is None else self.arm.tip_jacobian(q)
         if not self.ddc:
             # the vehicle taken at its rest attitude and at rest: gravity as it stands there
-            q0 = np.concatenate([np.array([0.0, 0.0, self.rest_attitude]), theta])
             v0 = np.concatenate([np.zeros(3), omega])
-            tau = self.arm.inverse_dynamics(q0, v0, np.concatenate([np.zeros(3), a_cmd]))[3:]
+            tau = self.arm.inverse_dynamics(q, v0, np.concatenate([np.zeros(3), a_cmd]))[3:]
         else:
-            q = np.concatenate([np.array([0.0, 0.0, d[2]]), theta])
             v = np.concatenate([dd, omega])
             # the vehicle rows: H_vv d̈ + H_va Θ̈ + h_v = suspension force, which the last
             # measurements (d̈, Θ̈) give; the same force under the commanded Θ̈ predicts d̈
             H = self.arm.mass_matrix(q)
             push = H[:3, 3:] @ (alpha - a_cmd)
-            if w is not None and self.last_wrench is not None:
-                push = push + self.arm.tip_jacobian(q)[:, :3].T @ (w - self.last_wrench)
+            if J is not None and w is not None and self.last_wrench is not None:
+                push = push + J[:, :3].T @ (w - self.last_wrench)
             d_pred = ddd + np.linalg.solve(H[:3, :3], push)
             tau = self.arm.inverse_dynamics(q, v, np.concatenate([d_pred, a_cmd]))[3:]
-        if w is not None:
+        if J is not None and w is not None:
             self.last_wrench = w
             if cancel:
-                J = self.arm.tip_jacobian(self.model_pose(theta, d))[:, 3:]
-                tau = tau - J.T @ w
+                tau = tau - J[:, 3:].T @ w
         return tau
 
 
