@@ -131,11 +131,13 @@ def cooperative_from_bag(path: Path, *, recover: bool = False) -> CooperativeRes
     """A :class:`CooperativeResult` from a ``cooperative`` bag; ValueError for a bag
     without its topics."""
     import fg_msgs_py
-    from fg_msgs_py.views import ContactState, TipState
+    from fg_msgs_py.views import ContactState, JointSetPoint, TipState
     from fg_nodes.bag import BagReader
+    from fg_nodes.boards._common import yaw_of
     from fg_nodes.core.mobile import MobileArm
 
-    mounts = CooperativeSetup().mounts()
+    su = CooperativeSetup()
+    mounts = su.mounts()
     topics = ["/truss/segment", "/truss/true_state", "/truss/insertion_status"]
     for r in ROBOTS:
         topics += [f"{r}/mobile/{x}" for x in ("tip_state", "ft_sensor", "vehicle", "command")]
@@ -156,9 +158,7 @@ def cooperative_from_bag(path: Path, *, recover: bool = False) -> CooperativeRes
     forces = np.zeros((n, 2, 3))
     vehicles = np.zeros((n, 2, 3))
     err = np.zeros((n, 2))
-    from fg_msgs_py.views import JointSetPoint
-
-    arm = MobileArm(CooperativeSetup().arm)
+    arm = MobileArm(su.arm)
     for i, (r, mount) in enumerate(zip(ROBOTS, mounts, strict=True)):
         for k in range(n):
             v = TipState.from_msg(cols[f"{r}/mobile/tip_state"][k])
@@ -178,7 +178,7 @@ def cooperative_from_bag(path: Path, *, recover: bool = False) -> CooperativeRes
                 err[k, i] = float(np.hypot(*(tips[k, i, :2] - want)))
     segment = np.array(
         [
-            (m.pose.position.x, m.pose.position.y, _yaw(m.pose.orientation))  # type: ignore[attr-defined]
+            (m.pose.position.x, m.pose.position.y, yaw_of(m.pose.orientation))  # type: ignore[attr-defined]
             for m in cols["/truss/segment"][:n]
         ]
     )
@@ -199,12 +199,6 @@ def cooperative_from_bag(path: Path, *, recover: bool = False) -> CooperativeRes
         float(status["inserted_at"]) if done else None,
         int(status.get("steps", "0") or 0),
     )
-
-
-def _yaw(o: object) -> float:
-    from fg_nodes.boards._common import yaw_of
-
-    return float(yaw_of(o))
 
 
 def run_cooperative(ddc: bool, bag: Path, *, max_time: float = 16.0) -> CooperativeResult:
