@@ -14,6 +14,7 @@ run ends at the same tick and records the same messages as inproc.
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import time
 from collections.abc import Callable
@@ -307,8 +308,6 @@ OVERRUN_TICKS = 20
 
 def with_overrun(spec: Any) -> Any:
     """The plant's spec with ``max_ticks`` raised by ``OVERRUN_TICKS`` (if it has one)."""
-    import dataclasses
-
     params: list[Any] = []
     for p in spec.parameters:
         if isinstance(p, dict) and int(p.get("max_ticks", 0)) > 0:
@@ -339,6 +338,10 @@ def _run_processes(
     from fg_nodes.runtime.processes import ProcessGroup
 
     plant_spec = with_overrun(next(s for s in graph.nodes if s.node_name == "plant"))
+    # its first tick waits for the recorder's subscriptions: the bag holds tick 0 on
+    plant_spec = dataclasses.replace(
+        plant_spec, parameters=[*plant_spec.parameters, {"start_after": ["/recorder"]}]
+    )
     ctx = create_context([], backend=backend)
     group: ProcessGroup | None = None
     t0 = time.monotonic()

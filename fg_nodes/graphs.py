@@ -572,7 +572,10 @@ def ending(specs: Sequence[NodeSpec]) -> list[NodeSpec]:
     those boards run ``OVERRUN_TICKS`` past it (nothing after ``end_time`` is recorded)
     and the recorder gets ``exit_when_complete``: once every topic is recorded through
     the end it closes the bag and its process finishes cleanly, which ends the launch.
-    Other graphs run until they are stopped."""
+    The launch starts every process at once, so the time owners also get ``start_after``
+    naming the recorder: their first tick waits for its subscriptions, and the bag holds
+    the run from its start however long the recorder takes to come up. Other graphs run
+    until they are stopped."""
     import dataclasses
 
     from fg_nodes.experiment import with_overrun
@@ -584,10 +587,14 @@ def ending(specs: Sequence[NodeSpec]) -> list[NodeSpec]:
     owners = [s for s in specs if s.executable in TIME_OWNERS and (_param(s, "max_ticks") or 0) > 0]
     if not recorders or not owners:
         return specs
+    from fg_nodes.runtime.names import fully_qualified_node_name
+
+    names = [fully_qualified_node_name(r.namespace or "/", r.node_name) for r in recorders]
     out = []
     for s in specs:
         if s in owners:
             s = with_overrun(s)
+            s = dataclasses.replace(s, parameters=[*s.parameters, {"start_after": names}])
         elif s in recorders:
             s = dataclasses.replace(s, parameters=[*s.parameters, {"exit_when_complete": True}])
         out.append(s)

@@ -180,6 +180,11 @@ contact_rig:
     default: [/contact_estimator]
     description: the node whose answers pace the rig (insert - the node that commands it); once it leaves the graph the rig steps at real time (empty - no watch)
     read_only: true
+  start_after:
+    type: string_array
+    default: []
+    description: full names of nodes (a recorder) whose subscriptions to every topic this board publishes (but /rosout and /parameter_events) hold its first tick; a launch that records its run names its recorder (empty - start at once)
+    read_only: true
   peer_poll_period:
     type: double
     default: 0.25

@@ -124,6 +124,11 @@ mobile_plant:
     default: [/mobile_servo_board]
     description: node whose torques drive the plant; once it leaves the graph the plant applies zero torque and steps at real time (empty - no watch)
     read_only: true
+  start_after:
+    type: string_array
+    default: []
+    description: full names of nodes (a recorder) whose subscriptions to every topic this board publishes (but /rosout and /parameter_events) hold its first tick; a launch that records its run names its recorder (empty - start at once)
+    read_only: true
   peer_poll_period:
     type: double
     default: 0.25

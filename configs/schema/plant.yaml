@@ -254,5 +254,13 @@ plant:
     description: 'node whose motor torques drive the plant; once it leaves the graph the plant applies
       zero torque and keeps integrating at real time (empty: no watch)'
     read_only: true
+  start_after:
+    type: string_array
+    default: []
+    units: ''
+    description: 'full names of nodes (a recorder) whose subscriptions to every topic the plant publishes
+      (but /rosout and /parameter_events) hold its first tick; a launch that records its run names its
+      recorder (empty: start at once)'
+    read_only: true
   peer_poll_period: {type: double, default: 0.25, units: s, description: wall-time period of the graph
       poll that detects a lost peer node, min: 0.01, max: 10.0, read_only: true}

@@ -51,6 +51,13 @@ recorder:
     max: 3600.0
     units: s
     description: log-time window in which messages of different topics are put back into stamp order before writing
+  end_grace:
+    type: double
+    default: 2.0
+    min: 0.0
+    max: 3600.0
+    units: s
+    description: wall time a topic may stay silent, once the graph is past end_time, before the recording counts as complete without more of it (a topic with nothing more before the end); a topic still delivering, or with its messages past the end, needs none
   discovery_period:
     type: double
     default: 0.5

@@ -378,6 +378,76 @@ class StallWatchdog:
             )
 
 
+#: topics of the ROS graph itself, which a start gate does not wait on (recorders leave
+#: them out of a run's bag)
+GRAPH_TOPICS = frozenset({"/rosout", "/parameter_events"})
+#: wall-time period (s) of a start gate's graph poll
+START_GATE_POLL_S = 0.02
+
+
+class StartGate:
+    """Holds a time owner's first tick until the nodes named in ``start_after`` (full
+    names, such as ``/recorder``) subscribe to every topic the board publishes (but for
+    :data:`GRAPH_TOPICS`), then starts ``lockstep``.
+
+    A launch starts all its processes at once; a time owner that ticked at once could run
+    ahead of a recorder still importing, and the bag would lack the start of the run.
+    Empty ``start_after``: the lock-step starts now. The graph is polled every
+    :data:`START_GATE_POLL_S` s of wall time (``get_subscriptions_info_by_topic``, the rclpy
+    graph API, so it works on every backend).
+    """
+
+    def __init__(self, node: Any, lockstep: LockStep, start_after: Sequence[str]) -> None:
+        """Start ``lockstep`` now, or once every node of ``start_after`` has subscribed."""
+        self._node = node
+        self._lockstep = lockstep
+        self.nodes = [n if n.startswith("/") else f"/{n}" for n in start_after if n.strip()]
+        self.started = False
+        self.timer: Any = None
+        if not self.nodes:
+            self._start()
+            return
+        self.timer = node.create_timer(
+            START_GATE_POLL_S, self.check, clock=Clock(clock_type=ClockType.STEADY_TIME)
+        )
+        self.check()
+
+    def missing(self) -> list[tuple[str, str]]:
+        """(node, topic) of each subscription the first tick still waits for."""
+        topics = sorted({p.topic_name for p in self._node.publishers} - GRAPH_TOPICS)
+        out: list[tuple[str, str]] = []
+        for topic in topics:
+            have = {
+                fully_qualified_node_name(e.node_namespace, e.node_name)
+                for e in self._node.get_subscriptions_info_by_topic(topic)
+            }
+            out.extend((n, topic) for n in self.nodes if n not in have)
+        return out
+
+    def check(self) -> None:
+        """Poll the graph once; start the lock-step once nothing is missing."""
+        if not self.started and not self.missing():
+            self._node.get_logger().info(
+                f"{', '.join(self.nodes)} subscribed to every topic of this board: first tick"
+            )
+            self._start()
+
+    def waiting_for(self) -> str:
+        """What the first tick waits for, as a phrase (empty once started)."""
+        if self.started:
+            return ""
+        missing = self.missing()
+        nodes = sorted({n for n, _ in missing})
+        topics = sorted({t for _, t in missing})
+        return f"{' and '.join(nodes)} to subscribe to {', '.join(topics)} (start_after)"
+
+    def _start(self) -> None:
+        self.started = True
+        if self.timer is not None:
+            self.timer.cancel()
+        self._lockstep.start()
+
+
 def report_wall_timing(node: Any, lockstep: LockStep, diagnostics: Diagnostics) -> None:
     """In ``wallclock`` timing, publish the board's tick timing (lateness, missed ticks)
     on ``/diagnostics`` every ``TIMING_REPORT_S`` s of wall time; nothing in lock-step."""

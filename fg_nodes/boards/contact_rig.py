@@ -37,6 +37,7 @@ from fg_msgs_py.std_msgs.msg import Float64MultiArray
 from fg_msgs_py.views import ContactState
 from fg_nodes.boards._common import (
     Diagnostics,
+    StartGate,
     contact_state_msg,
     make_lockstep,
     pose_msg,
@@ -113,12 +114,15 @@ class ContactRig(Node):
             self.diagnostics,
             values,
             lambda: (
-                f"{'/contact/command' if self._insert else '/contact/state'} of tick"
-                f" {self.sync.next_tick - 1}"
+                self.start_gate.waiting_for()
+                or (
+                    f"{'/contact/command' if self._insert else '/contact/state'} of tick"
+                    f" {self.sync.next_tick - 1}"
+                )
             ),
             lambda peer: self.sync.release(self.sync.inputs[0].name, free_run=True),
         )
-        self.sync.start()
+        self.start_gate = StartGate(self, self.sync, values["start_after"])
 
     def _tick(self, k: int, t_ns: int, inputs: Mapping[str, Any]) -> None:
         t_ns = k * self._period_ns

@@ -54,6 +54,7 @@ from fg_msgs_py.views import MobileSensors, MotorTorques, TipState
 from fg_nodes.boards._common import (
     ERROR,
     Diagnostics,
+    StartGate,
     input_torques,
     make_lockstep,
     pose_msg,
@@ -143,10 +144,13 @@ class MobilePlantNode(Node):
             self.sync,
             self.diagnostics,
             values,
-            lambda: f"/mobile/motor_torques of tick {self.sync.next_tick - 1}",
+            lambda: (
+                self.start_gate.waiting_for()
+                or f"/mobile/motor_torques of tick {self.sync.next_tick - 1}"
+            ),
             self._on_peer_lost,
         )
-        self.sync.start()
+        self.start_gate = StartGate(self, self.sync, values["start_after"])
 
     def _on_peer_lost(self, peer: str) -> None:
         if not self.peer_fault:

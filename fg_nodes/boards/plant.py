@@ -53,6 +53,7 @@ from fg_msgs_py.views import FixelForces, Jr3Raw, MotorTorques
 from fg_nodes.boards._common import (
     ERROR,
     Diagnostics,
+    StartGate,
     contact_state_msg,
     input_torques,
     make_lockstep,
@@ -151,6 +152,15 @@ NODE_PARAMETERS: dict[str, dict[str, Any]] = {
         "units": "",
         "description": "node whose motor torques drive the plant; once it leaves the graph the "
         "plant applies zero torque and keeps integrating at real time (empty: no watch)",
+        "read_only": True,
+    },
+    "start_after": {
+        "type": "string_array",
+        "default": [],
+        "units": "",
+        "description": "full names of nodes (a recorder) whose subscriptions to every topic the "
+        "plant publishes (but /rosout and /parameter_events) hold its first tick; a launch that "
+        "records its run names its recorder (empty: start at once)",
         "read_only": True,
     },
     "peer_poll_period": {
@@ -304,10 +314,13 @@ class PlantNode(Node):
             self.sync,
             self.diagnostics,
             values,
-            lambda: f"/servo/motor_torques of tick {self.sync.next_tick - 1}",
+            lambda: (
+                self.start_gate.waiting_for()
+                or f"/servo/motor_torques of tick {self.sync.next_tick - 1}"
+            ),
             self._on_peer_lost,
         )
-        self.sync.start()
+        self.start_gate = StartGate(self, self.sync, values["start_after"])
 
     def _on_peer_lost(self, peer: str) -> None:
         """The torque source left the graph: zero torque, and stop waiting for it."""

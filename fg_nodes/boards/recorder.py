@@ -161,6 +161,8 @@ class TopicState:
     newest_ns: int = -1
     #: the log time before ``newest_ns`` (ns; -1 before the second)
     previous_ns: int = -1
+    #: steady-clock time (ns) of the subscription or of the newest message received
+    active_ns: int = 0
     #: a type fg_msgs_py does not provide, as its publisher described it (messages are bytes)
     dynamic: DynamicType | None = None
 
@@ -187,9 +189,9 @@ class _Describing:
     future: Any = None
 
 
-#: A topic with a message this close before ``end_time`` (ns of log time) is one that
-#: publishes at the graph's pace: the recorder has it all once one of its messages from
-#: after the end has come (in order, per topic).
+#: A topic whose last two messages are at most this far apart (ns of log time) publishes
+#: at the graph's pace: the recorder has it all once one of its messages from after the
+#: end has come (in order, per topic).
 END_LOOKBACK_NS = 5_000_000
 #: the key of the recorder's ``/diagnostics`` status once every such topic is complete
 THROUGH_END_KEY = "through_end"
@@ -236,6 +238,7 @@ class Recorder(Node):
         self._exclude = self._topic_set(p.exclude)
         self._decimation = p.decimation
         self._window_ns = int(round(p.reorder_window * 1e9))
+        self._end_grace_ns = int(round(p.end_grace * 1e9))
         self._end_ns = _end_ns(p.end_time)
         self._discovery_every = p.discovery_every
         self._stamp_base = p.time_base == "stamp"
@@ -283,11 +286,13 @@ class Recorder(Node):
 
     def _on_graph_cue(self, _msg: Any = None) -> None:
         self.discover()
+        self._check_through_end()  # a topic's silence may be what completes the recording
 
     # -- parameters -------------------------------------------------------------------------
     def _apply_params(self, p: RecorderParams, names: frozenset[str]) -> None:
         self._decimation = p.decimation
         self._window_ns = int(round(p.reorder_window * 1e9))
+        self._end_grace_ns = int(round(p.end_grace * 1e9))
         self._discovery_every = p.discovery_every
         self._include = self._topic_set(p.topics)
         self._exclude = self._topic_set(p.exclude)
@@ -368,6 +373,7 @@ class Recorder(Node):
         """Record ``topic`` from now on, with a QoS its publishers' ``offered`` profiles
         serve (a described type's messages come as their CDR bytes)."""
         state = TopicState(topic, type_name, [bag_qos_dict(q) for q in offered], dynamic=dynamic)
+        state.active_ns = self._wall.now().nanoseconds
         self.topics[topic] = state
         state.subscription = self.create_subscription(
             cls,
@@ -471,6 +477,7 @@ class Recorder(Node):
             return
         self.stats.received += 1
         state.received += 1
+        state.active_ns = self._wall.now().nanoseconds
         if self.stats.received % self._discovery_every == 0:
             self._discover()
         if (state.received - 1) % self._decimation:
@@ -520,27 +527,46 @@ class Recorder(Node):
             self._release(self._max_seen_ns - self._window_ns)
 
     def through_end(self) -> bool:
-        """True once every topic that published within ``END_LOOKBACK_NS`` of ``end_time``,
-        at the graph's pace (its last two messages at most that far apart), has delivered a
-        message from after it: the bag then holds everything up to the end (per topic,
-        messages arrive in order). A slower topic (a status every 100 ms) has nothing more
-        to give before the end once its message near the end is in. Only messages with
-        their own stamps count (an unstamped topic, logged at a fallback time, keeps no
-        pace). False while no end is set."""
+        """True once the graph's time has passed ``end_time`` and each topic is complete.
+        Per topic, messages arrive in order, so a topic is complete once
+
+        - one of its messages from after the end has come, or
+        - it publishes slower than the graph's pace (its last two messages more than
+          ``END_LOOKBACK_NS`` apart: a status every 10 ms) and the next at that pace falls
+          after the end, or
+        - its messages carry no stamps of their own (logged at a fallback time, they keep
+          no order to wait on) and one has come, or
+        - it has been silent for ``end_grace`` s of wall time (since its subscription or
+          its last message): its publisher has nothing more before the end.
+
+        A topic that has delivered nothing yet, or only part of a backlog (a recorder
+        that subscribes late gets a transient-local history topic after topic), is not
+        complete until its messages pass the end or it falls silent. False while no end
+        is set, and while a topic's type is still being described."""
         end = self._end_ns
         if end is None:
             return False
         if self._reported_end == end:
             return True  # once complete, complete
         states = list(self.topics.values())
-        if not states or max(st.newest_ns for st in states) <= end:
+        if self._describing or not states or max(st.newest_ns for st in states) <= end:
             return False  # the graph's time has not passed the end yet
-        return all(
-            st.newest_ns > end
-            for st in states
-            if st.newest_ns >= end - END_LOOKBACK_NS
-            and st.newest_ns - st.previous_ns <= END_LOOKBACK_NS
-        )
+        now = self._wall.now().nanoseconds
+        return all(self._completion(st, end, now) for st in states)
+
+    def _completion(self, st: TopicState, end: int, now: int) -> str:
+        """Why ``st`` holds everything it will log up to ``end`` (:meth:`through_end`), or
+        "" while it may not."""
+        if st.failed or st.newest_ns > end:
+            return "past the end"
+        gap = st.newest_ns - st.previous_ns
+        if st.previous_ns >= 0 and gap > END_LOOKBACK_NS and st.newest_ns + gap > end:
+            return "its next message falls after the end"
+        if st.newest_ns < 0 and st.received > 0:
+            return "unstamped"
+        if now - st.active_ns >= self._end_grace_ns:
+            return "silent"
+        return ""
 
     def _check_through_end(self) -> None:
         """Report on ``/diagnostics`` (once per end) that the recording is complete."""
@@ -548,6 +574,16 @@ class Recorder(Node):
         if end is None or self._reported_end == end or not self.through_end():
             return
         self._reported_end = end
+        now = self._wall.now().nanoseconds
+        silent = [
+            st.name for st in self.topics.values() if self._completion(st, end, now) == "silent"
+        ]
+        if silent:
+            self.get_logger().info(
+                f"recorded through end_time {end / 1e9:g} s; silent for end_grace"
+                f" ({self._end_grace_ns / 1e9:g} s) with nothing after the end:"
+                f" {', '.join(sorted(silent))}"
+            )
         # stamped after the end, as it is made: it stays out of the bag it speaks of
         after = max(st.newest_ns for st in self.topics.values())
         self.diagnostics.report(

@@ -215,6 +215,12 @@ class PlantFields(BoardParams):
     zero torque and keeps integrating at real time (empty: no watch) [read-only]
     """
 
+    start_after: tuple[str, ...]
+    """full names of nodes (a recorder) whose subscriptions to every topic the plant publishes
+    (but /rosout and /parameter_events) hold its first tick; a launch that records its run
+    names its recorder (empty: start at once) [read-only]
+    """
+
     peer_poll_period: float
     """wall-time period of the graph poll that detects a lost peer node [s; read-only]"""
 
@@ -686,6 +692,12 @@ class RecorderFields(BoardParams):
     before writing [s]
     """
 
+    end_grace: float
+    """wall time a topic may stay silent, once the graph is past end_time, before the recording
+    counts as complete without more of it (a topic with nothing more before the end); a
+    topic still delivering, or with its messages past the end, needs none [s]
+    """
+
     discovery_period: float
     """wall-clock period of the graph check for new topics [s; read-only]"""
 
@@ -784,6 +796,12 @@ class MobilePlantFields(BoardParams):
     peer_nodes: tuple[str, ...]
     """node whose torques drive the plant; once it leaves the graph the plant applies zero
     torque and steps at real time (empty - no watch) [read-only]
+    """
+
+    start_after: tuple[str, ...]
+    """full names of nodes (a recorder) whose subscriptions to every topic this board publishes
+    (but /rosout and /parameter_events) hold its first tick; a launch that records its run
+    names its recorder (empty - start at once) [read-only]
     """
 
     peer_poll_period: float
@@ -1143,6 +1161,12 @@ class ContactRigFields(BoardParams):
     peer_nodes: tuple[str, ...]
     """the node whose answers pace the rig (insert - the node that commands it); once it leaves
     the graph the rig steps at real time (empty - no watch) [read-only]
+    """
+
+    start_after: tuple[str, ...]
+    """full names of nodes (a recorder) whose subscriptions to every topic this board publishes
+    (but /rosout and /parameter_events) hold its first tick; a launch that records its run
+    names its recorder (empty - start at once) [read-only]
     """
 
     peer_poll_period: float

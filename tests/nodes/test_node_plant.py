@@ -202,6 +202,32 @@ def test_a_finished_run_is_not_reported_as_a_stall() -> None:
     ctx.shutdown()
 
 
+def test_start_after_holds_the_first_tick_until_the_recorder_subscribes(tmp_path: Any) -> None:
+    """``start_after: [/recorder]``: no tick while the recorder is not up (a launch starts
+    every process at once); once it subscribes to each of the plant's topics the run starts,
+    and the bag holds it from tick 0."""
+    from fg_nodes.bag import BagReader
+    from fg_nodes.boards.recorder import Recorder
+
+    ctx = create_context([])
+    args = ["--ros-args", "-p", "max_ticks:=20", "-p", "start_after:=[/recorder]"]
+    plant = PlantNode(context=ctx, cli_args=args)
+    ex = SingleThreadedExecutor(context=ctx)
+    for n in (plant, TorqueSource(zero, context=ctx)):
+        ex.add_node(n)
+    assert not ex.spin_until(lambda: plant.sync.ticks_fired > 0, timeout_sec=0.2)
+    waiting = plant.watchdog._waiting_for()
+    assert waiting.startswith("/recorder to subscribe to /clock, /diagnostics, /plant/")
+    assert "/rosout" not in waiting and "/parameter_events" not in waiting
+    rec = Recorder(context=ctx, cli_args=["--ros-args", "-p", f"bag_path:={tmp_path / 'bag'}"])
+    ex.add_node(rec)
+    assert ex.spin_until(lambda: plant.done, timeout_sec=30.0)
+    assert plant.start_gate.waiting_for() == ""
+    ctx.shutdown()
+    clocks = [m.log_time_ns for m in BagReader(tmp_path / "bag") if m.topic == "/clock"]
+    assert clocks == [k * T_NS for k in range(21)]
+
+
 def test_tf_and_latched_robot_description() -> None:
     plant, probe, ctx = run_plant(zero, 3)
     tf = probe.got["/tf"][-1].transforms

@@ -300,16 +300,17 @@ def test_end_time_cuts_the_run_and_drops_what_is_buffered_past_it(tmp_path: Path
 
 
 def test_the_recording_is_complete_once_each_paced_topic_passed_the_end(tmp_path: Path) -> None:
-    """``through_end``: every topic that published near ``end_time`` has a message from after
-    it (per topic, delivery is in order); a topic that fell silent long before does not hold
-    it up. It is reported once on ``/diagnostics``."""
+    """``through_end``: every topic at the graph's pace has a message from after ``end_time``
+    (per topic, delivery is in order); a slower topic whose next message at its pace falls
+    after the end does not hold it up. It is reported once on ``/diagnostics``."""
     from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray
     from fg_nodes.boards._common import QOS_DIAGNOSTICS
     from fg_nodes.boards.recorder import END_LOOKBACK_NS, through_end_reports
     from fg_nodes.runtime import Parameter
 
     ctx = create_context([])
-    rec = Recorder(context=ctx, cli_args=["--ros-args", "-p", f"bag_path:={tmp_path / 'bag'}"])
+    args = ["--ros-args", "-p", f"bag_path:={tmp_path / 'bag'}", "-p", "exclude:=[/diagnostics]"]
+    rec = Recorder(context=ctx, cli_args=args)  # /diagnostics, silent, would hold it end_grace
     src = Node("pub", context=ctx)
     paced = src.create_publisher(JointState, "/paced", qos_profile_lockstep)
     quiet = src.create_publisher(JointState, "/quiet", qos_profile_lockstep)
@@ -327,7 +328,8 @@ def test_the_recording_is_complete_once_each_paced_topic_passed_the_end(tmp_path
         ex.spin_until_idle()
 
     end = 100_000_000
-    send(quiet, end - 10 * END_LOOKBACK_NS)  # silent long before the end: not waited for
+    send(quiet, end - 12 * END_LOOKBACK_NS)  # every 8 lookbacks: its next is after the end
+    send(quiet, end - 4 * END_LOOKBACK_NS)
     for k in range(95, 101):
         send(paced, k * 1_000_000)
     assert not rec.through_end()  # no end yet
@@ -379,4 +381,74 @@ def test_missing_parent_directories_are_made(tmp_path: Path) -> None:
     rec = Recorder(context=ctx, cli_args=["--ros-args", "-p", f"bag_path:={bag}"])
     rec.destroy_node()
     assert (bag / "metadata.yaml").is_file()
+    ctx.shutdown()
+
+
+def _late_recorder_graph(tmp_path: Path, topics: int, ticks: int) -> tuple[Any, Any, Any]:
+    """Publishers that have published ``ticks`` ms of messages (transient local) before a
+    recorder with ``end_time`` 0.1 s and ``exit_when_complete`` comes up."""
+    ctx = create_context([])
+    src = Node("pub", context=ctx)
+    pubs = [
+        src.create_publisher(JointState, f"/backlog_{i}", qos_profile_lockstep)
+        for i in range(topics)
+    ]
+    for k in range(ticks):
+        for pub in pubs:
+            js = JointState(name=["j1"], position=[float(k)])
+            js.header.stamp = time_msg(k * 1_000_000)
+            pub.publish(js)
+    rec = Recorder(
+        context=ctx,
+        cli_args=[
+            "--ros-args",
+            "-p",
+            f"bag_path:={tmp_path / 'bag'}",
+            "-p",
+            "end_time:=0.1",
+            "-p",
+            "exit_when_complete:=true",
+            "-p",
+            "exclude:=[/diagnostics, /rosout]",
+        ],
+    )
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(rec)
+    ex.add_node(src)
+    return ctx, ex, rec
+
+
+def test_a_recorder_that_comes_up_after_the_run_records_each_backlog_whole(
+    tmp_path: Path,
+) -> None:
+    """A recorder that subscribes once the run is over gets each topic's transient-local
+    history; the first topic passing the end does not complete the recording while the
+    others' histories are still to come."""
+    ctx, ex, rec = _late_recorder_graph(tmp_path, topics=3, ticks=120)
+    assert rec.finished is not None
+    ex.spin_until_future_complete(rec.finished, timeout_sec=30.0)
+    assert rec.finished.done() and not rec.is_open
+    ctx.shutdown()
+    counts: dict[str, int] = {}
+    for m in BagReader(tmp_path / "bag"):
+        counts[m.topic] = counts.get(m.topic, 0) + 1
+    assert counts == {f"/backlog_{i}": 101 for i in range(3)}
+
+
+def test_a_topic_that_has_delivered_nothing_holds_the_end_for_end_grace(tmp_path: Path) -> None:
+    """A subscribed topic with no message yet may be a history still to come: the
+    recording is not complete until it has been silent for ``end_grace`` s."""
+    from fg_nodes.runtime import Parameter
+
+    ctx, ex, rec = _late_recorder_graph(tmp_path, topics=1, ticks=120)
+    mute = Node("mute", context=ctx)
+    mute.create_publisher(JointState, "/mute", qos_profile_lockstep)
+    ex.add_node(mute)
+    rec.discover()
+    ex.spin_until_idle()
+    assert "/mute" in rec.topics and "/backlog_0" in rec.topics
+    assert rec.topics["/backlog_0"].newest_ns > 100_000_000
+    assert not rec.through_end()  # /mute: nothing yet, silent for less than end_grace
+    assert rec.set_parameters([Parameter("end_grace", value=0.0)])[0].successful
+    assert rec.through_end()
     ctx.shutdown()

@@ -233,5 +233,54 @@ def test_a_launch_ends_only_when_its_graph_has_an_end() -> None:
     assert {"exit_when_complete": True} in list(recorder.parameters)
     plant = next(s for s in timed if s.executable == "mobile_plant")
     assert [p["max_ticks"] for p in plant.parameters if "max_ticks" in p][-1] > 1000
+    assert {"start_after": ["/recorder"]} in list(plant.parameters)  # first tick waits for it
     untimed = get_graph("ddc", {}).nodes
     assert ending(untimed) == list(untimed)
+
+
+@pytest.mark.slow
+def test_a_recorder_that_comes_up_last_still_records_the_run_from_its_start(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The launch's processes with the recorder started only once every other node is up:
+    the time owner does not tick before the recorder has subscribed (``start_after``), and
+    the bag records what the in-process graph records."""
+    from fg_msgs_py.rosgraph_msgs.msg import Clock
+    from fg_nodes.analysis.compare import compare_runs
+    from fg_nodes.graphs import ending, get_graph
+    from fg_nodes.runtime.compose import run_until_idle
+    from fg_nodes.runtime.context import create_context
+    from fg_nodes.runtime.executors import SingleThreadedExecutor
+    from fg_nodes.runtime.node import Node
+    from fg_nodes.runtime.processes import ProcessGroup
+    from fg_nodes.runtime.qos import qos_profile_lockstep
+
+    ref = tmp_path / "inproc"
+    run_until_idle(get_graph("contact_insert", {"max_time": "0.2", "bag_path": str(ref)}))
+    monkeypatch.setenv("ROS_DOMAIN_ID", str(1 + (os.getpid() * 19 + 7) % 200))
+    bag = tmp_path / "processes"
+    specs = ending(get_graph("contact_insert", {"max_time": "0.2", "bag_path": str(bag)}).nodes)
+    recorder = next(s for s in specs if s.executable == "recorder")
+    ctx = create_context([], backend="dds")
+    watch = Node("watch", context=ctx, start_parameter_services=False)
+    clocks: list[Any] = []
+    watch.create_subscription(Clock, "/clock", clocks.append, qos_profile_lockstep)
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(watch)
+    group = ProcessGroup([s for s in specs if s is not recorder], log_dir=tmp_path / "logs")
+    try:
+        wanted = {s.node_name for s in specs if s is not recorder}
+
+        def up() -> bool:
+            return wanted <= {n for n, _ in watch.get_node_names_and_namespaces()}
+
+        assert ex.spin_until(up, timeout_sec=120.0)
+        assert not ex.spin_until(lambda: bool(clocks), timeout_sec=1.0)  # held: no tick yet
+        rec = group.start(recorder)
+        assert ex.spin_until(lambda: rec.poll() is not None, timeout_sec=120.0)
+        assert rec.returncode == 0
+    finally:
+        group.stop()
+        ctx.shutdown()
+    assert clocks and clocks[0].clock.sec == 0 and clocks[0].clock.nanosec == 0
+    assert not compare_runs(bag, ref)

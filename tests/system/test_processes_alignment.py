@@ -35,7 +35,7 @@ from fg_msgs_py.rcl_interfaces.msg import ParameterEvent
 from fg_msgs_py.std_msgs.msg import Float64MultiArray
 from fg_msgs_py.views import MotorTorques
 from fg_nodes.analysis.compare import compare_runs, messages_by_topic
-from fg_nodes.experiment import SequencerStatus, run_alignment
+from fg_nodes.experiment import ExperimentError, SequencerStatus, run_alignment
 from fg_nodes.graphs import alignment
 from fg_nodes.runtime.context import create_context
 from fg_nodes.runtime.dds import PARTICIPANT_LEASE_S
@@ -74,7 +74,11 @@ def _child_pid(executable: str) -> int | None:
     return None
 
 
-FREEZE_S = 2.0
+#: how long the plant is stopped (s): well inside the participant lease, so that a loaded
+#: machine's delay in resuming it does not make the others drop its endpoints (a freeze
+#: past the lease is a lost node: its peers report it and go to their safe states)
+FREEZE_S = 1.0
+assert FREEZE_S < PARTICIPANT_LEASE_S / 2
 
 
 @pytest.fixture(scope="module")
@@ -102,7 +106,7 @@ def test_whole_experiment_in_processes_records_what_inproc_records(
 
 
 def test_a_frozen_plant_process_is_waited_for(domain: int, tmp_path: Path, reference: Any) -> None:
-    """The plant's process stopped (SIGSTOP) for 2 s mid-align and resumed: the graph waits,
+    """The plant's process stopped (SIGSTOP) for 1 s mid-align and resumed: the graph waits,
     no node is reported lost, and the run records what the in-process run records on every
     board topic. /clock is left out of the comparison: under a loaded machine the recorder
     lost the /clock samples the plant had published just before the freeze (an open defect,
@@ -120,19 +124,31 @@ def test_a_frozen_plant_process_is_waited_for(domain: int, tmp_path: Path, refer
         frozen["at"] = t_s
         threading.Timer(FREEZE_S, os.kill, (pid, signal.SIGCONT)).start()
 
-    dds = run_alignment(
-        "nac",
-        bag_path=tmp_path / "dds",
-        max_time_s=14.0,
-        processes=True,
-        progress=freeze_the_plant,
-    )
+    try:
+        dds = run_alignment(
+            "nac",
+            bag_path=tmp_path / "dds",
+            max_time_s=14.0,
+            processes=True,
+            progress=freeze_the_plant,
+        )
+    except ExperimentError as exc:
+        pytest.fail(f"{exc} (frozen at {frozen}){_log_tails(tmp_path / 'dds_logs')}")
     assert "at" in frozen  # the freeze happened mid-align, and the graph waited through it
     assert max(b - a for a, b in itertools.pairwise(walls)) >= 0.9 * FREEZE_S
     assert dds.status is not None and dds.status.outcome == "converged"
     assert dds.sim_time_s == reference.sim_time_s
     differences = compare_runs(dds.bag_path, reference.bag_path)
     assert [d for d in differences if not d.startswith("/clock:")] == []
+
+
+def _log_tails(logs: Path, lines: int = 15) -> str:
+    """The last ``lines`` lines of each node's log in ``logs``, for a failure's message."""
+    out = []
+    for log in sorted(logs.glob("*.log")):
+        tail = log.read_text(errors="replace").splitlines()[-lines:]
+        out.append(f"\n--- {log.name}\n" + "\n".join(tail))
+    return "".join(out)
 
 
 def _fg(*args: str) -> subprocess.CompletedProcess[str]:
