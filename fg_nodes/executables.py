@@ -35,6 +35,10 @@ EXECUTABLES: dict[str, tuple[str, str]] = {
         "fg_nodes.boards.truss_stage:main",
         "fg_nodes.boards.truss_stage:TrussStage",
     ),
+    "fault_relay": (
+        "fg_nodes.boards.fault_relay:main",
+        "fg_nodes.boards.fault_relay:FaultRelay",
+    ),
     "mobile_plant": (
         "fg_nodes.boards.mobile_plant:main",
         "fg_nodes.boards.mobile_plant:MobilePlantNode",

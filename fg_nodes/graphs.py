@@ -493,6 +493,38 @@ def cooperative(
     return Graph("cooperative", nodes, f"cooperative truss insertion, DDC {mode}")
 
 
+def with_fault_relay(
+    graph: Graph,
+    consumer: str,
+    topic: str,
+    message_type: str,
+    **fault: Any,
+) -> Graph:
+    """``graph`` with the ``fault_relay`` board between ``topic`` and the node named
+    ``consumer``: the consumer reads ``<topic>/faulty``, which the relay publishes with
+    the link faults ``fault`` (its parameters: ``drop``, ``delay``, ``fault_start``,
+    ``fault_end``, ``seed``). The relay is named ``fault_relay`` (ValueError if the graph
+    has no such consumer)."""
+    import dataclasses
+
+    if not any(s.node_name == consumer for s in graph.nodes):
+        raise ValueError(f"graph {graph.name} has no node {consumer!r} to put a fault before")
+    faulty = f"{topic}/faulty"
+    nodes = [
+        dataclasses.replace(s, remappings=[*s.remappings, (topic, faulty)])
+        if s.node_name == consumer
+        else s
+        for s in graph.nodes
+    ]
+    relay = NodeSpec(
+        "fault_relay",
+        parameters=[{"message_type": message_type, "input": topic, "output": faulty, **fault}],
+    )
+    recorders = [i for i, s in enumerate(nodes) if s.executable == "recorder"]
+    nodes.insert(recorders[0] if recorders else len(nodes), relay)
+    return dataclasses.replace(graph, nodes=nodes)
+
+
 def _flag(args: Mapping[str, str], name: str) -> bool:
     """A true/false launch argument (ValueError names anything else)."""
     text = args.get(name, "false").strip().lower()

@@ -15,6 +15,7 @@ __all__ = [
     "ContactRigFields",
     "ContactSequencerFields",
     "CoopSequencerFields",
+    "FaultRelayFields",
     "HostFields",
     "Jr3BoardFields",
     "MobilePlantFields",
@@ -1360,3 +1361,38 @@ class CoopSequencerFields(BoardParams):
     def period(self) -> float:
         """The board's control period, tick_period × period_ticks, s."""
         return self.tick_period * self.period_ticks
+
+
+@dataclass(frozen=True)
+class FaultRelayFields(BoardParams):
+    """The parameters of ``configs/schema/fault_relay.yaml``, typed."""
+
+    BOARD: ClassVar[str] = "fault_relay"
+
+    message_type: str
+    """the topic's type, as ROS 2 names it (any type fg_msgs_py provides); messages are passed
+    on as their CDR bytes, unchanged [read-only]
+    """
+
+    input: str
+    """the topic the producer publishes [read-only]"""
+
+    output: str
+    """the topic the consumer reads (remap its input to it) [read-only]"""
+
+    drop: float
+    """probability that a message inside the window is dropped (seeded by seed) [read-only]"""
+
+    delay: float
+    """wall time a message inside the window waits before it is passed on [s; read-only]"""
+
+    fault_start: float
+    """the window's first message time (the message's stamp, else the node's clock) [s;
+    read-only]
+    """
+
+    fault_end: float
+    """the window's end, after fault_start (negative - the window never ends) [s; read-only]"""
+
+    seed: int
+    """seed of the drops' generator (one draw per message inside the window) [read-only]"""

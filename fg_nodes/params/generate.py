@@ -40,6 +40,7 @@ BOARDS = (
     "contact_sequencer",
     "truss_stage",
     "coop_sequencer",
+    "fault_relay",
 )
 
 OUTPUT = Path(__file__).with_name("_fields.py")

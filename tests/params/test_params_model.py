@@ -13,6 +13,7 @@ from fg_nodes.params.contact_estimator import ContactEstimatorParams
 from fg_nodes.params.contact_rig import ContactRigParams
 from fg_nodes.params.contact_sequencer import ContactSequencerParams
 from fg_nodes.params.coop_sequencer import CoopSequencerParams
+from fg_nodes.params.fault_relay import FaultRelayParams
 from fg_nodes.params.jr3_board import Jr3BoardParams
 from fg_nodes.params.mobile_plant import MobilePlantParams
 from fg_nodes.params.mobile_sequencer import MobileSequencerParams
@@ -38,6 +39,7 @@ MODELS: list[type[BoardParams]] = [
     ContactSequencerParams,
     TrussStageParams,
     CoopSequencerParams,
+    FaultRelayParams,
 ]
 
 

@@ -1,0 +1,97 @@
+"""A link fault between two board processes: the alignment graph as dds processes with
+the ``fault_relay`` board dropping the sequencer's commands to the servo board."""
+
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+pytest.importorskip("cyclonedds")
+
+from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray
+from fg_msgs_py.rosgraph_msgs.msg import Clock
+from fg_nodes.analysis.compare import messages_by_topic
+from fg_nodes.boards._common import DIAGNOSTICS_TOPIC, QOS_DIAGNOSTICS
+from fg_nodes.graphs import alignment, ending, with_fault_relay
+from fg_nodes.runtime.compose import run_until_idle
+from fg_nodes.runtime.context import create_context
+from fg_nodes.runtime.executors import SingleThreadedExecutor
+from fg_nodes.runtime.node import Node
+from fg_nodes.runtime.processes import ProcessGroup
+from fg_nodes.runtime.qos import qos_profile_lockstep
+
+pytestmark = [pytest.mark.dds, pytest.mark.slow]
+
+STALL_TIMEOUT_S = 1.0
+
+
+def _graph(bag: Path) -> Any:
+    args = {"controller": "nac", "max_time": "1.5", "bag_path": str(bag)}
+    return alignment(args, overrides={"servo_board": {"stall_timeout": STALL_TIMEOUT_S}})
+
+
+def test_commands_lost_between_processes_stall_the_graph_which_reports_it(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """From t = 1 s no command reaches the servo board's process: the graph stops where the
+    commands stop, the servo board reports the stall on ``/diagnostics`` after its
+    ``stall_timeout``, no node is reported lost, and the bag up to the fault is the
+    in-process bag of the same run without the fault."""
+    run_until_idle(_graph(tmp_path / "ref"))
+    monkeypatch.setenv("ROS_DOMAIN_ID", str(1 + (os.getpid() * 23 + 11) % 200))
+    graph = with_fault_relay(
+        _graph(tmp_path / "faulty"),
+        "servo_board",
+        "/sequencer/command",
+        "std_msgs/msg/Float64MultiArray",
+        drop=1.0,
+        fault_start=1.0,
+    )
+    ctx = create_context([], backend="dds")
+    watch = Node("watch", context=ctx, start_parameter_services=False)
+    clocks: list[tuple[float, int]] = []
+    watch.create_subscription(
+        Clock,
+        "/clock",
+        lambda m: clocks.append((time.monotonic(), m.clock.sec * 10**9 + m.clock.nanosec)),
+        qos_profile_lockstep,
+    )
+    reports: list[tuple[float, str, int, str]] = []
+
+    def on_diag(msg: Any) -> None:
+        for st in msg.status:
+            reports.append((time.monotonic(), st.name, st.level, st.message))
+
+    watch.create_subscription(DiagnosticArray, DIAGNOSTICS_TOPIC, on_diag, QOS_DIAGNOSTICS)
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(watch)
+    group = ProcessGroup(ending(graph.nodes), log_dir=tmp_path / "logs")
+    try:
+
+        def stalled() -> bool:
+            return any(n == "servo_board" and "stalled" in m for _, n, _, m in reports)
+
+        assert ex.spin_until(stalled, timeout_sec=180.0), reports[-5:]
+        assert group.all_running()
+    finally:
+        group.stop()
+        ctx.shutdown()
+    last_wall, last_t = clocks[-1]
+    assert 1.0e9 <= last_t <= 1.01e9  # the graph stopped where the commands did
+    report_wall = next(w for w, n, _, m in reports if n == "servo_board" and "stalled" in m)
+    waited = report_wall - last_wall
+    print(f"\nthe servo board reported the stall {waited:.2f} s after the last tick")
+    assert waited >= STALL_TIMEOUT_S * 0.9
+    assert not [m for _, _, _, m in reports if "left the graph" in m]
+    ref, got = messages_by_topic(tmp_path / "ref"), messages_by_topic(tmp_path / "faulty")
+    before = 995_000_000
+    for topic, records in ref.items():
+        if topic == "/diagnostics":
+            continue
+        assert [r for r in got.get(topic, []) if r[0] < before] == [
+            r for r in records if r[0] < before
+        ], topic
