@@ -267,7 +267,9 @@ def test_a_tick_that_overruns_its_slots_counts_them_missed() -> None:
     sync, _ = _wall_board(40, slow_tick=10)
     timing = sync.wall_timing()
     assert timing is not None
-    assert timing.missed >= 4  # the 10 ms tick covered at least four more 2 ms slots
+    # the 10 ms tick covers five 2 ms slots; a timer catching up after a late tick may have
+    # run it in the slot after the current one, so at least three later slots are missed
+    assert timing.missed >= 3
     assert timing.lateness_max_us < 2_000.0  # each tick is counted late within its own slot
 
 
