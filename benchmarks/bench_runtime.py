@@ -149,6 +149,33 @@ def paper_graph_ticks_per_second(name: str, sim_s: float = 3.0) -> float:
     return sim_s * 1000.0 / wall
 
 
+def alignment_callbacks_per_tick(sim_s: float = 1.0) -> float:
+    """Subscription callbacks the in-process alignment graph runs per plant tick, the
+    recorder's included (each one a message delivered through the runtime)."""
+    import tempfile
+    from pathlib import Path
+
+    from fg_nodes.graphs import alignment
+    from fg_nodes.runtime import context as ctxmod
+    from fg_nodes.runtime.compose import run_until_idle
+
+    count = [0]
+    run = ctxmod.QueuedSubscription._run
+
+    def counted(self: ctxmod.QueuedSubscription) -> None:
+        count[0] += 1
+        run(self)
+
+    ctxmod.QueuedSubscription._run = counted  # type: ignore[method-assign]
+    try:
+        with tempfile.TemporaryDirectory() as tmp:
+            args = {"controller": "nac", "max_time": repr(sim_s), "bag_path": str(Path(tmp) / "b")}
+            run_until_idle(alignment(args))
+    finally:
+        ctxmod.QueuedSubscription._run = run  # type: ignore[method-assign]
+    return count[0] / (sim_s * 1000.0 + 1.0)
+
+
 def _steady_rate(marks: list[tuple[float, float]]) -> float:
     """Ticks (1 ms) per wall second between the first and last (wall s, sim s) mark after
     0.5 s of simulated time."""
@@ -234,9 +261,9 @@ def main() -> int:
     record_figure("inproc_toy_ticks_s", toy, "ticks/s")
     print(f"inproc lock-step toy graph: {toy:,.0f} ticks/s")
     if not args.no_dds:
-        toy = dds_lockstep_ticks_per_second()
-        record_figure("dds_toy_ticks_s", toy, "ticks/s")
-        print(f"dds lock-step toy graph (2 processes): {toy:,.0f} ticks/s")
+        dds_toy = dds_lockstep_ticks_per_second()
+        record_figure("dds_toy_ticks_s", dds_toy, "ticks/s")
+        print(f"dds lock-step toy graph (2 processes): {dds_toy:,.0f} ticks/s")
     rate = dispatch_per_second()
     record_figure("inproc_dispatch_s", rate, "messages/s")
     print(f"inproc publish -> callback: {rate:,.0f} messages/s")
@@ -253,10 +280,31 @@ def main() -> int:
     cost = 100.0 * (1.0 - statistics.median(rec) / statistics.median(bare))
     record_figure("recording_cost_pct", cost, "%")
     print(f"recording costs {cost:.0f} % of the in-process graph's throughput")
+    # the runtime's own floor: every message a tick delivers costs a publish and a callback
+    # even when the boards do nothing with it
+    per_tick = alignment_callbacks_per_tick()
+    ceiling = rate / per_tick
+    record_figure("inproc_callbacks_per_tick", per_tick, "callbacks")
+    record_figure("inproc_runtime_ceiling_ticks_s", ceiling, "ticks/s")
+    print(
+        f"inproc bound: {per_tick:.1f} callbacks a tick at {1e6 / rate:.1f} µs each (publish"
+        f" -> callback): at most {ceiling:,.0f} ticks/s with boards that cost nothing"
+    )
     if not args.no_dds:
         dds = [alignment_ticks_per_second(True, args.seconds) for _ in range(k)]
         record_figure("dds_alignment_ticks_s", statistics.median(dds), "ticks/s", dds)
         print(f"dds alignment graph (6 processes): {_stats(dds)}")
+        # a tick waits for the chain plant -> JR3 board -> sequencer -> servo board -> plant:
+        # four hops, each as long as one of the toy graph's two (its boards do next to
+        # nothing), and the boards' own work in turn
+        hop_s = 1.0 / (2.0 * dds_toy)
+        boards_s = 1.0 / statistics.median(bare)
+        record_figure("dds_hop_ms", hop_s * 1e3, "ms")
+        print(
+            f"dds bound: 4 hops a tick at {hop_s * 1e3:.2f} ms (toy graph) allow at most"
+            f" {1.0 / (4 * hop_s):,.0f} ticks/s; with the boards' {boards_s * 1e3:.2f} ms a"
+            f" tick (in process, no recorder) in turn, {1.0 / (4 * hop_s + boards_s):,.0f}"
+        )
         missed, line = realtime_plant_timing()
         record_figure("realtime_plant_missed_pct", missed, "%")
         print(f"realtime alignment graph at 1 kHz (6 processes), the plant: {line}")

@@ -161,7 +161,7 @@ class TopicState:
     newest_ns: int = -1
     #: the log time before ``newest_ns`` (ns; -1 before the second)
     previous_ns: int = -1
-    #: steady-clock time (ns) of the subscription or of the newest message received
+    #: monotonic time (ns, time.monotonic_ns) of the subscription or of the newest message
     active_ns: int = 0
     #: a type fg_msgs_py does not provide, as its publisher described it (messages are bytes)
     dynamic: DynamicType | None = None
@@ -373,7 +373,7 @@ class Recorder(Node):
         """Record ``topic`` from now on, with a QoS its publishers' ``offered`` profiles
         serve (a described type's messages come as their CDR bytes)."""
         state = TopicState(topic, type_name, [bag_qos_dict(q) for q in offered], dynamic=dynamic)
-        state.active_ns = self._wall.now().nanoseconds
+        state.active_ns = time.monotonic_ns()
         self.topics[topic] = state
         state.subscription = self.create_subscription(
             cls,
@@ -477,7 +477,7 @@ class Recorder(Node):
             return
         self.stats.received += 1
         state.received += 1
-        state.active_ns = self._wall.now().nanoseconds
+        state.active_ns = time.monotonic_ns()
         if self.stats.received % self._discovery_every == 0:
             self._discover()
         if (state.received - 1) % self._decimation:
@@ -551,7 +551,7 @@ class Recorder(Node):
         states = list(self.topics.values())
         if self._describing or not states or max(st.newest_ns for st in states) <= end:
             return False  # the graph's time has not passed the end yet
-        now = self._wall.now().nanoseconds
+        now = time.monotonic_ns()
         return all(self._completion(st, end, now) for st in states)
 
     def _completion(self, st: TopicState, end: int, now: int) -> str:
@@ -574,7 +574,7 @@ class Recorder(Node):
         if end is None or self._reported_end == end or not self.through_end():
             return
         self._reported_end = end
-        now = self._wall.now().nanoseconds
+        now = time.monotonic_ns()
         silent = [
             st.name for st in self.topics.values() if self._completion(st, end, now) == "silent"
         ]
