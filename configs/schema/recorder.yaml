@@ -51,6 +51,13 @@ recorder:
     max: 3600.0
     units: s
     description: log-time window in which messages of different topics are put back into stamp order before writing
+  lag_limit:
+    type: double
+    default: 10.0
+    min: 0.0
+    max: 3600.0
+    units: s
+    description: how far (log time) a topic at the graph's pace may lag the newest message while the recorder holds the others for it (a recorder that fell behind gets each topic's backlog in turn); a topic further behind is not waited for, and its messages older than what was written are late
   end_grace:
     type: double
     default: 2.0

@@ -49,7 +49,9 @@ base (in a graph without any stamps, every log time is then 0: record such a
 graph with ``time_base:=receive``, which logs every message at the node clock's
 time of receipt, as ``ros2 bag record`` does). Messages wait
 in a buffer until the newest log time seen is more than ``reorder_window``
-past them (with a window of 0: until a later log time is seen) and are then
+past them (with a window of 0: until a later log time is seen), and while a topic
+at the graph's pace lags further behind, by up to ``lag_limit``, until it catches up (a
+recorder that fell behind gets each topic's backlog in turn). They are then
 written sorted by (log time, topic, bytes); topics enter the bag
 when their first message is written. So the bag's content and byte layout
 depend only on the messages and their stamps, never on callback order or
@@ -238,6 +240,7 @@ class Recorder(Node):
         self._exclude = self._topic_set(p.exclude)
         self._decimation = p.decimation
         self._window_ns = int(round(p.reorder_window * 1e9))
+        self._lag_limit_ns = int(round(p.lag_limit * 1e9))
         self._end_grace_ns = int(round(p.end_grace * 1e9))
         self._end_ns = _end_ns(p.end_time)
         self._discovery_every = p.discovery_every
@@ -292,6 +295,7 @@ class Recorder(Node):
     def _apply_params(self, p: RecorderParams, names: frozenset[str]) -> None:
         self._decimation = p.decimation
         self._window_ns = int(round(p.reorder_window * 1e9))
+        self._lag_limit_ns = int(round(p.lag_limit * 1e9))
         self._end_grace_ns = int(round(p.end_grace * 1e9))
         self._discovery_every = p.discovery_every
         self._include = self._topic_set(p.topics)
@@ -524,7 +528,22 @@ class Recorder(Node):
         heapq.heappush(self._buffer, (t, state.name, data))
         if t > self._max_seen_ns:
             self._max_seen_ns = t
-            self._release(self._max_seen_ns - self._window_ns)
+            self._release(self._release_bound())
+
+    def _release_bound(self) -> int:
+        """The log time (ns) below which buffered messages are written: ``reorder_window``
+        behind the newest message, and not past the newest message of any topic that
+        keeps the graph's pace but lags (its backlog still to come: a recorder that fell
+        behind gets one topic's history after another), unless it lags by more than
+        ``lag_limit``."""
+        newest = self._max_seen_ns
+        bound = newest - self._window_ns
+        floor = newest - self._lag_limit_ns
+        for st in self.topics.values():
+            t, gap = st.newest_ns, st.newest_ns - st.previous_ns
+            if floor <= t < bound and st.previous_ns >= 0 and gap <= END_LOOKBACK_NS:
+                bound = t
+        return bound
 
     def through_end(self) -> bool:
         """True once the graph's time has passed ``end_time`` and each topic is complete.

@@ -693,6 +693,13 @@ class RecorderFields(BoardParams):
     before writing [s]
     """
 
+    lag_limit: float
+    """how far (log time) a topic at the graph's pace may lag the newest message while the
+    recorder holds the others for it (a recorder that fell behind gets each topic's backlog
+    in turn); a topic further behind is not waited for, and its messages older than what was
+    written are late [s]
+    """
+
     end_grace: float
     """wall time a topic may stay silent, once the graph is past end_time, before the recording
     counts as complete without more of it (a topic with nothing more before the end); a

@@ -452,3 +452,38 @@ def test_a_topic_that_has_delivered_nothing_holds_the_end_for_end_grace(tmp_path
     assert rec.set_parameters([Parameter("end_grace", value=0.0)])[0].successful
     assert rec.through_end()
     ctx.shutdown()
+
+
+def test_a_topic_whose_backlog_comes_after_the_others_is_waited_for_not_late(
+    tmp_path: Path,
+) -> None:
+    """A recorder that fell behind gets each topic's backlog in turn: 0.8 s of /a, then
+    0.8 s of /b. /b keeps the graph's pace, so its messages are waited for (up to
+    ``lag_limit``) instead of being written late: the bag holds every message at its own
+    stamp, in order."""
+    ctx = create_context([])
+    rec = Recorder(context=ctx, cli_args=["--ros-args", "-p", f"bag_path:={tmp_path / 'bag'}"])
+    src = Node("pub", context=ctx)
+    pubs = {t: src.create_publisher(JointState, t, qos_profile_lockstep) for t in ("/a", "/b")}
+    rec.discover()
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(rec)
+    ex.add_node(src)
+
+    def send(topic: str, k: int) -> None:
+        js = JointState(name=["j1"], position=[float(k)])
+        js.header.stamp = time_msg(k * 1_000_000)
+        pubs[topic].publish(js)
+        ex.spin_until_idle()
+
+    for k in range(10):  # both in step, then /b falls behind by 0.8 s
+        send("/a", k)
+        send("/b", k)
+    for k in range(10, 810):
+        send("/a", k)
+    for k in range(10, 810):
+        send("/b", k)
+    ctx.shutdown()
+    assert rec.stats.late == 0
+    got = [(m.log_time_ns, m.topic) for m in BagReader(tmp_path / "bag") if m.topic in ("/a", "/b")]
+    assert got == sorted(got) and len(got) == 2 * 810

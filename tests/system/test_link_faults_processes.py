@@ -1,9 +1,12 @@
-"""A link fault between two board processes: the alignment graph as dds processes with
-the ``fault_relay`` board dropping the sequencer's commands to the servo board."""
+"""Faults between the alignment graph's dds processes: the ``fault_relay`` board dropping
+the sequencer's commands to the servo board, and the recorder's process stopped."""
 
 from __future__ import annotations
 
+import dataclasses
 import os
+import signal
+import threading
 import time
 from pathlib import Path
 from typing import Any
@@ -14,7 +17,7 @@ pytest.importorskip("cyclonedds")
 
 from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray
 from fg_msgs_py.rosgraph_msgs.msg import Clock
-from fg_nodes.analysis.compare import messages_by_topic
+from fg_nodes.analysis.compare import compare_runs, messages_by_topic
 from fg_nodes.boards._common import DIAGNOSTICS_TOPIC, QOS_DIAGNOSTICS
 from fg_nodes.graphs import alignment, ending, with_fault_relay
 from fg_nodes.runtime.compose import run_until_idle
@@ -27,6 +30,8 @@ from fg_nodes.runtime.qos import qos_profile_lockstep
 pytestmark = [pytest.mark.dds, pytest.mark.slow]
 
 STALL_TIMEOUT_S = 1.0
+#: how long the recorder is stopped (s), well inside the participant lease
+FREEZE_S = 1.0
 
 
 def _graph(bag: Path) -> Any:
@@ -95,3 +100,57 @@ def test_commands_lost_between_processes_stall_the_graph_which_reports_it(
         assert [r for r in got.get(topic, []) if r[0] < before] == [
             r for r in records if r[0] < before
         ], topic
+
+
+def test_a_stopped_recorder_neither_holds_the_graph_nor_loses_or_misplaces_a_message(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The recorder's process stopped (SIGSTOP) for 1 s at t = 1 s and resumed (well inside
+    the 3 s participant lease): the graph ticks on meanwhile (the recorder is no part of
+    the lock-step), the writers' histories (1000 messages a topic) keep what it has not
+    taken, and when it resumes it gets each topic's backlog in turn and waits for the
+    lagging ones (``lag_limit``; its ``reorder_window`` is cut to 0.1 s, less than the
+    backlog, so that the wait is what keeps the order): the bag is the in-process bag,
+    every message at its own stamp."""
+    args = {"controller": "nac", "max_time": "3.0"}
+    run_until_idle(alignment({**args, "bag_path": str(tmp_path / "ref")}))
+    monkeypatch.setenv("ROS_DOMAIN_ID", str(1 + (os.getpid() * 29 + 13) % 200))
+    specs = [
+        dataclasses.replace(s, parameters=[*s.parameters, {"reorder_window": 0.1}])
+        if s.executable == "recorder"
+        else s
+        for s in ending(alignment({**args, "bag_path": str(tmp_path / "got")}).nodes)
+    ]
+    ctx = create_context([], backend="dds")
+    watch = Node("watch", context=ctx, start_parameter_services=False)
+    clocks: list[tuple[float, float]] = []
+    watch.create_subscription(
+        Clock,
+        "/clock",
+        lambda m: clocks.append((time.monotonic(), m.clock.sec + m.clock.nanosec * 1e-9)),
+        qos_profile_lockstep,
+    )
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(watch)
+    group = ProcessGroup(specs, log_dir=tmp_path / "logs")
+    recorder = group.by_name("recorder")
+    frozen: dict[str, float] = {}
+
+    def freeze_then_done() -> bool:
+        if not frozen and clocks and clocks[-1][1] >= 1.0:
+            os.kill(recorder.pid, signal.SIGSTOP)
+            frozen["wall"] = time.monotonic()
+            threading.Timer(FREEZE_S, os.kill, (recorder.pid, signal.SIGCONT)).start()
+        return recorder.poll() is not None
+
+    try:
+        assert ex.spin_until(freeze_then_done, timeout_sec=300.0)
+        assert recorder.returncode == 0
+    finally:
+        group.stop()
+        ctx.shutdown()
+    t0 = frozen["wall"]
+    during = [t for w, t in clocks if t0 + 0.1 <= w <= t0 + FREEZE_S - 0.1]
+    assert during and during[-1] - during[0] > 0.05  # simulated time went on
+    print(f"\n{during[-1] - during[0]:.3f} s simulated while the recorder was stopped")
+    assert compare_runs(tmp_path / "got", tmp_path / "ref") == []
