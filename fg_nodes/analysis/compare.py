@@ -58,18 +58,28 @@ def comparable(topic: str, records: Records) -> list[tuple[int, bytes]] | list[b
 
 
 def compare_runs(
-    got: str | Path, want: str | Path, *, absent: Iterable[str] = ()
+    got: str | Path,
+    want: str | Path,
+    *,
+    absent: Iterable[str] = (),
+    extra: Iterable[str] = (),
+    before_ns: int | None = None,
 ) -> list[str]:
     """The differences of bag ``got`` from bag ``want``, one line each; empty if none.
 
     ``absent``: topics of ``want`` that ``got`` does not carry (and must not).
+    ``extra``: topics ``got`` carries that ``want`` does not (a node added to the graph).
+    ``before_ns``: compare only the messages logged before this time (ns): a run a fault
+    cut short against the whole run.
     """
     g, w = messages_by_topic(got), messages_by_topic(want)
+    if before_ns is not None:
+        g, w = ({t: [r for r in rs if r[0] < before_ns] for t, rs in d.items()} for d in (g, w))
     skip = set(absent)
     out = []
     for topic in sorted(set(w) - set(g) - skip):
         out.append(f"{topic}: missing ({len(w[topic])} messages in the reference)")
-    for topic in sorted(set(g) - set(w)):
+    for topic in sorted(set(g) - set(w) - set(extra)):
         out.append(f"{topic}: not in the reference ({len(g[topic])} messages)")
     for topic in sorted(skip & set(g)):
         out.append(f"{topic}: expected absent, has {len(g[topic])} messages")

@@ -137,6 +137,36 @@ def test_a_relay_with_bad_parameters_does_not_start_and_says_why(
     ctx.shutdown()
 
 
+#: where the sequencer's commands stop reaching the servo board (s), and the topic the
+#: servo board then reads
+FAULT_S = 1.0
+FAULTY = "/sequencer/command/faulty"
+#: the messages logged before this are those of the run without the fault (ns)
+FAULT_NS = int(FAULT_S * 1e9) - 5 * T_NS
+
+
+def _with_commands_lost(graph: Any) -> tuple[Any, SingleThreadedExecutor, dict[str, Any]]:
+    """``graph`` with every ``/sequencer/command`` from ``FAULT_S`` dropped on its way to
+    the servo board, built in one process: context, executor, nodes by name."""
+    from fg_nodes.graphs import with_fault_relay
+    from fg_nodes.runtime.compose import build_nodes
+
+    faulty = with_fault_relay(
+        graph,
+        "servo_board",
+        "/sequencer/command",
+        "std_msgs/msg/Float64MultiArray",
+        drop=1.0,
+        fault_start=FAULT_S,
+    )
+    ctx = create_context([], backend="inproc")
+    ex = SingleThreadedExecutor(context=ctx)
+    nodes = {n.get_name(): n for n in build_nodes(faulty.nodes, ctx)}
+    for n in nodes.values():
+        ex.add_node(n)
+    return ctx, ex, nodes
+
+
 def test_commands_lost_from_1_s_stall_the_lockstep_graph_and_the_servo_reports_it(
     tmp_path: Path,
 ) -> None:
@@ -144,28 +174,16 @@ def test_commands_lost_from_1_s_stall_the_lockstep_graph_and_the_servo_reports_i
     lock-step graph waits (simulated time stops, so the arm does not move on a command it
     lacks), the servo board reports the stall after ``stall_timeout``, and the bag up to
     the fault is the bag of the same run without it."""
-    from fg_nodes.analysis.compare import messages_by_topic
-    from fg_nodes.graphs import alignment, with_fault_relay
-    from fg_nodes.runtime.compose import build_nodes, run_until_idle
+    from fg_nodes.analysis.compare import compare_runs
+    from fg_nodes.graphs import alignment
+    from fg_nodes.runtime.compose import run_until_idle
 
     def graph(bag: Path) -> Any:
         args = {"controller": "nac", "max_time": "1.5", "bag_path": str(bag)}
         return alignment(args, overrides={"servo_board": {"stall_timeout": 0.3}})
 
     run_until_idle(graph(tmp_path / "ref"))
-    faulty = with_fault_relay(
-        graph(tmp_path / "faulty"),
-        "servo_board",
-        "/sequencer/command",
-        "std_msgs/msg/Float64MultiArray",
-        drop=1.0,
-        fault_start=1.0,
-    )
-    ctx = create_context([], backend="inproc")
-    ex = SingleThreadedExecutor(context=ctx)
-    nodes = {n.get_name(): n for n in build_nodes(faulty.nodes, ctx)}
-    for n in nodes.values():
-        ex.add_node(n)
+    ctx, ex, nodes = _with_commands_lost(graph(tmp_path / "faulty"))
     ex.spin_until_idle()  # runs dry at the fault
     plant, servo = nodes["plant"], nodes["servo_board"]
     stopped = plant.sync.next_tick
@@ -179,14 +197,9 @@ def test_commands_lost_from_1_s_stall_the_lockstep_graph_and_the_servo_reports_i
     print(f"\nstall reported {waited:.2f} s after the graph stopped (stall_timeout 0.3 s)")
     assert waited >= 0.3
     ctx.shutdown()
-    ref, got = messages_by_topic(tmp_path / "ref"), messages_by_topic(tmp_path / "faulty")
-    before = 995 * T_NS
-    for topic, records in ref.items():
-        if topic == "/diagnostics":
-            continue
-        assert [r for r in got.get(topic, []) if r[0] < before] == [
-            r for r in records if r[0] < before
-        ], topic
+    assert not compare_runs(
+        tmp_path / "faulty", tmp_path / "ref", extra=[FAULTY], before_ns=FAULT_NS
+    )
 
 
 def test_in_wallclock_timing_lost_commands_trip_the_servo_to_zero_torque(
@@ -195,8 +208,7 @@ def test_in_wallclock_timing_lost_commands_trip_the_servo_to_zero_torque(
     """The same link fault with the boards on wall-clock timers (latest value, no waiting):
     the servo board keeps driving on its last command until it is ``command_timeout_ticks``
     old, then trips to zero torque (latched, reported); the plant runs on."""
-    from fg_nodes.graphs import alignment, with_fault_relay
-    from fg_nodes.runtime.compose import build_nodes
+    from fg_nodes.graphs import alignment
 
     timeout_ticks = 20
     overrides: dict[str, dict[str, Any]] = {
@@ -205,17 +217,7 @@ def test_in_wallclock_timing_lost_commands_trip_the_servo_to_zero_torque(
     }
     overrides["servo_board"]["command_timeout_ticks"] = timeout_ticks
     args = {"controller": "nac", "max_time": "1.4", "bag_path": str(tmp_path / "bag")}
-    graph = with_fault_relay(
-        alignment(args, overrides=overrides),
-        "servo_board",
-        "/sequencer/command",
-        "std_msgs/msg/Float64MultiArray",
-        drop=1.0,
-        fault_start=1.0,
-    )
-    ctx = create_context([], backend="inproc")
-    ex = SingleThreadedExecutor(context=ctx)
-    nodes = {n.get_name(): n for n in build_nodes(graph.nodes, ctx)}
+    ctx, ex, nodes = _with_commands_lost(alignment(args, overrides=overrides))
     torques: list[MotorTorques] = []
     watch = Node("watch", context=ctx)
     watch.create_subscription(
@@ -224,8 +226,7 @@ def test_in_wallclock_timing_lost_commands_trip_the_servo_to_zero_torque(
         lambda m: torques.append(MotorTorques.from_msg(m)),
         qos_profile_lockstep,
     )
-    for n in [*nodes.values(), watch]:
-        ex.add_node(n)
+    ex.add_node(watch)
     servo = nodes["servo_board"]
     assert ex.spin_until(lambda: servo.guard.latch.tripped, timeout_sec=120.0)
     ex.spin_until(lambda: bool(torques) and torques[-1].stamp_ns > 1.2e9, timeout_sec=60.0)

@@ -17,7 +17,7 @@ pytest.importorskip("cyclonedds")
 
 from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray
 from fg_msgs_py.rosgraph_msgs.msg import Clock
-from fg_nodes.analysis.compare import compare_runs, messages_by_topic
+from fg_nodes.analysis.compare import compare_runs
 from fg_nodes.boards._common import DIAGNOSTICS_TOPIC, QOS_DIAGNOSTICS
 from fg_nodes.graphs import alignment, ending, with_fault_relay
 from fg_nodes.runtime.compose import run_until_idle
@@ -39,6 +39,20 @@ def _graph(bag: Path) -> Any:
     return alignment(args, overrides={"servo_board": {"stall_timeout": STALL_TIMEOUT_S}})
 
 
+def _clock_watch() -> tuple[Any, Node, list[tuple[float, int]]]:
+    """A dds context and a node that keeps (wall s, simulated ns) of each ``/clock``."""
+    ctx = create_context([], backend="dds")
+    watch = Node("watch", context=ctx, start_parameter_services=False)
+    clocks: list[tuple[float, int]] = []
+    watch.create_subscription(
+        Clock,
+        "/clock",
+        lambda m: clocks.append((time.monotonic(), m.clock.sec * 10**9 + m.clock.nanosec)),
+        qos_profile_lockstep,
+    )
+    return ctx, watch, clocks
+
+
 def test_commands_lost_between_processes_stall_the_graph_which_reports_it(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
@@ -56,15 +70,7 @@ def test_commands_lost_between_processes_stall_the_graph_which_reports_it(
         drop=1.0,
         fault_start=1.0,
     )
-    ctx = create_context([], backend="dds")
-    watch = Node("watch", context=ctx, start_parameter_services=False)
-    clocks: list[tuple[float, int]] = []
-    watch.create_subscription(
-        Clock,
-        "/clock",
-        lambda m: clocks.append((time.monotonic(), m.clock.sec * 10**9 + m.clock.nanosec)),
-        qos_profile_lockstep,
-    )
+    ctx, watch, clocks = _clock_watch()
     reports: list[tuple[float, str, int, str]] = []
 
     def on_diag(msg: Any) -> None:
@@ -92,14 +98,9 @@ def test_commands_lost_between_processes_stall_the_graph_which_reports_it(
     print(f"\nthe servo board reported the stall {waited:.2f} s after the last tick")
     assert waited >= STALL_TIMEOUT_S * 0.9
     assert not [m for _, _, _, m in reports if "left the graph" in m]
-    ref, got = messages_by_topic(tmp_path / "ref"), messages_by_topic(tmp_path / "faulty")
-    before = 995_000_000
-    for topic, records in ref.items():
-        if topic == "/diagnostics":
-            continue
-        assert [r for r in got.get(topic, []) if r[0] < before] == [
-            r for r in records if r[0] < before
-        ], topic
+    faulty = ["/sequencer/command/faulty"]
+    got, ref = tmp_path / "faulty", tmp_path / "ref"
+    assert not compare_runs(got, ref, extra=faulty, before_ns=995_000_000)
 
 
 def test_a_stopped_recorder_neither_holds_the_graph_nor_loses_or_misplaces_a_message(
@@ -121,15 +122,7 @@ def test_a_stopped_recorder_neither_holds_the_graph_nor_loses_or_misplaces_a_mes
         else s
         for s in ending(alignment({**args, "bag_path": str(tmp_path / "got")}).nodes)
     ]
-    ctx = create_context([], backend="dds")
-    watch = Node("watch", context=ctx, start_parameter_services=False)
-    clocks: list[tuple[float, float]] = []
-    watch.create_subscription(
-        Clock,
-        "/clock",
-        lambda m: clocks.append((time.monotonic(), m.clock.sec + m.clock.nanosec * 1e-9)),
-        qos_profile_lockstep,
-    )
+    ctx, watch, clocks = _clock_watch()
     ex = SingleThreadedExecutor(context=ctx)
     ex.add_node(watch)
     group = ProcessGroup(specs, log_dir=tmp_path / "logs")
@@ -137,7 +130,7 @@ def test_a_stopped_recorder_neither_holds_the_graph_nor_loses_or_misplaces_a_mes
     frozen: dict[str, float] = {}
 
     def freeze_then_done() -> bool:
-        if not frozen and clocks and clocks[-1][1] >= 1.0:
+        if not frozen and clocks and clocks[-1][1] >= 1_000_000_000:
             os.kill(recorder.pid, signal.SIGSTOP)
             frozen["wall"] = time.monotonic()
             threading.Timer(FREEZE_S, os.kill, (recorder.pid, signal.SIGCONT)).start()
@@ -151,6 +144,6 @@ def test_a_stopped_recorder_neither_holds_the_graph_nor_loses_or_misplaces_a_mes
         ctx.shutdown()
     t0 = frozen["wall"]
     during = [t for w, t in clocks if t0 + 0.1 <= w <= t0 + FREEZE_S - 0.1]
-    assert during and during[-1] - during[0] > 0.05  # simulated time went on
-    print(f"\n{during[-1] - during[0]:.3f} s simulated while the recorder was stopped")
+    assert during and during[-1] - during[0] > 50_000_000  # simulated time went on
+    print(f"\n{(during[-1] - during[0]) / 1e9:.3f} s simulated while the recorder was stopped")
     assert compare_runs(tmp_path / "got", tmp_path / "ref") == []
