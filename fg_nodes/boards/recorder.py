@@ -255,6 +255,8 @@ class Recorder(Node):
         self._describing: dict[str, _Describing] = {}
         self._buffer: list[tuple[int, str, bytes]] = []
         self._max_seen_ns = -1
+        #: the lagging topic whose newest message bounds what is written (None: none)
+        self._holder: str | None = None
         self._last_written_ns = 0
         self._reported_end: int | None = None
         #: completes once the bag is recorded through end_time (``exit_when_complete``),
@@ -529,20 +531,23 @@ class Recorder(Node):
         if t > self._max_seen_ns:
             self._max_seen_ns = t
             self._release(self._release_bound())
+        elif state.name == self._holder:  # the topic the writing waits for moved on
+            self._release(self._release_bound())
 
     def _release_bound(self) -> int:
         """The log time (ns) below which buffered messages are written: ``reorder_window``
         behind the newest message, and not past the newest message of any topic that
         keeps the graph's pace but lags (its backlog still to come: a recorder that fell
         behind gets one topic's history after another), unless it lags by more than
-        ``lag_limit``."""
+        ``lag_limit``. The topic that sets the bound, if one does, is ``_holder``."""
         newest = self._max_seen_ns
         bound = newest - self._window_ns
         floor = newest - self._lag_limit_ns
+        self._holder = None
         for st in self.topics.values():
             t, gap = st.newest_ns, st.newest_ns - st.previous_ns
             if floor <= t < bound and st.previous_ns >= 0 and gap <= END_LOOKBACK_NS:
-                bound = t
+                bound, self._holder = t, st.name
         return bound
 
     def through_end(self) -> bool:

@@ -260,9 +260,10 @@ def test_time_base_receive_and_unstamped_fallback(tmp_path: Path) -> None:
 
 
 def test_write_failure_stops_recording_and_keeps_the_bag(tmp_path: Path) -> None:
-    ctx, ex, rec, _plant = toy_graph(
-        tmp_path / "full", ticks=100, rec_args=("-p", "reorder_window:=0.0")
-    )
+    # every message written as soon as a later one comes (no window, no wait for the
+    # controller's /toy/force, which has stopped)
+    args = ("-p", "reorder_window:=0.0", "-p", "lag_limit:=0.0")
+    ctx, ex, rec, _plant = toy_graph(tmp_path / "full", ticks=100, rec_args=args)
     ex.spin_until_idle()
     writer = rec._writer
     assert writer is not None
