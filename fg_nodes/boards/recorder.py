@@ -64,7 +64,10 @@ time and counted in ``late``.
 Failures. A message that cannot be serialized (a field of the wrong type) is
 logged and counted in ``serialize_errors``; the rest of the bag is unaffected.
 A write that fails (disk full) stops the recording and closes the bag on what
-was written. Each of these, late messages and topics that cannot be recorded
+was written. Messages that never came are counted in ``missing``: on a topic at the
+graph's pace (its last ``REGULAR_STEPS`` stamp steps equal), a jump by several steps
+(a recorder further behind than its publishers' histories, a publisher that skipped
+ticks). Each of these, late messages and topics that cannot be recorded
 are also reported on ``/diagnostics`` (status ``recorder``, on change).
 The bag is closed cleanly by :meth:`Recorder.destroy_node`, which context
 shutdown calls; :func:`main` also turns SIGINT and SIGTERM into a clean
@@ -165,6 +168,13 @@ class TopicState:
     previous_ns: int = -1
     #: monotonic time (ns, time.monotonic_ns) of the subscription or of the newest message
     active_ns: int = 0
+    #: messages missing at the topic's pace (:attr:`RecorderStats.missing`)
+    missing: int = 0
+    #: its stamp step (ns) and how many steps in a row were that one, jumps by several
+    #: steps aside (a lock-step topic's are equal; an event topic's, stamped when
+    #: something happened, are not)
+    pace_ns: int = 0
+    regular: int = 0
     #: a type fg_msgs_py does not provide, as its publisher described it (messages are bytes)
     dynamic: DynamicType | None = None
 
@@ -195,8 +205,17 @@ class _Describing:
 #: at the graph's pace: the recorder has it all once one of its messages from after the
 #: end has come (in order, per topic).
 END_LOOKBACK_NS = 5_000_000
+#: equal stamp steps in a row that make a topic's pace regular enough to count a jump in
+#: its stamps as missing messages
+REGULAR_STEPS = 3
 #: the key of the recorder's ``/diagnostics`` status once every such topic is complete
 THROUGH_END_KEY = "through_end"
+
+
+def _paced(state: TopicState) -> bool:
+    """Whether ``state``'s topic keeps the graph's pace: its last ``REGULAR_STEPS`` stamp
+    steps were equal and at most ``END_LOOKBACK_NS``."""
+    return state.regular >= REGULAR_STEPS and 0 < state.pace_ns <= END_LOOKBACK_NS
 
 
 def through_end_reports(msg: Any) -> list[int]:
@@ -226,6 +245,10 @@ class RecorderStats:
     late: int = 0
     after_end: int = 0
     write_errors: int = 0
+    #: messages missing from topics at the graph's pace: a stamp that jumped by several
+    #: of the topic's periods (the recorder fell behind its publishers' histories, or a
+    #: publisher skipped ticks)
+    missing: int = 0
     skipped_topics: dict[str, str] = field(default_factory=dict)
 
 
@@ -517,6 +540,9 @@ class Recorder(Node):
         if t is None or t < 0:
             t = self._fallback_time_ns()
         elif t > state.newest_ns:
+            missing = self._step(state, t)
+            if missing and self._stamp_base:
+                self._count_missing(state, t, missing)
             state.previous_ns, state.newest_ns = state.newest_ns, t
         if self._end_ns is not None and t > self._end_ns:
             if self.stats.after_end == 0:
@@ -534,6 +560,38 @@ class Recorder(Node):
         elif state.name == self._holder:  # the topic the writing waits for moved on
             self._release(self._release_bound())
 
+    @staticmethod
+    def _step(state: TopicState, t: int) -> int:
+        """Follow the topic's stamp steps up to ``t``; the messages missing before ``t``:
+        on a topic at the graph's pace (its last ``REGULAR_STEPS`` steps equal and at most
+        ``END_LOOKBACK_NS``) a jump by several steps is messages that never came (per
+        topic, messages arrive in order). Such a jump keeps the topic's pace."""
+        if state.newest_ns < 0:
+            return 0
+        gap, pace = t - state.newest_ns, state.pace_ns
+        if gap == pace:
+            state.regular += 1
+            return 0
+        if _paced(state) and 2 * gap > 3 * pace:
+            return round(gap / pace) - 1
+        state.pace_ns, state.regular = gap, 0
+        return 0
+
+    def _count_missing(self, state: TopicState, t: int, missing: int) -> None:
+        """Count ``missing`` messages before ``t`` on ``state``; report a topic's first."""
+        pace = state.pace_ns
+        state.missing += missing
+        self.stats.missing += missing
+        if state.missing == missing:  # the topic's first gap
+            text = (
+                f"{state.name}: {missing} messages missing between"
+                f" {state.newest_ns / 1e9:.3f} and {t / 1e9:.3f} s (every {pace / 1e6:g} ms"
+                " before): the recorder fell behind its publishers' histories, or the"
+                " publisher skipped them"
+            )
+            self.get_logger().warning(text)
+            self.diagnostics.report(WARN, text, t, missing=self.stats.missing)
+
     def _release_bound(self) -> int:
         """The log time (ns) below which buffered messages are written: ``reorder_window``
         behind the newest message, and not past the newest message of any topic that
@@ -545,8 +603,8 @@ class Recorder(Node):
         floor = newest - self._lag_limit_ns
         self._holder = None
         for st in self.topics.values():
-            t, gap = st.newest_ns, st.newest_ns - st.previous_ns
-            if floor <= t < bound and st.previous_ns >= 0 and gap <= END_LOOKBACK_NS:
+            t = st.newest_ns
+            if floor <= t < bound and _paced(st):
                 bound, self._holder = t, st.name
         return bound
 
@@ -706,6 +764,7 @@ class Recorder(Node):
                 if self.stats.serialize_errors
                 else ""
             )
+            + (f", {self.stats.missing} missing at their pace" if self.stats.missing else "")
         )
 
     def drain(self, max_s: float = 2.0) -> int:

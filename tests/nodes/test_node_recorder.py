@@ -488,3 +488,50 @@ def test_a_topic_whose_backlog_comes_after_the_others_is_waited_for_not_late(
     assert rec.stats.late == 0
     got = [(m.log_time_ns, m.topic) for m in BagReader(tmp_path / "bag") if m.topic in ("/a", "/b")]
     assert got == sorted(got) and len(got) == 2 * 810
+
+
+def test_messages_missing_at_a_topics_pace_are_counted_and_reported_once(
+    tmp_path: Path,
+) -> None:
+    """A topic at the graph's pace whose stamps jump by several periods lost what lies
+    between (per topic, messages arrive in order): counted in ``missing`` and reported
+    once per topic on ``/diagnostics``. A slower topic's jump is not a loss to count."""
+    from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray
+    from fg_nodes.boards._common import QOS_DIAGNOSTICS
+
+    ctx = create_context([])
+    rec = Recorder(context=ctx, cli_args=["--ros-args", "-p", f"bag_path:={tmp_path / 'bag'}"])
+    src = Node("pub", context=ctx)
+    paced = src.create_publisher(JointState, "/paced", qos_profile_lockstep)
+    slow = src.create_publisher(JointState, "/slow", qos_profile_lockstep)
+    reports: list[str] = []
+    src.create_subscription(
+        DiagnosticArray,
+        "/diagnostics",
+        lambda a: reports.extend(st.message for st in a.status),
+        QOS_DIAGNOSTICS,
+    )
+    rec.discover()
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(rec)
+    ex.add_node(src)
+
+    def send(pub: Any, ms: int) -> None:
+        js = JointState(name=["j1"], position=[0.0])
+        js.header.stamp = time_msg(ms * 1_000_000)
+        pub.publish(js)
+        ex.spin_until_idle()
+
+    for ms in [*range(100), *range(150, 160), *range(170, 180)]:
+        send(paced, ms)
+        if ms % 10 == 0 and ms < 100:
+            send(slow, ms)
+    send(slow, 170)  # every 10 ms, then 80 ms later: not at the graph's pace
+    # 100..149 and 160..169 ms never came
+    assert rec.stats.missing == 50 + 10 and rec.topics["/paced"].missing == 60
+    gaps = [r for r in reports if "missing" in r]
+    assert gaps == [
+        "/paced: 50 messages missing between 0.099 and 0.150 s (every 1 ms before): the"
+        " recorder fell behind its publishers' histories, or the publisher skipped them"
+    ]
+    ctx.shutdown()

@@ -6,17 +6,21 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
 import pytest
 
+from fg_msgs_py.sensor_msgs.msg import JointState
 from fg_nodes.bag import BagReader
 from fg_nodes.bag.metadata import load_metadata
 from fg_nodes.boards.recorder import Recorder
 from fg_nodes.examples.toy_lockstep import ToyController, ToyPlant
 from fg_nodes.runtime import DurabilityPolicy, SingleThreadedExecutor
 from fg_nodes.runtime.context import create_context
+from fg_nodes.runtime.node import Node
+from fg_nodes.runtime.qos import qos_profile_lockstep
 
 pytestmark = pytest.mark.dds
 
@@ -112,3 +116,91 @@ def _count(bag: Path) -> int:
         return load_metadata(bag).message_count
     except Exception:  # metadata.yaml being rewritten: read it again later
         return 0
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
+def test_a_recorder_stopped_past_its_publishers_history_counts_what_it_lost(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The recorder's process stopped (SIGSTOP) for 1.5 s while the toy graph runs on: the
+    writers keep the last 1000 messages a topic (KEEP_LAST), so what the recorder did not
+    take before that is gone. It counts the messages missing at each topic's pace, and
+    what it wrote plus what it counted is, topic by topic, the in-process run."""
+    pytest.importorskip("cyclonedds")
+    ticks = 8000
+    monkeypatch.setenv("ROS_DOMAIN_ID", str(1 + (os.getpid() * 17 + 59) % 232))
+    monkeypatch.delenv("ROS_AUTOMATIC_DISCOVERY_RANGE", raising=False)
+    ctx = create_context([])
+    ref_nodes = [
+        Recorder(context=ctx, cli_args=["--ros-args", "-p", f"bag_path:={tmp_path / 'ref'}"]),
+        ToyPlant(context=ctx, cli_args=["--ros-args", "-p", f"ticks:={ticks}"]),
+        ToyController(context=ctx),
+    ]
+    ex = SingleThreadedExecutor(context=ctx)
+    for n in ref_nodes:
+        ex.add_node(n)
+    ex.spin_until_idle()
+    ctx.shutdown()
+    bag = tmp_path / "dds"
+    env = {**os.environ, "FG_BACKEND": "dds", "PYTHONUNBUFFERED": "1"}
+    args = ["-p", f"bag_path:={bag}", "-p", "topics:=[/toy/state, /toy/force]"]
+    rec = subprocess.Popen(
+        [sys.executable, "-m", "fg_nodes", "run", "recorder", "--ros-args", *args],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+    try:
+        deadline = time.monotonic() + 30.0
+        while not (bag / "metadata.yaml").exists():
+            assert rec.poll() is None and time.monotonic() < deadline, "recorder did not start"
+            time.sleep(0.05)
+        ctx = create_context([], backend="dds")
+        plant = ToyPlant(context=ctx, cli_args=["--ros-args", "-p", f"ticks:={ticks}"])
+        ctrl = ToyController(context=ctx)
+        watch = Node("watch", context=ctx, start_parameter_services=False)
+        seen = [0]
+        watch.create_subscription(
+            JointState,
+            "/toy/state",
+            lambda m: seen.__setitem__(0, seen[0] + 1),
+            qos_profile_lockstep,
+        )
+        ex = SingleThreadedExecutor(context=ctx)
+        for n in (plant, ctrl, watch):
+            ex.add_node(n)
+        matched = ctx.wait_for_graph(  # type: ignore[attr-defined]
+            lambda: (
+                plant.count_subscribers("/toy/state") >= 3
+                and ctrl.count_subscribers("/toy/force") >= 2
+            ),
+            30.0,
+        )
+        assert matched, "the recorder did not subscribe to the toy topics"
+        frozen: dict[str, int] = {}
+
+        def freeze_then_done() -> bool:
+            if not frozen and seen[0] >= 500:
+                os.kill(rec.pid, signal.SIGSTOP)
+                frozen["at"] = seen[0]
+                threading.Timer(1.5, os.kill, (rec.pid, signal.SIGCONT)).start()
+            return plant.done
+
+        assert ex.spin_until(freeze_then_done, 120.0)
+        ex.spin_until(lambda: False, 2.0)  # the recorder catches up with what is left
+        rec.send_signal(signal.SIGINT)
+        out, _ = rec.communicate(timeout=30)
+        assert rec.returncode == 0, out[-2000:]
+        ctx.shutdown()
+    finally:
+        if rec.poll() is None:
+            rec.kill()
+            rec.wait(5)
+    got, ref = toy_messages(bag), toy_messages(tmp_path / "ref")
+    closed = next(line for line in out.splitlines() if "closed" in line)
+    missing = int(closed.split(" missing")[0].rsplit(", ", 1)[1]) if "missing" in closed else 0
+    assert len(got) + missing == len(ref)
+    assert set(got) <= set(ref)  # what it has, it has whole and at its own stamp
+    print(f"\nstopped at tick {frozen['at']}: {missing} messages lost and counted; {closed}")
