@@ -32,11 +32,11 @@ def toy_messages(bag: Path) -> list[tuple[str, int, bytes]]:
     return [(m.topic, m.log_time_ns, m.data) for m in BagReader(bag) if m.topic in TOY]
 
 
-def record_inproc(bag: Path) -> None:
+def record_inproc(bag: Path, ticks: int = TICKS) -> None:
     ctx = create_context([])
     nodes = [
         Recorder(context=ctx, cli_args=["--ros-args", "-p", f"bag_path:={bag}"]),
-        ToyPlant(context=ctx, cli_args=["--ros-args", "-p", f"ticks:={TICKS}"]),
+        ToyPlant(context=ctx, cli_args=["--ros-args", "-p", f"ticks:={ticks}"]),
         ToyController(context=ctx),
     ]
     ex = SingleThreadedExecutor(context=ctx)
@@ -44,6 +44,28 @@ def record_inproc(bag: Path) -> None:
         ex.add_node(n)
     ex.spin_until_idle()
     ctx.shutdown()
+
+
+def start_recorder(bag: Path, *args: str) -> subprocess.Popen[str]:
+    """``fg run recorder`` on dds recording the toy topics to ``bag`` (``args``: more
+    ``-p`` overrides), once it has opened its bag."""
+    env = {**os.environ, "FG_BACKEND": "dds", "PYTHONUNBUFFERED": "1"}
+    params = ["-p", f"bag_path:={bag}", "-p", "topics:=[/toy/state, /toy/force]", *args]
+    rec = subprocess.Popen(
+        [sys.executable, "-m", "fg_nodes", "run", "recorder", "--ros-args", *params],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+    deadline = time.monotonic() + 30.0
+    while not (bag / "metadata.yaml").exists():
+        if rec.poll() is not None or time.monotonic() > deadline:
+            rec.kill()
+            out, _ = rec.communicate()
+            pytest.fail(f"the recorder did not start: {out[-2000:]}")
+        time.sleep(0.05)
+    return rec
 
 
 @pytest.mark.slow
@@ -58,22 +80,9 @@ def test_dds_recorder_process_matches_inproc(
     record_inproc(tmp_path / "inproc")
 
     bag = tmp_path / "dds"
-    env = {**os.environ, "FG_BACKEND": "dds", "PYTHONUNBUFFERED": "1"}
-    args = ["-p", f"bag_path:={bag}", "-p", "topics:=[/toy/state, /toy/force]"]
     # write and flush at every tick, so metadata.yaml shows how far the recorder got
-    args += ["-p", "reorder_window:=0.0", "-p", "flush_period:=0.001"]
-    rec = subprocess.Popen(
-        [sys.executable, "-m", "fg_nodes", "run", "recorder", "--ros-args", *args],
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-    )
+    rec = start_recorder(bag, "-p", "reorder_window:=0.0", "-p", "flush_period:=0.001")
     try:
-        deadline = time.monotonic() + 20.0
-        while not (bag / "metadata.yaml").exists():
-            assert rec.poll() is None and time.monotonic() < deadline, "recorder did not start"
-            time.sleep(0.05)
         ctx = create_context([], backend="dds")
         plant = ToyPlant(context=ctx, cli_args=["--ros-args", "-p", f"ticks:={TICKS}"])
         ctrl = ToyController(context=ctx)
@@ -131,32 +140,10 @@ def test_a_recorder_stopped_past_its_publishers_history_counts_what_it_lost(
     ticks = 8000
     monkeypatch.setenv("ROS_DOMAIN_ID", str(1 + (os.getpid() * 17 + 59) % 232))
     monkeypatch.delenv("ROS_AUTOMATIC_DISCOVERY_RANGE", raising=False)
-    ctx = create_context([])
-    ref_nodes = [
-        Recorder(context=ctx, cli_args=["--ros-args", "-p", f"bag_path:={tmp_path / 'ref'}"]),
-        ToyPlant(context=ctx, cli_args=["--ros-args", "-p", f"ticks:={ticks}"]),
-        ToyController(context=ctx),
-    ]
-    ex = SingleThreadedExecutor(context=ctx)
-    for n in ref_nodes:
-        ex.add_node(n)
-    ex.spin_until_idle()
-    ctx.shutdown()
+    record_inproc(tmp_path / "ref", ticks)
     bag = tmp_path / "dds"
-    env = {**os.environ, "FG_BACKEND": "dds", "PYTHONUNBUFFERED": "1"}
-    args = ["-p", f"bag_path:={bag}", "-p", "topics:=[/toy/state, /toy/force]"]
-    rec = subprocess.Popen(
-        [sys.executable, "-m", "fg_nodes", "run", "recorder", "--ros-args", *args],
-        env=env,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        text=True,
-    )
+    rec = start_recorder(bag)
     try:
-        deadline = time.monotonic() + 30.0
-        while not (bag / "metadata.yaml").exists():
-            assert rec.poll() is None and time.monotonic() < deadline, "recorder did not start"
-            time.sleep(0.05)
         ctx = create_context([], backend="dds")
         plant = ToyPlant(context=ctx, cli_args=["--ros-args", "-p", f"ticks:={ticks}"])
         ctrl = ToyController(context=ctx)
