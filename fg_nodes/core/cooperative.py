@@ -414,17 +414,23 @@ class HybridController(DDCController):
         if wrench is None:
             raise ValueError("the hybrid servo needs the wrist's wrench")
         w = np.asarray(wrench, dtype=np.float64)
+        # the model's pose, the tip's Jacobian and the mass matrix, once for the force law
+        # and the computed torque
         q = self.model_pose(theta, d)
-        J = self.arm.tip_jacobian(q)[:, 3:]
+        J_full = self.arm.tip_jacobian(q)
+        H_full = self.arm.mass_matrix(q)
+        J = J_full[:, 3:]
         S = np.diag(self.axes)
         # the position error of the position-controlled directions, as joint angles
         P = np.linalg.solve(J, (np.eye(3) - S) @ J)
         a_cmd = self.pid(dt, P @ (self.theta_d - theta), omega)
         err = J.T @ (S @ (self.f_des + w))  # f_des minus the hand's force, −w
         self.force_integral = self.force_integral + dt * err
-        H = self.arm.mass_matrix(q)[3:, 3:]
+        H = H_full[3:, 3:]
         a_force = np.linalg.solve(H, (1.0 + self.kfp) * err + self.kfi * self.force_integral)
-        return self.computed_torque(a_cmd + a_force, theta, omega, alpha, d, dd, ddd, w)
+        return self._computed_torque(
+            a_cmd + a_force, q, J_full, H_full, omega, alpha, dd, ddd, w, cancel=True
+        )
 
 
 @dataclass

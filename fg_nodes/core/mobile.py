@@ -425,6 +425,24 @@ class DDCController:
         w = None if wrench is None else np.asarray(wrench, dtype=np.float64)
         q = self.model_pose(theta, d)
         J = None if w is None else self.arm.tip_jacobian(q)
+        H = self.arm.mass_matrix(q) if self.ddc else None
+        return self._computed_torque(a_cmd, q, J, H, omega, alpha, dd, ddd, w, cancel)
+
+    def _computed_torque(
+        self,
+        a_cmd: FloatArray,
+        q: FloatArray,
+        J: FloatArray | None,
+        H: FloatArray | None,
+        omega: FloatArray,
+        alpha: FloatArray,
+        dd: FloatArray,
+        ddd: FloatArray,
+        w: FloatArray | None,
+        cancel: bool,
+    ) -> FloatArray:
+        """:meth:`computed_torque` at the model's pose ``q``, with the tip's Jacobian ``J``
+        (None without a wrench ``w``) and, under DDC, the mass matrix ``H`` there."""
         if not self.ddc:
             # the vehicle taken at its rest attitude and at rest: gravity as it stands there
             v0 = np.concatenate([np.zeros(3), omega])
@@ -433,7 +451,7 @@ class DDCController:
             v = np.concatenate([dd, omega])
             # the vehicle rows: H_vv d̈ + H_va Θ̈ + h_v = suspension force, which the last
             # measurements (d̈, Θ̈) give; the same force under the commanded Θ̈ predicts d̈
-            H = self.arm.mass_matrix(q)
+            assert H is not None
             push = H[:3, 3:] @ (alpha - a_cmd)
             if J is not None and w is not None and self.last_wrench is not None:
                 push = push + J[:, :3].T @ (w - self.last_wrench)
