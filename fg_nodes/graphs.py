@@ -7,6 +7,7 @@ specs into ``launch_ros`` actions on a ROS 2 machine.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -505,8 +506,6 @@ def with_fault_relay(
     the link faults ``fault`` (its parameters: ``drop``, ``delay``, ``fault_start``,
     ``fault_end``, ``seed``). The relay is named ``fault_relay`` (ValueError if the graph
     has no such consumer)."""
-    import dataclasses
-
     if not any(s.node_name == consumer for s in graph.nodes):
         raise ValueError(f"graph {graph.name} has no node {consumer!r} to put a fault before")
     faulty = f"{topic}/faulty"
@@ -608,8 +607,6 @@ def ending(specs: Sequence[NodeSpec]) -> list[NodeSpec]:
     naming the recorder: their first tick waits for its subscriptions, and the bag holds
     the run from its start however long the recorder takes to come up. Other graphs run
     until they are stopped."""
-    import dataclasses
-
     from fg_nodes.experiment import with_overrun
 
     specs = list(specs)

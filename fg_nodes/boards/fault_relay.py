@@ -59,7 +59,6 @@ class FaultRelay(Node):
         self._wall = Clock(clock_type=ClockType.STEADY_TIME)
         self._due: collections.deque[tuple[int, bytes]] = collections.deque()
         self._inside = False
-        self._last_ns = 0
         self._pub = self.create_publisher(cls, p.output, qos_profile_lockstep)
         self._sub = self.create_subscription(
             cls, p.input, self._on_message, qos_profile_lockstep, raw=True
@@ -79,7 +78,6 @@ class FaultRelay(Node):
     def _on_message(self, data: Any) -> None:
         data = bytes(data)
         t_ns = self._time_ns(data)
-        self._last_ns = max(self._last_ns, t_ns)
         inside = self.fault.in_window(t_ns / 1e9)
         if inside != self._inside:
             self._inside = inside
