@@ -3,7 +3,7 @@
 * The whole experiment, run to its outcome with ``processes=True``, records the
   same messages, byte for byte and at the same log times, as the inproc run; and so it
   does (but for /clock, docs/faults.md) with the plant's process frozen (SIGSTOP) for
-  2 s of wall time mid-align: the lock-step graph waits for it, and no node is
+  1 s of wall time mid-align: the lock-step graph waits for it, and no node is
   reported lost (the freeze is inside the participant lease).
 * Tuning the running graph from another process: ``fg param set /sequencer
   b_des 40.0`` changes the sequencer mid-align (``/parameter_events`` says so),
@@ -11,6 +11,10 @@
 * Killing the sequencer's process mid-align (SIGKILL, no goodbye on the wire):
   within the bound of docs/graph.md (Node loss) the servo board reports the
   missing node and commands zero torque, and the bag of the run stays readable.
+* Killing every board in turn (host, JR3 board, sequencer, servo board, recorder), and
+  the plant alone: each loss is reported within the bound by the boards that watch it,
+  they go to their safe states, and the bag is the in-process run's up to the first
+  fault.
 """
 
 from __future__ import annotations
@@ -32,9 +36,11 @@ pytest.importorskip("cyclonedds")
 import fg_msgs_py
 from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray
 from fg_msgs_py.rcl_interfaces.msg import ParameterEvent
+from fg_msgs_py.rosgraph_msgs.msg import Clock
 from fg_msgs_py.std_msgs.msg import Float64MultiArray
 from fg_msgs_py.views import MotorTorques
 from fg_nodes.analysis.compare import compare_runs, messages_by_topic
+from fg_nodes.bag import BagError, load_metadata, reindex
 from fg_nodes.experiment import ExperimentError, SequencerStatus, run_alignment
 from fg_nodes.graphs import alignment
 from fg_nodes.runtime.context import create_context
@@ -278,3 +284,185 @@ def test_realtime_run_reports_each_boards_tick_timing(domain: int, tmp_path: Pat
     for line in lines.values():
         assert " µs, p99 " in line and " ticks" in line.split("missed", 1)[1]
     assert "simulated 1.000 s" in res.stdout
+
+
+class _Watch:
+    """A dds node beside the graph's processes: the plant's /clock, the sequencer's status,
+    every /diagnostics status and the servo board's torques, with the wall time each came."""
+
+    def __init__(self) -> None:
+        self.ctx = create_context([], backend="dds")
+        self.node = Node("watch", context=self.ctx, start_parameter_services=False)
+        self.clock_ns = 0
+        self.status: SequencerStatus | None = None
+        self.diag: list[tuple[float, int, str, str]] = []  # wall, stamp ns, name, message
+        self.tau: list[MotorTorques] = []
+        n = self.node
+        n.create_subscription(Clock, "/clock", self._on_clock, qos_profile_lockstep)
+        n.create_subscription(
+            DiagnosticArray, "/sequencer/status", self._on_status, qos_profile_lockstep
+        )
+        n.create_subscription(
+            DiagnosticArray, "/diagnostics", self._on_diag, qos_profile_system_default
+        )
+        n.create_subscription(
+            Float64MultiArray,
+            "/servo/motor_torques",
+            lambda m: self.tau.append(MotorTorques.from_msg(m)),
+            qos_profile_lockstep,
+        )
+        self.ex = SingleThreadedExecutor(context=self.ctx)
+        self.ex.add_node(n)
+
+    def _on_clock(self, msg: Any) -> None:
+        self.clock_ns = msg.clock.sec * 1_000_000_000 + msg.clock.nanosec
+
+    def _on_status(self, msg: Any) -> None:
+        self.status = SequencerStatus.from_msg(msg) or self.status
+
+    def _on_diag(self, msg: Any) -> None:
+        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        for st in msg.status:
+            self.diag.append((time.monotonic(), stamp, st.name, st.message))
+
+    def until(self, done: Any, timeout: float, what: str) -> None:
+        assert self.ex.spin_until(done, timeout_sec=timeout), f"timed out waiting for {what}"
+
+    def report(self, board: str, text: str) -> tuple[float, int] | None:
+        """(wall time, stamp) of ``board``'s first /diagnostics status containing ``text``."""
+        return next(((w, s) for w, s, n, m in self.diag if n == board and text in m), None)
+
+    def torques_go_on(self, count: int, timeout: float = 60) -> list[MotorTorques]:
+        """The next ``count`` torque messages of the servo board (the graph ticks on)."""
+        n = len(self.tau)
+        self.until(lambda: len(self.tau) >= n + count, timeout, f"{count} more torques")
+        return self.tau[n : n + count]
+
+    def close(self) -> None:
+        self.ctx.shutdown()
+
+
+#: a SIGKILLed process is noticed within the lease and two polls (docs/graph.md, Node loss)
+LOSS_BOUND_S = PARTICIPANT_LEASE_S + 2 * 0.25
+
+
+def _kill_and_time_the_reports(
+    watch: _Watch, group: ProcessGroup, victim: str, reporters: tuple[str, ...]
+) -> int:
+    """SIGKILL ``victim``'s process; wait for each reporter's loss report; print and bound
+    the detection times. Returns the simulated time (ns) the victim was last seen at."""
+    last_ns = watch.clock_ns
+    group.by_name(victim).send_signal(signal.SIGKILL)
+    killed = time.monotonic()
+    text = f"node /{victim} left the graph"
+    watch.until(
+        lambda: all(watch.report(r, text) for r in reporters),
+        LOSS_BOUND_S + 20,
+        f"{reporters} to report {text}",
+    )
+    for r in reporters:
+        wall, _ = watch.report(r, text) or (0.0, 0)
+        detected = wall - killed
+        print(f"\n{r} reported the killed {victim} after {detected:.2f} s (bound {LOSS_BOUND_S} s)")
+        assert detected <= LOSS_BOUND_S + 1.0  # scheduling margin on a loaded machine
+    return last_ns
+
+
+def test_each_board_killed_in_turn_goes_safe_and_the_bag_holds_the_run(
+    domain: int, tmp_path: Path, reference: Any
+) -> None:
+    """Mid-align, SIGKILL the host, then the JR3 board, the sequencer, the servo board and
+    last the recorder, each once the others have reacted to the one before:
+
+    * the host: nothing in the control loop waits for it, the graph ticks on as before;
+    * the JR3 board: the sequencer reports it, the sequence fails and it commands zero
+      torque, the graph ticks on without the wrench;
+    * the sequencer: the servo board reports it and drives zero torque without commands;
+    * the servo board: the plant reports it, applies zero torque and steps on at real time;
+    * the recorder: its bag, repaired by ``reindex``, is the in-process run's up to the JR3
+      board's kill and holds the three loss reports after it.
+    """
+    bag = tmp_path / "bag"
+    graph = alignment({"controller": "nac", "bag_path": str(bag), "max_time": "60"})
+    watch = _Watch()
+    group = ProcessGroup(graph.nodes, log_dir=tmp_path / "logs")
+    try:
+        watch.until(
+            lambda: watch.status is not None and watch.status.state == "align", 120, "align"
+        )
+        group.by_name("host").send_signal(signal.SIGKILL)
+        assert any(any(t.tau) for t in watch.torques_go_on(300))  # the servo still drives
+
+        jr3_ns = _kill_and_time_the_reports(watch, group, "jr3_board", ("sequencer",))
+        watch.until(
+            lambda: watch.status is not None and watch.status.outcome == "failed",
+            30,
+            "the failed sequence",
+        )
+        assert watch.status is not None
+        assert watch.status.values.get("reason") == "node /jr3_board left the graph"
+        assert not any(any(t.tau) for t in watch.torques_go_on(300)[-100:])  # OFF
+
+        _kill_and_time_the_reports(watch, group, "sequencer", ("servo_board",))
+        assert not any(any(t.tau) for t in watch.torques_go_on(300))
+
+        _kill_and_time_the_reports(watch, group, "servo_board", ("plant",))
+        resumed = watch.clock_ns
+        watch.until(lambda: watch.clock_ns > resumed + 500_000_000, 30, "/clock at real time")
+
+        # the recorder: killed once its bag's last flush is past the plant's report
+        reported_ns = (watch.report("plant", "node /servo_board left") or (0.0, 0))[1]
+
+        def flushed_past_the_report() -> bool:
+            try:
+                return load_metadata(bag).end_time_ns > reported_ns
+            except (OSError, BagError):
+                return False
+
+        watch.until(flushed_past_the_report, 60, "the recorder's flush past the last report")
+        group.by_name("recorder").send_signal(signal.SIGKILL)
+        assert group.by_name("recorder").wait(timeout=30) == -signal.SIGKILL
+    finally:
+        group.stop()
+        watch.close()
+    reindex(bag)
+    assert compare_runs(bag, reference.bag_path, before_ns=jr3_ns) == []
+    reports = [
+        fg_msgs_py.deserialize(b, "diagnostic_msgs/msg/DiagnosticArray")
+        for t, b in messages_by_topic(bag)["/diagnostics"]
+        if t >= jr3_ns
+    ]
+    texts = {(st.name, st.message.split(";")[0]) for arr in reports for st in arr.status}
+    for board, victim in (("sequencer", "jr3_board"), ("servo_board", "sequencer")):
+        assert (board, f"node /{victim} left the graph") in texts, texts
+    assert ("plant", "node /servo_board left the graph") in texts, texts
+
+
+def test_a_killed_plant_is_reported_by_every_board(
+    domain: int, tmp_path: Path, reference: Any
+) -> None:
+    """Mid-align, SIGKILL the plant: the servo board, the JR3 board and the sequencer each
+    report it within the bound, the sequence fails naming it, and the bag, closed when the
+    graph is stopped, is the in-process run's up to the kill."""
+    bag = tmp_path / "bag"
+    graph = alignment({"controller": "nac", "bag_path": str(bag), "max_time": "60"})
+    watch = _Watch()
+    group = ProcessGroup(graph.nodes, log_dir=tmp_path / "logs")
+    try:
+        watch.until(
+            lambda: watch.status is not None and watch.status.state == "align", 120, "align"
+        )
+        killed_ns = _kill_and_time_the_reports(
+            watch, group, "plant", ("servo_board", "jr3_board", "sequencer")
+        )
+        watch.until(
+            lambda: watch.status is not None and watch.status.outcome == "failed",
+            30,
+            "the failed sequence",
+        )
+        assert watch.status is not None
+        assert watch.status.values.get("reason") == "node /plant left the graph"
+    finally:
+        group.stop()
+        watch.close()
+    assert compare_runs(bag, reference.bag_path, before_ns=killed_ns) == []
