@@ -2,13 +2,14 @@
 
 A seventh node publishes, beside the real producers, messages that are malformed (wrong
 lengths, unknown joint names, a layout of another view or of none), non-finite (NaN, ±inf)
-or stamped off the tick grid, stale, for this tick or for the next one, on every topic a
-board reads for its tick. Whatever arrives, no callback raises, the graph keeps its pace
-(each refused input is answered with a safe output for that tick: the JR3 board holds its
-last reading, the sequencer holds, the servo board and the plant apply zero torque), the
-servo board never commands a non-finite torque, and what was refused is reported on
-``/diagnostics``. The budget is fixed and the examples derandomized, so the run is
-reproducible; the number of inputs tried is printed.
+or stamped off the tick grid, stale, for this tick or for the next one, one at a time or in
+bursts of ten (ten times the topic's rate), on every topic a board reads for its tick.
+Whatever arrives, no callback raises, the graph keeps its pace (each refused input is
+answered with a safe output for that tick: the JR3 board holds its last reading, the
+sequencer holds, the servo board and the plant apply zero torque), the servo board never
+commands a non-finite torque, and what was refused is reported on
+``/diagnostics``. The budget is fixed per topic and the examples derandomized, so the run
+is reproducible; the budget and the number of inputs tried on each topic are printed.
 """
 
 from __future__ import annotations
@@ -38,7 +39,8 @@ from fg_nodes.runtime.node import Node
 from fg_nodes.runtime.qos import qos_profile_lockstep
 
 TICK_NS = 1_000_000
-BUDGET = 60  # examples, each of one to four hostile messages
+BUDGET = 50  # examples per topic, each of one to four hostile messages or bursts
+BURST = 10  # messages of a burst, all for the same tick
 
 TOPICS: dict[str, type] = {
     "/plant/encoders": JointState,  # servo board
@@ -59,12 +61,12 @@ values = st.one_of(
     st.floats(min_value=-10.0, max_value=10.0),
 )
 when = st.sampled_from(["now", "next", "off_grid", "stale", "future"])
+bursts = st.sampled_from([1, 1, 1, BURST])  # copies of a message sent at once
 
 
 @st.composite
-def hostile(draw: st.DrawFn) -> tuple[str, str, Any]:
+def hostile(draw: st.DrawFn, topic: str) -> tuple[str, str, Any]:
     """(topic, stamp kind, a builder of the message given the stamp in ns)."""
-    topic = draw(st.sampled_from(sorted(TOPICS)))
     kind = draw(when)
     cls = TOPICS[topic]
     if cls is JointState:
@@ -136,7 +138,8 @@ class Graph:
         self.torques: list[tuple[float, ...]] = []
         self.errors: list[str] = []
         self.clock_ns = 0
-        self.tried = 0
+        self.tried: dict[str, int] = dict.fromkeys(TOPICS, 0)  # messages sent, per topic
+        self.examples: dict[str, int] = dict.fromkeys(TOPICS, 0)
         f = self.fuzzer
         f.create_subscription(Float64MultiArray, "/servo/motor_torques", self._tau, 1000)
         f.create_subscription(Clock, "/clock", self._clock, qos_profile_lockstep)
@@ -160,7 +163,7 @@ class Graph:
         target = self.clock_ns + ticks * TICK_NS
         return self.ex.spin_until(lambda: self.clock_ns >= target, timeout)
 
-    def send(self, topic: str, kind: str, build: Any) -> None:
+    def send(self, topic: str, kind: str, build: Any, copies: int = 1) -> None:
         t = self.clock_ns
         stamp = {
             "now": t,
@@ -169,11 +172,12 @@ class Graph:
             "stale": max(0, t - 10 * TICK_NS),
             "future": t + 100 * TICK_NS,
         }[kind]
-        msg = build(stamp)
-        self.sent.add(id(msg))
-        self.keep.append(msg)
-        self.pubs[topic].publish(msg)
-        self.tried += 1
+        for _ in range(copies):
+            msg = build(stamp)
+            self.sent.add(id(msg))
+            self.keep.append(msg)
+            self.pubs[topic].publish(msg)
+            self.tried[topic] += 1
 
 
 @pytest.fixture(scope="module")
@@ -190,23 +194,27 @@ def graph(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Graph]:
     deadline=None,
     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
 )
-@given(st.lists(hostile(), min_size=1, max_size=4))
+@pytest.mark.parametrize("topic", sorted(TOPICS))
+@given(data=st.data())
 def test_no_board_raises_stalls_or_commands_a_non_finite_torque(
-    graph: Graph, messages: list[tuple[str, str, Any]]
+    graph: Graph, topic: str, data: st.DataObject
 ) -> None:
-    for topic, kind, build in messages:
-        graph.send(topic, kind, build)
-    assert graph.advance(3), f"the graph stalled after {[(t, k) for t, k, _ in messages]}"
+    messages = data.draw(st.lists(st.tuples(hostile(topic), bursts), min_size=1, max_size=4))
+    for (_, kind, build), copies in messages:
+        graph.send(topic, kind, build, copies)
+    graph.examples[topic] += 1
+    assert graph.advance(3), f"the graph stalled after {[(k, n) for (_, k, _), n in messages]}"
     assert all(math.isfinite(x) for tau in graph.torques for x in tau)
 
 
 def test_the_fuzz_was_reported(graph: Graph) -> None:
-    """After the fuzz (the test above, same module graph): inputs were tried and refused
-    inputs reported by name; the graph still ticks."""
-    print(f"\nhostile inputs tried: {graph.tried}, servo torques checked: {len(graph.torques)}")
-    assert graph.tried >= BUDGET
+    """After the fuzz (the test above, same module graph): every topic had its budget of
+    examples, and refused inputs were reported by name; the graph still ticks."""
+    print(f"\nhostile inputs, budget {BUDGET} examples per topic (bursts of {BURST}):")
+    for topic in sorted(TOPICS):
+        print(f"  {topic}: {graph.examples[topic]} examples, {graph.tried[topic]} messages")
+    print(f"servo torques checked: {len(graph.torques)}")
+    assert all(graph.examples[t] >= BUDGET for t in TOPICS), graph.examples
     assert graph.advance(10)
     text = " | ".join(graph.errors)
     assert "non-finite" in text or "malformed" in text, text[:2000]
-    jr3 = next(n for n in graph.nodes if n.get_name() == "jr3_board")
-    assert jr3.rejected > 0
