@@ -9,7 +9,8 @@ Inputs (lock-step, lag 0): ``/plant/jr3_raw`` (``Jr3Raw`` view, A/D counts) and
   about the fixture origin, so f_e = (force.x, force.y, torque.z) pairs with
   ``ArmModel.jacobian`` and the plant's ``GroundTruth.wrench_base``;
 * ``/diagnostics``: saturation (raw channel beyond full scale or at the A/D
-  limit), non-finite input, tare progress, and a producer (``peer_nodes``: the
+  limit), non-finite input or a count outside the A/D's 16-bit word (refused: the last
+  reading is held), tare progress, and a producer (``peer_nodes``: the
   plant, the servo board) that left the graph (docs/graph.md, Node loss).
 
 Tare: with ``tare_on_start`` the first ``tare_samples`` ticks are averaged into
@@ -45,7 +46,7 @@ from fg_nodes.boards._common import (
     wrench_msg,
 )
 from fg_nodes.core.checks import all_finite
-from fg_nodes.core.jr3 import CHANNELS, Jr3Error, Jr3Processor
+from fg_nodes.core.jr3 import ADC_WORD_RANGE, CHANNELS, Jr3Error, Jr3Processor
 from fg_nodes.core.jr3_station import Jr3Station
 from fg_nodes.loaders import load_arm
 from fg_nodes.params import ParamsError, declare_params
@@ -168,6 +169,10 @@ class Jr3Board(Node):
             return
         if not all_finite(raw):
             self._refuse(t_ns, "non-finite raw JR3 channel")
+            return
+        lo, hi = ADC_WORD_RANGE
+        if np.any((raw < lo) | (raw > hi)):
+            self._refuse(t_ns, f"raw JR3 channel outside the A/D's 16-bit word [{lo}, {hi}]")
             return
         q = self._joint_q(inputs["joints"])
         if q is None:

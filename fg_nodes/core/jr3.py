@@ -47,6 +47,7 @@ FloatArray = NDArray[np.float64]
 BoolArray = NDArray[np.bool_]
 
 __all__ = [
+    "ADC_WORD_RANGE",
     "CHANNELS",
     "FULL_SCALE_COUNTS",
     "CascadedLowPass",
@@ -68,6 +69,9 @@ __all__ = [
 CHANNELS: tuple[str, ...] = ("fx", "fy", "fz", "mx", "my", "mz")
 #: JR3 full-scale count: ±16384 counts correspond to the full-scale loads.
 FULL_SCALE_COUNTS = 16384
+#: The range of a raw channel: the A/D's word is a signed 16-bit integer, so a count
+#: outside it is no reading the sensor can give.
+ADC_WORD_RANGE: tuple[int, int] = (-32768, 32767)
 
 
 class Jr3Error(ValueError):

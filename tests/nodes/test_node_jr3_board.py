@@ -229,6 +229,25 @@ def test_saturation_is_reported_on_diagnostics(rig_factory: Any) -> None:
     assert rig.board.last_saturated == (False,) * 6
 
 
+def test_a_count_outside_the_ad_word_is_refused_and_the_reading_held(rig_factory: Any) -> None:
+    """Counts the 16-bit A/D cannot give (a faulty source; 1e308 overflowed the decoupling,
+    and the filter then raised out of the tick): refused, the last reading published again,
+    counted and reported; -32768 and 32767 are still readings."""
+    rig = rig_factory(["tare_on_start:=false"])
+    q = np.array([-0.35, 1.75, -1.4])
+    rig.feed(0, np.array([0.0, 100.0, 0, 0, 0, 0]), q)
+    rig.feed(1, np.array([1e308, 2e16, 0, 0, 0, -3e16]), q)
+    rig.feed(2, np.array([0.0, 0.0, 0, 0, 0, 32768.0]), q)
+    rig.feed(3, np.array([0.0, -32768.0, 0, 0, 0, 32767.0]), q)
+    texts = [m.status[0].message for m in rig.diags]
+    assert len(rig.sensor) == 4
+    assert _vec(rig.sensor[1].wrench).tolist() == _vec(rig.sensor[0].wrench).tolist()
+    assert _vec(rig.sensor[2].wrench).tolist() == _vec(rig.sensor[0].wrench).tolist()
+    assert _vec(rig.sensor[3].wrench).tolist() != _vec(rig.sensor[0].wrench).tolist()
+    assert rig.board.rejected == 2
+    assert any("outside the A/D's 16-bit word" in t for t in texts), texts
+
+
 def test_filter_stage_smooths_and_converges(rig_factory: Any) -> None:
     rig = rig_factory(["tare_on_start:=false", "filter_stage:=1"])  # 31.25 Hz
     q = np.array([-0.35, 1.75, -1.4])
