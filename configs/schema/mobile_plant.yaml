@@ -45,6 +45,14 @@ mobile_plant:
     max: 1000
     description: semi-implicit integration substeps per tick
     read_only: true
+  torque_limit:
+    type: double_array
+    length: 3
+    default: [10000.0, 10000.0, 10000.0]
+    min: 0.0
+    units: N·m
+    description: the joints' actuators saturate at +-torque_limit (a saturated tick is reported as WARN); the paper states no limit, and the default is the mobile servo board's clip, which none of the paper's runs reach
+    read_only: true
   initial_joint_angles:
     type: double_array
     length: 3

@@ -571,11 +571,18 @@ def watch_board(
 
 
 def input_torques(
-    node: Any, diagnostics: Diagnostics, msg: Any, topic: str, t_ns: int
+    node: Any,
+    diagnostics: Diagnostics,
+    msg: Any,
+    topic: str,
+    t_ns: int,
+    limit: Sequence[float] | None = None,
 ) -> tuple[float, float, float]:
     """The ``MotorTorques`` a plant board applies from ``msg`` of ``topic`` at ``t_ns``:
     zero without a message; zero, a log line and an ERROR on ``/diagnostics`` for a
-    malformed or non-finite one; OK reported again once they are finite."""
+    malformed or non-finite one; with ``limit`` (N·m per joint, the actuators'
+    saturation) clipped to it, WARN while clipped; OK reported again once they are finite
+    and within it."""
     from fg_msgs_py.views import MotorTorques
 
     if msg is None:
@@ -586,6 +593,12 @@ def input_torques(
         reason = f"malformed {topic}: {exc}"
     else:
         if all(math.isfinite(x) for x in tau):
+            if limit is not None:
+                a, b, c = (max(-m, min(m, x)) for x, m in zip(tau, limit, strict=True))
+                if (a, b, c) != tuple(tau):
+                    over = " ".join(str(i + 1) for i, x in enumerate(tau) if x != (a, b, c)[i])
+                    diagnostics.report(WARN, f"actuator limit on joint(s) {over}", t_ns)
+                    return (a, b, c)
             if diagnostics.level != OK:
                 diagnostics.report(OK, "torques finite", t_ns)
             return (tau[0], tau[1], tau[2])

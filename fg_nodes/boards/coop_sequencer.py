@@ -19,9 +19,9 @@ confidence, contact points and normals) and ``/truss/desired`` (geometry_msgs/Po
 the segment's desired bottom middle and axis angle from the horizontal); every
 ``status_every`` plan periods and when the insertion ends ``/truss/insertion_status``
 (diagnostic_msgs/DiagnosticArray, one status ``coop_sequencer``: ``inserted``,
-``inserted_at`` (s), ``state``, ``steps``, ``ddc``). A missing or non-finite input, or a
-grip out of an arm's reach, holds the last set points for the period and is reported as
-ERROR on ``/diagnostics``.
+``inserted_at`` (s), ``state``, ``steps``, ``ddc``). A missing or non-finite input, one
+too large for the plan to compute with (an overflow), or a grip out of an arm's reach,
+holds the last set points for the period and is reported as ERROR on ``/diagnostics``.
 """
 
 from __future__ import annotations
@@ -160,7 +160,7 @@ class CoopSequencer(Node):
             tip, wrenches = self._readings(inputs)
             plan.step(t_ns / 1e9, tip, wrenches)
             self._targets = plan.joint_targets(self._su.arm, self._mounts, self._rests)
-        except ValueError as exc:
+        except (ValueError, ArithmeticError) as exc:  # a reading the plan cannot compute with
             reason = f"set points held: {exc}"
             self.get_logger().error(f"t = {t_ns / 1e9:.3f} s: {reason}")
             self.diagnostics.report(ERROR, reason, t_ns)

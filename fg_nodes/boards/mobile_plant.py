@@ -36,7 +36,8 @@ the robot's frame). A non-finite wrench is applied as zero, logged and reported.
 ``max_ticks`` > 0 stops the simulation after that tick (``done`` turns true). In
 ``wallclock`` timing a timer steps the plant with the latest torques. Every parameter
 but ``max_ticks`` is read-only. A torque message with a non-finite value is applied as
-zero torque, logged and reported as ERROR on ``/diagnostics``. Once the servo board
+zero torque, logged and reported as ERROR on ``/diagnostics``; one beyond the actuators'
+``torque_limit`` is applied at the limit (they saturate), reported as WARN. Once the servo board
 (``peer_nodes``) has left the graph the plant applies zero torque and steps at real time.
 """
 
@@ -63,7 +64,7 @@ from fg_nodes.boards._common import (
     view_stamp,
     watch_board,
 )
-from fg_nodes.core.mobile import MobilePlant
+from fg_nodes.core.mobile import DivergedError, MobilePlant
 from fg_nodes.params import ParamsError, declare_params
 from fg_nodes.params.mobile_plant import MobilePlantParams
 from fg_nodes.runtime import Node, qos_profile_lockstep, time_msg
@@ -107,6 +108,7 @@ class MobilePlantNode(Node):
         )
         self._period_ns = int(round(p.tick_period * 1e9))
         self._max_ticks = p.max_ticks
+        self._torque_limit = tuple(p.torque_limit)
         self.done = False
         self._tau = (0.0, 0.0, 0.0)
         q = qos_profile_lockstep
@@ -171,12 +173,12 @@ class MobilePlantNode(Node):
         t_ns = k * self._period_ns
         if k > 0:
             msg = None if self.peer_fault else inputs["torques"]
-            self._tau = input_torques(self, self.diagnostics, msg, self._torque_topic, t_ns)
+            self._tau = input_torques(
+                self, self.diagnostics, msg, self._torque_topic, t_ns, self._torque_limit
+            )
             if self._pub_tip_state is not None:
                 self._wrench = self._input_wrench(inputs.get("wrench"), t_ns)
-                self.plant.step(self._tau, self._wrench)
-            else:
-                self.plant.step(self._tau)
+            self._step(t_ns)
         if self.peer_fault:
             self._tau = (0.0, 0.0, 0.0)
             self.diagnostics.report(ERROR, self.peer_fault, t_ns)
@@ -186,6 +188,20 @@ class MobilePlantNode(Node):
             self.watchdog.timer.cancel()
             self.peers.cancel()
             self.done = True
+
+    def _step(self, t_ns: int) -> None:
+        """One period under the tick's torques (and tip wrench); one the integration cannot
+        carry (a non-finite state) is stepped under zero torque and wrench instead, ERROR."""
+        wrench = self._wrench if self._pub_tip_state is not None else None
+        try:
+            self.plant.step(self._tau, wrench)
+        except DivergedError as exc:
+            reason = f"{exc}; stepped under zero torque and wrench"
+            self.get_logger().error(f"t = {t_ns / 1e9:.3f} s: {reason}")
+            self.diagnostics.report(ERROR, reason, t_ns)
+            self._tau = (0.0, 0.0, 0.0)
+            self._wrench = (0.0, 0.0, 0.0)
+            self.plant.step(self._tau, None if wrench is None else self._wrench)
 
     def _input_wrench(self, msg: Any, t_ns: int) -> tuple[float, float, float]:
         """The held object's wrench on the tip (F_x, F_y, M_z); zero before the first one

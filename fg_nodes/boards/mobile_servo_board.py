@@ -214,7 +214,12 @@ class MobileServoBoard(Node):
             np.array(x, dtype=np.float64)
             for x in (s.theta, s.omega, s.alpha, s.pose, s.velocity, s.acceleration)
         )
-        tau = c.torque(self._dt, theta, omega, alpha, d, dd, ddd, wrench)
+        with np.errstate(over="ignore", invalid="ignore"):  # a non-finite result is refused
+            tau = c.torque(self._dt, theta, omega, alpha, d, dd, ddd, wrench)
+        if not np.all(np.isfinite(tau)):
+            c.forget()
+            self._fault(t_ns, f"the law gave the non-finite torque {tau.tolist()}; memory cleared")
+            return
         clipped = np.abs(tau) > self._limit
         if clipped.any():
             tau = np.clip(tau, -self._limit, self._limit)

@@ -21,8 +21,10 @@ horizontal: 90° upright, 84° along the stage's socket) and ``/truss/true_state
 (``ContactState`` view: the state the stage's contacts make and up to two contact
 points, confidence 1). Then it steps the segment to t_{k+1} under those wrenches.
 
-A tip state with a non-finite value stops the segment's step for the tick (the grasps
-keep their last wrenches) and is reported as ERROR on ``/diagnostics``.
+A tip state with a non-finite value, or one that gives non-finite grasp wrenches or a
+period the segment's integration cannot carry (a non-finite state), stops the segment's
+step for the tick (the grasps keep their last wrenches) and is reported as ERROR on
+``/diagnostics``.
 """
 
 from __future__ import annotations
@@ -48,6 +50,7 @@ from fg_nodes.boards._common import (
     wrench_msg,
 )
 from fg_nodes.core.cooperative import SegmentBody
+from fg_nodes.core.mobile import DivergedError
 from fg_nodes.params import ParamsError, declare_params
 from fg_nodes.params.truss_stage import TrussStageParams
 from fg_nodes.runtime import Node, qos_profile_lockstep, time_msg
@@ -143,9 +146,16 @@ class TrussStage(Node):
     def _tick(self, k: int, t_ns: int, inputs: Mapping[str, Any]) -> None:
         tips = self._tips(inputs, t_ns)
         if tips is not None:
-            self._on_tips = self.body.grasp(tips)
-            if self.diagnostics.level != OK:
-                self.diagnostics.report(OK, "holding", t_ns)
+            with np.errstate(over="ignore", invalid="ignore"):
+                on_tips = self.body.grasp(tips)
+            if all(np.all(np.isfinite(w)) for w in on_tips):
+                self._on_tips = on_tips
+                if self.diagnostics.level != OK:
+                    self.diagnostics.report(OK, "holding", t_ns)
+            else:
+                got = [list(t) for t in tips]
+                self._fault(t_ns, f"the grasps' wrenches from the tips {got} are not finite")
+                tips = None
         stamp = time_msg(t_ns)
         for i, mount in enumerate(self._mounts):
             w = mount.wrench_to_robot(self._on_tips[i])
@@ -161,7 +171,10 @@ class TrussStage(Node):
         state, points = b.true_contacts()
         self._pub_true.publish(contact_state_msg(t_ns, state, 1.0, points))
         if tips is not None:
-            b.step(self._period, self._on_tips, self._substeps)
+            try:
+                b.step(self._period, self._on_tips, self._substeps)
+            except DivergedError as exc:
+                self._fault(t_ns, str(exc))
 
     def _fault(self, t_ns: int, reason: str) -> None:
         self.get_logger().error(f"t = {t_ns / 1e9:.3f} s: {reason}; the segment waits")

@@ -59,6 +59,7 @@ from fg_nodes.core.contact_state import (
 from fg_nodes.core.insertion import InsertionStrategy, true_state
 from fg_nodes.core.mobile import (
     DDCController,
+    DivergedError,
     MobileArm,
     MobileParams,
     MobilePlant,
@@ -315,23 +316,36 @@ class SegmentBody:
 
     def step(self, dt: float, tip_wrenches: list[FloatArray], substeps: int = 10) -> None:
         """One period ``dt`` under the grasps' wrenches on the tips (held; the segment
-        feels their opposite at its grips)."""
+        feels their opposite at its grips).
+
+        :class:`DivergedError`, the state left as it was, if the period would leave the
+        segment in a non-finite state (wrenches too large for the integration to carry)."""
         seg = self.segment
         h = dt / substeps
-        for _ in range(substeps):
-            f = np.array([0.0, -seg.mass * seg.gravity])
-            m = 0.0
-            for i, w in enumerate(tip_wrenches):
-                r = _grip_offset(self.peg, self.beta, i, from_centre=True)
-                f = f - w[:2]
-                m += -float(w[2]) + _cross(r, -w[:2])
-            for r, fc in self.contact_forces():
-                f = f + fc
-                m += _cross(r - self.c, fc)
-            self.v = self.v + h * f / seg.mass
-            self.omega += h * m / seg.inertia
-            self.c = self.c + h * self.v
-            self.beta += h * self.omega
+        before = (self.c, self.beta, self.v, self.omega)
+        with np.errstate(over="ignore", invalid="ignore"):
+            for _ in range(substeps):
+                f = np.array([0.0, -seg.mass * seg.gravity])
+                m = 0.0
+                for i, w in enumerate(tip_wrenches):
+                    r = _grip_offset(self.peg, self.beta, i, from_centre=True)
+                    f = f - w[:2]
+                    m += -float(w[2]) + _cross(r, -w[:2])
+                for r, fc in self.contact_forces():
+                    f = f + fc
+                    m += _cross(r - self.c, fc)
+                self.v = self.v + h * f / seg.mass
+                self.omega += h * m / seg.inertia
+                self.c = self.c + h * self.v
+                self.beta += h * self.omega
+                if not all(math.isfinite(x) for x in (*self.c, self.beta, *self.v, self.omega)):
+                    break
+        if not all(math.isfinite(x) for x in (*self.c, self.beta, *self.v, self.omega)):
+            self.c, self.beta, self.v, self.omega = before
+            raise DivergedError(
+                f"the segment's period under the tip wrenches"
+                f" {[w.tolist() for w in tip_wrenches]} gives a non-finite state"
+            )
 
     def true_state(self) -> int:
         """The contact state the stage's contacts make (for the record)."""
@@ -397,6 +411,11 @@ class HybridController(DDCController):
     kfp: FloatArray = field(default_factory=lambda: np.array(FORCE_KP))
     kfi: FloatArray = field(default_factory=lambda: np.array(FORCE_KI))
     force_integral: FloatArray = field(default_factory=lambda: np.zeros(3))
+
+    def forget(self) -> None:
+        """As :meth:`DDCController.forget`, and the force loop's integral too."""
+        super().forget()
+        self.force_integral = np.zeros(3)
 
     def torque(
         self,

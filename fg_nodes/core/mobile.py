@@ -45,6 +45,7 @@ FloatArray = NDArray[np.float64]
 __all__ = [
     "BaseOscillation",
     "DDCController",
+    "DivergedError",
     "MobileArm",
     "MobileParams",
     "MobilePlant",
@@ -390,6 +391,13 @@ class DDCController:
         a_cmd = self.pid(dt, self.theta_d - theta, omega)
         return self.computed_torque(a_cmd, theta, omega, alpha, d, dd, ddd, wrench)
 
+    def forget(self) -> None:
+        """Drop what the law remembers of earlier periods (the PID's integral, the last
+        wrist wrench): after an input that made its torque non-finite, the next period
+        starts afresh instead of carrying that input on."""
+        self.integral = np.zeros(3)
+        self.last_wrench = None
+
     def pid(self, dt: float, e: FloatArray, omega: FloatArray) -> FloatArray:
         """The PID's joint acceleration (rad/s²) for the joint error ``e`` (rad) and the
         joints' velocities; the integral takes this period's error."""
@@ -462,6 +470,10 @@ class DDCController:
             if cancel:
                 tau = tau - J[:, 3:].T @ w
         return tau
+
+
+class DivergedError(ValueError):
+    """A plant's period would leave it in a non-finite state."""
 
 
 class TipOverError(ValueError):
@@ -676,17 +688,26 @@ class MobilePlant:
 
     def step(self, tau: ArrayLike, tip_wrench: ArrayLike | None = None) -> None:
         """One period under the joint torques ``tau`` (N·m) and the wrench ``tip_wrench``
-        on the tip (F_x, F_y, M_z in the robot's frame; N, N·m), both held."""
+        on the tip (F_x, F_y, M_z in the robot's frame; N, N·m), both held.
+
+        :class:`DivergedError`, the state left as it was, if the period's integration
+        gives a non-finite state (inputs too large for it to carry)."""
         tau = np.asarray(tau, dtype=np.float64)
         w = None if tip_wrench is None else np.asarray(tip_wrench, dtype=np.float64).reshape(3)
         h = self.period / self.substeps
         t = self.t
         q, v, a = self.q, self.v, self.a
-        for s in range(self.substeps):
-            d_g, dd_g = self.ground(t + s * h)
-            a = self.arm.acceleration(q, v, tau, d_g, dd_g, w)
-            v = v + h * a
-            q = q + h * v
+        with np.errstate(over="ignore", invalid="ignore"):
+            for s in range(self.substeps):
+                d_g, dd_g = self.ground(t + s * h)
+                a = self.arm.acceleration(q, v, tau, d_g, dd_g, w)
+                v = v + h * a
+                q = q + h * v
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v)) and np.all(np.isfinite(a))):
+            raise DivergedError(
+                f"the period from t = {t:.3f} s under torques {tau.tolist()} N·m and tip wrench"
+                f" {None if w is None else w.tolist()} gives a non-finite state"
+            )
         self.q, self.v, self.a = q, v, a
         self.k += 1
 

@@ -753,6 +753,12 @@ class MobilePlantFields(BoardParams):
     substeps: int
     """semi-implicit integration substeps per tick [read-only]"""
 
+    torque_limit: tuple[float, ...]
+    """the joints' actuators saturate at +-torque_limit (a saturated tick is reported as WARN);
+    the paper states no limit, and the default is the mobile servo board's clip, which none
+    of the paper's runs reach [N·m; read-only]
+    """
+
     initial_joint_angles: tuple[float, ...]
     """the arm's joint angles at the start (theta1-theta3), the vehicle at rest under it [rad;
     read-only]

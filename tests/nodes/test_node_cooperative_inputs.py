@@ -160,3 +160,58 @@ def test_a_non_finite_tip_wrench_is_applied_as_zero() -> None:
     zero, none = _plant_run((0.0, 0.0, 0.0))
     assert len(bad) == 3 and bad == zero and none == []
     assert any("non-finite mobile/tip_wrench" in e for e in errors), errors
+
+
+def test_a_wrist_reading_that_overflows_the_law_gives_zero_torque_and_a_fresh_law() -> None:
+    """A finite reading so large that DDC's prediction overflows: zero torque that tick (not
+    NaN), the law's memory cleared, so the next good tick's torque is finite again."""
+    rig = Rig(MobileServoBoard, {"wrench_input": True})
+    try:
+        torques = rig.listen("/mobile/motor_torques")
+        reading = [0.8, -1.5, 0.7, *[0.0] * 15]
+        for k, w in enumerate(((0.0, -9.8, 0.0), (1e308, -1e308, 1e308), (0.0, -9.8, 0.0))):
+            rig.publish("/mobile/sensors", view_msg(MobileSensors, k * T_NS, reading))
+            rig.publish("/mobile/ft_sensor", _wrench(k, w))
+            rig.spin()
+        tau = [MotorTorques.from_msg(m).tau for m in torques]
+        errors = rig.errors("mobile_servo_board")
+    finally:
+        rig.close()
+    assert len(tau) == 3 and tau[1] == (0.0, 0.0, 0.0)
+    assert all(math.isfinite(x) and x != 0.0 for x in (*tau[0], *tau[2]))
+    assert any("non-finite torque" in e and "memory cleared" in e for e in errors), errors
+
+
+def _plant_torques(tau: tuple[float, float, float]) -> tuple[list[Any], list[Any]]:
+    """The plant's tip states over two ticks under ``tau``, and its /diagnostics."""
+    rig = Rig(MobilePlantNode, {"tip_wrench_input": True, "base_amplitude": 0.0})
+    try:
+        states = rig.listen("/mobile/tip_state")
+        rig.spin()
+        for k in range(2):
+            rig.publish("/mobile/motor_torques", view_msg(MotorTorques, k * T_NS, list(tau)))
+            rig.publish("/mobile/tip_wrench", _wrench(k, (0.0, 0.0, 0.0)))
+            rig.spin()
+        return [TipState.from_msg(m) for m in states], [s for a in rig.diag for s in a.status]
+    finally:
+        rig.close()
+
+
+def test_the_plants_actuators_saturate_at_their_limit() -> None:
+    """A torque far past the actuators' torque_limit (10 kN·m by default) moves the arm as
+    the limit does, and is reported as WARN; beyond that, a state never goes non-finite."""
+    huge, diag = _plant_torques((1e300, -1e300, 1e300))
+    at_limit, _ = _plant_torques((1e4, -1e4, 1e4))
+    assert huge == at_limit and len(huge) == 3
+    assert all(math.isfinite(x) for s in huge for x in (*s.pose, *s.velocity))
+    assert any(s.level == 1 and "actuator limit on joint(s) 1 2 3" in s.message for s in diag)
+
+
+def test_a_period_the_plant_cannot_integrate_is_stepped_under_zero_inputs() -> None:
+    """A tip wrench so large that the period's state is not finite: the period is stepped
+    under zero torque and wrench instead, as an ERROR, and the state stays finite."""
+    bad, errors = _plant_run((1e300, -1e300, 1e300))
+    zero, _ = _plant_run((0.0, 0.0, 0.0))
+    assert len(bad) == 3 and all(math.isfinite(x) for s in bad for x in (*s.pose, *s.velocity))
+    assert bad[2] == zero[2]
+    assert any("non-finite state; stepped under zero torque and wrench" in e for e in errors)
