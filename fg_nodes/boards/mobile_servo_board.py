@@ -30,10 +30,11 @@ directions the hand applies ``force_setpoint`` to what it holds, with the per-jo
 ``force_kp`` and ``force_ki`` (Table 1's force control gains); the set point and the
 gains may be changed while it runs, the directions only at start-up.
 
-Safety: a malformed or non-finite sensor reading or set point gives zero torque for that
-tick, an ERROR on ``/diagnostics`` naming the reason and a log line; a clipped torque is
-reported as WARN. A node of ``peer_nodes`` that leaves the graph puts the board at zero
-torque for good.
+Safety: a malformed or non-finite sensor reading or set point, or one the law cannot
+compute with (a non-finite torque, a singular pose), gives zero torque for that tick, an
+ERROR on ``/diagnostics`` naming the reason and a log line (after the law's failure its
+memory is cleared); a clipped torque is reported as WARN. A node of ``peer_nodes`` that
+leaves the graph puts the board at zero torque for good.
 """
 
 from __future__ import annotations
@@ -214,8 +215,13 @@ class MobileServoBoard(Node):
             np.array(x, dtype=np.float64)
             for x in (s.theta, s.omega, s.alpha, s.pose, s.velocity, s.acceleration)
         )
-        with np.errstate(over="ignore", invalid="ignore"):  # a non-finite result is refused
-            tau = c.torque(self._dt, theta, omega, alpha, d, dd, ddd, wrench)
+        try:
+            with np.errstate(over="ignore", invalid="ignore"):  # a non-finite result is refused
+                tau = c.torque(self._dt, theta, omega, alpha, d, dd, ddd, wrench)
+        except (ValueError, ArithmeticError) as exc:  # e.g. a singular pose (hybrid law)
+            c.forget()
+            self._fault(t_ns, f"the law cannot be computed at this reading ({exc}); memory cleared")
+            return
         if not np.all(np.isfinite(tau)):
             c.forget()
             self._fault(t_ns, f"the law gave the non-finite torque {tau.tolist()}; memory cleared")

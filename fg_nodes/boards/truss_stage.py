@@ -146,8 +146,11 @@ class TrussStage(Node):
     def _tick(self, k: int, t_ns: int, inputs: Mapping[str, Any]) -> None:
         tips = self._tips(inputs, t_ns)
         if tips is not None:
-            with np.errstate(over="ignore", invalid="ignore"):
-                on_tips = self.body.grasp(tips)
+            try:
+                with np.errstate(over="ignore", invalid="ignore"):
+                    on_tips = self.body.grasp(tips)
+            except (ArithmeticError, ValueError):  # an overflow: as a non-finite wrench
+                on_tips = [np.full(3, math.nan)] * len(tips)
             if all(np.all(np.isfinite(w)) for w in on_tips):
                 self._on_tips = on_tips
                 if self.diagnostics.level != OK:
@@ -168,8 +171,12 @@ class TrussStage(Node):
         self._pub_segment.publish(
             pose_msg(stamp, "world", p[0], p[1], theta=0.5 * math.pi + b.beta)
         )
-        state, points = b.true_contacts()
-        self._pub_true.publish(contact_state_msg(t_ns, state, 1.0, points))
+        try:
+            state, points = b.true_contacts()
+        except (ArithmeticError, ValueError) as exc:  # a segment the contact model overflows at
+            self._fault(t_ns, f"the segment's contacts cannot be computed ({exc})")
+        else:
+            self._pub_true.publish(contact_state_msg(t_ns, state, 1.0, points))
         if tips is not None:
             try:
                 b.step(self._period, self._on_tips, self._substeps)

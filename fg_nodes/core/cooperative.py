@@ -320,9 +320,23 @@ class SegmentBody:
 
         :class:`DivergedError`, the state left as it was, if the period would leave the
         segment in a non-finite state (wrenches too large for the integration to carry)."""
-        seg = self.segment
         h = dt / substeps
         before = (self.c, self.beta, self.v, self.omega)
+        try:
+            self._substeps(h, tip_wrenches, substeps)
+        except (ArithmeticError, ValueError) as exc:  # an overflow in the contact model
+            self.c, self.beta, self.v, self.omega = before
+            raise DivergedError(f"the segment's period cannot be computed: {exc}") from exc
+        if not all(math.isfinite(x) for x in (*self.c, self.beta, *self.v, self.omega)):
+            self.c, self.beta, self.v, self.omega = before
+            raise DivergedError(
+                f"the segment's period under the tip wrenches"
+                f" {[w.tolist() for w in tip_wrenches]} gives a non-finite state"
+            )
+
+    def _substeps(self, h: float, tip_wrenches: list[FloatArray], substeps: int) -> None:
+        """:meth:`step`'s integration, stopping at the first non-finite substep."""
+        seg = self.segment
         with np.errstate(over="ignore", invalid="ignore"):
             for _ in range(substeps):
                 f = np.array([0.0, -seg.mass * seg.gravity])
@@ -340,12 +354,6 @@ class SegmentBody:
                 self.beta += h * self.omega
                 if not all(math.isfinite(x) for x in (*self.c, self.beta, *self.v, self.omega)):
                     break
-        if not all(math.isfinite(x) for x in (*self.c, self.beta, *self.v, self.omega)):
-            self.c, self.beta, self.v, self.omega = before
-            raise DivergedError(
-                f"the segment's period under the tip wrenches"
-                f" {[w.tolist() for w in tip_wrenches]} gives a non-finite state"
-            )
 
     def true_state(self) -> int:
         """The contact state the stage's contacts make (for the record)."""

@@ -215,3 +215,25 @@ def test_a_period_the_plant_cannot_integrate_is_stepped_under_zero_inputs() -> N
     assert len(bad) == 3 and all(math.isfinite(x) for s in bad for x in (*s.pose, *s.velocity))
     assert bad[2] == zero[2]
     assert any("non-finite state; stepped under zero torque and wrench" in e for e in errors)
+
+
+def test_a_reading_at_a_singular_pose_gives_the_hybrid_servo_zero_torque() -> None:
+    """The hybrid law solves with the tip's Jacobian; at a reading with the arm stretched
+    straight (singular) it cannot: zero torque that tick, reported; it raised out of the
+    tick before, and the graph stalled."""
+    rig = Rig(MobileServoBoard, {"wrench_input": True, "force_axes": [0.0, 1.0, 0.0]})
+    try:
+        torques = rig.listen("/mobile/motor_torques")
+        good = [0.8, -1.5, 0.7, *[0.0] * 15]
+        straight = [0.0] * 18  # along x: no joint moves the tip along x (J has a zero row)
+        for k, reading in enumerate((good, straight, good)):
+            rig.publish("/mobile/sensors", view_msg(MobileSensors, k * T_NS, reading))
+            rig.publish("/mobile/ft_sensor", _wrench(k, (0.0, -9.8, 0.0)))
+            rig.spin()
+        tau = [MotorTorques.from_msg(m).tau for m in torques]
+        errors = rig.errors("mobile_servo_board")
+    finally:
+        rig.close()
+    assert len(tau) == 3 and tau[1] == (0.0, 0.0, 0.0)
+    assert all(math.isfinite(x) and x != 0.0 for x in (*tau[0], *tau[2]))
+    assert any("the law cannot be computed at this reading" in e for e in errors), errors
