@@ -196,6 +196,21 @@ class LockStep:
         """The tick this board waits for."""
         return self._next
 
+    def missing(self) -> list[str]:
+        """What the next tick still lacks: ``<topic> of tick <j>`` for each input whose
+        message for it has not come (empty: it fires, or it waits on nothing)."""
+        k = self._next
+        out = []
+        for inp in self._inputs:
+            j = inp.required_tick(k)
+            if (
+                j is not None
+                and inp.name not in self._released
+                and j not in self._buffers[inp.name]
+            ):
+                out.append(f"{inp.topic} of tick {j}")
+        return out
+
     def tick_time_ns(self, k: int) -> int:
         """``t_k`` in ns."""
         return k * self.base_period_ns

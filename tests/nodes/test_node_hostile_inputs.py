@@ -15,12 +15,13 @@ is reproducible; the budget and the number of inputs tried on each topic are pri
 from __future__ import annotations
 
 import math
+import traceback
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 
 from fg_msgs_py.diagnostic_msgs.msg import DiagnosticArray
@@ -28,9 +29,16 @@ from fg_msgs_py.geometry_msgs.msg import WrenchStamped
 from fg_msgs_py.rosgraph_msgs.msg import Clock
 from fg_msgs_py.sensor_msgs.msg import JointState
 from fg_msgs_py.std_msgs.msg import Float64MultiArray, MultiArrayDimension, MultiArrayLayout
-from fg_msgs_py.views import Jr3Raw, MotorTorques, ServoCommand
+from fg_msgs_py.views import (
+    JointSetPoint,
+    Jr3Raw,
+    MobileSensors,
+    MotorTorques,
+    ServoCommand,
+    TipState,
+)
 from fg_nodes.boards._common import QOS_DIAGNOSTICS, view_msg
-from fg_nodes.graphs import alignment
+from fg_nodes.graphs import alignment, cooperative
 from fg_nodes.runtime.clock import time_msg
 from fg_nodes.runtime.compose import build_nodes
 from fg_nodes.runtime.context import Context, create_context
@@ -42,19 +50,40 @@ TICK_NS = 1_000_000
 BUDGET = 50  # examples per topic, each of one to four hostile messages or bursts
 BURST = 10  # messages of a burst, all for the same tick
 
-TOPICS: dict[str, type] = {
-    "/plant/encoders": JointState,  # servo board
-    "/sequencer/command": Float64MultiArray,  # servo board
-    "/servo/motor_torques": Float64MultiArray,  # plant
-    "/plant/jr3_raw": Float64MultiArray,  # JR3 board
-    "/joint_states": JointState,  # JR3 board, sequencer
-    "/jr3/wrench": WrenchStamped,  # sequencer
+ALIGNMENT_TOPICS: dict[str, tuple[type, Any]] = {  # topic: (type, the view it carries)
+    "/plant/encoders": (JointState, None),  # servo board
+    "/sequencer/command": (Float64MultiArray, ServoCommand),  # servo board
+    "/servo/motor_torques": (Float64MultiArray, MotorTorques),  # plant
+    "/plant/jr3_raw": (Float64MultiArray, Jr3Raw),  # JR3 board
+    "/joint_states": (JointState, None),  # JR3 board, sequencer
+    "/jr3/wrench": (WrenchStamped, None),  # sequencer
 }
-VIEWS: dict[str, Any] = {
-    "/sequencer/command": ServoCommand,
-    "/servo/motor_torques": MotorTorques,
-    "/plant/jr3_raw": Jr3Raw,
+COOPERATIVE_TOPICS: dict[str, tuple[type, Any]] = {
+    f"/{robot}/mobile/{name}": kind
+    for robot in ("robot_a", "robot_b")
+    for name, kind in {
+        "motor_torques": (Float64MultiArray, MotorTorques),  # mobile plant
+        "tip_wrench": (WrenchStamped, None),  # mobile plant
+        "sensors": (Float64MultiArray, MobileSensors),  # mobile servo board
+        "ft_sensor": (WrenchStamped, None),  # mobile servo board, coop sequencer
+        "command": (Float64MultiArray, JointSetPoint),  # mobile servo board
+        "tip_state": (Float64MultiArray, TipState),  # truss stage, coop sequencer
+    }.items()
 }
+#: each graph under fuzz: its spec given a bag path, its hostile topics, the servos' torques
+GRAPHS: dict[str, tuple[Any, dict[str, tuple[type, Any]], tuple[str, ...]]] = {
+    "alignment": (
+        lambda bag: alignment({"controller": "nac", "bag_path": bag, "max_time": "60"}),
+        ALIGNMENT_TOPICS,
+        ("/servo/motor_torques",),
+    ),
+    "cooperative": (
+        lambda bag: cooperative({"bag_path": bag, "max_time": "60"}),
+        COOPERATIVE_TOPICS,
+        ("/robot_a/mobile/motor_torques", "/robot_b/mobile/motor_torques"),
+    ),
+}
+VIEWS = [v for _, (_, v) in ALIGNMENT_TOPICS.items() | COOPERATIVE_TOPICS.items() if v]
 
 values = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True, width=64),
@@ -65,10 +94,9 @@ bursts = st.sampled_from([1, 1, 1, BURST])  # copies of a message sent at once
 
 
 @st.composite
-def hostile(draw: st.DrawFn, topic: str) -> tuple[str, str, Any]:
+def hostile(draw: st.DrawFn, topic: str, cls: type, view: Any) -> tuple[str, str, Any]:
     """(topic, stamp kind, a builder of the message given the stamp in ns)."""
     kind = draw(when)
-    cls = TOPICS[topic]
     if cls is JointState:
         n = draw(st.integers(0, 4))
         names = draw(st.sampled_from([["j1", "j2", "j4"], ["a", "b", "c"], [], ["j1"] * n]))
@@ -95,7 +123,6 @@ def hostile(draw: st.DrawFn, topic: str) -> tuple[str, str, Any]:
             return m
 
         return topic, kind, build_wrench
-    view = VIEWS[topic]
     if draw(st.booleans()):  # the right layout, hostile values
         count = sum(view.field_sizes().values()) - 1  # after the stamp
         data = draw(st.lists(values, min_size=count, max_size=count))
@@ -105,7 +132,7 @@ def hostile(draw: st.DrawFn, topic: str) -> tuple[str, str, Any]:
 
         return topic, kind, build_view
     labels = draw(
-        st.lists(st.sampled_from(["x", *(v.labels()[0] for v in VIEWS.values())]), max_size=3)
+        st.lists(st.sampled_from(["x", *sorted({v.labels()[0] for v in VIEWS})]), max_size=3)
     )
     sizes = draw(st.lists(st.integers(0, 6), min_size=len(labels), max_size=len(labels)))
     data = draw(st.lists(values, max_size=12))
@@ -123,25 +150,29 @@ def hostile(draw: st.DrawFn, topic: str) -> tuple[str, str, Any]:
 
 
 class Graph:
-    """The alignment graph on inproc with a hostile publisher beside it."""
+    """A graph on inproc with a hostile publisher beside it."""
 
-    def __init__(self, tmp: Path) -> None:
-        graph = alignment({"controller": "nac", "bag_path": str(tmp / "bag"), "max_time": "60"})
+    def __init__(self, name: str, tmp: Path) -> None:
+        spec, self.topics, torques = GRAPHS[name]
+        graph = spec(str(tmp / "bag"))
         self.ctx: Context = create_context([], backend="inproc")
         self.nodes = build_nodes(graph.nodes, self.ctx)
         self.fuzzer = Node("fuzzer", context=self.ctx)
         self.pubs = {
-            t: self.fuzzer.create_publisher(c, t, qos_profile_lockstep) for t, c in TOPICS.items()
+            t: self.fuzzer.create_publisher(c, t, qos_profile_lockstep)
+            for t, (c, _) in self.topics.items()
         }
         self.sent: set[int] = set()  # the hostile messages (by identity), kept alive below
         self.keep: list[Any] = []
         self.torques: list[tuple[float, ...]] = []
         self.errors: list[str] = []
         self.clock_ns = 0
-        self.tried: dict[str, int] = dict.fromkeys(TOPICS, 0)  # messages sent, per topic
-        self.examples: dict[str, int] = dict.fromkeys(TOPICS, 0)
+        self.raised: list[str] = []  # tracebacks of ticks that raised
+        self.tried: dict[str, int] = dict.fromkeys(self.topics, 0)  # messages sent, per topic
+        self.examples: dict[str, int] = dict.fromkeys(self.topics, 0)
         f = self.fuzzer
-        f.create_subscription(Float64MultiArray, "/servo/motor_torques", self._tau, 1000)
+        for topic in torques:
+            f.create_subscription(Float64MultiArray, topic, self._tau, 1000)
         f.create_subscription(Clock, "/clock", self._clock, qos_profile_lockstep)
         f.create_subscription(DiagnosticArray, "/diagnostics", self._diag, QOS_DIAGNOSTICS)
         self.ex = SingleThreadedExecutor(context=self.ctx)
@@ -161,7 +192,22 @@ class Graph:
     def advance(self, ticks: int, timeout: float = 30.0) -> bool:
         """Spin until the plant has ticked ``ticks`` more times; False if it stalled."""
         target = self.clock_ns + ticks * TICK_NS
-        return self.ex.spin_until(lambda: self.clock_ns >= target, timeout)
+        try:
+            return self.ex.spin_until(lambda: self.clock_ns >= target, timeout)
+        except Exception:
+            # kept: hypothesis replays a failing example, and the replay of a tick that
+            # raised stalls instead, so a stall's message names what raised first
+            self.raised.append(traceback.format_exc(limit=-8))
+            raise
+
+    def waits(self) -> str:
+        """What each board's next tick lacks (for a stall's message)."""
+        lacks = "; ".join(
+            f"{n.get_fully_qualified_name()} tick {n.sync.next_tick} lacks {n.sync.missing()}"
+            for n in self.nodes
+            if getattr(n, "sync", None) is not None and n.sync.missing()
+        )
+        return lacks + "".join(f"\nraised before:\n{tb}" for tb in self.raised[:1])
 
     def send(self, topic: str, kind: str, build: Any, copies: int = 1) -> None:
         t = self.clock_ns
@@ -181,40 +227,62 @@ class Graph:
 
 
 @pytest.fixture(scope="module")
-def graph(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Graph]:
-    g = Graph(tmp_path_factory.mktemp("hostile"))
-    assert g.advance(300), "the graph did not reach 0.3 s before the fuzz"
-    yield g
-    g.ctx.shutdown()
+def graphs(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, Graph]]:
+    """Each graph under fuzz, started on first use and run to 0.3 s before its fuzz."""
+    started: dict[str, Graph] = {}
+
+    class Started(dict[str, Graph]):
+        def __missing__(self, name: str) -> Graph:
+            g = started[name] = self[name] = Graph(name, tmp_path_factory.mktemp(name))
+            assert g.advance(300), f"the {name} graph did not reach 0.3 s before the fuzz"
+            return g
+
+    yield Started()
+    for g in started.values():
+        g.ctx.shutdown()
+
+
+CASES = [(name, topic) for name, (_, topics, _) in GRAPHS.items() for topic in sorted(topics)]
 
 
 @settings(
     max_examples=BUDGET,
     derandomize=True,
     deadline=None,
+    # no shrinking: after a stall every later example waits out its timeout; the failing
+    # example is reported as drawn
+    phases=(Phase.generate,),
     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
 )
-@pytest.mark.parametrize("topic", sorted(TOPICS))
+@pytest.mark.parametrize(("name", "topic"), CASES)
 @given(data=st.data())
 def test_no_board_raises_stalls_or_commands_a_non_finite_torque(
-    graph: Graph, topic: str, data: st.DataObject
+    graphs: dict[str, Graph], name: str, topic: str, data: st.DataObject
 ) -> None:
-    messages = data.draw(st.lists(st.tuples(hostile(topic), bursts), min_size=1, max_size=4))
+    graph = graphs[name]
+    cls, view = graph.topics[topic]
+    messages = data.draw(
+        st.lists(st.tuples(hostile(topic, cls, view), bursts), min_size=1, max_size=4)
+    )
     for (_, kind, build), copies in messages:
         graph.send(topic, kind, build, copies)
     graph.examples[topic] += 1
-    assert graph.advance(3), f"the graph stalled after {[(k, n) for (_, k, _), n in messages]}"
+    assert graph.advance(3), (
+        f"the graph stalled after {[(k, n) for (_, k, _), n in messages]}: {graph.waits()}"
+    )
     assert all(math.isfinite(x) for tau in graph.torques for x in tau)
 
 
-def test_the_fuzz_was_reported(graph: Graph) -> None:
-    """After the fuzz (the test above, same module graph): every topic had its budget of
+@pytest.mark.parametrize("name", sorted(GRAPHS))
+def test_the_fuzz_was_reported(graphs: dict[str, Graph], name: str) -> None:
+    """After the fuzz (the test above, same module graphs): every topic had its budget of
     examples, and refused inputs were reported by name; the graph still ticks."""
-    print(f"\nhostile inputs, budget {BUDGET} examples per topic (bursts of {BURST}):")
-    for topic in sorted(TOPICS):
+    graph = graphs[name]
+    print(f"\n{name}: hostile inputs, budget {BUDGET} examples per topic (bursts of {BURST}):")
+    for topic in sorted(graph.topics):
         print(f"  {topic}: {graph.examples[topic]} examples, {graph.tried[topic]} messages")
     print(f"servo torques checked: {len(graph.torques)}")
-    assert all(graph.examples[t] >= BUDGET for t in TOPICS), graph.examples
+    assert all(graph.examples[t] >= BUDGET for t in graph.topics), graph.examples
     assert graph.advance(10)
     text = " | ".join(graph.errors)
     assert "non-finite" in text or "malformed" in text, text[:2000]
