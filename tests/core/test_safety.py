@@ -115,6 +115,7 @@ def test_chatter_in_an_align_step_trips_the_latch() -> None:
         t = k * 1e-3
         assert k < 5000
     # a 180 Hz oscillation of the contact force, 5 N about 4 N: chatter, not a bounce
+    began = t
     while not core.latch.tripped:
         f = 4.0 + 5.0 * np.sin(2 * np.pi * 180.0 * t)
         core.tick(t, q, np.zeros(3), np.array([0.0, -f, 0.0]))
@@ -122,6 +123,7 @@ def test_chatter_in_an_align_step_trips_the_latch() -> None:
         t = k * 1e-3
         assert k < 5000
     assert core.latch.trip is not None and core.latch.trip.cause == "chatter"
+    print(f"\nchatter tripped {core.latch.trip.t - began:.3f} s after the oscillation began")
     assert core.machine.cause == "chatter" and core.controller is None
     # backed off along the mean load (4 N towards −y), whatever the phase of the oscillation
     assert core.q_hold is not None

@@ -8,6 +8,7 @@ import subprocess
 import sys
 import threading
 import time
+from pathlib import Path
 
 import pytest
 
@@ -119,6 +120,40 @@ def test_a_node_that_cannot_start_says_why_in_one_line(args: list[str], says: st
     assert "Traceback" not in res.stderr, res.stderr[-2000:]
     fatal = [line for line in res.stderr.splitlines() if line.startswith("[FATAL]")]
     assert len(fatal) == 1 and says in fatal[0], res.stderr[-2000:]
+
+
+@pytest.mark.parametrize(
+    ("content", "says"),
+    [
+        ("sequencer: {ros__parameters: {b_des: [1", "is not valid YAML"),
+        ("sequencer: {ros__parameters: {b_des: -1.0}}", "{b_des}"),
+        (
+            "sequencer: {ros__parameters: {accommodation_matrix:"
+            " [1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0]}}",
+            "Re eig(A) > 0",
+        ),
+    ],
+)
+def test_a_bad_params_file_stops_the_node_before_it_runs(
+    tmp_path: Path, content: str, says: str
+) -> None:
+    """A params file that is not YAML, a value out of its range, a non-positive-definite
+    accommodation matrix: the node exits 2 with one FATAL line naming the problem."""
+    path = tmp_path / "bad.yaml"
+    path.write_text(content + "\n")
+    env = dict(os.environ, FG_BACKEND="inproc")
+    env.pop("FG_DEBUG", None)
+    res = subprocess.run(
+        [*_RUN_SEQUENCER, "--params-file", str(path)],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
+    assert res.returncode == 2, res.stderr[-2000:]
+    fatal = [line for line in res.stderr.splitlines() if line.startswith("[FATAL]")]
+    assert len(fatal) == 1 and says in fatal[0], res.stderr[-2000:]
+    assert "Traceback" not in res.stderr
 
 
 @pytest.mark.parametrize("value", ["-1", "0", "nan", "soon"])
