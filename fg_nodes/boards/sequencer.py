@@ -78,6 +78,7 @@ from fg_nodes.core.control import (
     AccommodationController,
     ControlError,
     NACController,
+    SingularJacobianError,
 )
 from fg_nodes.core.sequence import (
     ChatterDetector,
@@ -361,7 +362,12 @@ class Sequencer(Node):
             self._publish_command(t_ns, self._core.hold_reference())
             return
         effort = js.effort[:3] if len(js.effort) >= 3 else None
-        out = self._core.tick(t_ns / 1e9, q, w, f_e, effort)
+        try:
+            out = self._core.tick(t_ns / 1e9, q, w, f_e, effort)
+        except SingularJacobianError as exc:  # a reading at the arm's singular pose
+            self.diagnostics.report(ERROR, f"the law cannot be computed here: {exc}; holding", t_ns)
+            self._publish_command(t_ns, self._core.hold_reference())
+            return
         trip = self._core.latch.trip
         if trip is None:
             self.diagnostics.report(OK, "ok", t_ns)

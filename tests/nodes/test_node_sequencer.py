@@ -249,6 +249,26 @@ def test_nac_commands_the_model_velocity_and_impedance_torque(
     assert list(c.kv) == r.seq.get_parameter("k_v").value
 
 
+def test_a_reading_at_the_singular_pose_holds_and_is_reported(
+    rig_factory: Callable[..., Rig],
+) -> None:
+    """In an align step under joint-space NAC (eq. 68), a joint state with the arm
+    stretched (θ2 = 0, the SCARA's singular pose): the law cannot solve with J there, so
+    the tick is answered with the step's PD hold and an ERROR; it had raised out of the
+    tick, stalling the graph."""
+    r = rig_factory(["controller:=nac", "nac_space:=joint", *FAST])
+    diags: list[Any] = []
+    r.driver.create_subscription(DiagnosticArray, "/diagnostics", diags.append, 100)
+    r.run(502)
+    assert r.cmds[-1].mode == (ServoMode.VELOCITY,) * 3
+    r.feed(q=np.array([Q0[0], 0.0, Q0[2]]))
+    r.feed()
+    assert r.cmds[-2].mode == (ServoMode.PD,) * 3  # the hold
+    assert r.cmds[-1].mode == (ServoMode.VELOCITY,) * 3  # and on again
+    texts = [st.message for a in diags for st in a.status]
+    assert any("J is singular" in t and "holding" in t for t in texts), texts
+
+
 @pytest.mark.parametrize(
     ("fe", "reason"),
     [
