@@ -73,19 +73,31 @@ def _wrench(k: int, w: tuple[float, float, float]) -> WrenchStamped:
     return wrench_msg(time_msg(k * T_NS), "robot_a/ground", (w[0], w[1], 0.0, 0.0, 0.0, w[2]))
 
 
-def test_a_non_finite_wrist_reading_gives_zero_torque() -> None:
-    rig = Rig(MobileServoBoard, {"wrench_input": True})
+def _servo_run(
+    readings: list[list[float]],
+    wrenches: list[tuple[float, float, float]],
+    params: dict[str, Any] | None = None,
+) -> tuple[list[tuple[float, ...]], list[str]]:
+    """The mobile servo board's torques over one tick per (sensors, wrist) reading, and its
+    ERRORs."""
+    rig = Rig(MobileServoBoard, {"wrench_input": True, **(params or {})})
     try:
         torques = rig.listen("/mobile/motor_torques")
-        reading = [0.8, -1.5, 0.7, *[0.0] * 15]
-        for k, w in enumerate(((0.0, -9.8, 0.0), NAN3, (0.0, -9.8, 0.0))):
+        for k, (reading, w) in enumerate(zip(readings, wrenches, strict=True)):
             rig.publish("/mobile/sensors", view_msg(MobileSensors, k * T_NS, reading))
             rig.publish("/mobile/ft_sensor", _wrench(k, w))
             rig.spin()
-        tau = [MotorTorques.from_msg(m).tau for m in torques]
-        errors = rig.errors("mobile_servo_board")
+        return [MotorTorques.from_msg(m).tau for m in torques], rig.errors("mobile_servo_board")
     finally:
         rig.close()
+
+
+READING = [0.8, -1.5, 0.7, *[0.0] * 15]
+WEIGHT = (0.0, -9.8, 0.0)
+
+
+def test_a_non_finite_wrist_reading_gives_zero_torque() -> None:
+    tau, errors = _servo_run([READING] * 3, [WEIGHT, NAN3, WEIGHT])
     assert len(tau) == 3
     assert tau[1] == (0.0, 0.0, 0.0) and all(abs(x) > 0.0 for x in tau[0])
     assert any("non-finite mobile/ft_sensor" in e for e in errors), errors
@@ -165,18 +177,7 @@ def test_a_non_finite_tip_wrench_is_applied_as_zero() -> None:
 def test_a_wrist_reading_that_overflows_the_law_gives_zero_torque_and_a_fresh_law() -> None:
     """A finite reading so large that DDC's prediction overflows: zero torque that tick (not
     NaN), the law's memory cleared, so the next good tick's torque is finite again."""
-    rig = Rig(MobileServoBoard, {"wrench_input": True})
-    try:
-        torques = rig.listen("/mobile/motor_torques")
-        reading = [0.8, -1.5, 0.7, *[0.0] * 15]
-        for k, w in enumerate(((0.0, -9.8, 0.0), (1e308, -1e308, 1e308), (0.0, -9.8, 0.0))):
-            rig.publish("/mobile/sensors", view_msg(MobileSensors, k * T_NS, reading))
-            rig.publish("/mobile/ft_sensor", _wrench(k, w))
-            rig.spin()
-        tau = [MotorTorques.from_msg(m).tau for m in torques]
-        errors = rig.errors("mobile_servo_board")
-    finally:
-        rig.close()
+    tau, errors = _servo_run([READING] * 3, [WEIGHT, (1e308, -1e308, 1e308), WEIGHT])
     assert len(tau) == 3 and tau[1] == (0.0, 0.0, 0.0)
     assert all(math.isfinite(x) and x != 0.0 for x in (*tau[0], *tau[2]))
     assert any("non-finite torque" in e and "memory cleared" in e for e in errors), errors
@@ -219,21 +220,12 @@ def test_a_period_the_plant_cannot_integrate_is_stepped_under_zero_inputs() -> N
 
 def test_a_reading_at_a_singular_pose_gives_the_hybrid_servo_zero_torque() -> None:
     """The hybrid law solves with the tip's Jacobian; at a reading with the arm stretched
-    straight (singular) it cannot: zero torque that tick, reported; it raised out of the
-    tick before, and the graph stalled."""
-    rig = Rig(MobileServoBoard, {"wrench_input": True, "force_axes": [0.0, 1.0, 0.0]})
-    try:
-        torques = rig.listen("/mobile/motor_torques")
-        good = [0.8, -1.5, 0.7, *[0.0] * 15]
-        straight = [0.0] * 18  # along x: no joint moves the tip along x (J has a zero row)
-        for k, reading in enumerate((good, straight, good)):
-            rig.publish("/mobile/sensors", view_msg(MobileSensors, k * T_NS, reading))
-            rig.publish("/mobile/ft_sensor", _wrench(k, (0.0, -9.8, 0.0)))
-            rig.spin()
-        tau = [MotorTorques.from_msg(m).tau for m in torques]
-        errors = rig.errors("mobile_servo_board")
-    finally:
-        rig.close()
+    along x (no joint moves the tip along x: J has a zero row) it cannot: zero torque that
+    tick, reported; it raised out of the tick before, and the graph stalled."""
+    straight = [0.0] * 18
+    tau, errors = _servo_run(
+        [READING, straight, READING], [WEIGHT] * 3, {"force_axes": [0.0, 1.0, 0.0]}
+    )
     assert len(tau) == 3 and tau[1] == (0.0, 0.0, 0.0)
     assert all(math.isfinite(x) and x != 0.0 for x in (*tau[0], *tau[2]))
     assert any("the law cannot be computed at this reading" in e for e in errors), errors

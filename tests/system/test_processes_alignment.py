@@ -332,6 +332,15 @@ class _Watch:
         """(wall time, stamp) of ``board``'s first /diagnostics status containing ``text``."""
         return next(((w, s) for w, s, n, m in self.diag if n == board and text in m), None)
 
+    def until_failed(self, reason: str) -> None:
+        """Wait for the sequence to fail; assert it names ``reason``."""
+        self.until(
+            lambda: self.status is not None and self.status.outcome == "failed",
+            30,
+            "the failed sequence",
+        )
+        assert self.status is not None and self.status.values.get("reason") == reason
+
     def torques_go_on(self, count: int, timeout: float = 60) -> list[MotorTorques]:
         """The next ``count`` torque messages of the servo board (the graph ticks on)."""
         n = len(self.tau)
@@ -340,6 +349,24 @@ class _Watch:
 
     def close(self) -> None:
         self.ctx.shutdown()
+
+
+def _start_at_align(tmp_path: Path) -> tuple[Path, _Watch, ProcessGroup]:
+    """The alignment graph's processes recording to ``tmp_path/bag`` and a watch beside
+    them, returned once the align step runs."""
+    bag = tmp_path / "bag"
+    graph = alignment({"controller": "nac", "bag_path": str(bag), "max_time": "60"})
+    watch = _Watch()
+    group = ProcessGroup(graph.nodes, log_dir=tmp_path / "logs")
+    try:
+        watch.until(
+            lambda: watch.status is not None and watch.status.state == "align", 120, "align"
+        )
+    except BaseException:
+        group.stop()
+        watch.close()
+        raise
+    return bag, watch, group
 
 
 #: a SIGKILLed process is noticed within the lease and two polls (docs/graph.md, Node loss)
@@ -382,25 +409,13 @@ def test_each_board_killed_in_turn_goes_safe_and_the_bag_holds_the_run(
     * the recorder: its bag, repaired by ``reindex``, is the in-process run's up to the JR3
       board's kill and holds the three loss reports after it.
     """
-    bag = tmp_path / "bag"
-    graph = alignment({"controller": "nac", "bag_path": str(bag), "max_time": "60"})
-    watch = _Watch()
-    group = ProcessGroup(graph.nodes, log_dir=tmp_path / "logs")
+    bag, watch, group = _start_at_align(tmp_path)
     try:
-        watch.until(
-            lambda: watch.status is not None and watch.status.state == "align", 120, "align"
-        )
         group.by_name("host").send_signal(signal.SIGKILL)
         assert any(any(t.tau) for t in watch.torques_go_on(300))  # the servo still drives
 
         jr3_ns = _kill_and_time_the_reports(watch, group, "jr3_board", ("sequencer",))
-        watch.until(
-            lambda: watch.status is not None and watch.status.outcome == "failed",
-            30,
-            "the failed sequence",
-        )
-        assert watch.status is not None
-        assert watch.status.values.get("reason") == "node /jr3_board left the graph"
+        watch.until_failed("node /jr3_board left the graph")
         assert not any(any(t.tau) for t in watch.torques_go_on(300)[-100:])  # OFF
 
         _kill_and_time_the_reports(watch, group, "sequencer", ("servo_board",))
@@ -444,24 +459,12 @@ def test_a_killed_plant_is_reported_by_every_board(
     """Mid-align, SIGKILL the plant: the servo board, the JR3 board and the sequencer each
     report it within the bound, the sequence fails naming it, and the bag, closed when the
     graph is stopped, is the in-process run's up to the kill."""
-    bag = tmp_path / "bag"
-    graph = alignment({"controller": "nac", "bag_path": str(bag), "max_time": "60"})
-    watch = _Watch()
-    group = ProcessGroup(graph.nodes, log_dir=tmp_path / "logs")
+    bag, watch, group = _start_at_align(tmp_path)
     try:
-        watch.until(
-            lambda: watch.status is not None and watch.status.state == "align", 120, "align"
-        )
         killed_ns = _kill_and_time_the_reports(
             watch, group, "plant", ("servo_board", "jr3_board", "sequencer")
         )
-        watch.until(
-            lambda: watch.status is not None and watch.status.outcome == "failed",
-            30,
-            "the failed sequence",
-        )
-        assert watch.status is not None
-        assert watch.status.values.get("reason") == "node /plant left the graph"
+        watch.until_failed("node /plant left the graph")
     finally:
         group.stop()
         watch.close()
