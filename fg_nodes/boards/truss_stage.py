@@ -175,6 +175,7 @@ class TrussStage(Node):
             state, points = b.true_contacts()
         except (ArithmeticError, ValueError) as exc:  # a segment the contact model overflows at
             self._fault(t_ns, f"the segment's contacts cannot be computed ({exc})")
+            tips = None
         else:
             self._pub_true.publish(contact_state_msg(t_ns, state, 1.0, points))
         if tips is not None:
