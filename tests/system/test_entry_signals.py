@@ -156,6 +156,28 @@ def test_a_bad_params_file_stops_the_node_before_it_runs(
     assert "Traceback" not in res.stderr
 
 
+def test_a_recorder_that_cannot_open_its_bag_says_so_before_it_runs(tmp_path: Path) -> None:
+    """A bag_path whose parent is a file (an unwritable place, even for root): the recorder
+    exits 2 with one FATAL line naming the path, and leaves nothing behind."""
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    env = dict(os.environ, FG_BACKEND="inproc")
+    env.pop("FG_DEBUG", None)
+    recorder = [sys.executable, "-m", "fg_nodes", "run", "--backend", "inproc", "recorder"]
+    res = subprocess.run(
+        [*recorder, "--ros-args", "-p", f"bag_path:={blocker / 'bag'}"],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
+    assert res.returncode == 2, res.stderr[-2000:]
+    fatal = [line for line in res.stderr.splitlines() if line.startswith("[FATAL]")]
+    assert len(fatal) == 1 and "cannot open bag_path" in fatal[0], res.stderr[-2000:]
+    assert str(blocker / "bag") in fatal[0]
+    assert blocker.read_text() == "" and sorted(tmp_path.iterdir()) == [blocker]
+
+
 @pytest.mark.parametrize("value", ["-1", "0", "nan", "soon"])
 def test_experiment_refuses_a_time_limit_that_is_not_positive(value: str) -> None:
     res = subprocess.run(
