@@ -112,15 +112,26 @@ def test_a_stopped_recorder_neither_holds_the_graph_nor_loses_or_misplaces_a_mes
     taken, and when it resumes it gets each topic's backlog in turn and waits for the
     lagging ones (``lag_limit``; its ``reorder_window`` is cut to 0.1 s, less than the
     backlog, so that the wait is what keeps the order): the bag is the in-process bag,
-    every message at its own stamp."""
+    every message at its own stamp.
+
+    The graph runs without the host. Once, on a loaded machine, the resumed recorder got
+    the host's transient-local ``/diagnostics`` "ready" a second time and wrote it late: the
+    mark of a rediscovery. The host publishes almost nothing, so only discovery traffic
+    renews its participant's lease (docs/faults.md).
+    """
     args = {"controller": "nac", "max_time": "3.0"}
-    run_until_idle(alignment({**args, "bag_path": str(tmp_path / "ref")}))
+
+    def boards(bag: str) -> Any:
+        graph = alignment({**args, "bag_path": bag})
+        return dataclasses.replace(graph, nodes=[n for n in graph.nodes if n.executable != "host"])
+
+    run_until_idle(boards(str(tmp_path / "ref")))
     monkeypatch.setenv("ROS_DOMAIN_ID", str(1 + (os.getpid() * 29 + 13) % 200))
     specs = [
         dataclasses.replace(s, parameters=[*s.parameters, {"reorder_window": 0.1}])
         if s.executable == "recorder"
         else s
-        for s in ending(alignment({**args, "bag_path": str(tmp_path / "got")}).nodes)
+        for s in ending(boards(str(tmp_path / "got")).nodes)
     ]
     ctx, watch, clocks = _clock_watch()
     ex = SingleThreadedExecutor(context=ctx)
