@@ -98,6 +98,19 @@ _RUN_SEQUENCER = [sys.executable, "-m", "fg_nodes", "run", "--backend", "inproc"
 _RUN_SEQUENCER.append("--ros-args")
 
 
+def _fatal_start(command: list[str]) -> str:
+    """Run a node that must refuse to start: assert it exits 2 with exactly one
+    ``[FATAL]`` line and no traceback; return that line."""
+    env = dict(os.environ, FG_BACKEND="inproc")
+    env.pop("FG_DEBUG", None)
+    res = subprocess.run(command, capture_output=True, text=True, env=env, timeout=120)
+    assert res.returncode == 2, res.stderr[-2000:]
+    assert "Traceback" not in res.stderr, res.stderr[-2000:]
+    fatal = [line for line in res.stderr.splitlines() if line.startswith("[FATAL]")]
+    assert len(fatal) == 1, res.stderr[-2000:]
+    return fatal[0]
+
+
 @pytest.mark.parametrize(
     ("args", "says"),
     [
@@ -107,19 +120,7 @@ _RUN_SEQUENCER.append("--ros-args")
     ],
 )
 def test_a_node_that_cannot_start_says_why_in_one_line(args: list[str], says: str) -> None:
-    env = dict(os.environ, FG_BACKEND="inproc")
-    env.pop("FG_DEBUG", None)
-    res = subprocess.run(
-        [*_RUN_SEQUENCER, *args],
-        capture_output=True,
-        text=True,
-        env=env,
-        timeout=120,
-    )
-    assert res.returncode == 2, res.stderr[-2000:]
-    assert "Traceback" not in res.stderr, res.stderr[-2000:]
-    fatal = [line for line in res.stderr.splitlines() if line.startswith("[FATAL]")]
-    assert len(fatal) == 1 and says in fatal[0], res.stderr[-2000:]
+    assert says in _fatal_start([*_RUN_SEQUENCER, *args])
 
 
 @pytest.mark.parametrize(
@@ -141,19 +142,7 @@ def test_a_bad_params_file_stops_the_node_before_it_runs(
     accommodation matrix: the node exits 2 with one FATAL line naming the problem."""
     path = tmp_path / "bad.yaml"
     path.write_text(content + "\n")
-    env = dict(os.environ, FG_BACKEND="inproc")
-    env.pop("FG_DEBUG", None)
-    res = subprocess.run(
-        [*_RUN_SEQUENCER, "--params-file", str(path)],
-        capture_output=True,
-        text=True,
-        env=env,
-        timeout=120,
-    )
-    assert res.returncode == 2, res.stderr[-2000:]
-    fatal = [line for line in res.stderr.splitlines() if line.startswith("[FATAL]")]
-    assert len(fatal) == 1 and says in fatal[0], res.stderr[-2000:]
-    assert "Traceback" not in res.stderr
+    assert says in _fatal_start([*_RUN_SEQUENCER, "--params-file", str(path)])
 
 
 def test_a_recorder_that_cannot_open_its_bag_says_so_before_it_runs(tmp_path: Path) -> None:
@@ -161,20 +150,9 @@ def test_a_recorder_that_cannot_open_its_bag_says_so_before_it_runs(tmp_path: Pa
     exits 2 with one FATAL line naming the path, and leaves nothing behind."""
     blocker = tmp_path / "a_file"
     blocker.write_text("")
-    env = dict(os.environ, FG_BACKEND="inproc")
-    env.pop("FG_DEBUG", None)
     recorder = [sys.executable, "-m", "fg_nodes", "run", "--backend", "inproc", "recorder"]
-    res = subprocess.run(
-        [*recorder, "--ros-args", "-p", f"bag_path:={blocker / 'bag'}"],
-        capture_output=True,
-        text=True,
-        env=env,
-        timeout=120,
-    )
-    assert res.returncode == 2, res.stderr[-2000:]
-    fatal = [line for line in res.stderr.splitlines() if line.startswith("[FATAL]")]
-    assert len(fatal) == 1 and "cannot open bag_path" in fatal[0], res.stderr[-2000:]
-    assert str(blocker / "bag") in fatal[0]
+    line = _fatal_start([*recorder, "--ros-args", "-p", f"bag_path:={blocker / 'bag'}"])
+    assert "cannot open bag_path" in line and str(blocker / "bag") in line
     assert blocker.read_text() == "" and sorted(tmp_path.iterdir()) == [blocker]
 
 
