@@ -212,6 +212,12 @@ REGULAR_STEPS = 3
 THROUGH_END_KEY = "through_end"
 
 
+def _regular(state: TopicState) -> bool:
+    """Whether ``state``'s topic keeps a regular pace: its last ``REGULAR_STEPS`` stamp
+    steps were equal (``pace_ns``), whatever that pace is."""
+    return state.regular >= REGULAR_STEPS and state.pace_ns > 0
+
+
 def _paced(state: TopicState) -> bool:
     """Whether ``state``'s topic keeps the graph's pace: its last ``REGULAR_STEPS`` stamp
     steps were equal and at most ``END_LOOKBACK_NS``."""
@@ -594,17 +600,18 @@ class Recorder(Node):
 
     def _release_bound(self) -> int:
         """The log time (ns) below which buffered messages are written: ``reorder_window``
-        behind the newest message, and not past the newest message of any topic that
-        keeps the graph's pace but lags (its backlog still to come: a recorder that fell
-        behind gets one topic's history after another), unless it lags by more than
-        ``lag_limit``. The topic that sets the bound, if one does, is ``_holder``."""
+        behind the newest message, and not past the newest message of any topic of a
+        regular pace whose next message is overdue there (its backlog still to come: a
+        recorder that fell behind gets one topic's history after another; a status every
+        10 ms lags as a 1 ms topic does), unless it lags by more than ``lag_limit``. The
+        topic that sets the bound, if one does, is ``_holder``."""
         newest = self._max_seen_ns
         bound = newest - self._window_ns
         floor = newest - self._lag_limit_ns
         self._holder = None
         for st in self.topics.values():
             t = st.newest_ns
-            if floor <= t < bound and _paced(st):
+            if floor <= t and t + st.pace_ns < bound and _regular(st):
                 bound, self._holder = t, st.name
         return bound
 
