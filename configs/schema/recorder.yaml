@@ -57,7 +57,7 @@ recorder:
     min: 0.0
     max: 3600.0
     units: s
-    description: how far (log time) a topic at the graph's pace may lag the newest message while the recorder holds the others for it (a recorder that fell behind gets each topic's backlog in turn); a topic further behind is not waited for, and its messages older than what was written are late
+    description: how far (log time) a topic of a regular pace may lag the newest message while the recorder holds the others for it (a recorder that fell behind gets each topic's backlog in turn); a topic further behind is not waited for, and its messages older than what was written are late
   end_grace:
     type: double
     default: 2.0

@@ -694,7 +694,7 @@ class RecorderFields(BoardParams):
     """
 
     lag_limit: float
-    """how far (log time) a topic at the graph's pace may lag the newest message while the
+    """how far (log time) a topic of a regular pace may lag the newest message while the
     recorder holds the others for it (a recorder that fell behind gets each topic's backlog
     in turn); a topic further behind is not waited for, and its messages older than what was
     written are late [s]
