@@ -46,6 +46,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from fg_nodes.core.checks import all_finite
 from fg_nodes.core.contact_state import (
     ContactEstimate,
     FloatArray,
@@ -327,7 +328,7 @@ class SegmentBody:
         except (ArithmeticError, ValueError) as exc:  # an overflow in the contact model
             self.c, self.beta, self.v, self.omega = before
             raise DivergedError(f"the segment's period cannot be computed: {exc}") from exc
-        if not all(math.isfinite(x) for x in (*self.c, self.beta, *self.v, self.omega)):
+        if not all_finite([*self.c, self.beta, *self.v, self.omega]):
             self.c, self.beta, self.v, self.omega = before
             raise DivergedError(
                 f"the segment's period under the tip wrenches"
@@ -335,7 +336,8 @@ class SegmentBody:
             )
 
     def _substeps(self, h: float, tip_wrenches: list[FloatArray], substeps: int) -> None:
-        """:meth:`step`'s integration, stopping at the first non-finite substep."""
+        """:meth:`step`'s integration (a non-finite angle makes the next substep's
+        trigonometry raise, which :meth:`step` turns into :class:`DivergedError`)."""
         seg = self.segment
         with np.errstate(over="ignore", invalid="ignore"):
             for _ in range(substeps):
@@ -352,8 +354,6 @@ class SegmentBody:
                 self.omega += h * m / seg.inertia
                 self.c = self.c + h * self.v
                 self.beta += h * self.omega
-                if not all(math.isfinite(x) for x in (*self.c, self.beta, *self.v, self.omega)):
-                    break
 
     def true_state(self) -> int:
         """The contact state the stage's contacts make (for the record)."""

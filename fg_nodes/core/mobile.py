@@ -40,6 +40,8 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
+from fg_nodes.core.checks import all_finite
+
 FloatArray = NDArray[np.float64]
 
 __all__ = [
@@ -703,7 +705,7 @@ class MobilePlant:
                 a = self.arm.acceleration(q, v, tau, d_g, dd_g, w)
                 v = v + h * a
                 q = q + h * v
-        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v)) and np.all(np.isfinite(a))):
+        if not (all_finite(q) and all_finite(v) and all_finite(a)):
             raise DivergedError(
                 f"the period from t = {t:.3f} s under torques {tau.tolist()} N·m and tip wrench"
                 f" {None if w is None else w.tolist()} gives a non-finite state"
