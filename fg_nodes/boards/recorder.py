@@ -221,7 +221,7 @@ def _regular(state: TopicState) -> bool:
 def _paced(state: TopicState) -> bool:
     """Whether ``state``'s topic keeps the graph's pace: its last ``REGULAR_STEPS`` stamp
     steps were equal and at most ``END_LOOKBACK_NS``."""
-    return state.regular >= REGULAR_STEPS and 0 < state.pace_ns <= END_LOOKBACK_NS
+    return _regular(state) and state.pace_ns <= END_LOOKBACK_NS
 
 
 def through_end_reports(msg: Any) -> list[int]:
